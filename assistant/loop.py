@@ -1,0 +1,109 @@
+"""The single step loop shared by live studies, simulation, replay and tests (Algorithm 1's inner loop)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol
+
+from assistant.base import Assistant, Participant
+
+
+@dataclass
+class Step:
+    t: int
+    ambient: Any
+    shown: Any
+    action: Any
+    reward: float
+    measures: dict = field(default_factory=dict)
+
+
+@dataclass
+class Episode:
+    task: Any
+    seed: int | None
+    steps: list[Step] = field(default_factory=list)
+    answer: Any = None
+
+    @property
+    def shown(self) -> list:
+        return [s.shown for s in self.steps]
+
+    @property
+    def actions(self) -> list:
+        return [s.action for s in self.steps]
+
+
+class Clock(Protocol):
+    def tick(self) -> None:
+        """Block until the loop may take its next step."""
+
+
+class VirtualClock:
+    """Headless runs: every step happens as soon as the CPU allows."""
+
+    def tick(self) -> None:
+        return None
+
+
+class RealTimeClock:
+    """Steps at a fixed rate (real-time domains); late ticks are not made up with bursts."""
+
+    def __init__(self, rate_hz: float):
+        self.period = 1.0 / rate_hz
+        self._next: float | None = None
+
+    def tick(self) -> None:
+        now = time.monotonic()
+        if self._next is None:
+            self._next = now
+        wait = self._next - now
+        if wait > 0:
+            time.sleep(wait)
+        self._next = max(self._next + self.period, time.monotonic() - self.period)
+
+
+Measure = Callable[[dict, dict, Participant], dict]
+
+
+def run_episode(
+    env,
+    assistant: Assistant,
+    participant: Participant,
+    *,
+    seed: int | None = None,
+    options: dict | None = None,
+    clock: Clock | None = None,
+    measure: Measure | None = None,
+    on_step: Callable[[Step], None] | None = None,
+) -> Episode:
+    """Run one episode: env -> assistant -> participant -> env, until the env ends it.
+
+    ``measure(info_t, next_info, participant)`` adds per-step measures; ``on_step`` sees each
+    step as soon as it exists (a store appends it there, before the next frame is shown).
+    The end-of-episode task question is asked here; learning is left to the caller, which
+    decides when (and on which data) to call ``assistant.end_episode``.
+    """
+    clock = clock or VirtualClock()
+    obs, info = env.reset(seed=seed, options=options)
+    episode = Episode(task=info.get("task"), seed=seed)
+    participant.reset(info.get("task"))
+    shown = assistant.reset(obs, info)
+    t = 0
+    while True:
+        clock.tick()
+        action = participant.act(shown)
+        next_obs, reward, terminated, truncated, next_info = env.step(action)
+        m = measure(info, next_info, participant) if measure else {}
+        step = Step(t=t, ambient=obs, shown=shown, action=action, reward=float(reward), measures=m)
+        episode.steps.append(step)
+        if on_step:
+            on_step(step)
+        if terminated or truncated:
+            break
+        obs, info = next_obs, next_info
+        shown = assistant.step(action, obs, info)
+        t += 1
+    episode.answer = participant.answer_task()
+    return episode

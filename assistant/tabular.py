@@ -1,0 +1,120 @@
+"""Assistants for tabular POMDPs: random, naive ASE and ASE (Algorithm 1).
+
+The domain supplies a `TabularProblem`: the assistant's own (true) models, how an
+environment observation becomes evidence about the state, which observations may be
+shown at a step, and the hindsight log-policy of a task.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from assistant.base import Assistant
+from assistant.bayes import normalize, predict
+from assistant.synthesis import synthesize_observation
+from assistant.user_model import Demonstration, FitResult, TabularBeliefModel, fit_user_model
+
+
+@dataclass
+class TabularProblem:
+    log_init: np.ndarray  # [S]
+    log_trans: np.ndarray  # [A, S, S']
+    n_obs: int
+    evidence: Callable[[Any, dict], np.ndarray]  # (obs, info) -> log-likelihood over states [S]
+    candidates: Callable[[dict], np.ndarray | None]  # info -> observations that may be shown (None: all)
+    hindsight_log_policy: Callable[[Any], np.ndarray]  # task -> log pi [S, A]
+
+
+class RandomAssistant(Assistant):
+    """Shows a uniformly random admissible observation (the paper's Random baseline)."""
+
+    name = "random"
+
+    def __init__(self, problem: TabularProblem, rng: np.random.Generator):
+        self.problem, self.rng = problem, rng
+
+    def _pick(self, info):
+        cand = self.problem.candidates(info)
+        return int(self.rng.choice(cand if cand is not None else self.problem.n_obs))
+
+    def reset(self, obs, info):
+        return self._pick(info)
+
+    def step(self, action, obs, info):
+        return self._pick(info)
+
+
+class TabularASE(Assistant):
+    """Algorithm 1 for a discrete state space.
+
+    Keeps the assistant's belief (true models, Eq. 1), a prediction of the user's belief
+    under the current user model, and the dataset D of demonstrations. With ``learn=False``
+    it is naive ASE: the initial user model is never refit.
+    """
+
+    def __init__(
+        self,
+        problem: TabularProblem,
+        user_model: TabularBeliefModel,
+        rng: np.random.Generator,
+        *,
+        learn: bool = True,
+        fit_kwargs: dict | None = None,
+        name: str | None = None,
+    ):
+        self.problem = problem
+        self.model = copy.deepcopy(user_model)
+        self.rng = rng
+        self.learn = learn
+        self.fit_kwargs = dict(fit_kwargs or {})
+        self.name = name or ("ase" if learn else "naive_ase")
+        self.dataset: list[Demonstration] = []
+        self.fits: list[FitResult] = []
+        self._cache_model()
+
+    # -- user model -------------------------------------------------------------
+    def _cache_model(self) -> None:
+        self._u_init, self._u_trans, self._u_obs = self.model.matrices()
+
+    def user_model_params(self) -> dict:
+        return self.model.parameters_dict()
+
+    def record(self, shown: list, actions: list, task: Any) -> None:
+        """Add one demonstration to D (without refitting)."""
+        self.dataset.append(
+            Demonstration(np.asarray(shown), np.asarray(actions), self.problem.hindsight_log_policy(task))
+        )
+
+    def refit(self) -> FitResult:
+        """Eq. 5 on all of D; the new model is used from the next step on."""
+        result = fit_user_model(self.model, self.dataset, **self.fit_kwargs)
+        self.fits.append(result)
+        self._cache_model()
+        return result
+
+    def end_episode(self, episode, task) -> None:
+        self.record(episode.shown, episode.actions, task)
+        if self.learn:
+            self.refit()
+
+    # -- the step loop ----------------------------------------------------------
+    def _synthesize(self, info: dict):
+        shown, self.user_belief, self.last_scores = synthesize_observation(
+            self.belief, self.user_prior, self._u_obs, self.rng, self.problem.candidates(info)
+        )
+        return shown
+
+    def reset(self, obs, info):
+        self.belief = normalize(self.problem.log_init + self.problem.evidence(obs, info))
+        self.user_prior = self._u_init
+        return self._synthesize(info)
+
+    def step(self, action, obs, info):
+        prior = predict(self.belief, self.problem.log_trans[action])
+        self.belief = normalize(prior + self.problem.evidence(obs, info))
+        self.user_prior = predict(self.user_belief, self._u_trans[action])
+        return self._synthesize(info)

@@ -1,0 +1,198 @@
+"""Hypothesis spaces of user belief updates b_theta, and their maximum-likelihood fit (Eq. 4-5).
+
+A `TabularBeliefModel` is a torch module that yields the user's (log) initial belief,
+dynamics and observation model as functions of its parameters theta. The fit unrolls the
+Bayes filter over whole demonstrations in torch and back-propagates the action likelihood
+of Eq. 4 (a hindsight policy weighted by the predicted belief) through it with Adam.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from torch import nn
+
+
+class TabularBeliefModel(nn.Module):
+    """Base class: a user who runs the Bayes filter of Eq. 1 with parameterised models."""
+
+    def log_init(self) -> torch.Tensor:  # [S]
+        raise NotImplementedError
+
+    def log_trans(self) -> torch.Tensor:  # [A, S, S']
+        raise NotImplementedError
+
+    def log_obs(self) -> torch.Tensor:  # [S, O]
+        raise NotImplementedError
+
+    def parameters_dict(self) -> dict:
+        """Plain (JSON-friendly) values of the interpretable parameters."""
+        raise NotImplementedError
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(log_init, log_trans, log_obs) as numpy arrays, for fast per-step use."""
+        with torch.no_grad():
+            return (self.log_init().double().numpy(), self.log_trans().double().numpy(), self.log_obs().double().numpy())
+
+
+class ObservationWeighting(TabularBeliefModel):
+    """A user who may not know what some observations mean.
+
+    For the observations in ``weighted``, the user's likelihood is
+    ``theta * p(o|s) + (1 - theta) * mean_s p(o|s)``: theta = 1 is the true model, theta = 0
+    makes those observations carry no information about the state. theta = sigmoid(v).
+    The user's dynamics are the true ones mixed with uniform by ``dyn_smoothing``.
+    """
+
+    def __init__(
+        self,
+        obs_prob: np.ndarray,
+        trans_prob: np.ndarray,
+        init_prob: np.ndarray,
+        weighted: np.ndarray,
+        theta: float = 0.5,
+        dyn_smoothing: float = 0.1,
+        obs_floor: float = 1e-9,
+    ):
+        super().__init__()
+        n_states = trans_prob.shape[1]
+        trans = (1.0 - dyn_smoothing) * trans_prob + dyn_smoothing / n_states
+        self.register_buffer("_obs", torch.as_tensor(obs_prob, dtype=torch.float64))
+        self.register_buffer("_log_trans", torch.log(torch.as_tensor(trans, dtype=torch.float64)))
+        self.register_buffer("_log_init", torch.log(torch.as_tensor(init_prob, dtype=torch.float64)))
+        mask = torch.zeros(obs_prob.shape[1], dtype=torch.bool)
+        mask[torch.as_tensor(np.asarray(weighted), dtype=torch.long)] = True
+        self.register_buffer("_mask", mask)
+        self.obs_floor = obs_floor
+        theta = float(np.clip(theta, 1e-9, 1 - 1e-9))
+        self.logit = nn.Parameter(torch.tensor(np.log(theta / (1 - theta)), dtype=torch.float64))
+
+    @property
+    def theta(self) -> torch.Tensor:
+        return torch.sigmoid(self.logit)
+
+    def log_init(self) -> torch.Tensor:
+        return self._log_init
+
+    def log_trans(self) -> torch.Tensor:
+        return self._log_trans
+
+    def log_obs(self) -> torch.Tensor:
+        p = self._obs
+        mixed = self.theta * p + (1 - self.theta) * p.mean(dim=0, keepdim=True)
+        p = torch.where(self._mask[None, :], mixed, p)
+        return torch.log(p + self.obs_floor)
+
+    def parameters_dict(self) -> dict:
+        return {"theta": float(self.theta.detach())}
+
+    def set_theta(self, theta: float) -> None:
+        theta = float(np.clip(theta, 1e-9, 1 - 1e-9))
+        with torch.no_grad():
+            self.logit.fill_(np.log(theta / (1 - theta)))
+
+
+@dataclass
+class Demonstration:
+    """One episode of D: the observations the user saw, their actions, and the task's log-policy [S, A]."""
+
+    observations: np.ndarray
+    actions: np.ndarray
+    log_policy: np.ndarray
+
+
+@dataclass
+class FitResult:
+    params: dict
+    losses: list[float] = field(default_factory=list)
+    iterations: int = 0
+
+
+def _pad(demos: list[Demonstration]) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    horizon = max(len(d.actions) for d in demos)
+    n = len(demos)
+    obs = torch.zeros((n, horizon), dtype=torch.long)
+    act = torch.zeros((n, horizon), dtype=torch.long)
+    mask = torch.zeros((n, horizon), dtype=torch.float64)
+    for i, d in enumerate(demos):
+        t = len(d.actions)
+        obs[i, :t] = torch.as_tensor(np.asarray(d.observations[:t]), dtype=torch.long)
+        act[i, :t] = torch.as_tensor(np.asarray(d.actions), dtype=torch.long)
+        mask[i, :t] = 1.0
+    pol = torch.as_tensor(np.stack([d.log_policy for d in demos]), dtype=torch.float64)
+    return obs, act, mask, pol
+
+
+def unroll_log_beliefs(model: TabularBeliefModel, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+    """Eq. 1 over a batch of sequences: log b_t for every t, shape [B, T, S].
+
+    b_t conditions on observations 0..t and actions 0..t-1.
+    """
+    log_obs = model.log_obs()
+    trans = torch.exp(model.log_trans())  # [A, S, S']
+    n_actions, n_states = trans.shape[0], trans.shape[1]
+    trans_all = trans.permute(1, 0, 2).reshape(n_states, n_actions * n_states)  # [S, A*S']
+    rows = torch.arange(obs.shape[0])
+    b = model.log_init().expand(obs.shape[0], -1)
+    out = []
+    for t in range(obs.shape[1]):
+        if t > 0:
+            # predict for every action in one product, keep the one taken (max-shifted for stability)
+            m = b.max(dim=-1, keepdim=True).values
+            pred = (torch.exp(b - m) @ trans_all).view(-1, n_actions, n_states)[rows, actions[:, t - 1]]
+            b = torch.log(pred) + m
+        b = torch.log_softmax(b + log_obs[:, obs[:, t]].T, dim=-1)
+        out.append(b)
+    return torch.stack(out, dim=1)
+
+
+def action_log_likelihood(model: TabularBeliefModel, obs, actions, mask, log_pol) -> torch.Tensor:
+    """Sum over steps of Eq. 4: log sum_s pi(a_t|s) b_theta(s | o_0:t, a_0:t-1), per sequence [B]."""
+    log_b = unroll_log_beliefs(model, obs, actions)  # [B, T, S]
+    pol_a = torch.gather(log_pol, 2, actions[:, None, :].expand(-1, log_pol.shape[1], -1))  # [B, S, T]
+    step_ll = torch.logsumexp(log_b + pol_a.transpose(1, 2), dim=-1)  # [B, T]
+    return (step_ll * mask).sum(dim=1)
+
+
+def fit_user_model(
+    model: TabularBeliefModel,
+    demos: list[Demonstration],
+    *,
+    lr: float = 1e-2,
+    iterations: int = 1000,
+    batch_size: int = 32,
+    rel_tol: float = 1e-6,
+    seed: int = 0,
+) -> FitResult:
+    """Maximum-likelihood theta (Eq. 5) by Adam through the unrolled filter.
+
+    Minimises the mean negative log-likelihood per action; mini-batches of ``batch_size``
+    episodes when D is larger than that. Stops early when the full-batch loss changes by
+    less than ``rel_tol`` (relative) between iterations.
+    """
+    if not demos:
+        return FitResult(params=model.parameters_dict())
+    obs, act, mask, pol = _pad(demos)
+    n_steps = float(mask.sum())
+    gen = torch.Generator().manual_seed(seed)
+    opt = torch.optim.Adam(model.parameters(), lr=lr)
+    losses: list[float] = []
+    full_batch = len(demos) <= batch_size
+    it = 0
+    for it in range(1, iterations + 1):
+        if full_batch:
+            idx = slice(None)
+            denom = n_steps
+        else:
+            idx = torch.randperm(len(demos), generator=gen)[:batch_size]
+            denom = float(mask[idx].sum())
+        loss = -action_log_likelihood(model, obs[idx], act[idx], mask[idx], pol[idx]).sum() / denom
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses.append(float(loss.detach()))
+        if full_batch and len(losses) > 1 and abs(losses[-2] - losses[-1]) <= rel_tol * abs(losses[-2]):
+            break
+    return FitResult(params=model.parameters_dict(), losses=losses, iterations=it)

@@ -1,0 +1,19 @@
+"""Task domains: each a gymnasium environment plus what a study needs about it.
+
+Importing this package registers the gymnasium ids (``ase/GridNav-v0``, ...); the
+environments themselves load lazily through their entry points.
+"""
+
+import gymnasium
+
+from domains.registry import DomainNotAvailable, available_domains, get_domain
+
+_GYM_IDS = {
+    "ase/GridNav-v0": "domains.gridnav.env:GridNavEnv",
+}
+
+for _env_id, _entry in _GYM_IDS.items():
+    if _env_id not in gymnasium.registry:
+        gymnasium.register(id=_env_id, entry_point=_entry)
+
+__all__ = ["get_domain", "available_domains", "DomainNotAvailable"]

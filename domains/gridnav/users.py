@@ -1,0 +1,41 @@
+"""Simulated participants for 2D navigation: a Bayes-filter user with a known bias."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import logsumexp
+
+from assistant.bayes import predict, update
+
+
+class BayesFilterUser:
+    """Tracks a belief with its own (possibly wrong) models and acts soft-optimally on it.
+
+    Actions follow Eq. 4: p(a) = sum_s pi(a|s, goal) b(s), with pi the soft-optimal policy,
+    sampled with Gumbel noise. (Weighting Q-values instead of the policy, as the original
+    code did, makes a user act as if at the most promising state with any belief at all.)
+    ``log_belief`` is exposed for measures only.
+    """
+
+    def __init__(self, log_init: np.ndarray, log_trans: np.ndarray, log_obs: np.ndarray, log_policies: np.ndarray, rng: np.random.Generator):
+        self.log_init, self.log_trans, self.log_obs = log_init, log_trans, log_obs
+        self.log_policies = log_policies
+        self.rng = rng
+        self.goal = None
+        self.log_belief: np.ndarray | None = None
+        self.last_action: int | None = None
+
+    def reset(self, task) -> None:
+        self.goal = int(task)
+        self.log_belief = None
+        self.last_action = None
+
+    def act(self, shown) -> int:
+        prior = self.log_init if self.log_belief is None else predict(self.log_belief, self.log_trans[self.last_action])
+        self.log_belief = update(prior, self.log_obs, int(shown))
+        logits = logsumexp(self.log_policies[self.goal] + self.log_belief[:, None], axis=0)
+        self.last_action = int(np.argmax(logits + self.rng.gumbel(size=logits.shape)))
+        return self.last_action
+
+    def answer_task(self):
+        return self.goal

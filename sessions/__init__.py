@@ -1,0 +1,1 @@
+"""Study sessions: protocols, schedules, the durable store, the runner, replay and analysis."""

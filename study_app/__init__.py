@@ -1,0 +1,1 @@
+"""The browser study app (viser) and the `ase-study` command line."""
