@@ -53,5 +53,5 @@ class Participant(Protocol):
     def act(self, shown: Any) -> Any:
         """Return the action for the observation just shown."""
 
-    def answer_task(self) -> Any:
-        """End-of-episode question: what task were you doing?"""
+    def answer_task(self, question: Any) -> Any:
+        """End-of-episode question (asked by the session runner, not the step loop): what task were you doing?"""

@@ -24,7 +24,6 @@ class Episode:
     task: Any
     seed: int | None
     steps: list[Step] = field(default_factory=list)
-    answer: Any = None
 
     @property
     def shown(self) -> list:
@@ -82,8 +81,8 @@ def run_episode(
 
     ``measure(info_t, next_info, participant)`` adds per-step measures; ``on_step`` sees each
     step as soon as it exists (a store appends it there, before the next frame is shown).
-    The end-of-episode task question is asked here; learning is left to the caller, which
-    decides when (and on which data) to call ``assistant.end_episode``.
+    The end-of-episode task question and learning are left to the caller, which decides
+    when (and on which data) to call ``assistant.end_episode``.
     """
     clock = clock or VirtualClock()
     obs, info = env.reset(seed=seed, options=options)
@@ -105,5 +104,4 @@ def run_episode(
         obs, info = next_obs, next_info
         shown = assistant.step(action, obs, info)
         t += 1
-    episode.answer = participant.answer_task()
     return episode

@@ -100,7 +100,7 @@ def run_experiment(
             fitted = True
         ep = run_episode(env, assistants[cond], user, seed=int(task_seeds[i]), measure=step_measures)
         if cond != "ase":
-            ase.record(ep.shown, ep.actions, ep.answer)
+            ase.record(ep.shown, ep.actions, user.answer_task())
         results[cond].append(episode_summary(ep))
         shown_sets[cond].extend(models.world.obs_set(o) for o in ep.shown)
     fit = ase.fits[-1] if ase.fits else None

@@ -37,5 +37,6 @@ class BayesFilterUser:
         self.last_action = int(np.argmax(logits + self.rng.gumbel(size=logits.shape)))
         return self.last_action
 
-    def answer_task(self):
+    def answer_task(self, question=None):
+        """A simulated user answers truthfully."""
         return self.goal
