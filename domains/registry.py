@@ -13,7 +13,7 @@ import importlib
 KNOWN_DOMAINS: dict[str, str | None] = {
     "gridnav": "domains.gridnav",
     "mnist": None,
-    "lander": None,
+    "lander": "domains.lander",
     "carracing": None,
     "indoor": None,
 }

@@ -1,0 +1,71 @@
+"""The participant's screen for the tilt lander, drawn as an RGB array (PIL; gym's pygame renderer is not used).
+
+As in the study: a dark sky over flat grey ground; the lander's body and legs blended into
+the background (0.1 of their colour, 0.9 of the sky) so that tilt is read off the red
+indicator, a needle of 2 world units from the lander's centre drawn at the angle the
+assistant chose (0 points straight up; positive is counter-clockwise, like the lander's
+angle). The lander starts at the top of gym's viewport, so the frame adds a band of sky
+above it (``TOP_MARGIN``) where the needle stays in view. Practice screens draw the body in its full colours, so participants can learn how
+the indicator relates to the lander. ``dead_zone`` optionally reproduces the original
+code's indicator dead zone (the needle's angle shrunk toward 0 by that many radians); the
+study shows the chosen angle as it is (0).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+from domains.lander.env import SCALE, VIEWPORT_H, VIEWPORT_W
+
+SKY = (12, 14, 22)
+GROUND = (170, 172, 178)
+BODY_FILL = (128, 102, 230)  # gym's lander colours
+BODY_EDGE = (77, 77, 128)
+INDICATOR = (235, 40, 40)
+BODY_BRIGHTNESS = 0.1
+INDICATOR_LENGTH = 2.0  # world units
+INDICATOR_WIDTH = 5  # pixels at scale 1
+TOP_MARGIN = INDICATOR_LENGTH + 0.5  # world units of sky above gym's viewport
+FRAME_W, FRAME_H = VIEWPORT_W, int(round(VIEWPORT_H + TOP_MARGIN * SCALE))  # pixels at scale 1
+
+
+def blend(color, background=SKY, alpha: float = BODY_BRIGHTNESS) -> tuple[int, int, int]:
+    """``alpha`` of ``color`` over ``background``."""
+    return tuple(int(round(alpha * c + (1.0 - alpha) * b)) for c, b in zip(color, background))
+
+
+def indicator_end(env, angle: float, dead_zone: float = 0.0) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Start and end of the needle in world coordinates for indicator angle ``angle``."""
+    a = math.copysign(max(abs(angle) - dead_zone, 0.0), angle)
+    cx, cy = env.lander.position
+    return (cx, cy), (cx - INDICATOR_LENGTH * math.sin(a), cy + INDICATOR_LENGTH * math.cos(a))
+
+
+def render_screen(env, indicator_angle: float, *, practice: bool = False, scale: float = 1.0, dead_zone: float = 0.0) -> np.ndarray:
+    """Frame [H, W, 3] uint8 of ``env``'s current world with the indicator at ``indicator_angle`` (rad)."""
+    s = SCALE * scale
+    w, h = int(round(FRAME_W * scale)), int(round(FRAME_H * scale))
+
+    def px(x: float, y: float) -> tuple[float, float]:
+        return (x * s, h - y * s)
+
+    img = Image.new("RGB", (w, h), SKY)
+    draw = ImageDraw.Draw(img)
+    ground = env.helipad_y
+    draw.rectangle([0, px(0, ground)[1], w, h], fill=GROUND)  # flat terrain
+    fill, edge = (BODY_FILL, BODY_EDGE) if practice else (blend(BODY_FILL), blend(BODY_EDGE))
+    for body in [*env.legs, env.lander]:
+        for fixture in body.fixtures:
+            verts = [px(*(body.transform * v)) for v in fixture.shape.vertices]
+            draw.polygon(verts, fill=fill, outline=edge)
+    (x0, y0), (x1, y1) = indicator_end(env, float(indicator_angle), dead_zone)
+    width = max(1, int(round(INDICATOR_WIDTH * scale)))
+    p0, p1 = px(x0, y0), px(x1, y1)
+    draw.line([p0, p1], fill=INDICATOR, width=width)
+    r = width / 2
+    for cx, cy in (p0, p1):
+        draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=INDICATOR)
+    return np.asarray(img, dtype=np.uint8)
