@@ -11,7 +11,8 @@ def kl_divergence(log_p: np.ndarray, log_q: np.ndarray) -> np.ndarray:
     """KL(p || q) for one ``p`` [S] against a batch ``q`` [K, S]; states where p = 0 contribute 0."""
     p = np.exp(log_p)
     support = p > 0
-    diff = np.where(support, log_p - log_q, 0.0)
+    with np.errstate(invalid="ignore"):  # -inf - -inf off the support of p, masked below
+        diff = np.where(support, log_p - log_q, 0.0)
     return np.sum(np.where(support, p * diff, 0.0), axis=-1)
 
 

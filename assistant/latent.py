@@ -1,0 +1,305 @@
+"""ASE with encoder beliefs (paper Eq. 2): synthesis by latent distance, and a learned RNN user model.
+
+When a belief is ``N(mu = f(o_0:t), sigma^2 I)``, the KL of Eq. 3 between the assistant's
+belief and the predicted user belief tends, as sigma -> 0, to a monotone function of the
+Euclidean distance between the two means. So an assistant with a state encoder picks,
+among the candidate observations, the one whose predicted user latent lands closest to the
+assistant's latent. Every candidate is scored in one batched call.
+
+What is generic here (no domain is named):
+
+- `NumpyLSTM`: an inference-only copy of a one-layer ``torch.nn.LSTM``; one step over a
+  batch of K candidates is a couple of small matrix products, far cheaper per step than
+  calling torch.
+- `LatentSynthesisAssistant`: the greedy chooser. The domain says what the candidates are
+  (e.g. the rows not shown yet) and what the assistant's full observation is (the sequence
+  the target latent is computed from).
+- `RNNUserModel` / `fit_rnn_user_model`: the multivariate hypothesis space of paper Q4, an
+  RNN f_theta with a policy head pi_theta trained end to end on the user's actions (Eq. 5),
+  and `LearnedLatentASE`, Algorithm 1 with it: ``end_episode`` adds the episode to D and
+  refits.
+
+The target is computed in the *user model's* latent space: the state the user model would
+reach having seen the assistant's full observation. With the paper's singleton hypothesis
+(the user model is the assistant's own encoder) this is exactly the assistant's latent; for
+a learned f_theta, whose latent space is not the assistant's, it is the only common space
+in which a Euclidean distance means something.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+import torch
+from torch import nn
+
+from assistant.base import Assistant
+from assistant.synthesis import argmin_random_tie
+
+
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    return 0.5 * (np.tanh(0.5 * x) + 1.0)
+
+
+class NumpyLSTM:
+    """A one-layer LSTM for inference in numpy (float64), weights copied from ``torch.nn.LSTM``.
+
+    States are ``(h, c)``, each [K, H]. ``latent`` picks what counts as the belief mean:
+    ``"h"`` (the hidden state, the default) or ``"hc"`` (both, concatenated).
+    """
+
+    def __init__(self, lstm: nn.LSTM, latent: str = "h"):
+        if lstm.num_layers != 1 or lstm.bidirectional:
+            raise ValueError("NumpyLSTM supports one unidirectional layer")
+        if latent not in ("h", "hc"):
+            raise ValueError(f"latent must be 'h' or 'hc', not {latent!r}")
+        sd = {k: v.detach().double().cpu().numpy() for k, v in lstm.state_dict().items()}
+        self.w_ih = sd["weight_ih_l0"].T.copy()  # [D, 4H]
+        self.w_hh = sd["weight_hh_l0"].T.copy()  # [H, 4H]
+        self.bias = sd.get("bias_ih_l0", 0.0) + sd.get("bias_hh_l0", 0.0)
+        self.hidden = lstm.hidden_size
+        self.latent = latent
+
+    def initial_state(self, batch: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        z = np.zeros((batch, self.hidden))
+        return z, z.copy()
+
+    def step(self, state: tuple[np.ndarray, np.ndarray], x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One step for a batch of inputs ``x`` [K, D]; ``state`` is [K, H] or [1, H] (broadcast)."""
+        h, c = state
+        gates = x @ self.w_ih + (h @ self.w_hh + self.bias)
+        H = self.hidden
+        i, f = _sigmoid(gates[:, :H]), _sigmoid(gates[:, H:2 * H])
+        g, o = np.tanh(gates[:, 2 * H:3 * H]), _sigmoid(gates[:, 3 * H:])
+        c = f * c + i * g
+        return o * np.tanh(c), c
+
+    def run(self, xs: np.ndarray, state=None) -> tuple[np.ndarray, np.ndarray]:
+        """Feed a sequence ``xs`` [T, D] one step at a time; return the final state."""
+        state = state or self.initial_state()
+        for x in xs:
+            state = self.step(state, x[None, :])
+        return state
+
+    def mean(self, state: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+        """The belief mean(s) of a state, [K, d]."""
+        h, c = state
+        return h if self.latent == "h" else np.concatenate([h, c], axis=-1)
+
+    @staticmethod
+    def take(state: tuple[np.ndarray, np.ndarray], k: int) -> tuple[np.ndarray, np.ndarray]:
+        h, c = state
+        return h[k:k + 1].copy(), c[k:k + 1].copy()
+
+
+def nearest_latent(target: np.ndarray, means: np.ndarray, rng: np.random.Generator) -> tuple[int, np.ndarray]:
+    """Index of the candidate mean [K, d] closest (Euclidean) to ``target`` [d]; random tie-break.
+
+    Returns (index, squared distances of all candidates).
+    """
+    d2 = np.sum((means - np.reshape(target, (1, -1))) ** 2, axis=-1)
+    return argmin_random_tie(d2, rng), d2
+
+
+# Candidates: (obs, info, shown_so_far) -> (candidate observations [K, D], their keys [K]).
+# A key identifies a candidate to the domain (e.g. a row index); what is shown is the observation.
+CandidateFn = Callable[[Any, dict, list], tuple[np.ndarray, np.ndarray]]
+# The assistant's full observation as a sequence [T, D], from which the target latent is computed.
+FullObservationFn = Callable[[Any, dict], np.ndarray]
+
+
+class LatentSynthesisAssistant(Assistant):
+    """Greedy Eq. 3 with encoder beliefs in the sigma -> 0 limit (Euclidean distance of means).
+
+    At reset the target latent is the user model's state after the assistant's full
+    observation (``full_observation``; ``target_model`` encodes it instead when given, for
+    an assistant whose own encoder shares the user model's latent space). Each step it
+    advances the predicted user state by every candidate at once, shows the candidate
+    closest to the target, and keeps the predicted state it leads to.
+    """
+
+    name = "ase"
+
+    def __init__(
+        self,
+        user_model: NumpyLSTM,
+        candidates: CandidateFn,
+        full_observation: FullObservationFn,
+        rng: np.random.Generator,
+        *,
+        target_model: NumpyLSTM | None = None,
+        name: str | None = None,
+    ):
+        self.model = user_model
+        self.candidates = candidates
+        self.full_observation = full_observation
+        self.target_model = target_model
+        self.rng = rng
+        if name:
+            self.name = name
+        self.shown: list = []
+        self.keys: list = []
+        self.last_scores: np.ndarray | None = None
+
+    def _choose(self, obs, info):
+        cand, keys = self.candidates(obs, info, self.keys)
+        nxt = self.model.step(self.user_state, np.asarray(cand, dtype=np.float64))
+        k, self.last_scores = nearest_latent(self.target, self.model.mean(nxt), self.rng)
+        self.user_state = self.model.take(nxt, k)
+        self.keys.append(keys[k])
+        self.shown.append(cand[k])
+        return cand[k]
+
+    def reset(self, obs, info):
+        full = np.asarray(self.full_observation(obs, info), dtype=np.float64)
+        encoder = self.target_model or self.model
+        self.target = encoder.mean(encoder.run(full))[0]
+        self.user_state = self.model.initial_state()
+        self.shown, self.keys = [], []
+        return self._choose(obs, info)
+
+    def step(self, action, obs, info):
+        return self._choose(obs, info)
+
+
+# --------------------------------------------------------------------------------------
+# The learned user model f_theta (paper Q4) and Algorithm 1 with it.
+
+
+class RNNUserModel(nn.Module):
+    """f_theta: an LSTM over shown observations, with a linear policy head pi_theta over actions.
+
+    The belief mean is the LSTM state; the head turns it into action logits (Eq. 4 with the
+    policy learned end to end, as the paper did for MNIST).
+    """
+
+    def __init__(self, obs_dim: int, n_actions: int, hidden: int = 32):
+        super().__init__()
+        self.obs_dim, self.n_actions, self.hidden = obs_dim, n_actions, hidden
+        self.rnn = nn.LSTM(obs_dim, hidden, batch_first=True)
+        self.head = nn.Linear(hidden, n_actions)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """Action logits [B, T, A] for observation sequences [B, T, D]."""
+        out, _ = self.rnn(obs)
+        return self.head(out)
+
+    def latent_model(self, latent: str = "h") -> NumpyLSTM:
+        return NumpyLSTM(self.rnn, latent=latent)
+
+
+@dataclass
+class SequenceDemo:
+    """One episode of D: what the user was shown [T, D] and the actions they took [T]."""
+
+    observations: np.ndarray
+    actions: np.ndarray
+
+
+@dataclass
+class RNNFitResult:
+    losses: list[float] = field(default_factory=list)
+    iterations: int = 0
+    episodes: int = 0
+
+
+def fit_rnn_user_model(
+    model: RNNUserModel,
+    demos: list[SequenceDemo],
+    *,
+    iterations: int = 300,
+    lr: float = 1e-2,
+    batch_size: int = 32,
+    seed: int = 0,
+    progress: Callable[[int, int], None] | None = None,
+) -> RNNFitResult:
+    """Eq. 5 for f_theta: Adam on the mean negative log-likelihood of the user's actions.
+
+    Warm-starts from the model's current weights (refits after each new episode continue
+    from the last fit). Mini-batches of ``batch_size`` episodes drawn from all of D; every
+    step of an episode contributes p(a_t | o_0:t).
+    """
+    if not demos:
+        return RNNFitResult()
+    obs = torch.as_tensor(np.stack([d.observations for d in demos]), dtype=torch.float32)
+    act = torch.as_tensor(np.stack([d.actions for d in demos]), dtype=torch.long)
+    gen = torch.Generator().manual_seed(seed)
+    opt = torch.optim.Adam(model.parameters(), lr=lr)
+    loss_fn = nn.CrossEntropyLoss()
+    losses = []
+    model.train()
+    for it in range(iterations):
+        idx = torch.randint(len(demos), (min(batch_size, len(demos)),), generator=gen)
+        logits = model(obs[idx])
+        loss = loss_fn(logits.reshape(-1, model.n_actions), act[idx].reshape(-1))
+        opt.zero_grad()
+        loss.backward()
+        nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        opt.step()
+        losses.append(float(loss.detach()))
+        if progress:
+            progress(it + 1, iterations)
+    model.eval()
+    return RNNFitResult(losses=losses, iterations=iterations, episodes=len(demos))
+
+
+class LearnedLatentASE(LatentSynthesisAssistant):
+    """Algorithm 1 with the learned RNN user model: after each episode, add it to D and refit.
+
+    ``refit_every`` refits once every that many new episodes (1 is Algorithm 1 as written;
+    larger values batch the refits, as the paper's Q4 experiment did with 500 episodes).
+    ``record`` adds episodes collected under other assistants (e.g. the initial random and
+    naive-ASE rollouts) without refitting.
+    """
+
+    name = "ase"
+
+    def __init__(
+        self,
+        user_model: RNNUserModel,
+        candidates: CandidateFn,
+        full_observation: FullObservationFn,
+        rng: np.random.Generator,
+        *,
+        latent: str = "h",
+        refit_every: int = 1,
+        fit_kwargs: dict | None = None,
+        name: str | None = None,
+    ):
+        self.net = copy.deepcopy(user_model)
+        self.latent = latent
+        super().__init__(self.net.latent_model(latent), candidates, full_observation, rng, name=name)
+        self.refit_every = max(1, int(refit_every))
+        self.fit_kwargs = dict(fit_kwargs or {})
+        self.dataset: list[SequenceDemo] = []
+        self.fits: list[RNNFitResult] = []
+        self._since_fit = 0
+
+    def record(self, shown: list, actions: list) -> None:
+        self.dataset.append(SequenceDemo(np.asarray(shown, dtype=np.float32), np.asarray(actions, dtype=np.int64)))
+        self._since_fit += 1
+
+    def refit(self, **overrides) -> RNNFitResult:
+        kwargs = {**self.fit_kwargs, **overrides}
+        kwargs.setdefault("seed", len(self.fits))
+        result = fit_rnn_user_model(self.net, self.dataset, **kwargs)
+        self.fits.append(result)
+        self.model = self.net.latent_model(self.latent)
+        self._since_fit = 0
+        return result
+
+    def end_episode(self, episode, task) -> None:
+        self.record(episode.shown, episode.actions)
+        if self._since_fit >= self.refit_every:
+            self.refit()
+
+    def user_model_params(self) -> dict:
+        last = self.fits[-1] if self.fits else None
+        return {
+            "episodes_in_D": len(self.dataset),
+            "fits": len(self.fits),
+            "last_loss": float(np.mean(last.losses[-20:])) if last and last.losses else None,
+        }

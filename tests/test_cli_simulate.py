@@ -1,0 +1,36 @@
+"""`ase-study simulate gridnav` as a user runs it."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from study_app.cli import main
+
+
+def test_json_output_has_every_condition_and_measure(capsys):
+    assert main(["simulate", "gridnav", "--episodes", "2", "--seed", "1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out["conditions"]) == {"unassisted", "naive_ase", "ase"}
+    for cond in out["conditions"].values():
+        for key in ("success", "time_to_goal", "distance", "belief_true"):
+            assert isinstance(cond[key], float) and f"{key}_se" in cond
+    assert 0.0 <= out["theta_hat"] <= 1.0
+
+
+def test_table_output(capsys):
+    assert main(["simulate", "gridnav", "--episodes", "2", "--seed", "2"]) == 0
+    text = capsys.readouterr().out
+    assert "theta_hat" in text and "naive_ase" in text
+
+
+@pytest.mark.parametrize("args", [["--user-theta", "1.5"], ["--episodes", "0"]])
+def test_bad_arguments_give_a_clear_error(args, capsys):
+    assert main(["simulate", "gridnav", *args]) == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_console_script_runs():
+    out = subprocess.run([sys.executable, "-m", "study_app.cli", "simulate", "--help"], capture_output=True, text=True)
+    assert out.returncode == 0 and "gridnav" in out.stdout

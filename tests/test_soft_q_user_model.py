@@ -1,0 +1,72 @@
+"""Soft Q-iteration against a brute-force recursion, and the torch filter against numpy."""
+
+import numpy as np
+import pytest
+import torch
+from scipy.special import logsumexp
+
+from assistant.bayes import filter_step
+from assistant.soft_q import log_policy, soft_q_iteration
+from assistant.user_model import ObservationWeighting, action_log_likelihood, unroll_log_beliefs
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_soft_q_matches_brute_force(seed):
+    rng = np.random.default_rng(seed)
+    n_a, n_s, horizon = 3, 5, 4
+    trans = rng.dirichlet(np.ones(n_s), size=(n_a, n_s))
+    rewards = rng.normal(size=(2, n_s))
+    q = soft_q_iteration(trans, rewards, horizon)
+    for g in range(2):
+        v = np.zeros(n_s)
+        for _ in range(horizon):
+            qq = np.array([[sum(trans[a, s, s2] * (rewards[g, s2] + v[s2]) for s2 in range(n_s)) for a in range(n_a)] for s in range(n_s)])
+            v = np.array([logsumexp(qq[s]) for s in range(n_s)])
+        np.testing.assert_allclose(q[g], qq, rtol=1e-10)
+    lp = log_policy(q)
+    np.testing.assert_allclose(np.exp(lp).sum(-1), 1.0)
+
+
+def small_model(rng, theta=0.4):
+    n_s, n_a, n_o = 6, 2, 5
+    trans = rng.dirichlet(np.ones(n_s), size=(n_a, n_s))
+    obs = rng.dirichlet(np.ones(n_o), size=n_s)
+    init = np.full(n_s, 1 / n_s)
+    return ObservationWeighting(obs, trans, init, weighted=np.array([0, 2]), theta=theta, dyn_smoothing=0.1)
+
+
+def test_torch_unroll_matches_numpy_filter():
+    rng = np.random.default_rng(0)
+    model = small_model(rng)
+    log_init, log_trans, log_obs = model.matrices()
+    obs = rng.integers(0, 5, size=(3, 7))
+    act = rng.integers(0, 2, size=(3, 7))
+    got = unroll_log_beliefs(model, torch.as_tensor(obs), torch.as_tensor(act)).detach().numpy()
+    for b in range(3):
+        belief = None
+        for t in range(7):
+            belief = filter_step(log_init if belief is None else belief, log_trans, None if t == 0 else act[b, t - 1], log_obs, obs[b, t])
+            np.testing.assert_allclose(got[b, t], belief, atol=1e-10)
+
+
+def test_theta_weights_only_the_named_observations():
+    rng = np.random.default_rng(1)
+    model = small_model(rng, theta=1.0)
+    full = model.log_obs().detach().numpy()
+    model.set_theta(0.0)
+    blind = model.log_obs().detach().numpy()
+    # unnamed observations unchanged; named ones become constant over states (uninformative)
+    np.testing.assert_allclose(full[:, [1, 3, 4]], blind[:, [1, 3, 4]])
+    assert np.ptp(blind[:, 0]) < 1e-6 and np.ptp(blind[:, 2]) < 1e-6
+    assert np.ptp(full[:, 0]) > 1e-2
+
+
+def test_likelihood_gradient_flows_to_theta():
+    rng = np.random.default_rng(2)
+    model = small_model(rng)
+    obs = torch.as_tensor(rng.integers(0, 5, size=(2, 4)))
+    act = torch.as_tensor(rng.integers(0, 2, size=(2, 4)))
+    pol = torch.as_tensor(np.log(rng.dirichlet(np.ones(2), size=(2, 6))))
+    ll = action_log_likelihood(model, obs, act, torch.ones(2, 4, dtype=torch.float64), pol).sum()
+    ll.backward()
+    assert model.logit.grad is not None and torch.isfinite(model.logit.grad)
