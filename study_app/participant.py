@@ -1,0 +1,568 @@
+"""A person in a browser tab as a `Participant` of the one step loop.
+
+``BrowserParticipant`` implements ``assistant.base.Participant`` (``reset``, ``act``,
+``answer_task``) plus the session hooks the runner calls between episodes
+(``show_instructions``, ``answer_questionnaire``, ``show_progress``, ``show_message``,
+``show_closing``). Its methods are called from the runner's thread and block there; the
+browser's events arrive on viser's callback threads and are handed over under one
+condition variable per participant (viser runs callbacks concurrently, see the notes).
+
+A participant outlives its tab: the server attaches whichever tab says hello with its pid.
+When the tab goes away, blocked calls wait ``reconnect_grace_s`` for the same pid to come
+back (real-time play pauses meanwhile) and then raise `ParticipantDisconnected`, so the
+runner keeps the partial episode instead of hanging. With a grace of 0 they raise at once.
+A tab that comes back within the grace continues the very call that was waiting: the page
+or frame is drawn again and no step is lost.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import deque
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from study_app import pages
+from study_app.frames import StepTiming, encode_frame
+from study_app.keys import GIF_1PX, BrowserEvent, HeldKeys, KeyEvent, capture_keys, keymap_of
+from study_app.status import LagWindow, StatusRegistry
+
+_UNSET: Any = object()
+
+
+class ParticipantDisconnected(ConnectionError):
+    """The participant's tab closed (or lost its connection) and did not come back in time.
+
+    ``during`` names the call that was waiting (``act``, ``answer_task``, ...). Whatever the
+    runner already stored is complete up to the last step that returned.
+    """
+
+    def __init__(self, pid: str, during: str, message: str | None = None):
+        self.pid = pid
+        self.during = during
+        super().__init__(message or f"participant {pid!r} disconnected while the study waited in {during}()")
+
+
+class ParticipantAborted(ParticipantDisconnected):
+    """The experimenter aborted this participant (a kind of disconnect: stop, keep the data)."""
+
+    def __init__(self, pid: str, during: str):
+        super().__init__(pid, during, f"participant {pid!r} was aborted by the experimenter during {during}()")
+
+
+def _question_parts(question: Any) -> tuple[str, str, list[tuple[Any, str]]]:
+    """(title, prompt, [(value, label)]) of a task question.
+
+    Accepted: an object or dict with ``prompt`` (or ``text``), ``options`` and optional
+    ``title``; options a sequence of values, of (value, label) pairs, or a dict value -> label.
+    """
+    get = (lambda k, d=None: question.get(k, d)) if isinstance(question, dict) else (
+        lambda k, d=None: getattr(question, k, d))
+    prompt = get("prompt") or get("text") or "What was your task?"
+    title = get("title") or "Question"
+    raw = get("options")
+    if raw is None:
+        raise ValueError("a task question needs options")
+    if isinstance(raw, dict):
+        opts = [(v, str(lbl)) for v, lbl in raw.items()]
+    else:
+        opts = []
+        for o in raw:
+            if isinstance(o, (tuple, list)) and len(o) == 2:
+                opts.append((o[0], str(o[1])))
+            else:
+                opts.append((o, str(o)))
+    if len(opts) < 2:
+        raise ValueError("a task question needs at least two options")
+    return str(title), str(prompt), opts
+
+
+class BrowserParticipant:
+    """One participant (one pid) seen through whichever browser tab is attached.
+
+    - ``controls``: the domain's ``Controls`` (keys, legend, realtime, rate_hz, idle_action).
+    - ``screen(shown) -> RGB uint8``: draws a shown observation; or ``screen_for_task(task)``
+      returning such a function at each ``reset`` (gridnav's screen depends on the goal).
+    - ``max_steps``: for "step 5 of 25" / "12 s left" (None: the count alone).
+    - ``label``: shown above the frame (e.g. "Episode 2 of 6").
+    - ``start_on_key``: real-time episodes wait for a first key press ("press a key to
+      start") and again after any pause.
+    - ``accept_stale_presses``: turn-based presses made on an older frame count too
+      (default: ignored, so a double press is one action on what was seen).
+    - ``min_dwell_s``: clicks on a page earlier than this after it was drawn are ignored
+      (a double click on "Continue" does not skip the next page).
+    """
+
+    def __init__(self, pid: str, *, registry: StatusRegistry | None = None, title: str = "Study",
+                 controls=None, screen: Callable[[Any], np.ndarray] | None = None,
+                 screen_for_task: Callable[[Any], Callable[[Any], np.ndarray]] | None = None,
+                 max_steps: int | None = None, label: str = "", image_format: str | None = None,
+                 reconnect_grace_s: float = 0.0, min_dwell_s: float = 0.4, start_on_key: bool = True,
+                 accept_stale_presses: bool = False):
+        self.pid = pid
+        self.registry = registry
+        self.title = title
+        self.reconnect_grace_s = float(reconnect_grace_s)
+        self.min_dwell_s = float(min_dwell_s)
+        self.start_on_key = start_on_key
+        self.accept_stale_presses = accept_stale_presses
+        self._cv = threading.Condition(threading.RLock())
+        self._view = None
+        self._lost_at: float | None = None
+        self._visible = True
+        self._aborted = False
+        self._exp_paused = False
+        self._started = threading.Event()
+        self._held = HeldKeys()
+        self._presses: deque[KeyEvent] = deque(maxlen=256)
+        self._key_log: list[KeyEvent] = []
+        self._ui: deque[BrowserEvent] = deque(maxlen=64)
+        self._rid = 0
+        self._page: tuple[str, Callable[[], str], tuple[str, ...]] | None = None
+        self._progress: tuple[int | None, int | None, str] = (None, None, "")
+        self._fid = 0  # frame ids grow over the whole session
+        self._fid_step: dict[int, int] = {}
+        self._frame_url = GIF_1PX
+        self._status_text = ""
+        self._banner: str | None = None
+        self._gate_since: float | None = None
+        self._lag = LagWindow()
+        self._t = 0
+        self.task: Any = None
+        self.timings: list[StepTiming] = []
+        self.controls = None
+        self._keymap: dict[str, Any] = {}
+        self._capture: list[str] = []
+        self._screen = screen
+        self._screen_for_task = screen_for_task
+        self.max_steps = max_steps
+        self.label = label
+        self.image_format = image_format
+        if controls is not None:
+            self.configure(controls=controls)
+
+    # -- configuration --------------------------------------------------------------------
+    def configure(self, *, controls=_UNSET, screen=_UNSET, screen_for_task=_UNSET, max_steps=_UNSET,
+                  label=_UNSET, image_format=_UNSET) -> None:
+        """Set what the next episodes use (any subset); the runner calls this per episode."""
+        with self._cv:
+            if controls is not _UNSET:
+                self.controls = controls
+                self._keymap = keymap_of(controls)
+                self._capture = capture_keys(self._keymap)
+            if screen is not _UNSET:
+                self._screen = screen
+            if screen_for_task is not _UNSET:
+                self._screen_for_task = screen_for_task
+            if max_steps is not _UNSET:
+                self.max_steps = max_steps
+            if label is not _UNSET:
+                self.label = label
+            if image_format is not _UNSET:
+                self.image_format = image_format
+
+    @property
+    def realtime(self) -> bool:
+        return bool(self.controls is not None and self.controls.realtime)
+
+    @property
+    def connected(self) -> bool:
+        with self._cv:
+            return self._view is not None
+
+    @property
+    def visible(self) -> bool:
+        with self._cv:
+            return self._view is not None and self._visible
+
+    @property
+    def frame_id(self) -> int:
+        """Id of the last frame sent (0: none yet); the next frame gets this + 1."""
+        with self._cv:
+            return self._fid
+
+    @property
+    def page_id(self) -> str | None:
+        """What the participant's tab shows: task, instructions, answer_task, ..., or None."""
+        with self._cv:
+            return self._page[0] if self._page else None
+
+    @property
+    def held_keys(self) -> tuple[str, ...]:
+        with self._cv:
+            return self._held.keys
+
+    @property
+    def last_timing(self) -> StepTiming | None:
+        return self.timings[-1] if self.timings else None
+
+    def timing_measure(self, info: dict, next_info: dict, participant: Any = None) -> dict:
+        """A ``measure`` for ``run_episode``: this step's frame-sent time and lag in steps."""
+        return self.timings[-1].measures() if self.timings else {}
+
+    # -- the Participant protocol ---------------------------------------------------------
+    def reset(self, task: Any) -> None:
+        """A new episode: ``task`` is what the participant was told (gridnav: the goal pose)."""
+        if self.controls is None:
+            raise RuntimeError("BrowserParticipant.configure(controls=...) before the first episode")
+        with self._cv:
+            self.task = task
+            if self._screen_for_task is not None:
+                self._screen = self._screen_for_task(task)
+            if self._screen is None:
+                raise RuntimeError("BrowserParticipant needs a screen (or screen_for_task) to draw frames")
+            self._t = 0
+            self.timings = []
+            self._fid_step = {}
+            self._held.release_all()
+            self._presses.clear()
+            self._key_log = []
+            self._banner = None
+            self._gate_since = time.monotonic() if (self.realtime and self.start_on_key) else None
+            self._status(page="task", step="")
+
+    def act(self, shown: Any) -> Any:
+        """Show ``shown``; turn-based: block until a task key is pressed on this frame and
+        return its action; real-time: return the action of the keys held right now."""
+        t = self._t
+        url, nbytes, enc_ms = encode_frame(self._screen(shown), self._format())
+        with self._cv:
+            self._require_view("act")
+            fid = self._show_frame(url, t)
+            timing = StepTiming(t=t, frame=fid, frame_sent=time.time(), encode_ms=enc_ms, frame_bytes=nbytes)
+            t0 = time.monotonic()
+            if self.realtime:
+                timing.paused_s = self._wait_until_playing("act")
+                action = self._held.action(self._keymap, self.controls.idle_action)
+                events, self._key_log = self._key_log, []
+                self._presses.clear()
+                timing.key_events = len(events)
+                if events:
+                    timing.lag_steps = self._lag_of(events[-1], t)
+            else:
+                press, stale, paused = self._wait_for_press(fid)
+                action = self._keymap[press.key]
+                timing.stale_presses, timing.paused_s = stale, paused
+                timing.key_events = 1
+                timing.lag_steps = self._lag_of(press, t)
+                self._key_log = []
+            timing.wait_ms = (time.monotonic() - t0) * 1000.0
+            timing.action = action
+            self.timings.append(timing)
+            self._t = t + 1
+            med = self._lag.add(timing.lag_steps) if timing.lag_steps is not None else self._lag.median()
+            self._status(step=self._step_text(t), lag_steps=med)
+            return action
+
+    def answer_task(self, question: Any = None) -> Any:
+        """Ask the end-of-episode task question (multiple choice), block, return the chosen
+        option's value. ``None``: nothing to ask, the task given at ``reset`` is returned."""
+        if question is None:
+            return self.task
+        title, prompt, opts = _question_parts(question)
+        labels = [lbl for _, lbl in opts]
+        idx = self._form("answer_task", title, "", [prompt], labels, kind="choice")
+        return opts[idx[0]][0]
+
+    # -- session hooks ------------------------------------------------------------------------
+    def show_instructions(self, text: str, *, title: str = "Instructions", button: str = "Continue") -> None:
+        """Show the instructions; block until the participant clicks ``button``."""
+        with self._cv:
+            rid = self._new_rid("i")
+            shown_at = self._show("instructions", lambda: pages.instructions_body(rid, title, text, button))
+            self._await_ui({rid}, "show_instructions", shown_at)
+
+    def answer_questionnaire(self, title: str, items: Sequence[str], scale: int = 7, *,
+                             anchors: tuple[str, str] = ("Strongly disagree", "Strongly agree"),
+                             intro: str = "") -> list[int]:
+        """A Likert questionnaire: every item needs an answer, then a confirm step. Returns
+        one int in 1..scale per item."""
+        if scale < 2:
+            raise ValueError("a Likert scale needs at least 2 points")
+        if not items:
+            return []
+        intro = intro or f"For each statement, choose from 1 ({anchors[0]}) to {scale} ({anchors[1]})."
+        idx = self._form("answer_questionnaire", title, intro, list(items), [str(i + 1) for i in range(scale)],
+                         kind="likert", anchors=anchors)
+        return [i + 1 for i in idx]
+
+    def show_progress(self, done: int, total: int, label: str = "") -> None:
+        """The session progress bar in the header (does not block)."""
+        with self._cv:
+            self._progress = (int(done), int(total), label)
+            if self._view is not None:
+                self._view.set_header(done, total, label, title=self.title)
+
+    def show_message(self, text: str, *, title: str = "Please wait") -> None:
+        """An interstitial page (e.g. while the assistant retrains); does not block."""
+        with self._cv:
+            self._show("message", lambda: pages.message_body(title, text))
+
+    def show_closing(self, text: str, *, title: str = "Thank you") -> None:
+        """The closing page; does not block."""
+        with self._cv:
+            self._show("closing", lambda: pages.message_body(title, text))
+
+    def wait_for_start(self, timeout: float | None = None) -> bool:
+        """Block until the experimenter presses Start for this participant (True) or timeout."""
+        return self._started.wait(timeout)
+
+    # -- experimenter commands ----------------------------------------------------------------
+    def pause(self) -> None:
+        """Hold real-time play (and turn-based presses) until ``resume``."""
+        with self._cv:
+            self._exp_paused = True
+            self._status(paused=True)
+            self._cv.notify_all()
+
+    def resume(self) -> None:
+        with self._cv:
+            self._exp_paused = False
+            self._status(paused=False)
+            self._cv.notify_all()
+
+    def abort(self) -> None:
+        """End this participant's session: blocked and later calls raise `ParticipantAborted`."""
+        with self._cv:
+            self._aborted = True
+            self._show("aborted", lambda: pages.message_body("Session ended", "The session has ended. Thank you for taking part."))
+            self._status(note="aborted")
+            self._cv.notify_all()
+
+    def start(self) -> None:
+        self._started.set()
+
+    # -- the tab (called by StudyServer) ------------------------------------------------------
+    def attach(self, view) -> None:
+        """A tab said hello with this pid: draw the current state there."""
+        with self._cv:
+            self._view = view
+            self._lost_at = None
+            self._visible = True
+            self._held.release_all()
+            done, total, label = self._progress
+            view.set_header(done, total, label, title=self.title)
+            self._render_page()
+            if self._page and self._page[0] == "task":
+                view.push_frame(self._frame_url, self._fid, self._status_text)
+            self._status(connection="connected")
+            self._cv.notify_all()
+
+    def detach(self, view, reason: str = "disconnected") -> None:
+        """The tab closed (or another tab took over): release everything, wake blocked calls."""
+        with self._cv:
+            if view is not self._view:
+                return
+            self._view = None
+            self._lost_at = time.monotonic()
+            self._held.release_all()
+            if self.realtime and self.start_on_key and self._page and self._page[0] == "task":
+                self._gate_since = time.monotonic()
+            self._status(connection=reason)
+            self._cv.notify_all()
+
+    def handle_events(self, view, events: list) -> None:
+        """Events from the attached tab's channel (viser callback thread)."""
+        with self._cv:
+            if view is not self._view:
+                return
+            for ev in events:
+                if isinstance(ev, KeyEvent):
+                    if ev.key not in self._capture:
+                        continue
+                    if ev.down:
+                        if self._held.press(ev.key, ev.frame):
+                            self._presses.append(ev)
+                            self._key_log.append(ev)
+                    elif self._held.release(ev.key):
+                        self._key_log.append(ev)
+                elif ev.kind == "blur":
+                    self._held.release_all()
+                elif ev.kind == "hidden":
+                    self._held.release_all()
+                    self._visible = False
+                    if self.realtime and self.start_on_key and self._page and self._page[0] == "task":
+                        self._gate_since = time.monotonic()
+                    self._status(connection="hidden")
+                elif ev.kind == "visible":
+                    self._visible = True
+                    self._status(connection="connected")
+                elif ev.kind == "hb":
+                    f = ev.data.get("f")
+                    behind = self._fid - int(f) if isinstance(f, int) and f >= 0 and self._page and self._page[0] == "task" else None
+                    fps = ev.data.get("fps")
+                    self._status(frames_behind=behind, browser_fps=int(fps) if isinstance(fps, int) else None)
+                elif ev.kind == "ui":
+                    self._ui.append(ev)
+            self._cv.notify_all()
+
+    # -- internals (called with self._cv held) ------------------------------------------------
+    def _format(self) -> str:
+        return self.image_format or ("jpeg" if self.realtime else "png")
+
+    def _status(self, **fields) -> None:
+        if self.registry is not None:
+            self.registry.update(self.pid, **fields)
+
+    def _new_rid(self, kind: str) -> str:
+        self._rid += 1
+        return f"{kind}{self._rid}"
+
+    def _show(self, page_id: str, render: Callable[[], str], keys: Sequence[str] = ()) -> float:
+        self._page = (page_id, render, tuple(keys))
+        self._ui.clear()
+        self._render_page()
+        self._status(page=page_id)
+        return time.monotonic()
+
+    def _render_page(self) -> None:
+        if self._view is not None and self._page is not None:
+            page_id, render, keys = self._page
+            self._view.set_page(render(), keys=keys, page_id=page_id)
+
+    def _step_text(self, t: int) -> str:
+        if self.realtime and self.max_steps and self.controls.rate_hz:
+            return f"{max(0.0, (self.max_steps - t) / self.controls.rate_hz):.0f} s left"
+        if self.max_steps:
+            return f"step {t + 1} of {self.max_steps}"
+        return f"step {t + 1}"
+
+    def _show_frame(self, url: str, t: int) -> int:
+        self._fid += 1
+        fid = self._fid
+        self._fid_step[fid] = t
+        self._frame_url = url
+        step = self._step_text(t)
+        self._status_text = f"{self.label}  ·  {step[0].upper()}{step[1:]}" if self.label else step[0].upper() + step[1:]
+        if self._page is None or self._page[0] != "task":
+            self._show_task_page()
+        if self._view is not None:
+            self._view.push_frame(url, fid, self._status_text)
+        return fid
+
+    def _show_task_page(self) -> None:
+        legend = dict(self.controls.legend) if self.controls is not None else {}
+
+        def render() -> str:
+            return pages.task_body(self._status_text, legend, self._frame_url, self._banner)
+
+        self._show("task", render, keys=self._capture)
+
+    def _set_banner(self, text: str | None) -> None:
+        if text != self._banner:
+            self._banner = text
+            self._render_page()
+            if self._view is not None:
+                self._view.push_frame(self._frame_url, self._fid, self._status_text)
+
+    def _lag_of(self, ev: KeyEvent, t: int) -> int | None:
+        step = self._fid_step.get(ev.frame)
+        return None if step is None else t - step
+
+    def _require_view(self, during: str) -> float:
+        """Raise if aborted; if no tab is attached, wait up to the grace for one. Seconds waited."""
+        if self._aborted:
+            raise ParticipantAborted(self.pid, during)
+        if self._view is not None:
+            return 0.0
+        t0 = time.monotonic()
+        deadline = (self._lost_at if self._lost_at is not None else t0) + self.reconnect_grace_s
+        while self._view is None:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise ParticipantDisconnected(self.pid, during)
+            self._cv.wait(min(remaining, 0.5))
+            if self._aborted:
+                raise ParticipantAborted(self.pid, during)
+        return time.monotonic() - t0
+
+    def _wait_until_playing(self, during: str) -> float:
+        """Real-time: hold while the tab is hidden, gone (within the grace) or paused by the
+        experimenter; then, if armed, wait for a fresh key press. Seconds spent waiting."""
+        t0 = time.monotonic()
+        while True:
+            self._require_view(during)
+            if self._exp_paused:
+                self._set_banner("Paused by the experimenter")
+                if self.start_on_key and self._gate_since is None:
+                    self._gate_since = time.monotonic()
+            elif not self._visible:
+                self._set_banner("Paused")
+            elif self._gate_since is not None:
+                first = self._gate_since is not None and not self.timings
+                self._set_banner("Press a key to start" if first else "Press a key to continue")
+                if any(p.received >= self._gate_since and p.key in self._keymap for p in self._presses):
+                    self._gate_since = None
+                    self._set_banner(None)
+                    return time.monotonic() - t0 if self.timings else 0.0
+            else:
+                self._set_banner(None)
+                return time.monotonic() - t0
+            self._cv.wait(0.25)
+
+    def _wait_for_press(self, fid: int) -> tuple[KeyEvent, int, float]:
+        """Turn-based: the first task-key press made on frame ``fid`` (press, stale, paused s)."""
+        stale = 0
+        paused = 0.0
+        while True:
+            paused += self._require_view("act")
+            if self._exp_paused:
+                p0 = time.monotonic()
+                self._set_banner("Paused by the experimenter")
+                while self._exp_paused and not self._aborted and self._view is not None:
+                    self._cv.wait(0.25)
+                self._set_banner(None)
+                self._presses.clear()
+                paused += time.monotonic() - p0
+                continue
+            while self._presses:
+                p = self._presses.popleft()
+                if p.key not in self._keymap:
+                    continue
+                if p.frame == fid or self.accept_stale_presses:
+                    return p, stale, paused
+                stale += 1
+            self._cv.wait(0.5)
+
+    def _await_ui(self, rids: set[str], during: str, shown_at: float) -> BrowserEvent:
+        while True:
+            self._require_view(during)
+            while self._ui:
+                ev = self._ui.popleft()
+                if ev.data.get("r") in rids and ev.received - shown_at >= self.min_dwell_s:
+                    return ev
+            self._cv.wait(0.5)
+
+    def _form(self, during: str, title: str, intro: str, items: list[str], options: list[str], *,
+              kind: str, anchors: tuple[str, str] | None = None) -> list[int]:
+        """Run a form until every item has an answer and the participant confirms. Option indices."""
+        n, k = len(items), len(options)
+        values: list[int | None] = [None] * n
+        missing: list[int] = []
+        with self._cv:
+            while True:
+                rid = self._new_rid("f")
+                vals, miss = list(values), list(missing)
+                shown_at = self._show(during, lambda: pages.form_body(
+                    rid, title, intro, items, options, vals, miss, kind=kind, anchors=anchors))
+                ev = self._await_ui({rid}, during, shown_at)
+                if ev.data.get("a") != "submit":
+                    continue
+                raw = ev.data.get("v")
+                raw = raw if isinstance(raw, list) else []
+                values = [int(v) if isinstance(v, int) and 0 <= v < k else None
+                          for v in (raw + [None] * n)[:n]]
+                missing = [i for i, v in enumerate(values) if v is None]
+                if missing:
+                    continue
+                rid2 = self._new_rid("c")
+                rows = [(items[i], options[v] + (f" ({anchors[0]})" if anchors and v == 0 else "")
+                         + (f" ({anchors[1]})" if anchors and v == k - 1 else ""))
+                        for i, v in enumerate(values)]
+                shown_at = self._show(during + "_confirm", lambda: pages.confirm_body(rid2, title, rows))
+                ev = self._await_ui({rid2}, during, shown_at)
+                if ev.data.get("a") == "confirm":
+                    self._show("message", lambda: pages.message_body("Thank you", "Your answers were saved."))
+                    return [int(v) for v in values]

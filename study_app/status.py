@@ -1,0 +1,178 @@
+"""The experimenter view's data: a small thread-safe registry the runner and the app update.
+
+The runner writes what only it knows (block, condition, episode), the browser path writes
+what only it knows (connection, step, lag, browser fps), the retraining code writes its
+progress and each new user-model version. The experimenter view only reads snapshots and
+sends commands back through ``command``. Nothing in here is global: one registry per
+``StudyServer``.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Callable
+
+COMMANDS = ("start", "pause", "resume", "abort")
+
+
+@dataclass(frozen=True)
+class ParticipantStatus:
+    pid: str
+    block: str = ""
+    condition: str = ""
+    episode: str = ""  # e.g. "3/12" or "practice 1"
+    step: str = ""  # e.g. "14/25" or "6.2 s left"
+    page: str = ""  # what the tab shows: task, instructions, questionnaire, ...
+    connection: str = "waiting"  # connected, hidden, disconnected, replaced, waiting
+    paused: bool = False
+    lag_steps: float | None = None  # median lag in steps of the recent actions
+    frames_behind: int | None = None  # server's newest frame minus the one on screen (heartbeat)
+    browser_fps: int | None = None  # frames the browser showed in its last second
+    note: str = ""
+    updated: float = 0.0  # time.time() of the last update
+
+
+@dataclass(frozen=True)
+class ParamVersion:
+    version: int
+    params: dict
+    note: str = ""
+    at: float = 0.0
+
+
+@dataclass
+class Training:
+    fraction: float | None = None  # None: not training
+    label: str = ""
+
+
+class StatusRegistry:
+    """Thread-safe registry of participant statuses, retraining progress and parameter history."""
+
+    def __init__(self):
+        self._lock = threading.Condition()
+        self._status: dict[str, ParticipantStatus] = {}
+        self._training = Training()
+        self._params: list[ParamVersion] = []
+        self._version = 0
+        self._listeners: list[Callable[[str, str], None]] = []
+        self._download: Callable[[], tuple[str, bytes]] | None = None
+
+    # -- participants -----------------------------------------------------------------
+    def update(self, pid: str, **changes: Any) -> ParticipantStatus:
+        """Set some fields of ``pid``'s status (created on first use); unknown names raise."""
+        names = {f.name for f in fields(ParticipantStatus)} - {"pid", "updated"}
+        bad = set(changes) - names
+        if bad:
+            raise TypeError(f"unknown status field(s) {sorted(bad)}; known: {sorted(names)}")
+        with self._lock:
+            old = self._status.get(pid) or ParticipantStatus(pid=pid)
+            if all(getattr(old, k) == v for k, v in changes.items()) and pid in self._status:
+                return old
+            new = replace(old, updated=time.time(), **changes)
+            self._status[pid] = new
+            self._bump()
+            return new
+
+    def get(self, pid: str) -> ParticipantStatus | None:
+        with self._lock:
+            return self._status.get(pid)
+
+    def remove(self, pid: str) -> None:
+        with self._lock:
+            if self._status.pop(pid, None) is not None:
+                self._bump()
+
+    def snapshot(self) -> list[ParticipantStatus]:
+        """All statuses, sorted by pid."""
+        with self._lock:
+            return [self._status[k] for k in sorted(self._status)]
+
+    # -- retraining and user-model versions -------------------------------------------
+    def set_training(self, fraction: float | None, label: str = "") -> None:
+        """Retraining progress in [0, 1]; None when not training."""
+        with self._lock:
+            f = None if fraction is None else min(1.0, max(0.0, float(fraction)))
+            self._training = Training(f, label)
+            self._bump()
+
+    @property
+    def training(self) -> Training:
+        with self._lock:
+            return Training(self._training.fraction, self._training.label)
+
+    def add_params(self, version: int, params: dict, note: str = "") -> None:
+        with self._lock:
+            self._params.append(ParamVersion(int(version), dict(params), note, time.time()))
+            self._bump()
+
+    @property
+    def param_history(self) -> list[ParamVersion]:
+        with self._lock:
+            return list(self._params)
+
+    # -- downloads ----------------------------------------------------------------------
+    def set_download(self, provider: Callable[[], tuple[str, bytes]] | None) -> None:
+        """``provider() -> (filename, bytes)``: what the experimenter's download button sends."""
+        with self._lock:
+            self._download = provider
+            self._bump()
+
+    @property
+    def download(self) -> Callable[[], tuple[str, bytes]] | None:
+        with self._lock:
+            return self._download
+
+    # -- commands from the experimenter view ------------------------------------------
+    def on_command(self, callback: Callable[[str, str], None]) -> Callable[[str, str], None]:
+        """``callback(pid, command)`` for each experimenter command (start/pause/resume/abort)."""
+        with self._lock:
+            self._listeners.append(callback)
+        return callback
+
+    def command(self, pid: str, command: str) -> None:
+        if command not in COMMANDS:
+            raise ValueError(f"unknown command {command!r}; known: {COMMANDS}")
+        with self._lock:
+            listeners = list(self._listeners)
+        for cb in listeners:
+            cb(pid, command)
+
+    # -- change notification ------------------------------------------------------------
+    @property
+    def version(self) -> int:
+        with self._lock:
+            return self._version
+
+    def wait_for_change(self, version: int, timeout: float | None = None) -> int:
+        """Block until the registry changes past ``version`` (or timeout); the new version."""
+        with self._lock:
+            self._lock.wait_for(lambda: self._version != version, timeout)
+            return self._version
+
+    def _bump(self) -> None:
+        self._version += 1
+        self._lock.notify_all()
+
+
+@dataclass
+class LagWindow:
+    """Median of the last ``n`` lags (the experimenter's lag column)."""
+
+    n: int = 40
+    values: list[int] = field(default_factory=list)
+
+    def add(self, lag: int) -> float:
+        self.values.append(lag)
+        if len(self.values) > self.n:
+            del self.values[0]
+        return self.median()
+
+    def median(self) -> float | None:
+        if not self.values:
+            return None
+        v = sorted(self.values)
+        m = len(v) // 2
+        return float(v[m]) if len(v) % 2 else (v[m - 1] + v[m]) / 2.0

@@ -1,0 +1,66 @@
+"""One browser tab: its channel and its four private layers (style, header, page, frame).
+
+Everything is created on ``client.gui``, so no other tab ever receives it. A ``ClientView``
+only draws; what is drawn is decided by the participant or experimenter it belongs to.
+Writes after a disconnect are skipped (viser would only warn).
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Callable, Sequence
+
+from study_app import pages
+from study_app.keys import Channel, Event, frame_html
+
+
+class ClientView:
+    def __init__(self, client, title: str, handler: Callable[["ClientView", list[Event]], None]):
+        self.client = client
+        self.client_id = client.client_id
+        self.title = title
+        self.role = "unknown"  # unknown, pending (asked for an id), participant, experimenter, invalid, replaced
+        self.pid: str | None = None
+        self.connected = True
+        self.url: str | None = None  # replaceState'd into every page (a typed-in pid survives a reload)
+        self._lock = threading.RLock()
+        self._frame_count = 0
+        gui = client.gui
+        self.channel = Channel(gui, lambda events: handler(self, events))
+        self.nonce = self.channel.nonce
+        self._base = gui.add_html(pages.base_html(self.nonce, title))
+        self._header = gui.add_html(pages.header_html(title))
+        self._page = gui.add_html(pages.page(self.nonce, 0, pages.message_body("Connecting", "One moment, please.")))
+        self._frame = gui.add_html("")
+
+    @property
+    def ack(self) -> int:
+        return self.channel.last_seq
+
+    def set_header(self, done: int | None = None, total: int | None = None, label: str = "",
+                   title: str | None = None) -> None:
+        with self._lock:
+            if self.connected:
+                self._header.content = pages.header_html(title or self.title, done, total, label)
+
+    def set_page(self, body: str, *, keys: Sequence[str] = (), url: str | None = None, page_id: str = "") -> None:
+        with self._lock:
+            if self.connected:
+                self._page.content = pages.page(self.nonce, self.ack, body, keys=keys, url=url or self.url,
+                                                page_id=page_id)
+                self.client.flush()
+
+    def push_frame(self, data_url: str, frame_id: int, status: str | None) -> None:
+        with self._lock:
+            if self.connected:
+                self._frame.content = frame_html(data_url, frame_id, self.ack, status)
+                self.client.flush()
+
+    def send_file(self, filename: str, content: bytes) -> None:
+        with self._lock:
+            if self.connected:
+                self.client.send_file_download(filename, content)
+
+    def close(self) -> None:
+        with self._lock:
+            self.connected = False

@@ -1,0 +1,82 @@
+"""Real-browser fixtures: a StudyServer on a free port and headless Debian Chromium.
+
+Chromium is looked for at /usr/bin/chromium (Debian's package; ``scripts/test.sh`` installs
+it when run as root). Without it every test here is skipped with a message saying so.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if "browser" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.browser)
+
+
+@pytest.fixture(scope="session")
+def browser():
+    if not os.access(CHROMIUM, os.X_OK):
+        pytest.skip(f"Debian Chromium not found at {CHROMIUM} (apt-get install chromium); browser tests skipped")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.skip("playwright for Python is not installed; browser tests skipped")
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def server():
+    from study_app.server import StudyServer
+
+    s = StudyServer("127.0.0.1", 0, participant_options={"min_dwell_s": 0.0}, refresh_s=0.1)
+    yield s
+    s.stop()
+
+
+@pytest.fixture
+def open_tab(browser, server):
+    """``open_tab(query="?pid=p1") -> page``, each in its own browser context (own cookies,
+    own storage: like two people on two machines). Waits until our page layer is up."""
+    contexts = []
+
+    def open_(query: str = "", *, width: int = 1000, height: int = 760):
+        ctx = browser.new_context(viewport={"width": width, "height": height})
+        contexts.append(ctx)
+        page = ctx.new_page()
+        page.goto(server.url + query)
+        page.wait_for_function("window.__ase !== undefined && window.__ase.el !== null", timeout=20000)
+        return page
+
+    yield open_
+    for ctx in contexts:
+        try:
+            ctx.close()
+        except Exception:
+            pass
+
+
+@pytest.fixture
+def pool():
+    ex = ThreadPoolExecutor(max_workers=4)
+    yield ex
+    ex.shutdown(wait=False, cancel_futures=True)
+
+
+@pytest.fixture
+def artifacts() -> Path:
+    ARTIFACTS.mkdir(exist_ok=True)
+    return ARTIFACTS
