@@ -36,3 +36,67 @@ class Domain:
     simulate: Callable[[argparse.Namespace], dict]
     format_simulation: Callable[[dict], str]
     extras: dict = field(default_factory=dict)
+    study: "StudySupport | None" = None  # None: the domain cannot run in a study yet
+
+
+@dataclass(frozen=True)
+class Demo:
+    """One finished episode as user-model training data: what was shown, what was done, the stated task."""
+
+    shown: list
+    actions: list
+    task: Any
+
+
+@dataclass(frozen=True)
+class TaskQuestion:
+    """The end-of-episode question: "what task were you doing?" as a multiple choice."""
+
+    prompt: str
+    options: tuple[str, ...]
+    values: tuple  # the task each option stands for
+
+    def task_for(self, answer: int) -> Any:
+        if not 0 <= int(answer) < len(self.options):
+            raise ValueError(f"answer {answer!r} is not one of the {len(self.options)} options")
+        return self.values[int(answer)]
+
+    def index_of(self, task: Any) -> int:
+        return self.values.index(task)
+
+
+class Screen:
+    """Draws the participant's view of one episode; domains subclass it."""
+
+    def reset(self, task: Any) -> None:
+        self.task = task
+
+    def frame(self, shown: Any):
+        """RGB uint8 array for the observation being shown."""
+        raise NotImplementedError
+
+    def observe_action(self, action: Any) -> None:
+        """The participant acted (screens with history, e.g. practice shading, use this)."""
+
+
+@dataclass(frozen=True)
+class StudySupport:
+    """What a study session (sessions/, study_app/) needs from a domain.
+
+    - ``make_assistant(condition, rng, user_model_params, options)``: a fresh assistant for
+      one episode; ``user_model_params`` is a stored model version (None: the initial model).
+      It must be deterministic given ``rng``, so replay reproduces every shown observation.
+    - ``fit_user_model(demos, options, seed)`` -> ``{"params": dict, "losses": [float]}``.
+    - ``make_participant(rng, options)``: a simulated participant for dry runs.
+    - ``task_question(task, rng)``: the end-of-episode question for a task.
+    - ``make_screen(options, practice)``: a `Screen` for the browser.
+    - ``measure(info_t, next_info, participant)``: per-step dependent measures.
+    """
+
+    make_assistant: Callable[..., Any]
+    fit_user_model: Callable[..., dict]
+    make_participant: Callable[..., Any]
+    task_question: Callable[..., TaskQuestion]
+    make_screen: Callable[..., Screen]
+    measure: Callable[..., dict] | None = None
+    learning_conditions: tuple[str, ...] = ("ase",)
