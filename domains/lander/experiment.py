@@ -74,14 +74,15 @@ class ExperimentResult:
             conds[c] = {"n": len(eps)}
             for k in MEASURES:
                 conds[c][k], conds[c][f"{k}_se"] = mean_se([e[k] for e in eps])
-        paired = stats.ttest_rel([e["tilt_mean"] for e in self.episodes["ase"]], [e["tilt_mean"] for e in self.episodes["unassisted"]])
+        ase, una = ([e["tilt_mean"] for e in self.episodes[c]] for c in ("ase", "unassisted"))
+        p = float(stats.ttest_rel(ase, una).pvalue) if len(ase) > 1 and len(ase) == len(una) else float("nan")
         return {
             "user": self.user,
             "conditions": conds,
             "theta_hat": self.theta_hat,
             "exaggeration": self.exaggeration,
             "shown_at_level": self.shown_at_level,
-            "tilt_mean_paired_p": float(paired.pvalue) if len(self.episodes["ase"]) > 1 else float("nan"),
+            "tilt_mean_paired_p": p,  # paired t-test over episodes (same starts), two-sided
             "theta_history": self.theta_history,
         }
 
