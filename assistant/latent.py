@@ -10,7 +10,7 @@ What is generic here (no domain is named):
 
 - `NumpyLSTM`: an inference-only copy of a one-layer ``torch.nn.LSTM``; one step over a
   batch of K candidates is a couple of small matrix products, far cheaper per step than
-  calling torch.
+  calling torch. Its belief mean is h, or a readout of h.
 - `LatentSynthesisAssistant`: the greedy chooser. The domain says what the candidates are
   (e.g. the rows not shown yet) and what the assistant's full observation is (the sequence
   the target latent is computed from).
@@ -47,21 +47,20 @@ def _sigmoid(x: np.ndarray) -> np.ndarray:
 class NumpyLSTM:
     """A one-layer LSTM for inference in numpy (float64), weights copied from ``torch.nn.LSTM``.
 
-    States are ``(h, c)``, each [K, H]. ``latent`` picks what counts as the belief mean:
-    ``"h"`` (the hidden state, the default) or ``"hc"`` (both, concatenated).
+    States are ``(h, c)``, each [K, H]. The belief mean of a state is its hidden state h,
+    or ``readout(h)`` when a readout is given (e.g. a policy head's answer distribution:
+    see `RNNUserModel.latent_model`).
     """
 
-    def __init__(self, lstm: nn.LSTM, latent: str = "h"):
+    def __init__(self, lstm: nn.LSTM, readout: Callable[[np.ndarray], np.ndarray] | None = None):
         if lstm.num_layers != 1 or lstm.bidirectional:
             raise ValueError("NumpyLSTM supports one unidirectional layer")
-        if latent not in ("h", "hc"):
-            raise ValueError(f"latent must be 'h' or 'hc', not {latent!r}")
         sd = {k: v.detach().double().cpu().numpy() for k, v in lstm.state_dict().items()}
         self.w_ih = sd["weight_ih_l0"].T.copy()  # [D, 4H]
         self.w_hh = sd["weight_hh_l0"].T.copy()  # [H, 4H]
         self.bias = sd.get("bias_ih_l0", 0.0) + sd.get("bias_hh_l0", 0.0)
         self.hidden = lstm.hidden_size
-        self.latent = latent
+        self.readout = readout
 
     def initial_state(self, batch: int = 1) -> tuple[np.ndarray, np.ndarray]:
         z = np.zeros((batch, self.hidden))
@@ -86,8 +85,7 @@ class NumpyLSTM:
 
     def mean(self, state: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
         """The belief mean(s) of a state, [K, d]."""
-        h, c = state
-        return h if self.latent == "h" else np.concatenate([h, c], axis=-1)
+        return state[0] if self.readout is None else self.readout(state[0])
 
     @staticmethod
     def take(state: tuple[np.ndarray, np.ndarray], k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -172,7 +170,7 @@ class LatentSynthesisAssistant(Assistant):
 class RNNUserModel(nn.Module):
     """f_theta: an LSTM over shown observations, with a linear policy head pi_theta over actions.
 
-    The belief mean is the LSTM state; the head turns it into action logits (Eq. 4 with the
+    The belief is the LSTM state; the head turns it into action logits (Eq. 4 with the
     policy learned end to end, as the paper did for MNIST).
     """
 
@@ -187,13 +185,36 @@ class RNNUserModel(nn.Module):
         out, _ = self.rnn(obs)
         return self.head(out)
 
-    def latent_model(self, latent: str = "h") -> NumpyLSTM:
-        return NumpyLSTM(self.rnn, latent=latent)
+    def latent_model(self, readout: str = "hidden") -> NumpyLSTM:
+        """Numpy copy for the step loop. ``readout``: what the belief mean is.
+
+        - ``"hidden"``: the LSTM hidden state (the paper's latent mean).
+        - ``"policy"``: the policy head's answer distribution softmax(head(h)). Only the
+          user's *actions* are observed, so only what the state says about actions is
+          identified by the fit; the geometry of h itself is not (two networks with the
+          same answers can have arbitrarily different hidden states). Reading the state out
+          through pi_theta makes the distance depend only on what was learned.
+        """
+        if readout == "hidden":
+            return NumpyLSTM(self.rnn)
+        if readout != "policy":
+            raise ValueError(f"readout must be 'hidden' or 'policy', not {readout!r}")
+        w = self.head.weight.detach().double().numpy().T.copy()
+        b = self.head.bias.detach().double().numpy().copy()
+
+        def policy(h: np.ndarray) -> np.ndarray:
+            z = h @ w + b
+            z = np.exp(z - z.max(axis=-1, keepdims=True))
+            return z / z.sum(axis=-1, keepdims=True)
+
+        return NumpyLSTM(self.rnn, readout=policy)
 
 
 @dataclass
 class SequenceDemo:
-    """One episode of D: what the user was shown [T, D] and the actions they took [T]."""
+    """One episode of D: what the user was shown [T, D] and the actions they took [T].
+
+    Episodes may differ in length (they are padded, and padded steps are ignored)."""
 
     observations: np.ndarray
     actions: np.ndarray
@@ -215,24 +236,41 @@ def fit_rnn_user_model(
     batch_size: int = 32,
     seed: int = 0,
     progress: Callable[[int, int], None] | None = None,
+    threads: int | None = 1,
 ) -> RNNFitResult:
     """Eq. 5 for f_theta: Adam on the mean negative log-likelihood of the user's actions.
 
     Warm-starts from the model's current weights (refits after each new episode continue
     from the last fit). Mini-batches of ``batch_size`` episodes drawn from all of D; every
-    step of an episode contributes p(a_t | o_0:t).
+    step of an episode contributes p(a_t | o_0:t). ``threads``: torch threads while fitting
+    (1 by default: for a network this small, a thread pool on a shared CPU mostly waits).
     """
     if not demos:
         return RNNFitResult()
-    obs = torch.as_tensor(np.stack([d.observations for d in demos]), dtype=torch.float32)
-    act = torch.as_tensor(np.stack([d.actions for d in demos]), dtype=torch.long)
+    horizon = max(len(d.actions) for d in demos)
+    obs = torch.zeros((len(demos), horizon, model.obs_dim), dtype=torch.float32)
+    act = torch.full((len(demos), horizon), -100, dtype=torch.long)  # -100: ignored by the loss
+    for i, d in enumerate(demos):
+        obs[i, : len(d.actions)] = torch.as_tensor(np.asarray(d.observations[: len(d.actions)]), dtype=torch.float32)
+        act[i, : len(d.actions)] = torch.as_tensor(np.asarray(d.actions), dtype=torch.long)
+    previous_threads = torch.get_num_threads()
+    if threads:
+        torch.set_num_threads(threads)
+    try:
+        return _fit(model, obs, act, iterations, lr, batch_size, seed, progress)
+    finally:
+        torch.set_num_threads(previous_threads)
+
+
+def _fit(model, obs, act, iterations, lr, batch_size, seed, progress) -> RNNFitResult:
+    n = len(obs)
     gen = torch.Generator().manual_seed(seed)
     opt = torch.optim.Adam(model.parameters(), lr=lr)
-    loss_fn = nn.CrossEntropyLoss()
+    loss_fn = nn.CrossEntropyLoss(ignore_index=-100)
     losses = []
     model.train()
     for it in range(iterations):
-        idx = torch.randint(len(demos), (min(batch_size, len(demos)),), generator=gen)
+        idx = torch.randint(n, (min(batch_size, n),), generator=gen)
         logits = model(obs[idx])
         loss = loss_fn(logits.reshape(-1, model.n_actions), act[idx].reshape(-1))
         opt.zero_grad()
@@ -243,12 +281,14 @@ def fit_rnn_user_model(
         if progress:
             progress(it + 1, iterations)
     model.eval()
-    return RNNFitResult(losses=losses, iterations=iterations, episodes=len(demos))
+    return RNNFitResult(losses=losses, iterations=iterations, episodes=n)
 
 
 class LearnedLatentASE(LatentSynthesisAssistant):
     """Algorithm 1 with the learned RNN user model: after each episode, add it to D and refit.
 
+    ``readout`` is passed to `RNNUserModel.latent_model` ("hidden": the paper's distance
+    between hidden states; "policy": between predicted answer distributions).
     ``refit_every`` refits once every that many new episodes (1 is Algorithm 1 as written;
     larger values batch the refits, as the paper's Q4 experiment did with 500 episodes).
     ``record`` adds episodes collected under other assistants (e.g. the initial random and
@@ -264,14 +304,14 @@ class LearnedLatentASE(LatentSynthesisAssistant):
         full_observation: FullObservationFn,
         rng: np.random.Generator,
         *,
-        latent: str = "h",
+        readout: str = "hidden",
         refit_every: int = 1,
         fit_kwargs: dict | None = None,
         name: str | None = None,
     ):
         self.net = copy.deepcopy(user_model)
-        self.latent = latent
-        super().__init__(self.net.latent_model(latent), candidates, full_observation, rng, name=name)
+        self.readout = readout
+        super().__init__(self.net.latent_model(readout), candidates, full_observation, rng, name=name)
         self.refit_every = max(1, int(refit_every))
         self.fit_kwargs = dict(fit_kwargs or {})
         self.dataset: list[SequenceDemo] = []
@@ -284,10 +324,10 @@ class LearnedLatentASE(LatentSynthesisAssistant):
 
     def refit(self, **overrides) -> RNNFitResult:
         kwargs = {**self.fit_kwargs, **overrides}
-        kwargs.setdefault("seed", len(self.fits))
+        kwargs["seed"] = int(kwargs.get("seed", 0)) + len(self.fits)  # a fresh mini-batch stream per refit
         result = fit_rnn_user_model(self.net, self.dataset, **kwargs)
         self.fits.append(result)
-        self.model = self.net.latent_model(self.latent)
+        self.model = self.net.latent_model(self.readout)
         self._since_fit = 0
         return result
 

@@ -10,6 +10,7 @@ from domains.registry import DomainNotAvailable, available_domains, get_domain
 
 _GYM_IDS = {
     "ase/GridNav-v0": "domains.gridnav.env:GridNavEnv",
+    "ase/MNISTBandwidth-v0": "domains.mnist.env:MNISTBandwidthEnv",
     "ase/TiltLander-v0": "domains.lander.env:TiltLanderEnv",
 }
 

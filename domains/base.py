@@ -24,6 +24,8 @@ class Domain:
 
     ``add_simulate_arguments`` / ``simulate`` / ``format_simulation`` back
     ``ase-study simulate <name>``: the domain's simulated-user experiment.
+    ``add_train_arguments`` / ``train`` (optional) back ``ase-study train <name>``, for
+    domains with networks to train; ``train`` returns a JSON-friendly summary.
     """
 
     name: str
@@ -36,6 +38,8 @@ class Domain:
     simulate: Callable[[argparse.Namespace], dict]
     format_simulation: Callable[[dict], str]
     extras: dict = field(default_factory=dict)
+    add_train_arguments: Callable[[argparse.ArgumentParser], None] | None = None
+    train: Callable[[argparse.Namespace], dict] | None = None
     study: "StudySupport | None" = None  # None: the domain cannot run in a study yet
 
 

@@ -12,7 +12,7 @@ import importlib
 # name -> module that defines DOMAIN (None: planned, not built yet)
 KNOWN_DOMAINS: dict[str, str | None] = {
     "gridnav": "domains.gridnav",
-    "mnist": None,
+    "mnist": "domains.mnist",
     "lander": "domains.lander",
     "carracing": None,
     "indoor": None,

@@ -20,6 +20,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_train(args: argparse.Namespace) -> int:
+    result = get_domain(args.domain).train(args)
+    print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ase-study", description="Assisted-perception user studies (ASE).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -34,6 +40,18 @@ def build_parser() -> argparse.ArgumentParser:
         domain.add_simulate_arguments(p)
         p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
         p.set_defaults(func=_cmd_simulate)
+
+    train = sub.add_parser("train", help="train a domain's networks and cache the weights")
+    train_sub = train.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
+    for name in (n for n, module in KNOWN_DOMAINS.items() if module is not None):
+        domain = get_domain(name)
+        if domain.train is None:
+            continue
+        p = train_sub.add_parser(name, help=domain.description)
+        if domain.add_train_arguments:
+            domain.add_train_arguments(p)
+        p.add_argument("--json", action="store_true", help="print one JSON object")
+        p.set_defaults(func=_cmd_train)
     return parser
 
 
