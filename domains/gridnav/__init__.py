@@ -39,6 +39,15 @@ def _format(result: dict) -> str:
     return format_result(result)
 
 
+class _LazyStudy:
+    """Loads the study hooks (numpy/torch tables) on first use, keeping `import domains.gridnav` light."""
+
+    def __getattr__(self, name):
+        from domains.gridnav.study import STUDY
+
+        return getattr(STUDY, name)
+
+
 DOMAIN = Domain(
     name="gridnav",
     env_id="ase/GridNav-v0",
@@ -52,4 +61,5 @@ DOMAIN = Domain(
     add_simulate_arguments=_add_simulate_arguments,
     simulate=_simulate,
     format_simulation=_format,
+    study=_LazyStudy(),
 )

@@ -38,5 +38,6 @@ class BayesFilterUser:
         return self.last_action
 
     def answer_task(self, question=None):
-        """A simulated user answers truthfully."""
-        return self.goal
+        """A simulated user answers truthfully: the index of its goal among the options
+        (the goal itself when asked without a multiple choice)."""
+        return self.goal if question is None else question.index_of(self.goal)

@@ -1,0 +1,17 @@
+# The paper's MNIST study (section 4.1.1): 25 digits per participant, the unassisted,
+# random and ASE conditions randomly interleaved (seeded per participant). The paper
+# reports no questionnaire for this study.
+name: mnist
+domain: mnist
+description: Digit classification under a bandwidth limit of one pixel row per step
+seed: 2019
+resume: replace
+instructions: |
+  A handwritten digit is revealed one row of pixels at a time. At every step, choose the
+  digit you think it is (keys 0-9), or N for "not sure". You may change your answer at
+  every step; answer as early and as accurately as you can.
+blocks:
+  - name: digits
+    conditions: [unassisted, random, ase]
+    ordering: interleaved
+    episodes: 25

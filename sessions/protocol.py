@@ -1,0 +1,175 @@
+"""Study protocols: YAML files validated by a pydantic schema.
+
+Every error names the file, the key path (``blocks[2].episodes``) and what was expected,
+so an experimenter can fix a protocol without reading code.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator, model_validator
+
+from domains.registry import KNOWN_DOMAINS, DomainNotAvailable, get_domain
+
+STANDARD_CONDITIONS = ("unassisted", "random", "naive_ase", "ase")
+
+
+class ProtocolError(ValueError):
+    """A protocol file that cannot be used; ``errors`` lists one line per problem."""
+
+    def __init__(self, path: str | Path, errors: list[str]):
+        self.path, self.errors = str(path), errors
+        super().__init__("\n".join(errors))
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Questionnaire(_Strict):
+    """7-point Likert items, asked after each condition's run of episodes in the block
+    (after the whole block when its conditions are interleaved)."""
+
+    title: str = "About the episodes you just played"
+    items: list[str] = Field(min_length=1)
+    scale: int = Field(default=7, ge=2, le=11)
+    low_label: str = "Strongly disagree"
+    high_label: str = "Strongly agree"
+
+
+class Retrain(_Strict):
+    """When the user model of the learning conditions is refit, and on which episodes.
+
+    ``data_blocks``: blocks whose finished episodes are the training data; ``pool:
+    study`` adds those of every participant who came before. ``before_block`` fits once
+    before the block starts (the participant waits for it when ``wait``);
+    ``after_each_episode`` refits in the background after every episode of the block,
+    the next episode using the newest finished model.
+    """
+
+    data_blocks: list[str] = Field(min_length=1)
+    pool: Literal["participant", "study"] = "participant"
+    before_block: bool = True
+    after_each_episode: bool = False
+    include_block: bool = False  # also train on this block's own finished episodes
+    wait: bool = True
+
+
+class Block(_Strict):
+    name: str = Field(min_length=1)
+    conditions: list[str] = Field(min_length=1)
+    episodes: PositiveInt = Field(description="episodes in the block, all conditions together")
+    ordering: Literal["fixed", "counterbalanced", "interleaved"] = "fixed"
+    practice: bool = False
+    questionnaire: Questionnaire | None = None
+    retrain: Retrain | None = None
+    options: dict = Field(default_factory=dict, description="domain options for this block only")
+
+    @model_validator(mode="after")
+    def _episodes_split_evenly(self):
+        n = len(self.conditions)
+        if self.ordering != "interleaved" and self.episodes % n:
+            raise ValueError(f"episodes ({self.episodes}) must be a multiple of the number of conditions ({n}) unless ordering is interleaved")
+        if len(set(self.conditions)) != n:
+            raise ValueError(f"conditions must not repeat: {self.conditions}")
+        return self
+
+
+class Protocol(_Strict):
+    name: str = Field(min_length=1)
+    domain: str
+    description: str = ""
+    instructions: str = Field(min_length=1)
+    closing: str = "Thank you for taking part. You may close this window now."
+    seed: int = 0
+    resume: Literal["replay", "replace"] = Field(
+        default="replay", description="an episode cut short is re-run with its seed (replay) or a fresh one (replace)"
+    )
+    options: dict = Field(default_factory=dict, description="domain options for every block")
+    simulated_user: dict = Field(default_factory=dict, description="options of the simulated participants of dry runs")
+    blocks: list[Block] = Field(min_length=1)
+
+    @field_validator("domain")
+    @classmethod
+    def _known_domain(cls, v: str) -> str:
+        if v not in KNOWN_DOMAINS:
+            raise ValueError(f"unknown domain {v!r}; expected one of {', '.join(KNOWN_DOMAINS)}")
+        return v
+
+    @model_validator(mode="after")
+    def _cross_checks(self):
+        allowed = set(STANDARD_CONDITIONS)
+        try:
+            allowed = set(get_domain(self.domain).conditions)
+        except DomainNotAvailable:
+            pass  # not built yet: check against the standard conditions
+        names: list[str] = []
+        problems = []
+        for i, b in enumerate(self.blocks):
+            for j, c in enumerate(b.conditions):
+                if c not in allowed:
+                    problems.append(f"blocks[{i}].conditions[{j}]: unknown condition {c!r} for domain {self.domain!r}; expected one of {', '.join(sorted(allowed))}")
+            if b.name in names:
+                problems.append(f"blocks[{i}].name: block name {b.name!r} is used twice")
+            if b.retrain:
+                for j, d in enumerate(b.retrain.data_blocks):
+                    if d not in names:
+                        problems.append(f"blocks[{i}].retrain.data_blocks[{j}]: {d!r} is not an earlier block; expected one of {names or '(none)'}")
+            names.append(b.name)
+        if problems:
+            raise ValueError("; ".join(problems))
+        return self
+
+    def block(self, name: str) -> Block:
+        return next(b for b in self.blocks if b.name == name)
+
+
+def _loc(loc: tuple) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "(top level)"
+
+
+def parse_protocol(text: str, path: str | Path = "<protocol>") -> Protocol:
+    try:
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+        raise ProtocolError(path, [f"{where}: malformed YAML: {exc.problem or exc}"]) from None
+    except yaml.YAMLError as exc:
+        raise ProtocolError(path, [f"{path}: malformed YAML: {exc}"]) from None
+    if not isinstance(data, dict):
+        raise ProtocolError(path, [f"{path}: (top level): expected a mapping of protocol keys, got {type(data).__name__}"])
+    try:
+        return Protocol.model_validate(data)
+    except ValidationError as exc:
+        lines = []
+        for err in exc.errors():
+            msg = err["msg"].removeprefix("Value error, ")
+            loc = _loc(err["loc"])
+            if err["type"] == "value_error" and "; " in msg and msg.startswith("blocks["):
+                lines += [f"{path}: {part}" for part in msg.split("; ")]
+            elif err["type"] == "value_error" and msg.startswith("blocks[") and loc == "(top level)":
+                lines.append(f"{path}: {msg}")
+            else:
+                got = err.get("input")
+                shown = "" if err["type"] == "missing" or isinstance(got, (dict, list)) else f" (got {got!r})"
+                lines.append(f"{path}: {loc}: {msg}{shown}")
+        raise ProtocolError(path, lines) from None
+
+
+def load_protocol(path: str | Path) -> Protocol:
+    p = Path(path)
+    if not p.is_file():
+        raise ProtocolError(p, [f"{p}: no such protocol file"])
+    return parse_protocol(p.read_text(encoding="utf-8"), p)
+
+
+def shipped_protocol(name: str) -> Path:
+    """Path of a protocol shipped in ``protocols/`` (``gridnav`` -> protocols/gridnav.yaml)."""
+    return Path(__file__).resolve().parent.parent / "protocols" / f"{name}.yaml"
