@@ -10,7 +10,8 @@ practice: body in full colour); ``extras["make_assistant"](condition)`` builds a
 condition's assistant (the shown observation is the indicator angle, a float);
 ``extras["step_measures"]`` / ``extras["episode_summary"]`` are the dependent measures;
 ``extras["protocol"]`` the original study's episode counts; practice episodes reset with
-``options=extras["practice_options"]``.
+``options=extras["practice_options"]``. ``study`` holds the session hooks
+(`domains.lander.study`); its screen must be bound to the episode's env.
 """
 
 from __future__ import annotations
@@ -51,6 +52,15 @@ def _episode_summary(episode):
     from domains.lander.experiment import episode_summary
 
     return episode_summary(episode)
+
+
+class _LazyStudy:
+    """Loads the study hooks (torch, Box2D) on first use, keeping `import domains.lander` light."""
+
+    def __getattr__(self, name):
+        from domains.lander.study import STUDY
+
+        return getattr(STUDY, name)
 
 
 def _add_simulate_arguments(p: argparse.ArgumentParser) -> None:
@@ -102,4 +112,5 @@ DOMAIN = Domain(
         "practice_options": {"practice": True},
         "protocol": {"practice": 5, "unassisted": 10, "train": 5, "ase": 10, "max_steps": 150},
     },
+    study=_LazyStudy(),
 )
