@@ -75,11 +75,13 @@ def run_episode(
     options: dict | None = None,
     clock: Clock | None = None,
     measure: Measure | None = None,
+    on_start: Callable[[Episode, dict], None] | None = None,
     on_step: Callable[[Step], None] | None = None,
 ) -> Episode:
     """Run one episode: env -> assistant -> participant -> env, until the env ends it.
 
-    ``measure(info_t, next_info, participant)`` adds per-step measures; ``on_step`` sees each
+    ``measure(info_t, next_info, participant)`` adds per-step measures; ``on_start(episode,
+    info)`` runs once the task is known, before anything is shown; ``on_step`` sees each
     step as soon as it exists (a store appends it there, before the next frame is shown).
     The end-of-episode task question and learning are left to the caller, which decides
     when (and on which data) to call ``assistant.end_episode``.
@@ -87,6 +89,8 @@ def run_episode(
     clock = clock or VirtualClock()
     obs, info = env.reset(seed=seed, options=options)
     episode = Episode(task=info.get("task"), seed=seed)
+    if on_start:
+        on_start(episode, info)
     participant.reset(info.get("task"))
     shown = assistant.reset(obs, info)
     t = 0

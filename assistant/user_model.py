@@ -163,14 +163,15 @@ def fit_user_model(
     *,
     lr: float = 5e-2,
     iterations: int = 1000,
-    batch_size: int = 32,
+    batch_size: int | None = None,
     rel_tol: float = 1e-6,
     seed: int = 0,
 ) -> FitResult:
     """Maximum-likelihood theta (Eq. 5) by Adam through the unrolled filter.
 
-    Minimises the mean negative log-likelihood per action; mini-batches of ``batch_size``
-    episodes when D is larger than that. The original code used lr 1e-2 for 1000
+    Minimises the mean negative log-likelihood per action over all of D (full batch, so
+    the early stop below applies), or over random mini-batches of ``batch_size`` episodes
+    (the original code used 32) when one is given and D is larger. The original code used lr 1e-2 for 1000
     iterations; 5e-2 reaches the same optimum in about a quarter of the iterations (measured
     on gridnav), which matters when a participant waits for the refit. Stops early when the
     full-batch loss changes by less than ``rel_tol`` (relative) between iterations.
@@ -182,7 +183,7 @@ def fit_user_model(
     gen = torch.Generator().manual_seed(seed)
     opt = torch.optim.Adam(model.parameters(), lr=lr)
     losses: list[float] = []
-    full_batch = len(demos) <= batch_size
+    full_batch = batch_size is None or len(demos) <= batch_size
     it = 0
     for it in range(1, iterations + 1):
         if full_batch:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from domains.registry import DomainNotAvailable, KNOWN_DOMAINS, get_domain
 
@@ -23,6 +24,94 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _cmd_train(args: argparse.Namespace) -> int:
     result = get_domain(args.domain).train(args)
     print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
+    return 0
+
+
+DEFAULT_DB = "ase-study.sqlite"
+
+
+def _cmd_protocol_check(args: argparse.Namespace) -> int:
+    from sessions.protocol import ProtocolError, load_protocol
+
+    ok = True
+    for path in args.files:
+        try:
+            p = load_protocol(path)
+        except ProtocolError as exc:
+            ok = False
+            for line in exc.errors:
+                print(line, file=sys.stderr)
+            continue
+        episodes = sum(b.episodes for b in p.blocks)
+        print(f"{path}: ok ({p.domain}, {len(p.blocks)} blocks, {episodes} episodes per participant)")
+    return 0 if ok else 1
+
+
+def _cmd_protocol_plan(args: argparse.Namespace) -> int:
+    from sessions.protocol import load_protocol
+    from sessions.schedule import format_plan
+
+    print(format_plan(load_protocol(args.file), args.participants))
+    return 0
+
+
+def _runnable_protocol(path: str):
+    """Load a protocol and refuse, clearly, one whose domain cannot run yet."""
+    from sessions.protocol import load_protocol
+
+    protocol = load_protocol(path)
+    domain = get_domain(protocol.domain)  # raises DomainNotAvailable for a domain not built yet
+    if domain.study is None:
+        raise DomainNotAvailable(f"domain {protocol.domain!r} is built but cannot run in a study yet")
+    return protocol
+
+
+def _cmd_simulate_study(args: argparse.Namespace) -> int:
+    from sessions.simulate import simulate_study
+
+    _runnable_protocol(args.protocol)
+    summary = simulate_study(args.protocol, args.participants, args.db)
+    eps = summary["episodes"]
+    print(f"{args.db}: ran {summary['ran']} participants ({summary['resumed']} resumed, {summary['skipped']} already finished); "
+          f"episodes finished {eps.get('finished', 0)}, aborted {eps.get('aborted', 0)}")
+    return 0
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from sessions.replay import replay
+    from sessions.store import Store
+
+    if not Path(args.db).is_file():
+        raise FileNotFoundError(f"no database at {args.db}")
+    store = Store(args.db)
+    try:
+        results = replay(store, args.participant, args.episode)
+    finally:
+        store.close()
+    bad = [r for r in results if not r.ok]
+    for r in bad:
+        detail = r.error or f"shown observation differs at steps {r.mismatches[:10]}"
+        print(f"MISMATCH episode {r.episode_id} ({r.pid}): {detail}", file=sys.stderr)
+    steps = sum(r.steps for r in results)
+    print(f"replayed {len(results)} episodes, {steps} steps: {len(results) - len(bad)} reproduced exactly, {len(bad)} mismatched")
+    if not results:
+        print("nothing to replay (no matching episodes)", file=sys.stderr)
+        return 1
+    return 1 if bad else 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from sessions.export import export_store
+    from sessions.store import Store
+
+    if not Path(args.db).is_file():
+        raise FileNotFoundError(f"no database at {args.db}")
+    store = Store(args.db)
+    try:
+        files = export_store(store, args.out)
+    finally:
+        store.close()
+    print(f"wrote {len(files)} files to {args.out}")
     return 0
 
 
@@ -52,6 +141,32 @@ def build_parser() -> argparse.ArgumentParser:
             domain.add_train_arguments(p)
         p.add_argument("--json", action="store_true", help="print one JSON object")
         p.set_defaults(func=_cmd_train)
+    proto = sub.add_parser("protocol", help="check a protocol file or print its schedules")
+    proto_sub = proto.add_subparsers(dest="protocol_command", required=True, metavar="ACTION")
+    check = proto_sub.add_parser("check", help="validate protocol files (exit 0 only when all are valid)")
+    check.add_argument("files", nargs="+")
+    check.set_defaults(func=_cmd_protocol_check)
+    plan = proto_sub.add_parser("plan", help="print every participant's schedule")
+    plan.add_argument("file")
+    plan.add_argument("--participants", type=int, default=12)
+    plan.set_defaults(func=_cmd_protocol_plan)
+
+    sim_study = sub.add_parser("simulate-study", help="run a whole protocol with simulated participants (a dry run)")
+    sim_study.add_argument("protocol")
+    sim_study.add_argument("--participants", type=int, default=12)
+    sim_study.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
+    sim_study.set_defaults(func=_cmd_simulate_study)
+
+    rep = sub.add_parser("replay", help="re-run stored episodes with their logged actions; non-zero exit on any mismatch")
+    rep.add_argument("--db", default=DEFAULT_DB)
+    rep.add_argument("--participant", help="participant id")
+    rep.add_argument("--episode", type=int, help="schedule index of the episode")
+    rep.set_defaults(func=_cmd_replay)
+
+    exp = sub.add_parser("export", help="write every table as CSV (and Parquet with pyarrow)")
+    exp.add_argument("--db", default=DEFAULT_DB)
+    exp.add_argument("--out", required=True)
+    exp.set_defaults(func=_cmd_export)
     return parser
 
 
@@ -63,6 +178,9 @@ def main(argv: list[str] | None = None) -> int:
     except (DomainNotAvailable, ValueError, FileNotFoundError) as exc:
         print(f"ase-study {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"ase-study {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

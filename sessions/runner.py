@@ -1,0 +1,230 @@
+"""Runs one participant's schedule through the one shared step loop, keeping every step safe.
+
+The same `SessionRunner` serves a person in a browser, a simulated user in a dry run and
+(through `sessions.replay`) a replay of logged actions. Participants may offer optional
+session hooks, used when present:
+
+- ``show_instructions(text)``, ``show_progress(done, total)``, ``show_closing(text)``
+- ``answer_questionnaire(title, items, scale)`` -> list of ints in 1..scale
+- ``begin_episode(context)`` with an `EpisodeContext` (the screen to draw, controls, ...)
+- ``step_timing()`` -> {"frame_sent", "action_at", "lag_steps"} for the step just taken
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from assistant.loop import Episode, RealTimeClock, Step, VirtualClock, run_episode
+from domains.base import Domain
+from domains.registry import get_domain
+from sessions.protocol import Protocol
+from sessions.schedule import EpisodeItem, QuestionnaireItem, build_schedule, episode_seeds
+from sessions.store import Store
+from sessions.training import Retrainer
+
+
+class SessionAborted(RuntimeError):
+    """The experimenter aborted this participant."""
+
+
+@dataclass
+class EpisodeContext:
+    item: EpisodeItem
+    number: int  # 1-based among all episodes of the schedule
+    total: int
+    screen: Any
+    controls: Any
+    max_steps: int | None = None
+
+
+@dataclass
+class SessionControl:
+    """Experimenter's handle on a running session: pause, resume, abort (thread-safe)."""
+
+    _running: threading.Event = field(default_factory=threading.Event)
+    aborted: bool = False
+
+    def __post_init__(self):
+        self._running.set()
+
+    def pause(self) -> None:
+        self._running.clear()
+
+    def resume(self) -> None:
+        self._running.set()
+
+    def abort(self) -> None:
+        self.aborted = True
+        self._running.set()
+
+    @property
+    def paused(self) -> bool:
+        return not self._running.is_set()
+
+    def checkpoint(self) -> None:
+        """Block while paused; raise if aborted."""
+        self._running.wait()
+        if self.aborted:
+            raise SessionAborted("the experimenter aborted this session")
+
+
+class _PausableClock:
+    def __init__(self, inner, control: SessionControl):
+        self.inner, self.control = inner, control
+
+    def tick(self) -> None:
+        self.control.checkpoint()
+        self.inner.tick()
+
+
+class Study:
+    """A protocol bound to a store and its (built) domain."""
+
+    def __init__(self, protocol: Protocol, store: Store, protocol_text: str | None = None):
+        self.protocol = protocol
+        self.store = store
+        self.domain: Domain = get_domain(protocol.domain)
+        if self.domain.study is None:
+            raise ValueError(f"domain {protocol.domain!r} cannot run in a study yet (it has no study support)")
+        self.study_id = store.ensure_study(protocol.name, protocol.domain, protocol.seed, protocol_text or protocol.model_dump_json())
+        self.retrainer = Retrainer(self)
+
+    def schedule(self, participant_index: int):
+        return build_schedule(self.protocol, participant_index)
+
+
+class SessionRunner:
+    def __init__(
+        self,
+        study: Study,
+        pid: str,
+        participant,
+        *,
+        realtime: bool = False,
+        control: SessionControl | None = None,
+        on_status: Callable[[dict], None] | None = None,
+    ):
+        self.study, self.pid, self.participant = study, pid, participant
+        self.realtime = realtime
+        self.control = control or SessionControl()
+        self.on_status = on_status or (lambda status: None)
+        store = study.store
+        self.row = store.add_or_resume_participant(study.study_id, pid)
+        self.recovered = store.abort_running(self.row["id"])  # a crash left these running: keep, mark aborted
+        self.schedule = study.schedule(self.row["idx"])
+
+    @property
+    def index(self) -> int:
+        return int(self.row["idx"])
+
+    def _hook(self, name: str, *args, **kwargs):
+        fn = getattr(self.participant, name, None)
+        return fn(*args, **kwargs) if callable(fn) else None
+
+    def _status(self, **fields) -> None:
+        self.on_status({"pid": self.pid, "index": self.index, **fields})
+
+    def remaining(self) -> list:
+        done = self.study.store.done_items(self.row["id"])
+        return [it for it in self.schedule if it.index not in done]
+
+    def run(self) -> None:
+        store, protocol = self.study.store, self.study.protocol
+        remaining = self.remaining()
+        n_episodes = sum(1 for it in self.schedule if it.kind == "episode")
+        if len(remaining) == len(self.schedule):
+            self._hook("show_instructions", protocol.instructions)
+        for item in remaining:
+            self.control.checkpoint()
+            done = n_episodes - sum(1 for it in self.remaining() if it.kind == "episode")
+            self._hook("show_progress", done, n_episodes)
+            if isinstance(item, QuestionnaireItem):
+                self._status(block=item.block, condition=item.condition, state="questionnaire")
+                q = item.questionnaire
+                answers = self._hook("answer_questionnaire", q.title, q.items, q.scale)
+                if answers is None:  # a participant without questionnaires (e.g. a replay)
+                    continue
+                store.save_questionnaire(self.row["id"], item, list(answers))
+            else:
+                self.run_episode(item, done + 1, n_episodes)
+        self._hook("show_progress", n_episodes, n_episodes)
+        store.set_participant_status(self.row["id"], "finished")
+        self._status(state="finished")
+        self._hook("show_closing", protocol.closing)
+
+    # -- one episode ------------------------------------------------------------
+    def _model_for(self, item: EpisodeItem) -> dict | None:
+        """The newest finished user model for this participant (learning conditions only)."""
+        if item.condition not in self.study.domain.study.learning_conditions:
+            return None
+        return self.study.store.latest_model(self.study.study_id, self.row["id"])
+
+    def run_episode(self, item: EpisodeItem, number: int, total: int) -> Episode:
+        study, store, domain = self.study, self.study.store, self.study.domain
+        support = domain.study
+        if item.retrain_before:
+            self._status(block=item.block, condition=item.condition, state="waiting for the user model")
+            study.retrainer.ensure(self.row, item, item.retrain_before, wait=item.retrain_before.wait)
+        attempt = store.attempts(self.row["id"], item.index)
+        seeds = episode_seeds(study.protocol.seed, self.index, item.index, attempt if study.protocol.resume == "replace" else 0)
+        model = self._model_for(item)
+        rng = np.random.default_rng(seeds["assistant"])
+        assistant = support.make_assistant(item.condition, rng, model_params(model), item.options)
+        env = domain.make_env()
+        screen = support.make_screen(item.options, item.practice)
+        self._hook("begin_episode", EpisodeContext(item, number, total, screen, domain.controls, getattr(env, "max_steps", None)))
+        self._hook("seed_episode", seeds)
+        clock = RealTimeClock(domain.controls.rate_hz) if self.realtime and domain.controls.realtime else VirtualClock()
+        state: dict[str, Any] = {}
+
+        def on_start(episode: Episode, info: dict) -> None:
+            state["id"] = store.begin_episode(self.row["id"], item, attempt, seeds, model["id"] if model else None, episode.task)
+            self._status(block=item.block, condition=item.condition, episode=number, step=0, state="playing")
+
+        def on_step(step: Step) -> None:
+            store.append_step(state["id"], step, self._hook("step_timing"))
+            self._status(step=step.t + 1)
+
+        def measure(info, next_info, participant):
+            return support.measure(info, next_info, participant) if support.measure else {}
+
+        try:
+            episode = run_episode(
+                env, assistant, self.participant, seed=seeds["env"], options=dict(item.options),
+                clock=_PausableClock(clock, self.control), measure=measure, on_start=on_start, on_step=on_step,
+            )
+            question = support.task_question(episode.task, np.random.default_rng(seeds["env"]), item.options)
+            self._status(state="task question")
+            answer = self.participant.answer_task(question)
+            store.finish_episode(state["id"], question.options, answer, question.task_for(answer))
+        except BaseException:
+            if "id" in state:
+                store.abort_episode(state["id"])
+            raise
+        finally:
+            env.close()
+        self._after_episode(item)
+        return episode
+
+    def _after_episode(self, item: EpisodeItem) -> None:
+        retrainer = self.study.retrainer
+        if item.retrain_after:
+            retrainer.submit(self.row, item, item.retrain_after)
+        # start a fit for a later block as soon as its data is complete, so that the
+        # participant's questionnaire overlaps it
+        nxt = next((it for it in self.remaining() if it.kind == "episode"), None)
+        if nxt is not None and nxt.retrain_before and nxt is not item:
+            needed = set(nxt.retrain_before.data_blocks)
+            left = [it for it in self.remaining() if it.kind == "episode" and it.block in needed]
+            if not left:
+                retrainer.submit(self.row, nxt, nxt.retrain_before)
+
+
+def model_params(model_row: dict | None) -> dict | None:
+    """A stored model version's parameters (None: use the initial user model)."""
+    return None if model_row is None else json.loads(model_row["params"])

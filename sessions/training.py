@@ -1,0 +1,97 @@
+"""Retraining the user model between episodes, off the participant's critical path.
+
+Fits run on one background worker per study. The data are the finished, non-practice
+episodes of the blocks a protocol names, from this participant alone or pooled with
+every participant who came before (``pool: study``). Each fit becomes a stored model
+version with the ids of the episodes it was trained on; an episode of a learning
+condition uses the newest finished version, and the store records which.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+from typing import Callable
+
+import numpy as np
+
+from domains.base import Demo
+
+
+class Retrainer:
+    def __init__(self, study):
+        self.study = study
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="retrain")
+        self._pending: dict[tuple, Future] = {}
+        self._lock = threading.Lock()
+        self.listeners: list[Callable[[dict], None]] = []
+
+    def _notify(self, **event) -> None:
+        for fn in list(self.listeners):
+            fn(event)
+
+    def training_data(self, participant_row: dict, item, spec) -> tuple[list[Demo], list[int]]:
+        store = self.study.store
+        blocks = set(spec.data_blocks) | ({item.block} if spec.include_block else set())
+        people = [p for p in store.participants(self.study.study_id)
+                  if p["id"] == participant_row["id"] or (spec.pool == "study" and p["idx"] < participant_row["idx"])]
+        demos, ids = [], []
+        for p in people:
+            for ep in store.episodes(p["id"], status="finished"):
+                if ep["practice"] or ep["block"] not in blocks:
+                    continue
+                steps = store.steps(ep["id"])
+                demos.append(Demo([json.loads(s["shown"]) for s in steps], [json.loads(s["action"]) for s in steps], json.loads(ep["answer_task"])))
+                ids.append(int(ep["id"]))
+        return demos, ids
+
+    def submit(self, participant_row: dict, item, spec) -> Future:
+        """Start a fit on the data ``spec`` names (or return the one running/done on the same data)."""
+        demos, ids = self.training_data(participant_row, item, spec)
+        key = (participant_row["id"], tuple(ids))
+        with self._lock:
+            if key in self._pending:
+                return self._pending[key]
+            latest = self.study.store.latest_model(self.study.study_id, participant_row["id"])
+            if latest is not None and json.loads(latest["trained_on"]) == ids:
+                done: Future = Future()
+                done.set_result(latest["id"])
+                return done
+            options = {**self.study.protocol.options, **item.options}
+            future = self._pool.submit(self._fit, participant_row, demos, ids, options)
+            self._pending[key] = future
+            return future
+
+    def ensure(self, participant_row: dict, item, spec, wait: bool = True) -> float:
+        """Make sure a model trained on ``spec``'s data exists (waiting for it when ``wait``).
+        Returns the seconds waited."""
+        t0 = time.perf_counter()
+        future = self.submit(participant_row, item, spec)
+        if wait:
+            future.result()
+        return time.perf_counter() - t0
+
+    def _fit(self, participant_row: dict, demos: list[Demo], ids: list[int], options: dict) -> int:
+        study = self.study
+        started = time.time()
+        self._notify(state="started", pid=participant_row["pid"], episodes=len(ids))
+        seed = int(np.random.SeedSequence([study.protocol.seed, participant_row["idx"], len(ids)]).generate_state(1)[0])
+        try:
+            result = study.domain.study.fit_user_model(demos, options, seed)
+        except Exception as exc:
+            self._notify(state="failed", pid=participant_row["pid"], error=str(exc))
+            raise
+        version = study.store.add_model_version(study.study_id, participant_row["id"], result["params"], ids, list(result.get("losses", [])), started)
+        self._notify(state="finished", pid=participant_row["pid"], version=version, params=result["params"], seconds=time.time() - started)
+        return version
+
+    def wait_idle(self) -> None:
+        with self._lock:
+            futures = list(self._pending.values())
+        for f in futures:
+            f.result()
+
+    def shutdown(self) -> None:
+        self._pool.shutdown(wait=True)

@@ -1,0 +1,104 @@
+"""Protocol files: the shipped studies validate; broken files get messages naming file and key."""
+
+from pathlib import Path
+
+import pytest
+
+from sessions.protocol import ProtocolError, load_protocol, parse_protocol
+from study_app.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+SHIPPED = sorted((ROOT / "protocols").glob("*.yaml"))
+
+GOOD = """
+name: t
+domain: gridnav
+instructions: go
+blocks:
+  - name: a
+    conditions: [unassisted, ase]
+    ordering: counterbalanced
+    episodes: 4
+"""
+
+
+def test_the_four_studies_ship_and_validate():
+    assert {p.stem for p in SHIPPED} == {"gridnav", "mnist", "lander", "carracing"}
+    for path in SHIPPED:
+        load_protocol(path)
+
+
+def test_shipped_numbers_match_the_paper():
+    g = load_protocol(ROOT / "protocols/gridnav.yaml")
+    assert [(b.name, b.episodes, b.ordering) for b in g.blocks] == [
+        ("practice", 3, "fixed"), ("baseline", 10, "counterbalanced"), ("assisted", 5, "fixed")]
+    assert g.blocks[2].retrain.pool == "study" and g.blocks[2].retrain.data_blocks == ["baseline"]
+    assert len(g.blocks[1].questionnaire.items) == 4
+    m = load_protocol(ROOT / "protocols/mnist.yaml")
+    assert m.blocks[0].episodes == 25 and m.blocks[0].ordering == "interleaved" and len(m.blocks[0].conditions) == 3
+    lander = load_protocol(ROOT / "protocols/lander.yaml")
+    assert [b.episodes for b in lander.blocks] == [5, 10, 5, 10] and lander.blocks[2].retrain.after_each_episode
+    car = load_protocol(ROOT / "protocols/carracing.yaml")
+    assert [b.episodes for b in car.blocks] == [2, 6] and car.blocks[0].options == {"delay": 0}
+
+
+def errors_of(text: str, name="bad.yaml") -> list[str]:
+    with pytest.raises(ProtocolError) as info:
+        parse_protocol(text, name)
+    return info.value.errors
+
+
+@pytest.mark.parametrize(
+    "change, expected",
+    [
+        (("domain: gridnav", "domain: chess"), ["bad.yaml: domain: unknown domain 'chess'"]),
+        (("[unassisted, ase]", "[unassisted, telepathy]"), ["bad.yaml: blocks[0].conditions[1]: unknown condition 'telepathy'"]),
+        (("episodes: 4", "episodes: -2"), ["bad.yaml: blocks[0].episodes: Input should be greater than 0 (got -2)"]),
+        (("    episodes: 4\n", ""), ["bad.yaml: blocks[0].episodes: Field required"]),
+        (("episodes: 4", "episodes: 3"), ["multiple of the number of conditions"]),
+        (("    episodes: 4\n", "    episodes: 4\n    questionnaire:\n      items: []\n"), ["bad.yaml: blocks[0].questionnaire.items: List should have at least 1 item"]),
+        (("    episodes: 4\n", "    episodes: 4\n    retrain: {data_blocks: [later]}\n"), ["blocks[0].retrain.data_blocks[0]: 'later' is not an earlier block"]),
+        (("instructions: go", "instructions: go\ncolour: red"), ["bad.yaml: colour: Extra inputs are not permitted"]),
+    ],
+)
+def test_each_error_names_file_key_and_expectation(change, expected):
+    old, new = change
+    assert old in GOOD
+    errors = errors_of(GOOD.replace(old, new))
+    for want in expected:
+        assert any(want in e for e in errors), errors
+
+
+def test_malformed_yaml_names_the_line():
+    errors = errors_of(GOOD.replace("    episodes: 4", "    episodes: [4"))
+    assert len(errors) == 1 and errors[0].startswith("bad.yaml:") and "malformed YAML" in errors[0]
+    line = int(errors[0].split(":")[1])
+    assert 8 <= line <= 10
+
+
+def test_not_a_mapping():
+    assert "expected a mapping" in errors_of("- just\n- a list\n")[0]
+
+
+def test_unbuilt_domain_is_valid_but_refused_by_simulate_study(tmp_path, capsys):
+    path = ROOT / "protocols/carracing.yaml"
+    assert main(["protocol", "check", str(path)]) == 0
+    assert main(["simulate-study", str(path), "--participants", "1", "--db", str(tmp_path / "x.sqlite")]) == 2
+    assert "not built yet" in capsys.readouterr().err
+
+
+def test_check_command_exit_codes(tmp_path, capsys):
+    bad = tmp_path / "broken.yaml"
+    bad.write_text(GOOD.replace("episodes: 4", "episodes: zero"))
+    assert main(["protocol", "check", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert str(bad) in err and "blocks[0].episodes" in err
+    assert main(["protocol", "check", *map(str, SHIPPED)]) == 0
+    assert main(["protocol", "check", str(tmp_path / "missing.yaml")]) == 1
+    assert "no such protocol file" in capsys.readouterr().err
+
+
+def test_plan_prints_every_participant(capsys):
+    assert main(["protocol", "plan", str(ROOT / "protocols/gridnav.yaml"), "--participants", "12"]) == 0
+    out = capsys.readouterr().out
+    assert all(f"participant {k}:" in out for k in range(12))
