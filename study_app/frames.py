@@ -1,9 +1,10 @@
 """Frames to the browser, and the per-step timing records the store keeps.
 
 Frames go as data-URL ``<img>`` inside ``gui.add_html`` (the fastest path measured in
-``../shared/notes/viser-findings.md``) and are shown by the browser with
-``image-rendering: pixelated`` scaled to the window, so small domain frames stay crisp
-without upscaling on the server. viser sends at most one update per 1/60 s and a newer
+``../shared/notes/viser-findings.md``) and the browser scales them to fill the window
+(``object-fit: contain``): with ``image-rendering: pixelated`` when scaled up by
+``keys.PIXELATED_FROM`` or more, so small domain frames stay crisp without upscaling on the
+server, and smoothly below that, where pixelated would give uneven pixels and jagged text. viser sends at most one update per 1/60 s and a newer
 frame replaces an unsent one: frames are dropped, never queued, so a slow link shows
 fewer frames rather than older ones.
 """

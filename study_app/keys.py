@@ -55,6 +55,11 @@ GIF_1PX = "data:image/gif;base64,R0lGODlhAQABAIAAAAAAAP///yH5BAEAAAAALAAAAAABAAE
 CAMERA_CODES = ("KeyW", "KeyA", "KeyS", "KeyD", "KeyQ", "KeyE",
                 "ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "Space")
 
+# Frames shown at least this many times their size are drawn with `image-rendering: pixelated`
+# (crisp blocks); below it a pixelated non-integer scale makes uneven pixels and jagged text,
+# so the browser's smooth scaling is used.
+PIXELATED_FROM = 1.75
+
 _KEY_ALIASES = {" ": "space", "spacebar": "space", "up": "arrowup", "down": "arrowdown",
                 "left": "arrowleft", "right": "arrowright", "esc": "escape", "return": "enter"}
 
@@ -72,7 +77,8 @@ def normalize_key(name: str) -> str:
 
 # The browser side. Runs from an inline onload handler; idempotent (listeners installed once
 # per page, the rest re-run with each page's config). `cfg`: n nonce, keys task keys to
-# capture (lower-case), a ack (last seq the server processed), url optional replaceState.
+# capture (lower-case), a ack (last seq the server processed), url optional replaceState,
+# dwell ms before the page's buttons (rendered disabled) can be clicked.
 BOOT_JS = r"""
 (function(cfg){
 var A=window.__ase;
@@ -109,9 +115,16 @@ if(!A){
   A.frame=function(img,fid,ack,status){
     A.f=fid;A.nf++;A.ft.push(performance.now());if(A.ft.length>600)A.ft.shift();
     var s=document.getElementById('ase-screen');if(s&&s.src!==img.src)s.src=img.src;
+    A.nw=img.naturalWidth;A.nh=img.naturalHeight;A.fit();
     var st=document.getElementById('ase-status');if(st&&status!==null)st.textContent=status;
     A.ack(ack);
   };
+  A.fit=function(){
+    var s=document.getElementById('ase-screen');if(!s||!A.nw)return;
+    var k=Math.min(s.clientWidth/A.nw,s.clientHeight/A.nh);
+    s.style.imageRendering=k>=%(pixelated_from)s?'pixelated':'auto';
+  };
+  window.addEventListener('resize',function(){A.fit();});
   A.fps=function(){var now=performance.now(),n=0;for(var i=A.ft.length-1;i>=0&&now-A.ft[i]<1000;i--)n++;return n;};
   A.submitForm=function(rid,n){
     var v=[];for(var i=0;i<n;i++){var c=document.querySelector('input[name="ase-q'+i+'"]:checked');v.push(c?parseInt(c.value,10):null);}
@@ -140,6 +153,7 @@ if(A.nonce!==cfg.n){
   A.send({e:'hello',q:location.search,vis:!document.hidden,foc:document.hasFocus()});
 }
 A.cfg=cfg;A.ack(cfg.a||0);
+setTimeout(function(){var b=document.querySelectorAll('button[data-dwell]');for(var i=0;i<b.length;i++)b[i].disabled=false;},cfg.dwell||0);
 if(cfg.url){history.replaceState(null,'',cfg.url);}
 if(cfg.title){document.title=cfg.title;}
 })(%(cfg)s);
@@ -147,14 +161,16 @@ if(cfg.title){document.title=cfg.title;}
 
 
 def boot_html(nonce: str, keys: list[str] | tuple[str, ...] = (), ack: int = 0, *,
-              url: str | None = None, title: str | None = None) -> str:
+              url: str | None = None, title: str | None = None, dwell_ms: int = 0) -> str:
     """Hidden ``<img>`` whose onload (re)boots the channel with this page's config."""
-    cfg: dict[str, Any] = {"n": nonce, "keys": [normalize_key(k) for k in keys], "a": int(ack)}
+    cfg: dict[str, Any] = {"n": nonce, "keys": [normalize_key(k) for k in keys], "a": int(ack),
+                           "dwell": int(dwell_ms)}
     if url:
         cfg["url"] = url
     if title:
         cfg["title"] = title
-    js = BOOT_JS % {"camera": json.dumps(list(CAMERA_CODES)), "prefix": PREFIX, "cfg": json.dumps(cfg)}
+    js = BOOT_JS % {"camera": json.dumps(list(CAMERA_CODES)), "prefix": PREFIX, "cfg": json.dumps(cfg),
+                    "pixelated_from": PIXELATED_FROM}
     return f'<img src="{GIF_1PX}" alt="" style="display:none" onload="{html.escape(js, quote=True)}">'
 
 

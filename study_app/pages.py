@@ -37,7 +37,7 @@ canvas{{display:none!important;}}
 .ase-task{{display:flex;flex-direction:column;height:100%;}}
 .ase-statusbar{{text-align:center;padding:6px 12px;font-size:18px;font-weight:600;min-height:38px;}}
 .ase-stage{{flex:1;min-height:0;position:relative;display:flex;align-items:center;justify-content:center;padding:0 12px;}}
-#ase-screen{{width:100%;height:100%;object-fit:contain;image-rendering:pixelated;image-rendering:crisp-edges;display:block;}}
+#ase-screen{{width:100%;height:100%;object-fit:contain;image-rendering:pixelated;display:block;}}
 .ase-banner{{position:absolute;left:50%;top:50%;transform:translate(-50%,-50%)!important;background:rgba(20,22,28,.82);
   color:#fff;padding:18px 30px;border-radius:12px;font-size:22px;font-weight:600;text-align:center;}}
 .ase-legend{{display:flex;flex-wrap:wrap;gap:10px 26px;justify-content:center;padding:8px 12px 14px;font-size:16px;}}
@@ -51,6 +51,7 @@ kbd{{display:inline-block;min-width:1.8em;padding:2px 7px;margin-right:6px;borde
 .ase-actions{{display:flex;gap:14px;justify-content:flex-end;margin-top:24px;}}
 .ase-btn{{font-size:17px;padding:10px 30px;border-radius:8px;border:none;background:#2a64c8;color:#fff;cursor:pointer;}}
 .ase-btn:hover{{background:#1f51a8;}}
+.ase-btn:disabled{{opacity:.45;cursor:default;}}
 .ase-btn.secondary{{background:#e3e6ec;color:#222;}}
 .ase-btn.danger{{background:#c0392b;}}
 .ase-btn.small{{font-size:14px;padding:4px 12px;}}
@@ -75,7 +76,8 @@ table.ase-grid th,table.ase-grid td{{border-bottom:1px solid #e4e6ea;padding:6px
 .ase-state-connected{{color:#1e7d3c;font-weight:600;}}
 .ase-state-disconnected{{color:#b3261e;font-weight:600;}}
 .ase-state-hidden{{color:#b36b00;font-weight:600;}}
-.ase-wide{{max-width:1200px;}}
+.ase-wide{{max-width:1240px;width:calc(100% - 40px);margin:22px auto;padding:22px 26px;}}
+.ase-scroll{{overflow-x:auto;}}
 """
 
 
@@ -111,10 +113,11 @@ def header_html(title: str, done: int | None = None, total: int | None = None, l
 
 
 def page(nonce: str, ack: int, body: str, *, keys: Sequence[str] = (), url: str | None = None,
-         page_id: str = "") -> str:
-    """The page layer: ``body`` plus a boot that tells the channel this page's task keys."""
+         page_id: str = "", dwell_ms: int = 0) -> str:
+    """The page layer: ``body`` plus a boot that tells the channel this page's task keys and
+    enables its buttons (rendered disabled, ``data-dwell``) after ``dwell_ms``."""
     return (f'<div class="ase-layer ase-page" data-ase-page="{esc(page_id)}">{body}'
-            f'{boot_html(nonce, keys, ack, url=url)}</div>')
+            f'{boot_html(nonce, keys, ack, url=url, dwell_ms=dwell_ms)}</div>')
 
 
 def message_body(title: str, text: str) -> str:
@@ -123,7 +126,7 @@ def message_body(title: str, text: str) -> str:
 
 def instructions_body(rid: str, title: str, text: str, button: str) -> str:
     return (f'<div class="ase-card"><h2>{esc(title)}</h2>{text_to_html(text)}'
-            f'<div class="ase-actions"><button class="ase-btn" id="ase-continue" type="button" '
+            f'<div class="ase-actions"><button class="ase-btn" id="ase-continue" type="button" disabled data-dwell '
             f'{_js_call({"r": rid, "a": "continue"})}>{esc(button)}</button></div></div>')
 
 
@@ -170,7 +173,7 @@ def form_body(rid: str, title: str, intro: str, items: Sequence[str], options: S
     submit = f'onclick="{esc(f"window.__ase&&__ase.submitForm({json.dumps(rid)},{n})")}"'
     return (f'<div class="ase-card ase-form"><h2>{esc(title)}</h2>{text_to_html(intro)}'
             f'<form onsubmit="return false">{inner}</form>{err}'
-            f'<div class="ase-actions"><button class="ase-btn" id="ase-submit" type="button" {submit}>'
+            f'<div class="ase-actions"><button class="ase-btn" id="ase-submit" type="button" disabled data-dwell {submit}>'
             f'{esc(button)}</button></div></div>')
 
 
@@ -180,8 +183,10 @@ def confirm_body(rid: str, title: str, rows: Sequence[tuple[str, str]]) -> str:
             f'<p>Please check your answers. You cannot change them after you submit.</p>'
             f'<table class="ase-summary">{table}</table>'
             f'<div class="ase-actions">'
-            f'<button class="ase-btn secondary" id="ase-back" type="button" {_js_call({"r": rid, "a": "back"})}>Go back</button>'
-            f'<button class="ase-btn" id="ase-confirm" type="button" {_js_call({"r": rid, "a": "confirm"})}>Submit</button>'
+            f'<button class="ase-btn secondary" id="ase-back" type="button" disabled data-dwell '
+            f'{_js_call({"r": rid, "a": "back"})}>Go back</button>'
+            f'<button class="ase-btn" id="ase-confirm" type="button" disabled data-dwell '
+            f'{_js_call({"r": rid, "a": "confirm"})}>Submit</button>'
             f'</div></div>')
 
 
@@ -215,16 +220,15 @@ def experimenter_body(statuses, training, params, *, download: bool, message: st
         fps = "" if s.browser_fps is None else str(s.browser_fps)
         state = s.connection + (" (paused)" if s.paused else "")
         rows.append(
-            f'<tr data-pid="{esc(pid)}"><td>{esc(pid)}</td><td>{esc(s.block)}</td><td>{esc(s.condition)}</td>'
+            f'<tr data-pid="{esc(pid)}"><td>{esc(pid)}</td><td>{btn("start", "Start")} {pause} '
+            f'{btn("abort", "Abort", "danger", f"Abort participant {pid}?")}</td><td>{esc(s.block)}</td><td>{esc(s.condition)}</td>'
             f'<td>{esc(s.episode)}</td><td>{esc(s.step)}</td><td>{esc(s.page)}</td>'
             f'<td class="ase-state-{esc(s.connection)}">{esc(state)}</td><td>{esc(lag)}</td>'
-            f'<td>{esc(behind)}</td><td>{esc(fps)}</td><td>{esc(s.note)}</td>'
-            f'<td>{btn("start", "Start")} {pause} '
-            f'{btn("abort", "Abort", "danger", f"Abort participant {pid}?")}</td></tr>')
-    table = ('<table class="ase-grid" id="ase-participants"><thead><tr><th>pid</th><th>block</th>'
+            f'<td>{esc(behind)}</td><td>{esc(fps)}</td><td>{esc(s.note)}</td></tr>')
+    table = ('<div class="ase-scroll"><table class="ase-grid" id="ase-participants"><thead><tr><th>pid</th><th>block</th>'
              '<th>condition</th><th>episode</th><th>step</th><th>page</th><th>connection</th>'
-             '<th>lag (steps)</th><th>frames behind</th><th>fps</th><th>note</th><th></th></tr></thead>'
-             f'<tbody>{"".join(rows) or "<tr><td colspan=12>No participants yet.</td></tr>"}</tbody></table>')
+             '<th>lag (steps)</th><th>frames behind</th><th>fps</th><th>note</th></tr></thead>'
+             f'<tbody>{"".join(rows) or "<tr><td colspan=12>No participants yet.</td></tr>"}</tbody></table></div>')
     if training.fraction is None:
         train = f'<p id="ase-training">Not training. {esc(training.label)}</p>'
     else:

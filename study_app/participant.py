@@ -91,8 +91,9 @@ class BrowserParticipant:
       start") and again after any pause.
     - ``accept_stale_presses``: turn-based presses made on an older frame count too
       (default: ignored, so a double press is one action on what was seen).
-    - ``min_dwell_s``: clicks on a page earlier than this after it was drawn are ignored
-      (a double click on "Continue" does not skip the next page).
+    - ``min_dwell_s``: a page's buttons are enabled only this long after it is drawn (a
+      double click on "Continue" does not skip the next page); the server also ignores
+      clicks that arrive much earlier.
     """
 
     def __init__(self, pid: str, *, registry: StatusRegistry | None = None, title: str = "Study",
@@ -420,7 +421,7 @@ class BrowserParticipant:
     def _render_page(self) -> None:
         if self._view is not None and self._page is not None:
             page_id, render, keys = self._page
-            self._view.set_page(render(), keys=keys, page_id=page_id)
+            self._view.set_page(render(), keys=keys, page_id=page_id, dwell_ms=int(self.min_dwell_s * 1000))
 
     def _step_text(self, t: int) -> str:
         if self.realtime and self.max_steps and self.controls.rate_hz:
@@ -531,7 +532,8 @@ class BrowserParticipant:
             self._require_view(during)
             while self._ui:
                 ev = self._ui.popleft()
-                if ev.data.get("r") in rids and ev.received - shown_at >= self.min_dwell_s:
+                # the buttons are enabled after min_dwell_s in the browser; this is a backstop
+                if ev.data.get("r") in rids and ev.received - shown_at >= 0.5 * self.min_dwell_s:
                     return ev
             self._cv.wait(0.5)
 

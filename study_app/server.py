@@ -129,7 +129,8 @@ class StudyServer:
 
     def stop(self) -> None:
         self._stop.set()
-        self._server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):
+            self._server.stop()
 
     def __enter__(self) -> "StudyServer":
         return self
@@ -248,7 +249,9 @@ class StudyServer:
         body = pages.experimenter_body(self.registry.snapshot(), self.registry.training,
                                        self.registry.param_history, download=self.registry.download is not None,
                                        message=self._exp_message.get(view.client_id, ""))
-        view.set_page(body, page_id="experimenter")
+        if body != getattr(view, "last_body", None):  # re-render only on change: clicks are not lost
+            view.last_body = body
+            view.set_page(body, page_id="experimenter")
 
     def _refresh_loop(self) -> None:
         seen = -1

@@ -43,11 +43,12 @@ class ClientView:
             if self.connected:
                 self._header.content = pages.header_html(title or self.title, done, total, label)
 
-    def set_page(self, body: str, *, keys: Sequence[str] = (), url: str | None = None, page_id: str = "") -> None:
+    def set_page(self, body: str, *, keys: Sequence[str] = (), url: str | None = None, page_id: str = "",
+                 dwell_ms: int = 0) -> None:
         with self._lock:
             if self.connected:
                 self._page.content = pages.page(self.nonce, self.ack, body, keys=keys, url=url or self.url,
-                                                page_id=page_id)
+                                                page_id=page_id, dwell_ms=dwell_ms)
                 self.client.flush()
 
     def push_frame(self, data_url: str, frame_id: int, status: str | None) -> None:
@@ -59,7 +60,7 @@ class ClientView:
     def send_file(self, filename: str, content: bytes) -> None:
         with self._lock:
             if self.connected:
-                self.client.send_file_download(filename, content)
+                self.client.send_file_download(filename, content, save_immediately=True)
 
     def close(self) -> None:
         with self._lock:

@@ -49,6 +49,8 @@ def test_gridnav_episode_by_key_presses(server, open_tab, pool, artifacts):
     status = page.locator("#ase-status").inner_text()
     assert "Episode 1 of 3" in status and "25 of 25" in status
     assert server.registry.get("p1").page == "task"
+    # a 536x612 frame in a 1000x760 window is scaled down: smooth, not pixelated
+    assert page.evaluate("document.getElementById('ase-screen').style.imageRendering") == "auto"
 
 
 def test_two_participants_each_get_their_own_frames(server, open_tab, pool):
