@@ -83,7 +83,7 @@ BOOT_JS = r"""
 (function(cfg){
 var A=window.__ase;
 if(!A){
-  A=window.__ase={seq:0,out:[],held:{},f:-1,nf:0,ft:[],cfg:{keys:[]},el:null,nonce:null,timer:null};
+  A=window.__ase={seq:0,out:[],held:{},f:-1,nf:0,ft:[],fl:[],cfg:{keys:[]},el:null,nonce:null,timer:null};
   var CAM=%(camera)s;
   var tk=function(e){var k=e.key;if(k===' '||k==='Spacebar')return 'space';return (k||'').toLowerCase();};
   var isForm=function(t){return !!t&&t!==A.el&&(t.tagName==='INPUT'||t.tagName==='TEXTAREA'||t.tagName==='SELECT'||t.isContentEditable);};
@@ -113,7 +113,8 @@ if(!A){
     A.held={};A.send({e:why});
   };
   A.frame=function(img,fid,ack,status){
-    A.f=fid;A.nf++;A.ft.push(performance.now());if(A.ft.length>600)A.ft.shift();
+    A.f=fid;A.nf++;var now=performance.now();A.ft.push(now);if(A.ft.length>600)A.ft.shift();
+    A.fl.push([fid,performance.timeOrigin+now]);if(A.fl.length>2000)A.fl.shift();
     var s=document.getElementById('ase-screen');if(s&&s.src!==img.src)s.src=img.src;
     A.nw=img.naturalWidth;A.nh=img.naturalHeight;A.fit();
     var st=document.getElementById('ase-status');if(st&&status!==null)st.textContent=status;
