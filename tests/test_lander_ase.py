@@ -84,6 +84,9 @@ def test_cli_json(capsys):
     for cond in out["conditions"].values():
         assert {"tilt_mean", "tilt_at_80", "landed", "tilt_mean_se", "tilt_at_80_se", "landed_se"} <= set(cond)
     assert len(out["theta_hat"]) == 2 and isinstance(out["exaggeration"], float)
+    assert main(["simulate", "lander", "--episodes", "1", "--seed", "0", "--train-episodes", "0", "--json"]) == 0
+    one = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(f"{c} is not JSON"))
+    assert one["conditions"]["ase"]["tilt_mean_se"] is None and one["tilt_mean_paired_p"] is None
     assert main(["simulate", "lander", "--episodes", "1", "--seed", "0", "--train-episodes", "0"]) == 0
     text = capsys.readouterr().out
     assert "theta_hat" in text and "exaggeration" in text and "unassisted" in text

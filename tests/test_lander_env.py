@@ -92,6 +92,8 @@ def test_episode_ends_at_touchdown_or_after_150_steps():
 def test_seeded_episodes_repeat_and_the_push_is_drawn_both_ways():
     env = TiltLanderEnv()
     np.testing.assert_array_equal(_angles(env, NOOP, 7, 50), _angles(env, NOOP, 7, 50))
+    # rendering (gym's exhaust particles) changes nothing in the physics
+    np.testing.assert_array_equal(_angles(env, LEFT, 5, 130), _angles(TiltLanderEnv(render_mode="rgb_array"), LEFT, 5, 130))
     signs = set()
     for seed in range(12):
         env.reset(seed=seed)

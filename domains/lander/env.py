@@ -77,7 +77,9 @@ class TiltLanderEnv(_gym_ll.LunarLander):
         EzPickle.__init__(self, render_mode=render_mode, max_steps=max_steps)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
-        self.render_mode = render_mode  # gym's pygame renderer and particles stay off
+        # gym adds exhaust particles when a render mode is set: decoration only, they never
+        # touch the lander (trajectories are identical with and without; tested)
+        self.render_mode = render_mode
         self.max_steps = int(max_steps)
         self.action_space = spaces.Discrete(3)
         self.t = 0
@@ -113,7 +115,7 @@ class TiltLanderEnv(_gym_ll.LunarLander):
         touchdown = crashed or not self.airborne
         terminated = bool(terminated or touchdown or out)
         if terminated:
-            angle = float(self.lander.angle)
+            angle = self.angle
             self._outcome = {
                 "touchdown": touchdown,
                 "crashed": crashed,

@@ -50,6 +50,17 @@ def episode_summary(ep: Episode) -> dict:
     }
 
 
+def _finite_or_none(x):
+    """JSON has no NaN: undefined figures (an SE from one episode) become null."""
+    if isinstance(x, float):
+        return x if np.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _finite_or_none(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_finite_or_none(v) for v in x]
+    return x
+
+
 def mean_se(values) -> tuple[float, float]:
     v = np.asarray(values, dtype=float)
     return float(v.mean()), (float(stats.sem(v)) if len(v) > 1 else float("nan"))
@@ -76,7 +87,7 @@ class ExperimentResult:
                 conds[c][k], conds[c][f"{k}_se"] = mean_se([e[k] for e in eps])
         ase, una = ([e["tilt_mean"] for e in self.episodes[c]] for c in ("ase", "unassisted"))
         p = float(stats.ttest_rel(ase, una).pvalue) if len(ase) > 1 and len(ase) == len(una) else float("nan")
-        return {
+        return _finite_or_none({
             "user": self.user,
             "conditions": conds,
             "theta_hat": self.theta_hat,
@@ -84,7 +95,7 @@ class ExperimentResult:
             "shown_at_level": self.shown_at_level,
             "tilt_mean_paired_p": p,  # paired t-test over episodes (same starts), two-sided
             "theta_history": self.theta_history,
-        }
+        })
 
 
 def run_experiment(
@@ -144,13 +155,18 @@ def run_experiment(
 def format_result(result: dict) -> str:
     lines = [f"simulated user: {result['user']}",
              f"{'condition':<12} {'mean |tilt| airborne':>22} {'|tilt| at step 80':>20} {'landed':>14}"]
+    def cell(r, k, digits):
+        se = r[k + "_se"]
+        return f"{r[k]:.{digits}f} ± {se:.{digits}f}" if se is not None else f"{r[k]:.{digits}f}"
+
     for cond, r in result["conditions"].items():
-        cells = [f"{r[k]:.4f} ± {r[k + '_se']:.4f}" for k in ("tilt_mean", "tilt_at_80")]
-        cells.append(f"{r['landed']:.2f} ± {r['landed_se']:.2f}")
+        cells = [cell(r, "tilt_mean", 4), cell(r, "tilt_at_80", 4), cell(r, "landed", 2)]
         lines.append(f"{cond:<12} {cells[0]:>22} {cells[1]:>20} {cells[2]:>14}")
     t0, t1 = result["theta_hat"]
     lines.append(f"theta_hat = [{t0:.4f}, {t1:.4f}]  (a user who perceives what is shown: [0, {2 / np.pi:.4f}])")
-    lines.append(f"exaggeration (shown / true, |true| < 0.2 rad) = {result['exaggeration']:.3f}")
+    ratio, p = result["exaggeration"], result["tilt_mean_paired_p"]
+    lines.append(f"exaggeration (shown / true, |true| < 0.2 rad) = {ratio:.3f}" if ratio is not None else "exaggeration: no true angle under 0.2 rad")
     lines.append(f"ASE shows {result['shown_at_level']:+.4f} rad when the lander is level")
-    lines.append(f"paired t-test on mean tilt, ASE vs unassisted: p = {result['tilt_mean_paired_p']:.3g}")
+    if p is not None:
+        lines.append(f"paired t-test on mean tilt over episodes, ASE vs unassisted: p = {p:.3g}")
     return "\n".join(lines)
