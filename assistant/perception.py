@@ -14,7 +14,6 @@ log-probabilities) and which part of its observation is the quantity.
 
 from __future__ import annotations
 
-from contextlib import contextmanager
 from typing import Any, Callable
 
 import numpy as np
@@ -22,6 +21,7 @@ import torch
 from torch import nn
 
 from assistant.base import Assistant
+from assistant.torch_threads import torch_threads
 from assistant.user_model import FitResult
 
 # perceived [N] -> log p(a | perceived) [N, A]. An ``nn.Module`` policy may have parameters of
@@ -128,21 +128,8 @@ def fit_perception_model(
     the fit: its thread pool costs more than it saves here, and on a busy machine it makes
     each iteration tens of times slower. ``None`` leaves torch's setting alone.
     """
-    with _torch_threads(num_threads):
+    with torch_threads(num_threads):
         return _fit(model, log_policy, shown, actions, n_actions, class_balanced, logit_adjusted, lr, iterations, batch_size, rel_tol, seed)
-
-
-@contextmanager
-def _torch_threads(n: int | None):
-    if n is None:
-        yield
-        return
-    before = torch.get_num_threads()
-    torch.set_num_threads(n)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(before)
 
 
 def _fit(model, log_policy, shown, actions, n_actions, class_balanced, logit_adjusted, lr, iterations, batch_size, rel_tol, seed):

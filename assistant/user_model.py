@@ -14,6 +14,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from assistant.torch_threads import torch_threads
+
 
 class TabularBeliefModel(nn.Module):
     """Base class: a user who runs the Bayes filter of Eq. 1 with parameterised models."""
@@ -166,6 +168,7 @@ def fit_user_model(
     batch_size: int | None = None,
     rel_tol: float = 1e-6,
     seed: int = 0,
+    num_threads: int | None = 1,
 ) -> FitResult:
     """Maximum-likelihood theta (Eq. 5) by Adam through the unrolled filter.
 
@@ -174,8 +177,14 @@ def fit_user_model(
     (the original code used 32) when one is given and D is larger. The original code used lr 1e-2 for 1000
     iterations; 5e-2 reaches the same optimum in about a quarter of the iterations (measured
     on gridnav), which matters when a participant waits for the refit. Stops early when the
-    full-batch loss changes by less than ``rel_tol`` (relative) between iterations.
+    full-batch loss changes by less than ``rel_tol`` (relative) between iterations. Torch
+    runs on ``num_threads`` threads meanwhile (see `assistant.torch_threads`).
     """
+    with torch_threads(num_threads):
+        return _fit(model, demos, lr, iterations, batch_size, rel_tol, seed)
+
+
+def _fit(model, demos, lr, iterations, batch_size, rel_tol, seed) -> FitResult:
     if not demos:
         return FitResult(params=model.parameters_dict())
     obs, act, mask, pol = _pad(demos)

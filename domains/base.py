@@ -72,6 +72,10 @@ class TaskQuestion:
 class Screen:
     """Draws the participant's view of one episode; domains subclass it."""
 
+    def bind(self, env: Any) -> None:
+        """The episode's environment, for screens that draw the world itself (e.g. the lander)."""
+        self.env = env
+
     def reset(self, task: Any) -> None:
         self.task = task
 
@@ -92,8 +96,10 @@ class StudySupport:
       It must be deterministic given ``rng``, so replay reproduces every shown observation.
     - ``fit_user_model(demos, options, seed)`` -> ``{"params": dict, "losses": [float]}``.
     - ``make_participant(rng, options)``: a simulated participant for dry runs.
-    - ``task_question(task, rng)``: the end-of-episode question for a task.
-    - ``make_screen(options, practice)``: a `Screen` for the browser.
+    - ``task_question(task, rng, options)``: the end-of-episode question for a task, or
+      None when the task is fixed (the stated task is then the episode's own).
+    - ``make_screen(options, practice)``: a `Screen` for the browser, bound to the
+      episode's environment before it starts.
     - ``measure(info_t, next_info, participant)``: per-step dependent measures.
     """
 

@@ -177,6 +177,7 @@ class SessionRunner:
         assistant = support.make_assistant(item.condition, rng, model_params(model), item.options)
         env = domain.make_env()
         screen = support.make_screen(item.options, item.practice)
+        screen.bind(env)
         self._hook("begin_episode", EpisodeContext(item, number, total, screen, domain.controls, getattr(env, "max_steps", None)))
         self._hook("seed_episode", seeds)
         clock = RealTimeClock(domain.controls.rate_hz) if self.realtime and domain.controls.realtime else VirtualClock()
@@ -199,9 +200,12 @@ class SessionRunner:
                 clock=_PausableClock(clock, self.control), measure=measure, on_start=on_start, on_step=on_step,
             )
             question = support.task_question(episode.task, np.random.default_rng(seeds["env"]), item.options)
-            self._status(state="task question")
-            answer = self.participant.answer_task(question)
-            store.finish_episode(state["id"], question.options, answer, question.task_for(answer))
+            if question is None:  # a fixed task: nothing to ask
+                store.finish_episode(state["id"], None, None, episode.task)
+            else:
+                self._status(state="task question")
+                answer = self.participant.answer_task(question)
+                store.finish_episode(state["id"], question.options, answer, question.task_for(answer))
         except BaseException:
             if "id" in state:
                 store.abort_episode(state["id"])

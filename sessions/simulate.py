@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -16,8 +17,9 @@ class SimulatedParticipant:
     """The domain's simulated user, re-created for each episode from that episode's user
     seed (so every episode can be reproduced alone), with seeded questionnaire answers."""
 
-    def __init__(self, study: Study, index: int):
+    def __init__(self, study: Study, index: int, pace: float = 0.0):
         self.study = study
+        self.pace = pace
         self.inner = None
         self._likert = np.random.default_rng([study.protocol.seed, index, 7])
 
@@ -38,6 +40,8 @@ class SimulatedParticipant:
         self.inner.reset(task)
 
     def act(self, shown):
+        if self.pace:
+            time.sleep(self.pace)
         return self.inner.act(shown)
 
     def answer_task(self, question):
@@ -47,11 +51,13 @@ class SimulatedParticipant:
         return [int(v) for v in self._likert.integers(1, scale + 1, size=len(items))]
 
 
-def simulate_study(protocol_path: str | Path, participants: int, db: str | Path, progress: bool | None = None) -> dict:
+def simulate_study(protocol_path: str | Path, participants: int, db: str | Path, progress: bool | None = None,
+                   pace: float = 0.0) -> dict:
     """Run (or resume) ``participants`` simulated participants ``sim-000``, ``sim-001``, ...
 
     Participants already finished in the store are skipped; an unfinished one resumes at
-    its first unfinished episode. Returns counts for a summary line.
+    its first unfinished episode. ``pace`` seconds per simulated step slow a dry run down
+    to watch it live. Returns counts for a summary line.
     """
     path = Path(protocol_path)
     protocol = load_protocol(path)
@@ -65,7 +71,7 @@ def simulate_study(protocol_path: str | Path, participants: int, db: str | Path,
             if existing and existing["status"] == "finished":
                 skipped += 1
                 continue
-            runner = SessionRunner(study, pid, SimulatedParticipant(study, existing["idx"] if existing else k))
+            runner = SessionRunner(study, pid, SimulatedParticipant(study, existing["idx"] if existing else k, pace))
             resumed += bool(existing)
             runner.run()
             ran += 1

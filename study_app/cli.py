@@ -70,7 +70,7 @@ def _cmd_simulate_study(args: argparse.Namespace) -> int:
     from sessions.simulate import simulate_study
 
     _runnable_protocol(args.protocol)
-    summary = simulate_study(args.protocol, args.participants, args.db)
+    summary = simulate_study(args.protocol, args.participants, args.db, pace=args.pace)
     eps = summary["episodes"]
     print(f"{args.db}: ran {summary['ran']} participants ({summary['resumed']} resumed, {summary['skipped']} already finished); "
           f"episodes finished {eps.get('finished', 0)}, aborted {eps.get('aborted', 0)}")
@@ -155,6 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim_study.add_argument("protocol")
     sim_study.add_argument("--participants", type=int, default=12)
     sim_study.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
+    sim_study.add_argument("--pace", type=float, default=0.0, help="seconds per simulated step, to watch a dry run live")
     sim_study.set_defaults(func=_cmd_simulate_study)
 
     rep = sub.add_parser("replay", help="re-run stored episodes with their logged actions; non-zero exit on any mismatch")
