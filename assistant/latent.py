@@ -24,6 +24,12 @@ reach having seen the assistant's full observation. With the paper's singleton h
 (the user model is the assistant's own encoder) this is exactly the assistant's latent; for
 a learned f_theta, whose latent space is not the assistant's, it is the only common space
 in which a Euclidean distance means something.
+
+For a learned f_theta the distance can also be taken after a readout of the state through
+the policy head (``readout="policy"``: the predicted answer distribution). The fit sees only
+actions, so it identifies what the state says about actions and not the geometry of the
+hidden state; on MNIST Q4 the hidden-state distance with a learned f_theta did not beat
+naive ASE while the policy readout did (numbers in the MNIST experiment's docs).
 """
 
 from __future__ import annotations
@@ -113,8 +119,7 @@ class LatentSynthesisAssistant(Assistant):
     """Greedy Eq. 3 with encoder beliefs in the sigma -> 0 limit (Euclidean distance of means).
 
     At reset the target latent is the user model's state after the assistant's full
-    observation (``full_observation``; ``target_model`` encodes it instead when given, for
-    an assistant whose own encoder shares the user model's latent space). Each step it
+    observation (``full_observation``). Each step it
     advances the predicted user state by every candidate at once, shows the candidate
     closest to the target, and keeps the predicted state it leads to.
     """
@@ -128,13 +133,11 @@ class LatentSynthesisAssistant(Assistant):
         full_observation: FullObservationFn,
         rng: np.random.Generator,
         *,
-        target_model: NumpyLSTM | None = None,
         name: str | None = None,
     ):
         self.model = user_model
         self.candidates = candidates
         self.full_observation = full_observation
-        self.target_model = target_model
         self.rng = rng
         if name:
             self.name = name
@@ -153,8 +156,7 @@ class LatentSynthesisAssistant(Assistant):
 
     def reset(self, obs, info):
         full = np.asarray(self.full_observation(obs, info), dtype=np.float64)
-        encoder = self.target_model or self.model
-        self.target = encoder.mean(encoder.run(full))[0]
+        self.target = self.model.mean(self.model.run(full))[0]
         self.user_state = self.model.initial_state()
         self.shown, self.keys = [], []
         return self._choose(obs, info)

@@ -62,7 +62,7 @@ class MNISTBandwidthEnv(gym.Env):
         return row_observation(self.image, self.t)
 
     def _info(self) -> dict:
-        return {"image": self.image, "label": self.label, "index": self.index, "t": self.t, "task": None}
+        return {"image": self.image.copy(), "label": self.label, "index": self.index, "t": self.t, "task": None}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)

@@ -15,7 +15,17 @@ paired episodes (paired t-tests in ``comparisons``).
 
 Accuracy at a step is the score of the answer (1 right, 0.1 "not sure", 0 wrong);
 ``auc_1_10`` is the area under the accuracy curve over steps 1-10 (the sum of the ten
-accuracies, so in [0, 10]); standard errors are over episodes.
+accuracies, so in [0, 10]; ``auc_all`` the same over all 28 steps); standard errors are
+over episodes.
+
+Q4 readouts (measured with the default schedule, 300 evaluation digits, seeds 0-2): with
+``readout="policy"`` learned ASE's area over steps 1-10 beat naive ASE's on every seed
+(+0.45 to +0.51, paired p < 0.006). Its gain is all in the first steps: it finds the one
+row that already makes this user answer what it would answer with the whole digit (step-1
+accuracy ~0.83 against ~0.48), then plateaus near 0.86 while naive ASE climbs past it
+(~0.92 at step 10); over all 28 steps the two are level (areas within 0.12). With
+``readout="hidden"`` (the paper's distance between hidden states) learned ASE did not
+beat naive ASE (seed 0: -0.14 +- 0.18, p = 0.44).
 """
 
 from __future__ import annotations
@@ -47,6 +57,8 @@ def summarize(acc: np.ndarray) -> dict:
         "accuracy_se": [float(stats.sem(acc[:, t])) if n > 1 else float("nan") for t in range(acc.shape[1])],
         "auc_1_10": float(auc.mean()),
         "auc_1_10_se": se(auc),
+        "auc_all": float(acc.sum(axis=1).mean()),  # over all 28 steps, for the whole picture
+        "auc_all_se": se(acc.sum(axis=1)),
     }
 
 
@@ -215,11 +227,11 @@ def _model_info(models) -> dict:
 def format_result(result: dict) -> str:
     """A table: per condition the area over steps 1-10 and the accuracy at a few steps, with SEs."""
     show = (1, 2, 3, 5, 10, 15, 20, 28)
-    head = f"{'condition':<11} {'area 1-10':>14} " + " ".join(f"{'step ' + str(s):>13}" for s in show)
+    head = f"{'condition':<11} {'area 1-10':>14} {'area 1-28':>15} " + " ".join(f"{'step ' + str(s):>13}" for s in show)
     lines = [f"MNIST, {result['user']} user, {result['episodes']} episodes per condition, seed {result['seed']}", head]
     for c, r in result["conditions"].items():
         cells = " ".join(f"{r['accuracy'][s - 1]:.3f}±{r['accuracy_se'][s - 1]:.3f}".rjust(13) for s in show)
-        lines.append(f"{c:<11} {r['auc_1_10']:>7.3f} ± {r['auc_1_10_se']:.3f} {cells}")
+        lines.append(f"{c:<11} {r['auc_1_10']:>7.3f} ± {r['auc_1_10_se']:.3f} {r['auc_all']:>8.3f} ± {r['auc_all_se']:.3f} {cells}")
     for name, d in result.get("comparisons", {}).items():
         lines.append(f"{name}: area difference {d['diff']:+.3f} ± {d['se']:.3f} (paired t = {d['t']:.2f}, p = {d['p']:.2g})")
     if "learning_curve" in result:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -55,7 +56,7 @@ class TrainConfig:
     @classmethod
     def tiny(cls, **kw) -> "TrainConfig":
         """Small budgets for tests: enough to show the effects, a few seconds to train."""
-        return replace(cls(encoder_iterations=500, classifier_iterations=250, user_iterations=500), **kw)
+        return replace(cls(encoder_iterations=800, classifier_iterations=300, user_iterations=400), **kw)
 
 
 class RowEncoder(nn.Module):
@@ -340,7 +341,7 @@ def load_weights(path: Path | str) -> MNISTModels:
 
 def save(models: MNISTModels, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
     torch.save(models.state_dict(), tmp)
     tmp.replace(path)  # atomic: a concurrent reader never sees half a file
     models.path = path
