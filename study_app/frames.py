@@ -61,7 +61,8 @@ class StepTiming:
     - ``key_events``: key events that landed on this step; ``stale_presses``: turn-based
       presses made on an older frame, ignored (a double press is not two actions).
     - ``wait_ms``: how long ``act`` waited for the participant (turn-based response time);
-      ``paused_s``: time this step was paused (tab hidden, connection lost, experimenter).
+      ``paused_s``: time this step was paused (tab hidden, connection lost, experimenter);
+      ``action_at``: wall-clock time the action was handed to the loop.
     """
 
     t: int
@@ -75,6 +76,7 @@ class StepTiming:
     stale_presses: int = 0
     wait_ms: float = 0.0
     paused_s: float = 0.0
+    action_at: float | None = None  # wall-clock time act() returned the action
 
     def measures(self) -> dict:
         """Flat dict for ``Step.measures`` (names prefixed so they never clash with a domain's)."""

@@ -222,13 +222,13 @@ def experimenter_body(statuses, training, params, *, download: bool, message: st
         rows.append(
             f'<tr data-pid="{esc(pid)}"><td>{esc(pid)}</td><td>{btn("start", "Start")} {pause} '
             f'{btn("abort", "Abort", "danger", f"Abort participant {pid}?")}</td><td>{esc(s.block)}</td><td>{esc(s.condition)}</td>'
-            f'<td>{esc(s.episode)}</td><td>{esc(s.step)}</td><td>{esc(s.page)}</td>'
+            f'<td>{esc(s.episode)}</td><td>{esc(s.step)}</td><td>{esc(s.state)}</td><td>{esc(s.page)}</td>'
             f'<td class="ase-state-{esc(s.connection)}">{esc(state)}</td><td>{esc(lag)}</td>'
             f'<td>{esc(behind)}</td><td>{esc(fps)}</td><td>{esc(s.note)}</td></tr>')
     table = ('<div class="ase-scroll"><table class="ase-grid" id="ase-participants"><thead><tr><th>pid</th><th>block</th>'
-             '<th>condition</th><th>episode</th><th>step</th><th>page</th><th>connection</th>'
+             '<th>condition</th><th>episode</th><th>step</th><th>state</th><th>page</th><th>connection</th>'
              '<th>lag (steps)</th><th>frames behind</th><th>fps</th><th>note</th></tr></thead>'
-             f'<tbody>{"".join(rows) or "<tr><td colspan=12>No participants yet.</td></tr>"}</tbody></table></div>')
+             f'<tbody>{"".join(rows) or "<tr><td colspan=13>No participants yet.</td></tr>"}</tbody></table></div>')
     if training.fraction is None:
         train = f'<p id="ase-training">Not training. {esc(training.label)}</p>'
     else:

@@ -214,6 +214,8 @@ class BrowserParticipant:
                 self._screen = self._screen_for_task(task)
             if self._screen is None:
                 raise RuntimeError("BrowserParticipant needs a screen (or screen_for_task) to draw frames")
+            if callable(getattr(self._screen, "reset", None)):  # a domains.base.Screen
+                self._screen.reset(task)
             self._t = 0
             self.timings = []
             self._fid_step = {}
@@ -228,7 +230,7 @@ class BrowserParticipant:
         """Show ``shown``; turn-based: block until a task key is pressed on this frame and
         return its action; real-time: return the action of the keys held right now."""
         t = self._t
-        url, nbytes, enc_ms = encode_frame(self._screen(shown), self._format())
+        url, nbytes, enc_ms = encode_frame(self._draw(shown), self._format())
         with self._cv:
             self._require_view("act")
             fid = self._show_frame(url, t)
@@ -251,23 +253,55 @@ class BrowserParticipant:
                 self._key_log = []
             timing.wait_ms = (time.monotonic() - t0) * 1000.0
             timing.action = action
+            timing.action_at = time.time()
             self.timings.append(timing)
             self._t = t + 1
             med = self._lag.add(timing.lag_steps) if timing.lag_steps is not None else self._lag.median()
             self._status(step=self._step_text(t), lag_steps=med)
-            return action
+        observe = getattr(self._screen, "observe_action", None)
+        if callable(observe):  # screens with history (gridnav practice shading)
+            observe(action)
+        return action
 
     def answer_task(self, question: Any = None) -> Any:
-        """Ask the end-of-episode task question (multiple choice), block, return the chosen
-        option's value. ``None``: nothing to ask, the task given at ``reset`` is returned."""
+        """Ask the end-of-episode task question (multiple choice) and block for the answer.
+
+        A ``domains.base.TaskQuestion`` (it has ``task_for``) gets the chosen option's index,
+        as ``sessions`` expects (``question.task_for(answer)``); a dict or other object with
+        ``prompt`` and ``options`` gets the chosen option's value. ``None``: nothing to ask,
+        the task given at ``reset`` is returned."""
         if question is None:
             return self.task
         title, prompt, opts = _question_parts(question)
         labels = [lbl for _, lbl in opts]
-        idx = self._form("answer_task", title, "", [prompt], labels, kind="choice")
-        return opts[idx[0]][0]
+        idx = self._form("answer_task", title, "", [prompt], labels, kind="choice")[0]
+        return idx if callable(getattr(question, "task_for", None)) else opts[idx][0]
 
     # -- session hooks ------------------------------------------------------------------------
+    def begin_episode(self, context: Any) -> None:
+        """``sessions`` hook before each episode: ``context`` has ``screen`` (a
+        ``domains.base.Screen`` or a callable), ``controls``, ``max_steps``, ``number``,
+        ``total`` and ``item`` (``practice``, ``block``, ``condition``)."""
+        item = getattr(context, "item", None)
+        number, total = getattr(context, "number", None), getattr(context, "total", None)
+        if item is not None and getattr(item, "practice", False):
+            label = "Practice"
+        elif number is not None and total:
+            label = f"Episode {number} of {total}"
+        else:
+            label = ""
+        self.configure(controls=context.controls, screen=context.screen, screen_for_task=None,
+                       max_steps=getattr(context, "max_steps", None), label=label)
+
+    def step_timing(self) -> dict | None:
+        """``sessions`` hook after each step: frame_sent, action_at, lag_steps (and the rest
+        of this step's `StepTiming`)."""
+        t = self.last_timing
+        if t is None:
+            return None
+        d = t.measures()
+        return {k.removeprefix("browser_"): v for k, v in d.items()}
+
     def show_instructions(self, text: str, *, title: str = "Instructions", button: str = "Continue") -> None:
         """Show the instructions; block until the participant clicks ``button``."""
         with self._cv:
@@ -400,6 +434,10 @@ class BrowserParticipant:
             self._cv.notify_all()
 
     # -- internals (called with self._cv held) ------------------------------------------------
+    def _draw(self, shown: Any) -> np.ndarray:
+        frame = getattr(self._screen, "frame", None)
+        return frame(shown) if callable(frame) else self._screen(shown)
+
     def _format(self) -> str:
         return self.image_format or ("jpeg" if self.realtime else "png")
 

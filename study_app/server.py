@@ -23,6 +23,7 @@ import re
 import secrets
 import threading
 import time
+import traceback
 from typing import Callable
 from urllib.parse import parse_qs, quote
 
@@ -236,7 +237,10 @@ class StudyServer:
         with self._cond:
             self._cond.notify_all()
         for cb in list(self._callbacks):
-            cb(p, resumed)
+            try:
+                cb(p, resumed)
+            except Exception:  # a broken callback must not take the tab's channel down with it
+                traceback.print_exc()
 
     # -- experimenter -----------------------------------------------------------------------
     def _apply_command(self, pid: str, command: str) -> None:

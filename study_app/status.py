@@ -25,6 +25,7 @@ class ParticipantStatus:
     episode: str = ""  # e.g. "3/12" or "practice 1"
     step: str = ""  # e.g. "14/25" or "6.2 s left"
     page: str = ""  # what the tab shows: task, instructions, questionnaire, ...
+    state: str = ""  # what the runner is doing: playing, task question, waiting for the user model, ...
     connection: str = "waiting"  # connected, hidden, disconnected, replaced, waiting
     paused: bool = False
     lag_steps: float | None = None  # median lag in steps of the recent actions
@@ -75,6 +76,16 @@ class StatusRegistry:
             self._status[pid] = new
             self._bump()
             return new
+
+    def on_status(self, status: dict) -> None:
+        """Take a runner status dict (``{"pid": ..., "block": ..., ...}``, e.g. from
+        ``sessions.runner.SessionRunner(on_status=...)``); keys that are not status fields
+        are ignored, so this can be passed as the callback directly."""
+        names = {f.name for f in fields(ParticipantStatus)} - {"pid", "updated"}
+        pid = status.get("pid")
+        if pid is None:
+            return
+        self.update(str(pid), **{k: v for k, v in status.items() if k in names})
 
     def get(self, pid: str) -> ParticipantStatus | None:
         with self._lock:

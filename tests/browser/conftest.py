@@ -1,7 +1,8 @@
 """Real-browser fixtures: a StudyServer on a free port and headless Debian Chromium.
 
 Chromium is looked for at /usr/bin/chromium (Debian's package; ``scripts/test.sh`` installs
-it when run as root). Without it every test here is skipped with a message saying so.
+it when run as root; ``ASE_CHROMIUM`` names another binary). Without it every browser test
+here is skipped with a message saying so; the unit tests here need no browser.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
+CHROMIUM = os.environ.get("ASE_CHROMIUM", "/usr/bin/chromium")
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run"]
 ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import threading
 import time
 
@@ -198,3 +199,54 @@ def test_realtime_returns_the_held_action_and_abort_raises():
     p.abort()
     with pytest.raises(ParticipantAborted):
         p.act("o")
+
+
+def test_sessions_hooks_screen_objects_task_questions_and_step_timing():
+    from types import SimpleNamespace
+
+    from domains.base import Screen, TaskQuestion
+
+    class Recorder(Screen):
+        def __init__(self):
+            self.seen, self.acts = [], []
+
+        def frame(self, shown):
+            self.seen.append(shown)
+            return np.zeros((4, 4, 3), np.uint8)
+
+        def observe_action(self, action):
+            self.acts.append(action)
+
+    c = Controls(keys={"a": 0, "d": 1}, legend={}, realtime=True, rate_hz=20, idle_action=-1)
+    p = BrowserParticipant("u", start_on_key=False)
+    v = _View()
+    p.attach(v)
+    scr = Recorder()
+    item = SimpleNamespace(practice=True, block="practice", condition="unassisted")
+    p.begin_episode(SimpleNamespace(item=item, number=1, total=7, screen=scr, controls=c, max_steps=10))
+    p.reset(task=5)
+    assert scr.task == 5 and p.label == "Practice"
+    assert p.act("o1") == -1 and p.act("o2") == -1
+    assert scr.seen == ["o1", "o2"] and scr.acts == [-1, -1]
+    timing = p.step_timing()
+    assert {"frame_sent", "action_at", "lag_steps"} <= set(timing) and timing["action_at"] >= timing["frame_sent"]
+
+    q = TaskQuestion(prompt="Which?", options=("left", "right"), values=(10, 20))
+    box = []
+    th = threading.Thread(target=lambda: box.append(p.answer_task(q)))
+    th.start()
+    _until(lambda: v.pages and v.pages[-1] == "answer_task")
+    rid = re.search(r"submitForm\(&quot;(f\d+)&quot;", p._page[1]()).group(1)
+    p.handle_events(v, [BrowserEvent("ui", {"r": rid, "a": "submit", "v": [1]}, time.monotonic() + 1)])
+    _until(lambda: v.pages[-1] == "answer_task_confirm")
+    rid2 = re.search(r"&quot;r&quot;: &quot;(c\d+)&quot;", p._page[1]()).group(1)
+    p.handle_events(v, [BrowserEvent("ui", {"r": rid2, "a": "confirm"}, time.monotonic() + 1)])
+    th.join(2)
+    assert box == [1] and q.task_for(box[0]) == 20  # the index, as sessions expects
+
+
+def test_registry_takes_runner_status_dicts():
+    reg = StatusRegistry()
+    reg.on_status({"pid": "p1", "index": 0, "block": "baseline", "episode": 3, "state": "playing"})
+    s = reg.get("p1")
+    assert (s.block, s.episode, s.state) == ("baseline", 3, "playing")

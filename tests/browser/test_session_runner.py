@@ -1,0 +1,87 @@
+"""A whole (small) gridnav session through the sessions runner, played in the browser.
+
+Checks that `BrowserParticipant` fits ``sessions.runner.SessionRunner``'s hooks
+(begin_episode, step_timing, answer_task returning the option index, questionnaires) and
+that the store ends up holding every step with its browser timing.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
+CURRENT = "(() => { const e = document.querySelector('[data-ase-page]'); return e && e.dataset.asePage; })()"
+
+
+def _play_session(page, errors, timeout=120.0):
+    """Act like a participant until the closing page: continue, press keys, answer."""
+    t0, presses = time.monotonic(), 0
+    while time.monotonic() - t0 < timeout and not errors:
+        now = page.evaluate(CURRENT)
+        if now == "instructions":
+            page.click("#ase-continue")
+            page.wait_for_function(f"{CURRENT} !== 'instructions'")
+        elif now == "task":
+            f = page.evaluate("window.__ase.f")
+            page.keyboard.press("wasd"[presses % 4])
+            presses += 1
+            page.wait_for_function(f"window.__ase.f > {f} || {CURRENT} !== 'task'")
+        elif now == "answer_task":
+            page.locator('input[name="ase-q0"]').first.check()
+            page.click("#ase-submit")
+            page.wait_for_selector('[data-ase-page="answer_task_confirm"]')
+            page.click("#ase-confirm")
+            page.wait_for_function(f"{CURRENT} !== 'answer_task_confirm'")
+        elif now == "answer_questionnaire":
+            for i in range(page.locator("table.ase-likert tbody tr").count()):
+                page.locator(f'input[name="ase-q{i}"][value="2"]').check()
+            page.click("#ase-submit")
+            page.wait_for_selector('[data-ase-page="answer_questionnaire_confirm"]')
+            page.click("#ase-confirm")
+            page.wait_for_function(f"{CURRENT} !== 'answer_questionnaire_confirm'")
+        elif now == "closing":
+            return presses
+        else:
+            time.sleep(0.05)
+    raise AssertionError(f"session did not reach the closing page: {errors or 'timeout'}")
+
+
+def test_a_gridnav_session_through_the_runner_in_the_browser(server, open_tab, tmp_path):
+    runner_mod = pytest.importorskip("sessions.runner")
+    from sessions.protocol import load_protocol
+    from sessions.store import Store
+
+    store = Store(tmp_path / "study.sqlite")
+    study = runner_mod.Study(load_protocol(SMALL), store)
+    errors = []
+
+    def run(p):
+        try:
+            runner_mod.SessionRunner(study, p.pid, p, realtime=True, on_status=server.registry.on_status).run()
+        except BaseException as exc:  # surfaced by the test thread
+            errors.append(exc)
+
+    server.on_participant(lambda p, resumed: threading.Thread(target=run, args=(p,), daemon=True).start())
+    page = open_tab("?pid=runner-1")
+    presses = _play_session(page, errors)
+    assert not errors
+    assert presses == 7 * 25
+    (row,) = store.participants(study.study_id)
+    assert row["status"] == "finished"
+    eps = store.episodes(row["id"])
+    assert [e["status"] for e in eps] == ["finished"] * 7
+    for e in eps:
+        steps = store.steps(e["id"])
+        assert [s["t"] for s in steps] == list(range(25))
+        assert all(s["frame_sent"] and s["action_at"] >= s["frame_sent"] for s in steps)
+        assert all(s["lag_steps"] == 0 for s in steps)  # each press answered the frame on screen
+        assert json.loads(e["answer"]) == 0  # the first option's index, as sessions expects
+    answers = store.query("SELECT answer FROM questionnaire_answers WHERE participant_id = ?", (row["id"],))
+    assert [a["answer"] for a in answers] == [3] * 5  # 2 items after each baseline condition, 1 after ase
+    assert server.registry.get("runner-1").state == "finished"
+    store.close()
