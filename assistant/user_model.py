@@ -167,6 +167,7 @@ def fit_user_model(
     iterations: int = 1000,
     batch_size: int | None = None,
     rel_tol: float = 1e-6,
+    param_tol: float = 1e-4,
     seed: int = 0,
     num_threads: int | None = 1,
 ) -> FitResult:
@@ -177,14 +178,23 @@ def fit_user_model(
     (the original code used 32) when one is given and D is larger. The original code used lr 1e-2 for 1000
     iterations; 5e-2 reaches the same optimum in about a quarter of the iterations (measured
     on gridnav), which matters when a participant waits for the refit. Stops early when the
-    full-batch loss changes by less than ``rel_tol`` (relative) between iterations. Torch
-    runs on ``num_threads`` threads meanwhile (see `assistant.torch_threads`).
+    full-batch loss changes by less than ``rel_tol`` (relative) between iterations, or when
+    no interpretable parameter (``parameters_dict``) moves by more than ``param_tol`` in an
+    iteration: when the optimum is on the boundary (theta -> 0), Adam keeps pushing the
+    logit with steps of about ``lr`` while the loss barely changes, and only the second
+    test ends the fit. Torch runs on ``num_threads`` threads meanwhile (see
+    `assistant.torch_threads`).
     """
     with torch_threads(num_threads):
-        return _fit(model, demos, lr, iterations, batch_size, rel_tol, seed)
+        return _fit(model, demos, lr, iterations, batch_size, rel_tol, param_tol, seed)
 
 
-def _fit(model, demos, lr, iterations, batch_size, rel_tol, seed) -> FitResult:
+def _flat_params(model: TabularBeliefModel) -> np.ndarray:
+    values = [v for v in model.parameters_dict().values() if isinstance(v, (int, float))]
+    return np.asarray(values, dtype=float)
+
+
+def _fit(model, demos, lr, iterations, batch_size, rel_tol, param_tol, seed) -> FitResult:
     if not demos:
         return FitResult(params=model.parameters_dict())
     obs, act, mask, pol = _pad(demos)
@@ -194,6 +204,7 @@ def _fit(model, demos, lr, iterations, batch_size, rel_tol, seed) -> FitResult:
     losses: list[float] = []
     full_batch = batch_size is None or len(demos) <= batch_size
     it = 0
+    before = _flat_params(model)
     for it in range(1, iterations + 1):
         if full_batch:
             idx = slice(None)
@@ -206,6 +217,12 @@ def _fit(model, demos, lr, iterations, batch_size, rel_tol, seed) -> FitResult:
         loss.backward()
         opt.step()
         losses.append(float(loss.detach()))
-        if full_batch and len(losses) > 1 and abs(losses[-2] - losses[-1]) <= rel_tol * abs(losses[-2]):
+        if not full_batch:
+            continue
+        if len(losses) > 1 and abs(losses[-2] - losses[-1]) <= rel_tol * abs(losses[-2]):
             break
+        after = _flat_params(model)
+        if after.size and np.max(np.abs(after - before)) < param_tol:
+            break
+        before = after
     return FitResult(params=model.parameters_dict(), losses=losses, iterations=it)

@@ -1,0 +1,84 @@
+"""Store and retraining figures.
+
+1. Durable step appends per second (one committed transaction per step, as the runner does),
+   with synchronous=NORMAL (the default) and FULL.
+2. The time a participant waits between episodes while theta is refit on the pooled data of
+   12 gridnav participants (10 baseline episodes each, 120 episodes), measured through the
+   real Retrainer and store.
+
+Run: .venv/bin/python benchmarks/bench_store.py
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from assistant.loop import Step
+from sessions.protocol import load_protocol
+from sessions.runner import Study
+from sessions.schedule import build_schedule
+from sessions.simulate import simulate_study
+from sessions.store import Store
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def bench_appends(tmp: Path, durable: bool, n: int = 5000) -> float:
+    store = Store(tmp / f"appends-{durable}.sqlite", durable=durable)
+    study = store.ensure_study("bench", "gridnav", 0, "")
+    p = store.add_or_resume_participant(study, "p")
+    item = build_schedule(load_protocol(ROOT / "protocols/gridnav.yaml"), 0)[0]
+    ep = store.begin_episode(p["id"], item, 0, {"env": 1, "assistant": 2, "user": 3}, None, 5)
+    t0 = time.perf_counter()
+    for t in range(n):
+        store.append_step(ep, Step(t, 17, 42, 2, 0.0, {"distance": 0.5, "at_goal": False}), {"frame_sent": time.time(), "lag_steps": 0})
+    rate = n / (time.perf_counter() - t0)
+    store.close()
+    return rate
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        for durable in (False, True):
+            print(f"step appends, synchronous={'FULL' if durable else 'NORMAL'}: {bench_appends(tmp, durable):,.0f} committed steps/s")
+
+        # 12 participants' baseline data: a dry run of the gridnav protocol without its ASE block
+        protocol = load_protocol(ROOT / "protocols/gridnav.yaml")
+        baseline_only = protocol.model_copy(update={"blocks": protocol.blocks[:2]})
+        path = tmp / "baseline.yaml"
+        import yaml
+
+        path.write_text(yaml.safe_dump(baseline_only.model_dump(mode="json")))
+        db = tmp / "pooled.sqlite"
+        t0 = time.perf_counter()
+        simulate_study(path, 12, db, progress=False)
+        print(f"dry run of 12 participants x 13 episodes: {time.perf_counter() - t0:.1f} s")
+
+        store = Store(db)
+        study = Study(protocol, store)  # the full protocol, bound to the same store
+        people = store.participants(study.study_id)
+        last = people[-1]
+        item = next(it for it in build_schedule(protocol, last["idx"]) if it.kind == "episode" and it.retrain_before)
+        waits = []
+        for _ in range(3):
+            store._exec("DELETE FROM model_versions")
+            study.retrainer._pending.clear()
+            waits.append(study.retrainer.ensure(last, item, item.retrain_before, wait=True))
+        demos, ids = study.retrainer.training_data(last, item, item.retrain_before)
+        v = store.latest_model(study.study_id, last["id"])
+        import json
+
+        print(f"refit on the pooled data of {len(people)} participants ({len(ids)} episodes, {sum(len(d.actions) for d in demos)} steps): "
+              f"wait median {np.median(waits):.2f} s (runs: {', '.join(f'{w:.2f}' for w in waits)}), "
+              f"theta_hat = {json.loads(v['params'])['theta']:.4f}, {len(json.loads(v['losses']))} Adam iterations")
+        study.retrainer.shutdown()
+        store.close()
+
+
+if __name__ == "__main__":
+    main()
