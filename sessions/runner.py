@@ -108,8 +108,13 @@ class SessionRunner:
         realtime: bool = False,
         control: SessionControl | None = None,
         on_status: Callable[[dict], None] | None = None,
+        wait_for_retraining: bool = False,
     ):
+        """``wait_for_retraining``: finish every background fit before the next episode.
+        Headless dry runs use it: their episodes take milliseconds, a person's take seconds,
+        so without it a dry run would always play with a stale model."""
         self.study, self.pid, self.participant = study, pid, participant
+        self.wait_for_retraining = wait_for_retraining
         self.realtime = realtime
         self.control = control or SessionControl()
         self.on_status = on_status or (lambda status: None)
@@ -218,7 +223,9 @@ class SessionRunner:
     def _after_episode(self, item: EpisodeItem) -> None:
         retrainer = self.study.retrainer
         if item.retrain_after:
-            retrainer.submit(self.row, item, item.retrain_after)
+            future = retrainer.submit(self.row, item, item.retrain_after)
+            if self.wait_for_retraining:
+                future.result()
         # start a fit for a later block as soon as its data is complete, so that the
         # participant's questionnaire overlaps it
         nxt = next((it for it in self.remaining() if it.kind == "episode"), None)

@@ -71,7 +71,8 @@ def simulate_study(protocol_path: str | Path, participants: int, db: str | Path,
             if existing and existing["status"] == "finished":
                 skipped += 1
                 continue
-            runner = SessionRunner(study, pid, SimulatedParticipant(study, existing["idx"] if existing else k, pace))
+            runner = SessionRunner(study, pid, SimulatedParticipant(study, existing["idx"] if existing else k, pace),
+                                   wait_for_retraining=True)
             resumed += bool(existing)
             runner.run()
             ran += 1

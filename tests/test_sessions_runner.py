@@ -154,3 +154,19 @@ def test_interrupted_episode_is_kept_aborted_and_resumed(tmp_path, resume):
     assert all(r.ok for r in replay(store))
     study.retrainer.shutdown()
     store.close()
+
+
+def test_lander_study_retrains_after_each_training_episode(tmp_path):
+    """The shipped lander protocol as a dry run: a real-time domain with a fixed task."""
+    db = tmp_path / "lander.sqlite"
+    simulate_study(DATA.parent.parent / "protocols" / "lander.yaml", 1, db, progress=False)
+    store = Store(db)
+    eps = store.episodes(status="finished")
+    assert [e["block"] for e in eps] == ["practice"] * 5 + ["unassisted"] * 10 + ["training"] * 5 + ["assisted"] * 10
+    versions = [e["model_version_id"] for e in eps if e["block"] == "training"]
+    assert versions == sorted(set(versions)) and len(versions) == 5  # a new model for every training episode
+    trained = [len(json.loads(v["trained_on"])) for v in store.model_versions(1)]
+    assert trained == [10, 11, 12, 13, 14, 15]
+    assert len({e["model_version_id"] for e in eps if e["block"] == "assisted"}) == 1
+    assert all(r.ok for r in replay(store))
+    store.close()
