@@ -44,8 +44,10 @@ class StudyServer:
     """Serve the study app on ``host:port`` (port 0: a free port; see ``.port``).
 
     ``on_participant(participant, resumed)`` is called whenever a tab identifies itself with
-    a pid (``resumed``: the pid was seen before on this server). It runs on viser's callback
-    pool: return quickly and run the session in your own thread.
+    a pid (``resumed``: the pid was seen before on this server), each time in a new thread of
+    its own, so it may run the whole session right there. A tab that comes back while that
+    session still waits in a call (within ``reconnect_grace_s``) triggers it again: check
+    whether a session for the pid is already running.
     ``participant_options`` are passed to every new `BrowserParticipant`.
     """
 
@@ -237,10 +239,15 @@ class StudyServer:
         with self._cond:
             self._cond.notify_all()
         for cb in list(self._callbacks):
-            try:
-                cb(p, resumed)
-            except Exception:  # a broken callback must not take the tab's channel down with it
-                traceback.print_exc()
+            threading.Thread(target=self._call, args=(cb, p, resumed), name=f"ase-on-participant-{pid}",
+                             daemon=True).start()
+
+    @staticmethod
+    def _call(cb: ParticipantCallback, p: BrowserParticipant, resumed: bool) -> None:
+        try:
+            cb(p, resumed)
+        except Exception:  # a broken callback must not pass silently
+            traceback.print_exc()
 
     # -- experimenter -----------------------------------------------------------------------
     def _apply_command(self, pid: str, command: str) -> None:
