@@ -1,7 +1,7 @@
 """Speed figures for MNIST under a bandwidth limit.
 
-Prints the time `ase-study train mnist` takes (full config, per stage; into a scratch
-directory, the cache is not touched), the assistant's per-step row-choice latency (median,
+Prints the time `ase-study train mnist` takes (full config, per stage; the result is not
+saved, the cache is not touched), the assistant's per-step row-choice latency (median,
 p99; the first step includes encoding the full image for the target) for every condition,
 simulated episodes per second, and the time to refit the Q4 user model f_theta.
 Run: .venv/bin/python benchmarks/bench_mnist.py [--episodes 100] [--skip-train]
@@ -10,7 +10,6 @@ Run: .venv/bin/python benchmarks/bench_mnist.py [--episodes 100] [--skip-train]
 from __future__ import annotations
 
 import argparse
-import tempfile
 import time
 
 import numpy as np
@@ -57,10 +56,9 @@ def main() -> None:
     args = ap.parse_args()
     digits = load_digits()
     if not args.skip_train:
-        with tempfile.TemporaryDirectory():
-            t0 = time.perf_counter()
-            m = train_models(digits, show_bar=False)
-            total = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        m = train_models(digits, show_bar=False)
+        total = time.perf_counter() - t0
         print(f"train mnist (full config, CPU): {total:.1f} s  "
               f"(encoder {m.metrics['encoder_s']:.1f} s, latent classifier {m.metrics['classifier_s']:.1f} s, "
               f"Q4 user {m.metrics['q4_user_s']:.1f} s)")
@@ -95,9 +93,7 @@ def main() -> None:
             run_episode(env, timed, user, options={"index": int(i)})
         eps = len(indices) / (time.perf_counter() - t0)
         print(f"{name:<26} {_ms(timed.first):>24} {_ms(timed.later):>25} {eps:>11.1f}")
-    all_steps = timed.first + timed.later
     print(f"refit f_theta on {len(q4.dataset)} episodes: {refit_s:.2f} s (1000 Adam iterations, batch 32)")
-    print(f"(ase per-step over all 28 steps, learned model: {_ms(all_steps)})")
 
 
 if __name__ == "__main__":
