@@ -225,7 +225,7 @@ def experimenter_body(statuses, training, params, *, download: bool, message: st
             f'<td>{esc(s.episode)}</td><td>{esc(s.step)}</td><td>{esc(s.state)}</td><td>{esc(s.page)}</td>'
             f'<td class="ase-state-{esc(s.connection)}">{esc(state)}</td><td>{esc(lag)}</td>'
             f'<td>{esc(behind)}</td><td>{esc(fps)}</td><td>{esc(s.note)}</td></tr>')
-    table = ('<div class="ase-scroll"><table class="ase-grid" id="ase-participants"><thead><tr><th>pid</th><th>block</th>'
+    table = ('<div class="ase-scroll"><table class="ase-grid" id="ase-participants"><thead><tr><th>pid</th><th></th><th>block</th>'
              '<th>condition</th><th>episode</th><th>step</th><th>state</th><th>page</th><th>connection</th>'
              '<th>lag (steps)</th><th>frames behind</th><th>fps</th><th>note</th></tr></thead>'
              f'<tbody>{"".join(rows) or "<tr><td colspan=13>No participants yet.</td></tr>"}</tbody></table></div>')

@@ -30,6 +30,9 @@ def test_experimenter_view_lists_participants_and_sends_commands(server, open_ta
     row = exp.locator('tr[data-pid="e1"]')
     row.filter(has_text="naive_ase").wait_for()
     assert "connected" in row.inner_text() and "3/12" in row.inner_text()
+    heads = exp.locator("#ase-participants thead th").all_inner_texts()
+    cells = row.locator("td").all_inner_texts()
+    assert len(heads) == len(cells) and cells[heads.index("condition")] == "naive_ase"
     exp.locator("#ase-training").filter(has_text="50%").wait_for()
     assert "0.25" in exp.locator("#ase-params").inner_text()
     exp.screenshot(path=str(artifacts / "experimenter_view.png"))
