@@ -44,6 +44,7 @@ from torch import nn
 
 from assistant.base import Assistant
 from assistant.synthesis import argmin_random_tie
+from assistant.torch_threads import torch_threads
 
 
 def _sigmoid(x: np.ndarray) -> np.ndarray:
@@ -255,13 +256,8 @@ def fit_rnn_user_model(
     for i, d in enumerate(demos):
         obs[i, : len(d.actions)] = torch.as_tensor(np.asarray(d.observations[: len(d.actions)]), dtype=torch.float32)
         act[i, : len(d.actions)] = torch.as_tensor(np.asarray(d.actions), dtype=torch.long)
-    previous_threads = torch.get_num_threads()
-    if threads:
-        torch.set_num_threads(threads)
-    try:
+    with torch_threads(threads or None):
         return _fit(model, obs, act, iterations, lr, batch_size, seed, progress)
-    finally:
-        torch.set_num_threads(previous_threads)
 
 
 def _fit(model, obs, act, iterations, lr, batch_size, seed, progress) -> RNNFitResult:

@@ -30,6 +30,7 @@ from torch import nn
 from tqdm import tqdm
 
 from assistant.latent import NumpyLSTM
+from assistant.torch_threads import torch_threads
 from domains.mnist.data import N_CLASSES, OBS_DIM, SIDE, Digits, all_rows, batch_rollouts, load_digits
 
 WEIGHTS_VERSION = 1
@@ -181,18 +182,6 @@ def _accuracy_by_step(logits: torch.Tensor, labels: torch.Tensor) -> np.ndarray:
     return (logits.argmax(-1) == labels[:, None]).float().mean(0).numpy()
 
 
-class single_thread:
-    """Run torch on one thread: these networks are tiny, and on a shared CPU torch's thread
-    pool spends more time waiting for busy cores than computing (measured ~10x slower)."""
-
-    def __enter__(self):
-        self._n = torch.get_num_threads()
-        torch.set_num_threads(1)
-
-    def __exit__(self, *exc):
-        torch.set_num_threads(self._n)
-
-
 def train_models(
     digits: Digits | None = None,
     config: TrainConfig | None = None,
@@ -205,7 +194,7 @@ def train_models(
     ``show_bar``: tqdm on stderr (None: only on a terminal). ``progress``: called with the
     fraction done, for a progress bar in the experimenter view.
     """
-    with single_thread():
+    with torch_threads(1):  # tiny networks: a thread pool on a shared CPU mostly waits (~10x slower)
         return _train_models(digits or load_digits(), config or TrainConfig(), progress, show_bar)
 
 
