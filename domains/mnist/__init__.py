@@ -116,6 +116,15 @@ def _train(args: argparse.Namespace) -> dict:
     }
 
 
+class _LazyStudy:
+    """Loads the study hooks (torch, the networks) on first use, keeping `import domains.mnist` light."""
+
+    def __getattr__(self, name):
+        from domains.mnist.study import STUDY
+
+        return getattr(STUDY, name)
+
+
 DOMAIN = Domain(
     name="mnist",
     env_id="ase/MNISTBandwidth-v0",
@@ -132,4 +141,5 @@ DOMAIN = Domain(
     add_train_arguments=_add_train_arguments,
     train=_train,
     extras={"ensure_models": ensure_models, "render_screen": render_screen, "not_sure_action": NOT_SURE, "episode_steps": 28},
+    study=_LazyStudy(),
 )
