@@ -16,7 +16,7 @@ def export_store(store: Store, out_dir: str | Path) -> list[Path]:
     parquet = importlib.util.find_spec("pyarrow") is not None
     for table in TABLES:
         rows = store.query(f"SELECT * FROM {table}")
-        columns = [r[1] for r in store.query(f"PRAGMA table_info({table})")] if not rows else list(rows[0])
+        columns = [r["name"] for r in store.query(f"PRAGMA table_info({table})")] if not rows else list(rows[0])
         path = out / f"{table}.csv"
         with path.open("w", newline="", encoding="utf-8") as fh:
             writer = csv.DictWriter(fh, fieldnames=columns)

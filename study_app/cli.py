@@ -66,6 +66,21 @@ def _runnable_protocol(path: str):
     return protocol
 
 
+def _cmd_serve(args: argparse.Namespace) -> int:
+    from sessions.protocol import shipped_protocol
+    from study_app.app import StudyApp, serve_forever
+
+    path = args.protocol or str(shipped_protocol("gridnav"))
+    _runnable_protocol(path)
+    try:
+        app = StudyApp(path, args.db, host=args.host, port=args.port, token=args.token,
+                       require_start=args.require_start, reconnect_grace_s=args.reconnect_grace)
+    except OSError as exc:
+        raise ValueError(str(exc)) from None
+    serve_forever(app)
+    return 0
+
+
 def _cmd_simulate_study(args: argparse.Namespace) -> int:
     from sessions.simulate import simulate_study
 
@@ -150,6 +165,17 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("file")
     plan.add_argument("--participants", type=int, default=12)
     plan.set_defaults(func=_cmd_protocol_plan)
+
+    serve = sub.add_parser("serve", help="serve a study to browsers (default: the shipped gridnav study)")
+    serve.add_argument("protocol", nargs="?", help="protocol file (default protocols/gridnav.yaml)")
+    serve.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
+    serve.add_argument("--port", type=int, default=8080, help="port (default 8080; 0 picks a free one)")
+    serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1; 0.0.0.0 for other machines)")
+    serve.add_argument("--token", help="experimenter token (default: a random one, printed)")
+    serve.add_argument("--require-start", action="store_true", help="participants wait until the experimenter starts them")
+    serve.add_argument("--reconnect-grace", type=float, default=60.0,
+                       help="seconds a closed tab may take to come back and continue the same step (default 60)")
+    serve.set_defaults(func=_cmd_serve)
 
     sim_study = sub.add_parser("simulate-study", help="run a whole protocol with simulated participants (a dry run)")
     sim_study.add_argument("protocol")

@@ -170,3 +170,11 @@ def test_lander_study_retrains_after_each_training_episode(tmp_path):
     assert len({e["model_version_id"] for e in eps if e["block"] == "assisted"}) == 1
     assert all(r.ok for r in replay(store))
     store.close()
+
+
+def test_export_of_an_empty_store_writes_headers(tmp_path):
+    store = Store(tmp_path / "empty.sqlite")
+    export_store(store, tmp_path / "out")
+    header = (tmp_path / "out" / "steps.csv").read_text().splitlines()
+    assert header == ["episode_id,t,ambient,shown,action,reward,measures,frame_sent,action_at,lag_steps,logged"]
+    store.close()

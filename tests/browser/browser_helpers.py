@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from functools import partial
 
 from domains.gridnav import DOMAIN as GRIDNAV
@@ -28,3 +29,50 @@ def gridnav_setup(participant, max_steps: int = 25, label: str = "Episode 1 of 1
 def frame_base(participant) -> int:
     """Id of the last frame this participant was sent (the next episode's first is this + 1)."""
     return participant.frame_id
+
+
+CURRENT = "(() => { const e = document.querySelector('[data-ase-page]'); return e && e.dataset.asePage; })()"
+
+
+def current_page(page) -> str | None:
+    return page.evaluate(CURRENT)
+
+
+def play_step(page, presses: int, keys: str = "wasd") -> tuple[str | None, int]:
+    """Do what a participant would on the page now showing (continue, one key press, answer
+    a question with its first option, a questionnaire with 2s). Returns (page id, presses)."""
+    now = current_page(page)
+    if now == "instructions":
+        page.click("#ase-continue")
+        page.wait_for_function(f"{CURRENT} !== 'instructions'")
+    elif now == "task":
+        f = page.evaluate("window.__ase.f")
+        page.keyboard.press(keys[presses % len(keys)])
+        presses += 1
+        page.wait_for_function(f"window.__ase.f > {f} || {CURRENT} !== 'task'")
+    elif now == "answer_task":
+        page.locator('input[name="ase-q0"]').first.check()
+        page.click("#ase-submit")
+        page.wait_for_selector('[data-ase-page="answer_task_confirm"]')
+        page.click("#ase-confirm")
+        page.wait_for_function(f"{CURRENT} !== 'answer_task_confirm'")
+    elif now == "answer_questionnaire":
+        for i in range(page.locator("table.ase-likert tbody tr").count()):
+            page.locator(f'input[name="ase-q{i}"][value="2"]').check()
+        page.click("#ase-submit")
+        page.wait_for_selector('[data-ase-page="answer_questionnaire_confirm"]')
+        page.click("#ase-confirm")
+        page.wait_for_function(f"{CURRENT} !== 'answer_questionnaire_confirm'")
+    else:
+        time.sleep(0.05)
+    return now, presses
+
+
+def play_session(page, errors=(), timeout: float = 120.0) -> int:
+    """Act like a participant until the closing page; returns the number of key presses."""
+    t0, presses = time.monotonic(), 0
+    while time.monotonic() - t0 < timeout and not errors:
+        now, presses = play_step(page, presses)
+        if now == "closing":
+            return presses
+    raise AssertionError(f"session did not reach the closing page: {list(errors) or 'timeout'}")

@@ -9,46 +9,13 @@ from __future__ import annotations
 
 import json
 import threading
-import time
 from pathlib import Path
 
 import pytest
 
+from browser_helpers import play_session
+
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
-CURRENT = "(() => { const e = document.querySelector('[data-ase-page]'); return e && e.dataset.asePage; })()"
-
-
-def _play_session(page, errors, timeout=120.0):
-    """Act like a participant until the closing page: continue, press keys, answer."""
-    t0, presses = time.monotonic(), 0
-    while time.monotonic() - t0 < timeout and not errors:
-        now = page.evaluate(CURRENT)
-        if now == "instructions":
-            page.click("#ase-continue")
-            page.wait_for_function(f"{CURRENT} !== 'instructions'")
-        elif now == "task":
-            f = page.evaluate("window.__ase.f")
-            page.keyboard.press("wasd"[presses % 4])
-            presses += 1
-            page.wait_for_function(f"window.__ase.f > {f} || {CURRENT} !== 'task'")
-        elif now == "answer_task":
-            page.locator('input[name="ase-q0"]').first.check()
-            page.click("#ase-submit")
-            page.wait_for_selector('[data-ase-page="answer_task_confirm"]')
-            page.click("#ase-confirm")
-            page.wait_for_function(f"{CURRENT} !== 'answer_task_confirm'")
-        elif now == "answer_questionnaire":
-            for i in range(page.locator("table.ase-likert tbody tr").count()):
-                page.locator(f'input[name="ase-q{i}"][value="2"]').check()
-            page.click("#ase-submit")
-            page.wait_for_selector('[data-ase-page="answer_questionnaire_confirm"]')
-            page.click("#ase-confirm")
-            page.wait_for_function(f"{CURRENT} !== 'answer_questionnaire_confirm'")
-        elif now == "closing":
-            return presses
-        else:
-            time.sleep(0.05)
-    raise AssertionError(f"session did not reach the closing page: {errors or 'timeout'}")
 
 
 def test_a_gridnav_session_through_the_runner_in_the_browser(server, open_tab, tmp_path):
@@ -68,7 +35,7 @@ def test_a_gridnav_session_through_the_runner_in_the_browser(server, open_tab, t
 
     server.on_participant(lambda p, resumed: threading.Thread(target=run, args=(p,), daemon=True).start())
     page = open_tab("?pid=runner-1")
-    presses = _play_session(page, errors)
+    presses = play_session(page, errors)
     assert not errors
     assert presses == 7 * 25
     (row,) = store.participants(study.study_id)
