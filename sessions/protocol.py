@@ -102,8 +102,11 @@ class Protocol(_Strict):
     @model_validator(mode="after")
     def _cross_checks(self):
         allowed = set(STANDARD_CONDITIONS)
+        learns = True
         try:
-            allowed = set(get_domain(self.domain).conditions)
+            domain = get_domain(self.domain)
+            allowed = set(domain.conditions)
+            learns = domain.study is None or bool(domain.study.learning_conditions)
         except DomainNotAvailable:
             pass  # not built yet: check against the standard conditions
         names: list[str] = []
@@ -114,6 +117,8 @@ class Protocol(_Strict):
                     problems.append(f"blocks[{i}].conditions[{j}]: unknown condition {c!r} for domain {self.domain!r}; expected one of {', '.join(sorted(allowed))}")
             if b.name in names:
                 problems.append(f"blocks[{i}].name: block name {b.name!r} is used twice")
+            if b.retrain and not learns:
+                problems.append(f"blocks[{i}].retrain: domain {self.domain!r} has no user model to retrain; remove the retrain section")
             if b.retrain:
                 for j, d in enumerate(b.retrain.data_blocks):
                     if d not in names:

@@ -69,6 +69,13 @@ def test_each_error_names_file_key_and_expectation(change, expected):
         assert any(want in e for e in errors), errors
 
 
+def test_retraining_a_domain_without_a_user_model_is_refused():
+    text = GOOD.replace("domain: gridnav", "domain: mnist").replace("[unassisted, ase]", "[unassisted, random]")
+    text = text.replace("    episodes: 4\n", "    episodes: 4\n  - name: b\n    conditions: [ase]\n    episodes: 2\n    retrain: {data_blocks: [a]}\n")
+    errors = errors_of(text)
+    assert any("blocks[1].retrain: domain 'mnist' has no user model to retrain" in e for e in errors), errors
+
+
 def test_malformed_yaml_names_the_line():
     errors = errors_of(GOOD.replace("    episodes: 4", "    episodes: [4"))
     assert len(errors) == 1 and errors[0].startswith("bad.yaml:") and "malformed YAML" in errors[0]

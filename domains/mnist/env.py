@@ -43,6 +43,7 @@ class MNISTBandwidthEnv(gym.Env):
         self.digits = load_digits(data_dir)
         self.images, self.labels = self.digits.split(split)
         self.split = split
+        self.max_steps = EPISODE_STEPS  # read by the study app for "step t of 28"
         self.observation_space = spaces.Box(0.0, 1.0, shape=(OBS_DIM,), dtype=np.float32)
         self.action_space = spaces.Discrete(N_CLASSES + 1)
         self.index = 0
