@@ -110,3 +110,16 @@ class StudySupport:
     make_screen: Callable[..., Screen]
     measure: Callable[..., dict] | None = None
     learning_conditions: tuple[str, ...] = ("ase",)
+
+
+class LazyStudy:
+    """Stands in for a domain's `StudySupport` until first used, then imports
+    ``module``'s ``STUDY``: keeps ``import domains.<name>`` free of torch and big tables."""
+
+    def __init__(self, module: str):
+        self._module = module
+
+    def __getattr__(self, name: str):
+        import importlib
+
+        return getattr(importlib.import_module(self._module).STUDY, name)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from domains.base import Controls, Domain
+from domains.base import Controls, Domain, LazyStudy
 from domains.gridnav.world import FORWARD, STAY, TURN_LEFT, TURN_RIGHT
 
 
@@ -39,14 +39,6 @@ def _format(result: dict) -> str:
     return format_result(result)
 
 
-class _LazyStudy:
-    """Loads the study hooks (numpy/torch tables) on first use, keeping `import domains.gridnav` light."""
-
-    def __getattr__(self, name):
-        from domains.gridnav.study import STUDY
-
-        return getattr(STUDY, name)
-
 
 DOMAIN = Domain(
     name="gridnav",
@@ -61,5 +53,5 @@ DOMAIN = Domain(
     add_simulate_arguments=_add_simulate_arguments,
     simulate=_simulate,
     format_simulation=_format,
-    study=_LazyStudy(),
+    study=LazyStudy("domains.gridnav.study"),
 )

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import argparse
 
-from domains.base import Controls, Domain
+from domains.base import Controls, Domain, LazyStudy
 from domains.lander.actions import LEFT, NOOP, RIGHT
 
 USERS = ("half", "offset", "unbiased")  # mirrors domains.lander.users.USERS (checked in tests)
@@ -53,14 +53,6 @@ def _episode_summary(episode):
 
     return episode_summary(episode)
 
-
-class _LazyStudy:
-    """Loads the study hooks (torch, Box2D) on first use, keeping `import domains.lander` light."""
-
-    def __getattr__(self, name):
-        from domains.lander.study import STUDY
-
-        return getattr(STUDY, name)
 
 
 def _add_simulate_arguments(p: argparse.ArgumentParser) -> None:
@@ -112,5 +104,5 @@ DOMAIN = Domain(
         "practice_options": {"practice": True},
         "protocol": {"practice": 5, "unassisted": 10, "train": 5, "ase": 10, "max_steps": 150},
     },
-    study=_LazyStudy(),
+    study=LazyStudy("domains.lander.study"),
 )

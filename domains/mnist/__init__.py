@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import argparse
 
-from domains.base import Controls, Domain
+from domains.base import Controls, Domain, LazyStudy
 
 NOT_SURE = 10  # = domains.mnist.env.NOT_SURE, repeated here so --help needs no numpy/gymnasium
 
@@ -116,14 +116,6 @@ def _train(args: argparse.Namespace) -> dict:
     }
 
 
-class _LazyStudy:
-    """Loads the study hooks (torch, the networks) on first use, keeping `import domains.mnist` light."""
-
-    def __getattr__(self, name):
-        from domains.mnist.study import STUDY
-
-        return getattr(STUDY, name)
-
 
 DOMAIN = Domain(
     name="mnist",
@@ -141,5 +133,5 @@ DOMAIN = Domain(
     add_train_arguments=_add_train_arguments,
     train=_train,
     extras={"ensure_models": ensure_models, "render_screen": render_screen, "not_sure_action": NOT_SURE, "episode_steps": 28},
-    study=_LazyStudy(),
+    study=LazyStudy("domains.mnist.study"),
 )

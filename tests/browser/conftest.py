@@ -49,16 +49,16 @@ def server():
 
 
 @pytest.fixture
-def open_tab(browser, server):
-    """``open_tab(query="?pid=p1") -> page``, each in its own browser context (own cookies,
-    own storage: like two people on two machines). Waits until our page layer is up."""
+def open_url(browser):
+    """``open_url(url) -> page``, each in its own browser context (own cookies, own storage:
+    like two people on two machines). Waits until our page layer is up."""
     contexts = []
 
-    def open_(query: str = "", *, width: int = 1000, height: int = 760):
-        ctx = browser.new_context(viewport={"width": width, "height": height})
+    def open_(url: str, *, width: int = 1000, height: int = 760):
+        ctx = browser.new_context(viewport={"width": width, "height": height}, accept_downloads=True)
         contexts.append(ctx)
         page = ctx.new_page()
-        page.goto(server.url + query)
+        page.goto(url)
         page.wait_for_function("window.__ase !== undefined && window.__ase.el !== null", timeout=20000)
         return page
 
@@ -68,6 +68,12 @@ def open_tab(browser, server):
             ctx.close()
         except Exception:
             pass
+
+
+@pytest.fixture
+def open_tab(open_url, server):
+    """``open_tab(query="?pid=p1") -> page`` on the ``server`` fixture."""
+    return lambda query="", **size: open_url(server.url + query, **size)
 
 
 @pytest.fixture

@@ -13,17 +13,13 @@ from browser_helpers import current_page, play_step, wait_page
 LANDER = Path(__file__).resolve().parents[1] / "data" / "lander_small.yaml"
 
 
-def test_lander_session_with_held_keys_logs_rate_and_lag(browser, tmp_path, artifacts):
+def test_lander_session_with_held_keys_logs_rate_and_lag(open_url, tmp_path, artifacts):
     from study_app.app import StudyApp
 
     app = StudyApp(LANDER, tmp_path / "lander.sqlite", port=0, participant_options={"min_dwell_s": 0.0})
-    ctx = browser.new_context(viewport={"width": 1000, "height": 800})
     try:
-        page = ctx.new_page()
-        page.goto(app.server.participant_url("L1"))
-        page.wait_for_function("window.__ase !== undefined && window.__ase.el !== null", timeout=20000)
+        page = open_url(app.server.participant_url("L1"), height=800)
         wait_page(page, "instructions")
-        page.click("#ase-continue")
         shot = False
         pattern = [("ArrowLeft", 0.4), (None, 0.3), ("ArrowRight", 0.4), (None, 0.3)]
         deadline = time.monotonic() + 120
@@ -66,5 +62,4 @@ def test_lander_session_with_held_keys_logs_rate_and_lag(browser, tmp_path, arti
             else:
                 np.testing.assert_allclose(shown, true_angle, atol=1e-6)
     finally:
-        ctx.close()
         app.close()

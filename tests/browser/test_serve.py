@@ -41,34 +41,14 @@ def make_app(tmp_path):
         app.close()
 
 
-@pytest.fixture
-def tab(browser):
-    contexts = []
-
-    def open_(url, width=1000, height=760):
-        ctx = browser.new_context(viewport={"width": width, "height": height}, accept_downloads=True)
-        contexts.append(ctx)
-        page = ctx.new_page()
-        page.goto(url)
-        page.wait_for_function("window.__ase !== undefined && window.__ase.el !== null", timeout=20000)
-        return page
-
-    yield open_
-    for ctx in contexts:
-        try:
-            ctx.close()
-        except Exception:
-            pass
-
-
 def stored(app, pid):
     row = app.store.participant(app.study.study_id, pid)
     return row, app.store.episodes(row["id"])
 
 
-def test_a_whole_session_typed_id_to_closing_page(make_app, tab, artifacts):
+def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts):
     app = make_app()
-    page = tab(app.server.participant_url())
+    page = open_url(app.server.participant_url())
     wait_page(page, "pid")
     page.fill("#ase-pid", "P01")
     page.press("#ase-pid", "Enter")
@@ -93,9 +73,9 @@ def test_a_whole_session_typed_id_to_closing_page(make_app, tab, artifacts):
     assert len(answers) == 5 and {a["answer"] for a in answers} == {3}  # the third radio of 1..7
 
 
-def test_two_participants_at_once_each_with_their_own_schedule(make_app, tab):
+def test_two_participants_at_once_each_with_their_own_schedule(make_app, open_url):
     app = make_app()
-    pages = {pid: tab(app.server.participant_url(pid)) for pid in ("A1", "B2")}
+    pages = {pid: open_url(app.server.participant_url(pid)) for pid in ("A1", "B2")}
     presses = {pid: 0 for pid in pages}
     finished = set()
     deadline = time.monotonic() + 150
@@ -122,9 +102,9 @@ def press_until(page, step_text, presses=0):
     return presses
 
 
-def test_closing_the_tab_mid_episode_and_reopening_loses_no_step(make_app, tab, browser):
+def test_closing_the_tab_mid_episode_and_reopening_loses_no_step(make_app, open_url):
     app = make_app()
-    first = tab(app.server.participant_url("C3"))
+    first = open_url(app.server.participant_url("C3"))
     presses = 0
     while True:  # through the first practice episode, into the second
         now, presses = play_step(first, presses)
@@ -132,7 +112,7 @@ def test_closing_the_tab_mid_episode_and_reopening_loses_no_step(make_app, tab, 
             break
     first.context.close()
     time.sleep(1.0)
-    again = tab(app.server.participant_url("C3"))  # same id, new tab
+    again = open_url(app.server.participant_url("C3"))  # same id, new tab
     presses = play_session(again, app.errors)
     row, eps = stored(app, "C3")
     assert row["status"] == "finished"
@@ -141,9 +121,9 @@ def test_closing_the_tab_mid_episode_and_reopening_loses_no_step(make_app, tab, 
         assert [s["t"] for s in app.store.steps(e["id"])] == list(range(25))
 
 
-def test_a_reopened_tab_after_the_grace_period_replays_the_episode(make_app, tab):
+def test_a_reopened_tab_after_the_grace_period_replays_the_episode(make_app, open_url):
     app = make_app(reconnect_grace_s=0.0)
-    first = tab(app.server.participant_url("D4"))
+    first = open_url(app.server.participant_url("D4"))
     presses = 0
     while True:
         now, presses = play_step(first, presses)
@@ -156,7 +136,7 @@ def test_a_reopened_tab_after_the_grace_period_replays_the_episode(make_app, tab
     (aborted,) = app.store.episodes(status="aborted")
     kept = len(app.store.steps(aborted["id"]))
     assert kept >= 9  # every step answered before the tab closed is in the store
-    again = tab(app.server.participant_url("D4"))
+    again = open_url(app.server.participant_url("D4"))
     play_session(again, app.errors)
     row, eps = stored(app, "D4")
     redo = [e for e in eps if e["schedule_index"] == aborted["schedule_index"]]
@@ -164,25 +144,25 @@ def test_a_reopened_tab_after_the_grace_period_replays_the_episode(make_app, tab
     assert sum(e["status"] == "finished" for e in eps) == 7
 
 
-def test_experimenter_sees_participants_downloads_data_and_a_wrong_token_sees_nothing(make_app, tab):
+def test_experimenter_sees_participants_downloads_data_and_a_wrong_token_sees_nothing(make_app, open_url):
     app = make_app()
-    p = tab(app.server.participant_url("E5"))
+    p = open_url(app.server.participant_url("E5"))
     play_step(p, 0)  # past the instructions
     play_step(p, 0)
-    exp = tab(app.server.experimenter_url)
+    exp = open_url(app.server.experimenter_url)
     exp.wait_for_function("document.body.innerText.includes('E5')", timeout=15000)
     with exp.expect_download() as dl:
         exp.get_by_text(re.compile("download", re.I)).first.click()
     data = Path(dl.value.path()).read_bytes()
     names = set(zipfile.ZipFile(io.BytesIO(data)).namelist())
     assert {"steps.csv", "episodes.csv", "participants.csv"} <= names
-    bad = tab(app.server.url + "?token=wrong")
+    bad = open_url(app.server.url + "?token=wrong")
     bad.wait_for_function("document.body.innerText.includes('not valid')", timeout=15000)
     assert "E5" not in bad.inner_text("body")
     assert "E5" not in p.inner_text("body") or current_page(p) == "task"
 
 
-def test_serve_command_prints_urls_and_stops_cleanly(tmp_path, tab):
+def test_serve_command_prints_urls_and_stops_cleanly(tmp_path, open_url):
     db = tmp_path / "cli.sqlite"
     proc = subprocess.Popen([sys.executable, "-m", "study_app.cli", "serve", str(SMALL), "--db", str(db), "--port", "0"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -190,7 +170,7 @@ def test_serve_command_prints_urls_and_stops_cleanly(tmp_path, tab):
         lines = [proc.stdout.readline() for _ in range(3)]
         url = re.search(r"participants: (\S+)", "".join(lines)).group(1)
         assert re.search(r"experimenter: \S+\?token=\S+", "".join(lines))
-        page = tab(url + "?pid=F6")
+        page = open_url(url + "?pid=F6")
         wait_page(page, "instructions")
     finally:
         proc.send_signal(signal.SIGINT)
