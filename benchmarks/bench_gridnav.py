@@ -13,28 +13,10 @@ import time
 import numpy as np
 
 from assistant.loop import run_episode
+from assistant.timing import TimedAssistant
 from domains.gridnav.env import GridNavEnv
 from domains.gridnav.experiment import step_measures
 from domains.gridnav.models import GridNavModels
-
-
-class TimedAssistant:
-    """Wraps an assistant and records how long each reset/step takes."""
-
-    def __init__(self, inner):
-        self.inner, self.times = inner, []
-
-    def reset(self, obs, info):
-        t = time.perf_counter()
-        out = self.inner.reset(obs, info)
-        self.times.append(time.perf_counter() - t)
-        return out
-
-    def step(self, action, obs, info):
-        t = time.perf_counter()
-        out = self.inner.step(action, obs, info)
-        self.times.append(time.perf_counter() - t)
-        return out
 
 
 def main() -> None:

@@ -15,33 +15,12 @@ import time
 import numpy as np
 
 from assistant.loop import run_episode
+from assistant.timing import TimedAssistant
 from domains.mnist.assist import learned_ase, make_assistant
 from domains.mnist.data import load_digits
 from domains.mnist.env import MNISTBandwidthEnv
 from domains.mnist.models import load_or_train, train_models
 from domains.mnist.users import bandwidth_user, q4_user
-
-
-class TimedAssistant:
-    """Wraps an assistant and records how long each reset/step takes (first step separately)."""
-
-    def __init__(self, inner):
-        self.inner, self.first, self.later = inner, [], []
-
-    def reset(self, obs, info):
-        t = time.perf_counter()
-        out = self.inner.reset(obs, info)
-        self.first.append(time.perf_counter() - t)
-        return out
-
-    def step(self, action, obs, info):
-        t = time.perf_counter()
-        out = self.inner.step(action, obs, info)
-        self.later.append(time.perf_counter() - t)
-        return out
-
-    def end_episode(self, episode, task):
-        self.inner.end_episode(episode, task)
 
 
 def _ms(values) -> str:
