@@ -89,7 +89,8 @@ def test_ties_are_broken_by_the_seeded_generator():
 
 
 def test_kl_is_zero_for_identical_beliefs_and_infinite_off_support():
-    p = normalize(np.log(np.array([0.5, 0.5, 0.0]) + 0.0))
+    with np.errstate(divide="ignore"):
+        p = normalize(np.log(np.array([0.5, 0.5, 0.0])))
     assert kl_divergence(p, p[None])[0] == pytest.approx(0.0)
     with np.errstate(divide="ignore"):
         q = np.log(np.array([[1.0, 0.0, 0.0]]))
