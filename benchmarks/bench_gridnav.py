@@ -13,6 +13,7 @@ import time
 import numpy as np
 
 from assistant.loop import run_episode
+from assistant.synthesis import synthesize_observation
 from assistant.timing import TimedAssistant
 from domains.gridnav.env import GridNavEnv
 from domains.gridnav.experiment import step_measures
@@ -38,6 +39,18 @@ def main() -> None:
         eps = args.episodes / (time.perf_counter() - t0)
         ms = np.asarray(timed.times) * 1e3
         print(f"{cond:<12} {np.median(ms):>9.3f} ms {np.percentile(ms, 99):>7.3f} ms {eps:>11.1f}")
+    # Eq. 3 over every one of the 78 observations in one array operation (the assistants above
+    # score only the objects actually in front, as the original did)
+    ase = models.make_assistant("ase", rng)
+    obs, info = env.reset(seed=0)
+    ase.reset(obs, info)
+    times = []
+    for _ in range(2000):
+        t0 = time.perf_counter()
+        _, _, scores = synthesize_observation(ase.belief, ase.user_prior, ase._u_obs, rng)
+        times.append(time.perf_counter() - t0)
+    ms = np.asarray(times) * 1e3
+    print(f"synthesis over all {scores.size} candidates: median {np.median(ms):.3f} ms, p99 {np.percentile(ms, 99):.3f} ms")
     for n in (10, 30, 120):
         ase = models.make_assistant("ase", rng)
         for shown, actions, task in demos[:n]:
