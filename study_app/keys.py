@@ -107,6 +107,11 @@ if(!A){
     A.flush();
   };
   A.ack=function(a){if(a>0)A.out=A.out.filter(function(o){return o.s>a;});};
+  var IGNORE=['shift','control','alt','meta','tab','capslock','escape','f5','f11','f12'];
+  A.wrongKey=function(){  /* a key that is not a task key: point at the legend instead of doing nothing */
+    var L=document.getElementById('ase-legend');if(!L)return;
+    L.classList.add('ase-flash');clearTimeout(A.wk);A.wk=setTimeout(function(){L.classList.remove('ase-flash');},1800);
+  };
   A.ui=function(ev){ev.e='ui';A.send(ev);};
   A.releaseAll=function(why){
     for(var k in A.held){A.send({k:k,d:0,f:A.f});}
@@ -135,6 +140,7 @@ if(!A){
     if(isForm(e.target)||e.ctrlKey||e.metaKey||e.altKey)return;
     var k=tk(e),task=A.cfg.keys.indexOf(k)>=0;
     if(task||(A.cfg.keys.length>0&&CAM.indexOf(e.code)>=0)){e.preventDefault();e.stopImmediatePropagation();}
+    if(!task&&A.cfg.keys.length>0&&!e.repeat&&IGNORE.indexOf(k)<0)A.wrongKey();
     if(!task||e.repeat||A.held[k])return;
     A.held[k]=1;A.send({k:k,d:1,f:A.f});
   },true);

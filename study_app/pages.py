@@ -42,6 +42,9 @@ canvas{{display:none!important;}}
   color:#fff;padding:18px 30px;border-radius:12px;font-size:22px;font-weight:600;text-align:center;}}
 .ase-legend{{display:flex;flex-wrap:wrap;gap:10px 26px;justify-content:center;padding:8px 12px 14px;font-size:16px;}}
 .ase-legend span{{white-space:nowrap;}}
+.ase-legend .ase-keyhint{{display:none;font-weight:600;color:#7a4b00;}}
+.ase-legend.ase-flash{{background:#fff3c4;outline:2px solid #e0a800;border-radius:8px;}}
+.ase-legend.ase-flash .ase-keyhint{{display:inline;}}
 kbd{{display:inline-block;min-width:1.8em;padding:2px 7px;margin-right:6px;border:1px solid #aab;border-bottom-width:3px;
   border-radius:6px;background:#fff;font-family:ui-monospace,monospace;font-size:15px;text-align:center;}}
 .ase-card{{max-width:820px;margin:36px auto;background:#fff;border-radius:12px;padding:28px 38px;
@@ -131,7 +134,8 @@ def instructions_body(rid: str, title: str, text: str, button: str) -> str:
 
 
 def task_body(status: str, legend: dict[str, str], screen_src: str, banner: str | None = None) -> str:
-    keys = "".join(f"<span><kbd>{esc(k)}</kbd>{esc(v)}</span>" for k, v in legend.items())
+    keys = '<span class="ase-keyhint" id="ase-keyhint">That key does nothing here. Use:</span>'
+    keys += "".join(f"<span><kbd>{esc(k)}</kbd>{esc(v)}</span>" for k, v in legend.items())
     ban = f'<div class="ase-banner" id="ase-banner">{esc(banner)}</div>' if banner else ""
     return (f'<div class="ase-task"><div class="ase-statusbar" id="ase-status">{esc(status)}</div>'
             f'<div class="ase-stage"><img id="ase-screen" alt="task" src="{screen_src}">{ban}</div>'

@@ -33,6 +33,10 @@ def test_gridnav_episode_by_key_presses(server, open_tab, pool, artifacts):
             page.keyboard.up("s")
             wait_frame(page, base + 2)
             continue
+        if i == 5:  # a key that is not a task key does nothing but point at the legend
+            page.keyboard.press("x")
+            page.wait_for_selector("#ase-legend.ase-flash")
+            assert page.locator("#ase-keyhint").is_visible()
         if i == 12:
             page.screenshot(path=str(artifacts / "task_view.png"))
         page.keyboard.press(k)
