@@ -92,6 +92,8 @@ def test_unbuilt_domain_is_valid_but_refused_by_simulate_study(tmp_path, capsys)
     assert main(["protocol", "check", str(path)]) == 0
     assert main(["simulate-study", str(path), "--participants", "1", "--db", str(tmp_path / "x.sqlite")]) == 2
     assert "not built yet" in capsys.readouterr().err
+    assert main(["serve", str(path), "--db", str(tmp_path / "x.sqlite"), "--port", "0"]) == 2
+    assert "domain 'carracing' is not built yet" in capsys.readouterr().err
 
 
 def test_check_command_exit_codes(tmp_path, capsys):
