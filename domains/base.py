@@ -101,6 +101,9 @@ class StudySupport:
     - ``make_screen(options, practice)``: a `Screen` for the browser, bound to the
       episode's environment before it starts.
     - ``measure(info_t, next_info, participant)``: per-step dependent measures.
+    - ``prepare(options, progress)``: work needed before the first episode (e.g. training
+      networks on first use), run once when a study server starts; ``progress(fraction,
+      stage)`` reports how far it is.
     """
 
     make_assistant: Callable[..., Any]
@@ -110,6 +113,7 @@ class StudySupport:
     make_screen: Callable[..., Screen]
     measure: Callable[..., dict] | None = None
     learning_conditions: tuple[str, ...] = ("ase",)
+    prepare: Callable[..., None] | None = None
 
 
 class LazyStudy:

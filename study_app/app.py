@@ -57,7 +57,31 @@ class StudyApp:
             self.registry.add_params(v["id"], json.loads(v["params"]), note=f"{len(json.loads(v['trained_on']))} episodes")
         for p in self.store.participants(self.study.study_id):
             self.registry.update(p["pid"], state=p["status"], connection="offline")
+        self._ready = threading.Event()
+        prepare = self.study.domain.study.prepare
+        if prepare is None:
+            self._ready.set()
+        else:
+            threading.Thread(target=self._prepare, args=(prepare,), name="ase-prepare", daemon=True).start()
         self.server.on_participant(self._on_participant)
+
+    def _prepare(self, prepare) -> None:
+        """The domain's one-off work (e.g. MNIST trains its networks on first use), with its
+        progress in the experimenter view; participants wait on a "please wait" page."""
+        name = self.protocol.domain
+        self.registry.set_training(0.0, f"preparing {name}")
+        try:
+            prepare(dict(self.protocol.options), lambda fraction, stage: self.registry.set_training(fraction, f"preparing {name}: {stage}"))
+            self.registry.set_training(None)
+        except Exception as exc:  # the sessions will report it too; the server stays up
+            self.errors.append(exc)
+            traceback.print_exc()
+            self.registry.set_training(None, f"preparing {name} failed: {type(exc).__name__}: {exc}")
+        finally:
+            self._ready.set()
+
+    def wait_ready(self, timeout: float | None = None) -> bool:
+        return self._ready.wait(timeout)
 
     # -- participants -------------------------------------------------------------
     def _on_participant(self, participant, resumed: bool) -> None:
@@ -84,6 +108,9 @@ class StudyApp:
         if runner.recovered:
             self.registry.update(pid, note=f"{runner.recovered} interrupted episode(s) kept as aborted")
         try:
+            if not self._ready.is_set():
+                participant.show_message("The study is being prepared and will start in a moment.", title="Please wait")
+                self._ready.wait()
             if self.require_start:
                 participant.show_message("Please wait: the experimenter will start the session.", title="Welcome")
                 participant.wait_for_start()

@@ -64,9 +64,9 @@ def _key(options: dict | None) -> tuple:
     return (str(Path(weights).expanduser().resolve()) if weights else None, str(cache_dir) if cache_dir else None)
 
 
-def models_for(options: dict | None = None):
+def models_for(options: dict | None = None, progress=None):
     """The networks for these options, loaded once per process (trained on first use when
-    nothing is cached and no ``weights`` file is named)."""
+    nothing is cached and no ``weights`` file is named; ``progress(fraction, stage)``)."""
     key = _key(options)
     with _lock:
         if key not in _models:
@@ -78,7 +78,7 @@ def models_for(options: dict | None = None):
             else:
                 from domains.mnist import ensure_models
 
-                _models[key] = ensure_models(cache_dir=cache_dir)
+                _models[key] = ensure_models(cache_dir=cache_dir, progress=progress)
         return _models[key]
 
 
@@ -197,4 +197,5 @@ STUDY = StudySupport(
     make_screen=MNISTScreen,
     measure=step_measures,
     learning_conditions=(),
+    prepare=models_for,  # a study server loads (or trains) the networks before anyone plays
 )

@@ -1,0 +1,38 @@
+"""A study server runs the domain's one-off preparation (MNIST: training on first use) in
+the background and shows its progress to the experimenter; no browser needed."""
+
+import dataclasses
+import threading
+from pathlib import Path
+
+from study_app.app import StudyApp
+
+SMALL = Path(__file__).resolve().parent / "data" / "gridnav_small.yaml"
+
+
+def test_preparation_progress_reaches_the_experimenter_view(tmp_path, monkeypatch):
+    import domains.gridnav.study as gridnav_study
+
+    release, calls = threading.Event(), []
+
+    def prepare(options, progress):
+        calls.append(options)
+        progress(0.5, "training the encoder")
+        release.wait(10)
+
+    monkeypatch.setattr(gridnav_study, "STUDY", dataclasses.replace(gridnav_study.STUDY, prepare=prepare))
+    app = StudyApp(SMALL, tmp_path / "s.sqlite", port=0)
+    try:
+        for _ in range(100):
+            if app.registry.training.fraction == 0.5:
+                break
+            threading.Event().wait(0.02)
+        assert app.registry.training.fraction == 0.5
+        assert "training the encoder" in app.registry.training.label
+        assert not app.wait_ready(0.1)  # participants would be waiting now
+        release.set()
+        assert app.wait_ready(5)
+        assert app.registry.training.fraction is None
+        assert calls == [{"dyn_smoothing": 0.1}]
+    finally:
+        app.close()
