@@ -43,11 +43,13 @@ def rows_from_observations(shown: Iterable[np.ndarray]) -> dict[int, np.ndarray]
     return out
 
 
-def render_screen(rows: Mapping[int, np.ndarray] | Iterable[np.ndarray], latest: int | None = None) -> np.ndarray:
+def render_screen(rows: Mapping[int, np.ndarray] | Iterable[np.ndarray], latest: int | None = None,
+                  answer: str | None = None) -> np.ndarray:
     """Frame [H, W, 3] uint8 of the partial image.
 
     ``rows``: row index -> 28 pixels, or the list of row observations shown so far (then
-    the newest is the last one). ``latest``: the row to mark as new.
+    the newest is the last one). ``latest``: the row to mark as new. ``answer``: the
+    participant's current answer, shown under the image.
     """
     if not isinstance(rows, Mapping):
         shown = list(rows)
@@ -71,5 +73,6 @@ def render_screen(rows: Mapping[int, np.ndarray] | Iterable[np.ndarray], latest:
         draw.polygon([(4, y0), (4 + w, mid), (4, y0 + PIXEL)], fill=MARKER)  # left margin, pointing in
         x1 = MARGIN + side + 4
         draw.polygon([(x1 + w, y0), (x1, mid), (x1 + w, y0 + PIXEL)], fill=MARKER)  # right margin, pointing in
-    draw.text((MARGIN, side + 2 * MARGIN), f"rows shown: {len(rows)} of {N_ROWS}", fill=TEXT, font=_font(18))
+    caption = f"rows shown: {len(rows)} of {N_ROWS}" + (f"     your answer: {answer}" if answer is not None else "")
+    draw.text((MARGIN, side + 2 * MARGIN), caption, fill=TEXT, font=_font(18))
     return np.asarray(img, dtype=np.uint8)

@@ -182,11 +182,16 @@ class MNISTScreen(Screen):
     def reset(self, task) -> None:
         self.task = task
         self.rows = {}
+        self.answer: str | None = None
 
     def frame(self, shown):
         row, pixels = decode_row(np.asarray(shown, dtype=np.float64))
         self.rows[row] = pixels  # keyed by row: drawing a frame again changes nothing
-        return render_screen(self.rows, latest=row)
+        return render_screen(self.rows, latest=row, answer=self.answer)
+
+    def observe_action(self, action) -> None:
+        """The participant's latest label, shown under the image from the next frame on."""
+        self.answer = "not sure" if int(action) == NOT_SURE else str(int(action))
 
 
 STUDY = StudySupport(
