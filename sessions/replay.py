@@ -6,11 +6,9 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from assistant.loop import run_episode
 from domains.registry import get_domain
-from sessions.runner import model_params
+from sessions.runner import episode_assistant
 from sessions.store import Store, dumps
 
 
@@ -58,7 +56,7 @@ def replay_episode(store: Store, episode: dict, domain) -> ReplayResult:
     result = ReplayResult(episode["id"], pid, len(stored))
     options = json.loads(episode["options"])
     model = store.model_version(episode["model_version_id"]) if episode["model_version_id"] else None
-    assistant = domain.study.make_assistant(episode["condition"], np.random.default_rng(episode["assistant_seed"]), model_params(model), options)
+    assistant = episode_assistant(domain, episode["condition"], episode["assistant_seed"], model, options)
     replayed: list[str] = []
     env = domain.make_env()
     try:

@@ -144,9 +144,9 @@ class SessionRunner:
         n_episodes = sum(1 for it in self.schedule if it.kind == "episode")
         if len(remaining) == len(self.schedule):
             self._hook("show_instructions", protocol.instructions)
+        done = n_episodes - sum(1 for it in remaining if it.kind == "episode")
         for item in remaining:
             self.control.checkpoint()
-            done = n_episodes - sum(1 for it in self.remaining() if it.kind == "episode")
             self._hook("show_progress", done, n_episodes)
             if isinstance(item, QuestionnaireItem):
                 self._status(block=item.block, condition=item.condition, state="questionnaire")
@@ -157,6 +157,7 @@ class SessionRunner:
                 store.save_questionnaire(self.row["id"], item, list(answers))
             else:
                 self.run_episode(item, done + 1, n_episodes)
+                done += 1
         self._hook("show_progress", n_episodes, n_episodes)
         store.set_participant_status(self.row["id"], "finished")
         self._status(state="finished")
@@ -178,8 +179,7 @@ class SessionRunner:
         attempt = store.attempts(self.row["id"], item.index)
         seeds = episode_seeds(study.protocol.seed, self.index, item.index, attempt if study.protocol.resume == "replace" else 0)
         model = self._model_for(item)
-        rng = np.random.default_rng(seeds["assistant"])
-        assistant = support.make_assistant(item.condition, rng, model_params(model), item.options)
+        assistant = episode_assistant(domain, item.condition, seeds["assistant"], model, item.options)
         env = domain.make_env()
         screen = support.make_screen(item.options, item.practice)
         screen.bind(env)
@@ -196,13 +196,10 @@ class SessionRunner:
             store.append_step(state["id"], step, self._hook("step_timing"))
             self._status(step=step.t + 1)
 
-        def measure(info, next_info, participant):
-            return support.measure(info, next_info, participant) if support.measure else {}
-
         try:
             episode = run_episode(
                 env, assistant, self.participant, seed=seeds["env"], options=dict(item.options),
-                clock=_PausableClock(clock, self.control), measure=measure, on_start=on_start, on_step=on_step,
+                clock=_PausableClock(clock, self.control), measure=support.measure, on_start=on_start, on_step=on_step,
             )
             question = support.task_question(episode.task, np.random.default_rng(seeds["env"]), item.options)
             if question is None:  # a fixed task: nothing to ask
@@ -228,14 +225,17 @@ class SessionRunner:
                 future.result()
         # start a fit for a later block as soon as its data is complete, so that the
         # participant's questionnaire overlaps it
-        nxt = next((it for it in self.remaining() if it.kind == "episode"), None)
+        episodes_left = [it for it in self.remaining() if it.kind == "episode"]
+        nxt = episodes_left[0] if episodes_left else None
         if nxt is not None and nxt.retrain_before and nxt is not item:
             needed = set(nxt.retrain_before.data_blocks)
-            left = [it for it in self.remaining() if it.kind == "episode" and it.block in needed]
+            left = [it for it in episodes_left if it.block in needed]
             if not left:
                 retrainer.submit(self.row, nxt, nxt.retrain_before)
 
 
-def model_params(model_row: dict | None) -> dict | None:
-    """A stored model version's parameters (None: use the initial user model)."""
-    return None if model_row is None else json.loads(model_row["params"])
+def episode_assistant(domain: Domain, condition: str, assistant_seed: int, model_row: dict | None, options: dict):
+    """The assistant of one episode, from what the store records about it. The runner and
+    replay both build it here, so a replay gets exactly the assistant the episode had."""
+    params = None if model_row is None else json.loads(model_row["params"])
+    return domain.study.make_assistant(condition, np.random.default_rng(assistant_seed), params, options)

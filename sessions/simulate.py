@@ -26,11 +26,7 @@ class SimulatedParticipant:
     def seed_episode(self, seeds: dict) -> None:
         self.inner = self.study.domain.study.make_participant(np.random.default_rng(seeds["user"]), self.study.protocol.simulated_user)
 
-    @property
-    def log_belief(self):  # measures read the simulated user's belief
-        return getattr(self.inner, "log_belief", None)
-
-    def __getattr__(self, name):
+    def __getattr__(self, name):  # e.g. log_belief, which measures read
         inner = self.__dict__.get("inner")
         if inner is None:
             raise AttributeError(name)

@@ -7,6 +7,7 @@ imports the web server and ``--help`` is instant.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from pathlib import Path
@@ -92,17 +93,25 @@ def _cmd_simulate_study(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_replay(args: argparse.Namespace) -> int:
-    from sessions.replay import replay
+@contextlib.contextmanager
+def _existing_store(path: str):
+    """Open a store that must already exist (replay, export never create an empty one)."""
     from sessions.store import Store
 
-    if not Path(args.db).is_file():
-        raise FileNotFoundError(f"no database at {args.db}")
-    store = Store(args.db)
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"no database at {path}")
+    store = Store(path)
     try:
-        results = replay(store, args.participant, args.episode)
+        yield store
     finally:
         store.close()
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from sessions.replay import replay
+
+    with _existing_store(args.db) as store:
+        results = replay(store, args.participant, args.episode)
     bad = [r for r in results if not r.ok]
     for r in bad:
         detail = r.error or f"shown observation differs at steps {r.mismatches[:10]}"
@@ -117,15 +126,9 @@ def _cmd_replay(args: argparse.Namespace) -> int:
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from sessions.export import export_store
-    from sessions.store import Store
 
-    if not Path(args.db).is_file():
-        raise FileNotFoundError(f"no database at {args.db}")
-    store = Store(args.db)
-    try:
+    with _existing_store(args.db) as store:
         files = export_store(store, args.out)
-    finally:
-        store.close()
     print(f"wrote {len(files)} files to {args.out}")
     return 0
 
