@@ -69,7 +69,8 @@ def main() -> None:
             store._exec("DELETE FROM model_versions")
             study.retrainer._pending.clear()
             waits.append(study.retrainer.ensure(last, item, item.retrain_before, wait=True))
-        demos, ids = study.retrainer.training_data(last, item, item.retrain_before)
+        episodes = study.retrainer.training_episodes(last, item, item.retrain_before)
+        ids, demos = [ep["id"] for ep in episodes], study.retrainer.demos(episodes)
         v = store.latest_model(study.study_id, last["id"])
         import json
 

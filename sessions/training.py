@@ -32,24 +32,27 @@ class Retrainer:
         for fn in list(self.listeners):
             fn(event)
 
-    def training_data(self, participant_row: dict, item, spec) -> tuple[list[Demo], list[int]]:
+    def training_episodes(self, participant_row: dict, item, spec) -> list[dict]:
+        """The finished, non-practice episodes ``spec`` names (episode rows, no steps)."""
         store = self.study.store
         blocks = set(spec.data_blocks) | ({item.block} if spec.include_block else set())
         people = [p for p in store.participants(self.study.study_id)
                   if p["id"] == participant_row["id"] or (spec.pool == "study" and p["idx"] < participant_row["idx"])]
-        demos, ids = [], []
-        for p in people:
-            for ep in store.episodes(p["id"], status="finished"):
-                if ep["practice"] or ep["block"] not in blocks:
-                    continue
-                steps = store.steps(ep["id"])
-                demos.append(Demo([json.loads(s["shown"]) for s in steps], [json.loads(s["action"]) for s in steps], json.loads(ep["answer_task"])))
-                ids.append(int(ep["id"]))
-        return demos, ids
+        return [ep for p in people for ep in store.episodes(p["id"], status="finished")
+                if not ep["practice"] and ep["block"] in blocks]
+
+    def demos(self, episodes: list[dict]) -> list[Demo]:
+        """What the user-model fit trains on: shown observations, actions and the stated task."""
+        out = []
+        for ep in episodes:
+            steps = self.study.store.steps(ep["id"])
+            out.append(Demo([json.loads(s["shown"]) for s in steps], [json.loads(s["action"]) for s in steps], json.loads(ep["answer_task"])))
+        return out
 
     def submit(self, participant_row: dict, item, spec) -> Future:
         """Start a fit on the data ``spec`` names (or return the one running/done on the same data)."""
-        demos, ids = self.training_data(participant_row, item, spec)
+        episodes = self.training_episodes(participant_row, item, spec)
+        ids = [int(ep["id"]) for ep in episodes]
         key = (participant_row["id"], tuple(ids))
         with self._lock:
             if key in self._pending:
@@ -60,7 +63,7 @@ class Retrainer:
                 done.set_result(latest["id"])
                 return done
             options = {**self.study.protocol.options, **item.options}
-            future = self._pool.submit(self._fit, participant_row, demos, ids, options)
+            future = self._pool.submit(self._fit, participant_row, episodes, options)
             self._pending[key] = future
             return future
 
@@ -73,13 +76,15 @@ class Retrainer:
             future.result()
         return time.perf_counter() - t0
 
-    def _fit(self, participant_row: dict, demos: list[Demo], ids: list[int], options: dict) -> int:
+    def _fit(self, participant_row: dict, episodes: list[dict], options: dict) -> int:
+        """On the worker thread: load the steps (off the participant's path), fit, store a version."""
         study = self.study
         started = time.time()
+        ids = [int(ep["id"]) for ep in episodes]
         self._notify(state="started", pid=participant_row["pid"], episodes=len(ids))
         seed = int(np.random.SeedSequence([study.protocol.seed, participant_row["idx"], len(ids)]).generate_state(1)[0])
         try:
-            result = study.domain.study.fit_user_model(demos, options, seed)
+            result = study.domain.study.fit_user_model(self.demos(episodes), options, seed)
         except Exception as exc:
             self._notify(state="failed", pid=participant_row["pid"], error=str(exc))
             raise
