@@ -24,13 +24,6 @@ class Assistant(ABC):
     def step(self, action: Any, obs: Any, info: dict) -> Any:
         """The participant took ``action`` and the environment answered ``obs``; return what to show."""
 
-    def end_episode(self, episode: Any, task: Any) -> None:
-        """Episode over, the participant said their task was ``task``. Learning assistants refit here."""
-
-    def user_model_params(self) -> dict | None:
-        """Parameters of the current user model (None for assistants without one)."""
-        return None
-
 
 class Unassisted(Assistant):
     """Passes the ambient observation through unchanged."""

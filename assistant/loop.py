@@ -63,7 +63,7 @@ class RealTimeClock:
         self._next = max(self._next + self.period, time.monotonic() - self.period)
 
 
-Measure = Callable[[dict, dict, Participant], dict]
+Measure = Callable[[dict, Any, dict], dict]  # (info_t, action, next_info) -> measures
 
 
 def run_episode(
@@ -80,11 +80,12 @@ def run_episode(
 ) -> Episode:
     """Run one episode: env -> assistant -> participant -> env, until the env ends it.
 
-    ``measure(info_t, next_info, participant)`` adds per-step measures; ``on_start(episode,
-    info)`` runs once the task is known, before anything is shown; ``on_step`` sees each
-    step as soon as it exists (a store appends it there, before the next frame is shown).
-    The end-of-episode task question and learning are left to the caller, which decides
-    when (and on which data) to call ``assistant.end_episode``.
+    ``measure(info_t, action, next_info)`` gives the step's dependent measures; a
+    participant with ``internal_measures(info_t)`` (a simulated user) adds its internal
+    state scored against the truth. ``on_start(episode, info)`` runs once the task is
+    known, before anything is shown; ``on_step`` sees each step as soon as it exists (a
+    store appends it there, before the next frame is shown). The end-of-episode task
+    question and learning belong to the caller (`sessions.runner`).
     """
     clock = clock or VirtualClock()
     obs, info = env.reset(seed=seed, options=options)
@@ -92,13 +93,16 @@ def run_episode(
     if on_start:
         on_start(episode, info)
     participant.reset(info.get("task"))
+    internal = getattr(participant, "internal_measures", None)
     shown = assistant.reset(obs, info)
     t = 0
     while True:
         clock.tick()
         action = participant.act(shown)
         next_obs, reward, terminated, truncated, next_info = env.step(action)
-        m = measure(info, next_info, participant) if measure else {}
+        m = measure(info, action, next_info) if measure else {}
+        if internal is not None:
+            m.update(internal(info))
         step = Step(t=t, ambient=obs, shown=shown, action=action, reward=float(reward), measures=m)
         episode.steps.append(step)
         if on_step:

@@ -7,7 +7,6 @@ shown at a step, and the hindsight log-policy of a task.
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -16,7 +15,7 @@ import numpy as np
 from assistant.base import Assistant
 from assistant.bayes import normalize, predict
 from assistant.synthesis import synthesize_observation
-from assistant.user_model import Demonstration, FitResult, TabularBeliefModel, fit_user_model
+from assistant.user_model import TabularBeliefModel
 
 
 @dataclass
@@ -49,11 +48,12 @@ class RandomAssistant(Assistant):
 
 
 class TabularASE(Assistant):
-    """Algorithm 1 for a discrete state space.
+    """Algorithm 1's inner loop for a discrete state space, with a given user model.
 
-    Keeps the assistant's belief (true models, Eq. 1), a prediction of the user's belief
-    under the current user model, and the dataset D of demonstrations. With ``learn=False``
-    it is naive ASE: the initial user model is never refit.
+    Keeps the assistant's belief (true models, Eq. 1) and a prediction of the user's
+    belief under ``user_model``, and shows the observation of Eq. 3. Which model it gets
+    (the initial one for naive ASE, the newest fitted version for ASE) is the session's
+    business (`sessions.training` fits between episodes), not the assistant's.
     """
 
     def __init__(
@@ -62,44 +62,13 @@ class TabularASE(Assistant):
         user_model: TabularBeliefModel,
         rng: np.random.Generator,
         *,
-        learn: bool = True,
-        fit_kwargs: dict | None = None,
-        name: str | None = None,
+        name: str = "ase",
     ):
         self.problem = problem
-        self.model = copy.deepcopy(user_model)
+        self.model = user_model
         self.rng = rng
-        self.learn = learn
-        self.fit_kwargs = dict(fit_kwargs or {})
-        self.name = name or ("ase" if learn else "naive_ase")
-        self.dataset: list[Demonstration] = []
-        self.fits: list[FitResult] = []
-        self._cache_model()
-
-    # -- user model -------------------------------------------------------------
-    def _cache_model(self) -> None:
-        self._u_init, self._u_trans, self._u_obs = self.model.matrices()
-
-    def user_model_params(self) -> dict:
-        return self.model.parameters_dict()
-
-    def record(self, shown: list, actions: list, task: Any) -> None:
-        """Add one demonstration to D (without refitting)."""
-        self.dataset.append(
-            Demonstration(np.asarray(shown), np.asarray(actions), self.problem.hindsight_log_policy(task))
-        )
-
-    def refit(self) -> FitResult:
-        """Eq. 5 on all of D; the new model is used from the next step on."""
-        result = fit_user_model(self.model, self.dataset, **self.fit_kwargs)
-        self.fits.append(result)
-        self._cache_model()
-        return result
-
-    def end_episode(self, episode, task) -> None:
-        self.record(episode.shown, episode.actions, task)
-        if self.learn:
-            self.refit()
+        self.name = name
+        self._u_init, self._u_trans, self._u_obs = user_model.matrices()
 
     # -- the step loop ----------------------------------------------------------
     def _synthesize(self, info: dict):

@@ -33,8 +33,3 @@ class TimedAssistant(Assistant):
         self.later.append(time.perf_counter() - t)
         return out
 
-    def end_episode(self, episode, task) -> None:
-        self.inner.end_episode(episode, task)
-
-    def user_model_params(self):
-        return self.inner.user_model_params()

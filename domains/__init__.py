@@ -1,4 +1,4 @@
-"""Task domains: each a gymnasium environment plus what a study needs about it.
+"""Task domains: each a gymnasium environment plus what a study needs about it (`domains.base`).
 
 Importing this package registers the gymnasium ids (``ase/GridNav-v0``, ...); the
 environments themselves load lazily through their entry points.
@@ -6,7 +6,7 @@ environments themselves load lazily through their entry points.
 
 import gymnasium
 
-from domains.registry import DomainNotAvailable, available_domains, get_domain
+from domains.registry import DomainNotAvailable, available_domains, get_plugin
 
 _GYM_IDS = {
     "ase/GridNav-v0": "domains.gridnav.env:GridNavEnv",
@@ -18,4 +18,4 @@ for _env_id, _entry in _GYM_IDS.items():
     if _env_id not in gymnasium.registry:
         gymnasium.register(id=_env_id, entry_point=_entry)
 
-__all__ = ["get_domain", "available_domains", "DomainNotAvailable"]
+__all__ = ["get_plugin", "available_domains", "DomainNotAvailable"]

@@ -1,10 +1,47 @@
-"""What every domain tells the rest of the platform about itself."""
+"""The domain contract: what every domain gives the rest of the platform, typed.
+
+A domain is one folder (``env.py``, ``render.py``, ``users.py``, ``user_model.py``,
+``conditions.py``, ``plugin.py``, ``networks.py`` where it has networks) whose
+``plugin.py`` defines ``PLUGIN``, an instance of a `DomainPlugin` subclass, found by name
+through `domains.registry`. ``plugin.py`` stays light (no torch, no Box2D at import): the
+CLI imports every plugin for ``--help``; heavy modules load inside the methods.
+
+Everything a study needs about a domain goes through the plugin:
+
+- ``Options`` (a `DomainOptions` pydantic model, unknown keys refused): the protocol's
+  ``options``; ``protocol check`` validates them with their key path.
+- ``make_env(options)``: the true world, a gymnasium env.
+- ``conditions()``: name -> `Condition`, a factory of a fresh assistant per episode.
+- ``user_model``: the `UserModelFamily` (hypothesis space) ASE learns in, or None.
+- ``simulated_users()``: name -> `SimulatedUser`, each with its own options model.
+- ``make_screen``, ``task_question``, ``measures(info, action, next_info)``,
+  ``episode_measures(steps)``, ``codec`` (what of an observation is stored), ``prepare``.
+- ``simulation``: how ``ase-study simulate <name>`` maps its flags onto the domain's
+  simulation protocol and reports the analysed store.
+"""
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass, field
-from typing import Any, Callable
+import hashlib
+import json
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any, Callable, ClassVar
+
+from pydantic import BaseModel, ConfigDict
+
+Progress = Callable[[float, str], None]  # (fraction done in [0, 1], what is happening)
+
+
+class DomainOptions(BaseModel):
+    """Base of every options model: immutable, and unknown keys are an error."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class NoOptions(DomainOptions):
+    """A domain (or simulated user) without options."""
 
 
 @dataclass(frozen=True)
@@ -16,31 +53,6 @@ class Controls:
     realtime: bool = False
     rate_hz: float | None = None
     idle_action: Any = None  # real-time: the action when no key is held
-
-
-@dataclass(frozen=True)
-class Domain:
-    """A domain's entry in the registry.
-
-    ``add_simulate_arguments`` / ``simulate`` / ``format_simulation`` back
-    ``ase-study simulate <name>``: the domain's simulated-user experiment.
-    ``add_train_arguments`` / ``train`` (optional) back ``ase-study train <name>``, for
-    domains with networks to train; ``train`` returns a JSON-friendly summary.
-    """
-
-    name: str
-    env_id: str
-    description: str
-    conditions: tuple[str, ...]
-    controls: Controls
-    make_env: Callable[..., Any]
-    add_simulate_arguments: Callable[[argparse.ArgumentParser], None]
-    simulate: Callable[[argparse.Namespace], dict]
-    format_simulation: Callable[[dict], str]
-    extras: dict = field(default_factory=dict)
-    add_train_arguments: Callable[[argparse.ArgumentParser], None] | None = None
-    train: Callable[[argparse.Namespace], dict] | None = None
-    study: "StudySupport | None" = None  # None: the domain cannot run in a study yet
 
 
 @dataclass(frozen=True)
@@ -72,6 +84,8 @@ class TaskQuestion:
 class Screen:
     """Draws the participant's view of one episode; domains subclass it."""
 
+    env: Any = None
+
     def bind(self, env: Any) -> None:
         """The episode's environment, for screens that draw the world itself (e.g. the lander)."""
         self.env = env
@@ -80,7 +94,7 @@ class Screen:
         self.task = task
 
     def frame(self, shown: Any):
-        """RGB uint8 array for the observation being shown."""
+        """RGB uint8 array [H, W, 3] for the observation being shown."""
         raise NotImplementedError
 
     def observe_action(self, action: Any) -> None:
@@ -88,42 +102,196 @@ class Screen:
 
 
 @dataclass(frozen=True)
-class StudySupport:
-    """What a study session (sessions/, study_app/) needs from a domain.
+class ModelVersion:
+    """One user model: JSON ``params`` and, for network models, an ``artifact`` (bytes,
+    e.g. a torch state dict) that `UserModelFamily.load` needs besides the params."""
 
-    - ``make_assistant(condition, rng, user_model_params, options)``: a fresh assistant for
-      one episode; ``user_model_params`` is a stored model version (None: the initial model).
-      It must be deterministic given ``rng``, so replay reproduces every shown observation.
-    - ``fit_user_model(demos, options, seed)`` -> ``{"params": dict, "losses": [float]}``.
-    - ``make_participant(rng, options)``: a simulated participant for dry runs.
-    - ``task_question(task, rng, options)``: the end-of-episode question for a task, or
-      None when the task is fixed (the stated task is then the episode's own).
-    - ``make_screen(options, practice)``: a `Screen` for the browser, bound to the
-      episode's environment before it starts.
-    - ``measure(info_t, next_info, participant)``: per-step dependent measures.
-    - ``prepare(options, progress)``: work needed before the first episode (e.g. training
-      networks on first use), run once when a study server starts; ``progress(fraction,
-      stage)`` reports how far it is.
+    params: dict
+    artifact: bytes | None = None
+    losses: tuple[float, ...] = ()
+
+    @property
+    def sha256(self) -> str | None:
+        return None if self.artifact is None else hashlib.sha256(self.artifact).hexdigest()
+
+
+class UserModelFamily(ABC):
+    """The hypothesis space b_theta of how a participant forms beliefs (paper Eq. 4-5).
+
+    ``initial`` is b_init (naive ASE uses it throughout; ASE until its first fit), ``fit``
+    the maximum-likelihood model on demonstrations (Eq. 5), ``load`` turns a stored version
+    into what the domain's conditions use. All three are deterministic given their
+    arguments, so replay rebuilds exactly the model an episode had.
     """
 
-    make_assistant: Callable[..., Any]
-    fit_user_model: Callable[..., dict]
-    make_participant: Callable[..., Any]
-    task_question: Callable[..., TaskQuestion]
-    make_screen: Callable[..., Screen]
-    measure: Callable[..., dict] | None = None
-    learning_conditions: tuple[str, ...] = ("ase",)
-    prepare: Callable[..., None] | None = None
+    @abstractmethod
+    def initial(self, options: DomainOptions) -> ModelVersion: ...
+
+    @abstractmethod
+    def fit(self, demos: list[Demo], options: DomainOptions, seed: int, progress: Progress | None = None) -> ModelVersion: ...
+
+    @abstractmethod
+    def load(self, version: ModelVersion, options: DomainOptions) -> Any: ...
 
 
-class LazyStudy:
-    """Stands in for a domain's `StudySupport` until first used, then imports
-    ``module``'s ``STUDY``: keeps ``import domains.<name>`` free of torch and big tables."""
+@dataclass(frozen=True)
+class AssistantContext:
+    """What a condition's factory gets for one episode. ``user_model`` is the loaded model
+    version for conditions that learn (None otherwise); ``rng`` the episode's assistant
+    generator, the only randomness an assistant may use (replay depends on it)."""
 
-    def __init__(self, module: str):
-        self._module = module
+    options: DomainOptions
+    rng: Any  # numpy.random.Generator
+    user_model: Any = None
 
-    def __getattr__(self, name: str):
-        import importlib
 
-        return getattr(importlib.import_module(self._module).STUDY, name)
+@dataclass(frozen=True)
+class Condition:
+    """A condition of the domain: ``make(context)`` builds a fresh assistant for one episode.
+    ``learns``: it uses the newest fitted user-model version (the initial one until a fit)."""
+
+    make: Callable[[AssistantContext], Any]
+    learns: bool = False
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class SimulatedUser:
+    """A simulated participant: ``make(domain_options, user_options, rng)`` builds one for
+    one episode. It acts like any participant (``reset``, ``act``, ``answer_task``) and may
+    offer ``internal_measures(info) -> dict``: its internal state scored against the true
+    ``info`` after it acted (e.g. its log-belief in the true state), stored with the step's
+    measures and never shown to an assistant."""
+
+    Options: type[DomainOptions]
+    make: Callable[[DomainOptions, DomainOptions, Any], Any]
+    description: str = ""
+
+
+class ObservationCodec:
+    """What of an observation is stored, and how replay compares it.
+
+    ``encode`` returns a JSON-friendly value (stored canonically); ``decode`` gives back
+    what the domain's user-model fit and screens take. The default stores ints, floats and
+    arrays as they are (floats round-trip exactly through JSON).
+    """
+
+    def encode(self, obs: Any) -> Any:
+        return _plain(obs)
+
+    def decode(self, data: Any) -> Any:
+        return data
+
+    def same(self, stored: Any, replayed: Any) -> bool:
+        """``stored`` is the decoded JSON of the stored value, ``replayed`` a fresh observation."""
+        return json.dumps(stored, sort_keys=True) == json.dumps(self.encode(replayed), sort_keys=True)
+
+
+def _plain(value: Any) -> Any:
+    if hasattr(value, "tolist"):  # numpy arrays and scalars
+        return value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    return value
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """``ase-study simulate <domain>``: a simulation is a study with simulated participants.
+
+    ``protocol``: the shipped protocol it runs by default (``protocols/<protocol>.yaml``);
+    ``add_arguments`` adds the domain's flags; ``configure(data, args)`` applies them to the
+    protocol's data (the parsed YAML) before it is validated; ``report(analysis)`` turns the
+    analysed store (`sessions.analysis.StudyAnalysis`) into the ``--json`` object;
+    ``format`` prints it as a table.
+    """
+
+    protocol: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    configure: Callable[[dict, argparse.Namespace], dict]
+    report: Callable[[Any], dict]
+    format: Callable[[dict], str]
+    participants: Callable[[argparse.Namespace], int] = lambda args: 1
+
+
+@dataclass(frozen=True)
+class TrainCommand:
+    """``ase-study train <domain>``, for domains with networks to train before a study."""
+
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], dict]
+
+
+class DomainPlugin(ABC):
+    """One domain, as the platform sees it. Subclasses set the class attributes and
+    implement the abstract methods; see the module docstring for what each part is."""
+
+    name: ClassVar[str]
+    description: ClassVar[str]
+    env_id: ClassVar[str]
+    controls: ClassVar[Controls]
+    Options: ClassVar[type[DomainOptions]] = NoOptions
+    default_user: ClassVar[str | None] = None
+    codec: ClassVar[ObservationCodec] = ObservationCodec()
+    simulation: ClassVar[Simulation | None] = None
+    train_command: ClassVar[TrainCommand | None] = None
+
+    # -- options ----------------------------------------------------------------
+    def options(self, raw: dict | DomainOptions | None = None) -> DomainOptions:
+        """Validated options (raises pydantic's ValidationError naming the bad key)."""
+        if isinstance(raw, self.Options):
+            return raw
+        return self.Options.model_validate(dict(raw or {}))
+
+    # -- the world --------------------------------------------------------------
+    @abstractmethod
+    def make_env(self, options: DomainOptions):
+        """A fresh gymnasium env for one episode."""
+
+    def reset_options(self, options: DomainOptions, practice: bool) -> dict | None:
+        """What ``env.reset(options=...)`` gets for an episode (None: nothing)."""
+        return None
+
+    # -- conditions and user models ---------------------------------------------
+    @abstractmethod
+    def conditions(self) -> dict[str, Condition]:
+        """name -> condition (import heavy modules here, not at module level)."""
+
+    @property
+    def user_model(self) -> UserModelFamily | None:
+        """The family ASE learns in (None: nothing to learn; protocols may not retrain)."""
+        return None
+
+    def condition_names(self) -> tuple[str, ...]:
+        return tuple(self.conditions())
+
+    def learning_conditions(self) -> tuple[str, ...]:
+        return tuple(n for n, c in self.conditions().items() if c.learns)
+
+    # -- participants -----------------------------------------------------------
+    def simulated_users(self) -> dict[str, SimulatedUser]:
+        return {}
+
+    # -- what participants see and answer ---------------------------------------
+    @abstractmethod
+    def make_screen(self, options: DomainOptions, practice: bool) -> Screen: ...
+
+    def task_question(self, task: Any, rng, options: DomainOptions) -> TaskQuestion | None:
+        """The end-of-episode question for ``task`` (None: the task is fixed, nothing to ask)."""
+        return None
+
+    # -- measures ---------------------------------------------------------------
+    @abstractmethod
+    def measures(self, info: dict, action: Any, next_info: dict) -> dict:
+        """Per-step dependent measures (JSON-friendly) from the step's true info before and after ``action``."""
+
+    def episode_measures(self, steps: list[dict]) -> dict[str, float]:
+        """An episode's dependent measures from its steps' stored ``measures`` (one dict per step)."""
+        return {}
+
+    # -- one-off work -----------------------------------------------------------
+    def prepare(self, options: DomainOptions, progress: Progress | None = None) -> None:
+        """Work needed before the first episode (e.g. training networks on first use)."""
+

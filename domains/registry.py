@@ -1,19 +1,20 @@
 """The one place domains are found by name.
 
-The rest of the code asks ``get_domain(name)`` and never imports a domain package
-directly; packages load lazily, so naming one domain never pays for another's imports
-(torch models, Box2D). Names listed without a module are known to protocols but not built.
+The rest of the code asks ``get_plugin(name)`` and never imports a domain package
+directly. Each built domain's ``plugin.py`` is light (heavy modules load inside its
+methods), so naming one domain never pays for another's torch models or Box2D. Names
+listed without a module are known to protocols but not built yet.
 """
 
 from __future__ import annotations
 
 import importlib
 
-# name -> module that defines DOMAIN (None: planned, not built yet)
+# name -> module that defines PLUGIN (None: planned, not built yet)
 KNOWN_DOMAINS: dict[str, str | None] = {
-    "gridnav": "domains.gridnav",
-    "mnist": "domains.mnist",
-    "lander": "domains.lander",
+    "gridnav": "domains.gridnav.plugin",
+    "mnist": "domains.mnist.plugin",
+    "lander": "domains.lander.plugin",
     "carracing": None,
     "indoor": None,
 }
@@ -28,8 +29,8 @@ def available_domains() -> list[str]:
     return [name for name, module in KNOWN_DOMAINS.items() if module is not None]
 
 
-def get_domain(name: str):
-    """The ``DOMAIN`` object of a built domain, or a clear `DomainNotAvailable`."""
+def get_plugin(name: str):
+    """The `DomainPlugin` of a built domain, or a clear `DomainNotAvailable`."""
     if name not in KNOWN_DOMAINS:
         raise DomainNotAvailable(f"unknown domain {name!r}; known domains: {', '.join(KNOWN_DOMAINS)}")
     module = KNOWN_DOMAINS[name]
@@ -37,4 +38,4 @@ def get_domain(name: str):
         raise DomainNotAvailable(
             f"domain {name!r} is not built yet; available domains: {', '.join(available_domains())}"
         )
-    return importlib.import_module(module).DOMAIN
+    return importlib.import_module(module).PLUGIN

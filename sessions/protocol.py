@@ -12,7 +12,7 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator, model_validator
 
-from domains.registry import KNOWN_DOMAINS, DomainNotAvailable, get_domain
+from domains.registry import KNOWN_DOMAINS, DomainNotAvailable, get_plugin
 
 STANDARD_CONDITIONS = ("unassisted", "random", "naive_ase", "ase")
 
@@ -67,6 +67,10 @@ class Block(_Strict):
     questionnaire: Questionnaire | None = None
     retrain: Retrain | None = None
     options: dict = Field(default_factory=dict, description="domain options for this block only")
+    tasks: str | None = Field(
+        default=None, min_length=1,
+        description="blocks with the same tasks name see the same tasks: the k-th episode of each condition gets the k-th task",
+    )
 
     @model_validator(mode="after")
     def _episodes_split_evenly(self):
@@ -76,6 +80,14 @@ class Block(_Strict):
         if len(set(self.conditions)) != n:
             raise ValueError(f"conditions must not repeat: {self.conditions}")
         return self
+
+
+class SimulatedUserSpec(_Strict):
+    """The simulated participants of dry runs and simulations: one of the domain's
+    simulated users by name (default: the domain's own default) and its options."""
+
+    name: str | None = None
+    options: dict = Field(default_factory=dict)
 
 
 class Protocol(_Strict):
@@ -89,7 +101,7 @@ class Protocol(_Strict):
         default="replay", description="an episode cut short is re-run with its seed (replay) or a fresh one (replace)"
     )
     options: dict = Field(default_factory=dict, description="domain options for every block")
-    simulated_user: dict = Field(default_factory=dict, description="options of the simulated participants of dry runs")
+    simulated_user: SimulatedUserSpec = Field(default_factory=SimulatedUserSpec)
     blocks: list[Block] = Field(min_length=1)
 
     @field_validator("domain")
@@ -101,16 +113,17 @@ class Protocol(_Strict):
 
     @model_validator(mode="after")
     def _cross_checks(self):
-        allowed = set(STANDARD_CONDITIONS)
-        learns = True
         try:
-            domain = get_domain(self.domain)
-            allowed = set(domain.conditions)
-            learns = domain.study is None or bool(domain.study.learning_conditions)
+            plugin = get_plugin(self.domain)
         except DomainNotAvailable:
-            pass  # not built yet: check against the standard conditions
+            plugin = None  # not built yet: check against the standard conditions
+        allowed = set(plugin.condition_names()) if plugin else set(STANDARD_CONDITIONS)
+        learns = plugin is None or plugin.user_model is not None
         names: list[str] = []
         problems = []
+        if plugin is not None:
+            problems += _option_problems(plugin.Options, self.options, "options")
+            problems += _simulated_user_problems(plugin, self.simulated_user)
         for i, b in enumerate(self.blocks):
             for j, c in enumerate(b.conditions):
                 if c not in allowed:
@@ -123,13 +136,45 @@ class Protocol(_Strict):
                 for j, d in enumerate(b.retrain.data_blocks):
                     if d not in names:
                         problems.append(f"blocks[{i}].retrain.data_blocks[{j}]: {d!r} is not an earlier block; expected one of {names or '(none)'}")
+            if plugin is not None and b.options:
+                problems += _option_problems(plugin.Options, {**self.options, **b.options}, f"blocks[{i}].options", only=set(b.options))
             names.append(b.name)
         if problems:
-            raise ValueError("; ".join(problems))
+            raise ValueError(_PROBLEMS + "\n".join(problems))
         return self
 
     def block(self, name: str) -> Block:
         return next(b for b in self.blocks if b.name == name)
+
+
+_PROBLEMS = "protocol problems:\n"  # marks a cross-check error made of one line per problem
+
+
+def _option_problems(model, values: dict, where: str, only: set | None = None) -> list[str]:
+    """One line per bad option, named by its key path (``options.fit.lr``)."""
+    try:
+        model.model_validate(values)
+    except ValidationError as exc:
+        out = []
+        for err in exc.errors():
+            if only is not None and err["loc"] and err["loc"][0] not in only:
+                continue  # a protocol-level option, reported there
+            got = err.get("input")
+            shown = "" if err["type"] == "missing" or isinstance(got, (dict, list)) else f" (got {got!r})"
+            msg = "unknown option" if err["type"] == "extra_forbidden" else err["msg"]
+            out.append(f"{where}.{_loc(err['loc'])}: {msg}{shown}")
+        return out
+    return []
+
+
+def _simulated_user_problems(plugin, spec: SimulatedUserSpec) -> list[str]:
+    users = plugin.simulated_users()
+    name = spec.name or plugin.default_user
+    if not users:
+        return []
+    if name not in users:
+        return [f"simulated_user.name: unknown simulated user {name!r} for domain {plugin.name!r}; expected one of {', '.join(users)}"]
+    return _option_problems(users[name].Options, spec.options, "simulated_user.options")
 
 
 def _loc(loc: tuple) -> str:
@@ -139,7 +184,8 @@ def _loc(loc: tuple) -> str:
     return out or "(top level)"
 
 
-def parse_protocol(text: str, path: str | Path = "<protocol>") -> Protocol:
+def protocol_data(text: str, path: str | Path = "<protocol>") -> dict:
+    """The parsed YAML of a protocol (a mapping), before validation."""
     try:
         data = yaml.safe_load(text)
     except yaml.MarkedYAMLError as exc:
@@ -150,6 +196,11 @@ def parse_protocol(text: str, path: str | Path = "<protocol>") -> Protocol:
         raise ProtocolError(path, [f"{path}: malformed YAML: {exc}"]) from None
     if not isinstance(data, dict):
         raise ProtocolError(path, [f"{path}: (top level): expected a mapping of protocol keys, got {type(data).__name__}"])
+    return data
+
+
+def validate_protocol(data: dict, path: str | Path = "<protocol>") -> Protocol:
+    """The protocol of parsed YAML data, or a `ProtocolError` with one line per problem."""
     try:
         return Protocol.model_validate(data)
     except ValidationError as exc:
@@ -157,15 +208,17 @@ def parse_protocol(text: str, path: str | Path = "<protocol>") -> Protocol:
         for err in exc.errors():
             msg = err["msg"].removeprefix("Value error, ")
             loc = _loc(err["loc"])
-            if err["type"] == "value_error" and "; " in msg and msg.startswith("blocks["):
-                lines += [f"{path}: {part}" for part in msg.split("; ")]
-            elif err["type"] == "value_error" and msg.startswith("blocks[") and loc == "(top level)":
-                lines.append(f"{path}: {msg}")
+            if err["type"] == "value_error" and msg.startswith(_PROBLEMS):
+                lines += [f"{path}: {part}" for part in msg.removeprefix(_PROBLEMS).splitlines()]
             else:
                 got = err.get("input")
                 shown = "" if err["type"] == "missing" or isinstance(got, (dict, list)) else f" (got {got!r})"
                 lines.append(f"{path}: {loc}: {msg}{shown}")
         raise ProtocolError(path, lines) from None
+
+
+def parse_protocol(text: str, path: str | Path = "<protocol>") -> Protocol:
+    return validate_protocol(protocol_data(text, path), path)
 
 
 def load_protocol(path: str | Path) -> Protocol:

@@ -7,9 +7,9 @@ import json
 from dataclasses import dataclass, field
 
 from assistant.loop import run_episode
-from domains.registry import get_domain
-from sessions.runner import episode_assistant
-from sessions.store import Store, dumps
+from domains.registry import get_plugin
+from sessions.runner import UserModels, episode_assistant
+from sessions.store import Store
 
 
 class _ActionsExhausted(Exception):
@@ -50,26 +50,27 @@ class ReplayResult:
         return not self.mismatches and self.error is None
 
 
-def replay_episode(store: Store, episode: dict, domain) -> ReplayResult:
+def replay_episode(store: Store, plugin, user_models: UserModels, episode: dict) -> ReplayResult:
     stored = store.steps(episode["id"])
     pid = store.query("SELECT pid FROM participants WHERE id = ?", (episode["participant_id"],))[0]["pid"]
     result = ReplayResult(episode["id"], pid, len(stored))
-    options = json.loads(episode["options"])
-    model = store.model_version(episode["model_version_id"]) if episode["model_version_id"] else None
-    assistant = episode_assistant(domain, episode["condition"], episode["assistant_seed"], model, options)
-    replayed: list[str] = []
-    env = domain.make_env()
+    replayed: list = []
+    env = None
     try:
+        options = plugin.options(json.loads(episode["options"]))
+        assistant = episode_assistant(plugin, user_models, episode["condition"], episode["assistant_seed"], episode["model_version_id"], options)
+        env = plugin.make_env(options)
         run_episode(env, assistant, LoggedActions([json.loads(s["action"]) for s in stored]), seed=episode["env_seed"],
-                    options=dict(options), on_step=lambda step: replayed.append(dumps(step.shown)))
+                    options=plugin.reset_options(options, bool(episode["practice"])), on_step=lambda step: replayed.append(step.shown))
     except _ActionsExhausted:
         pass  # an aborted episode: compare the steps that were logged
     except Exception as exc:  # noqa: BLE001 - report, don't crash the whole replay
         result.error = f"{type(exc).__name__}: {exc}"
     finally:
-        env.close()
+        if env is not None:
+            env.close()
     for s, got in zip(stored, replayed):
-        if s["shown"] != got:
+        if not plugin.codec.same(json.loads(s["shown"]), got):
             result.mismatches.append(s["t"])
     if len(replayed) < len(stored) and result.error is None:
         result.error = f"replay ended after {len(replayed)} of {len(stored)} steps"
@@ -79,12 +80,13 @@ def replay_episode(store: Store, episode: dict, domain) -> ReplayResult:
 def replay(store: Store, pid: str | None = None, schedule_index: int | None = None) -> list[ReplayResult]:
     results = []
     for study in store.query("SELECT * FROM studies ORDER BY id"):
-        domain = get_domain(study["domain"])
+        plugin = get_plugin(study["domain"])
+        user_models = UserModels(plugin, store)
         for p in store.participants(study["id"]):
             if pid is not None and p["pid"] != pid:
                 continue
             for ep in store.episodes(p["id"]):
                 if schedule_index is not None and ep["schedule_index"] != schedule_index:
                     continue
-                results.append(replay_episode(store, ep, domain))
+                results.append(replay_episode(store, plugin, user_models, ep))
     return results

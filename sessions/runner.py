@@ -12,7 +12,7 @@ session hooks, used when present:
 
 from __future__ import annotations
 
-import json
+import dataclasses
 import threading
 from dataclasses import dataclass, field
 from typing import Any, Callable
@@ -20,8 +20,8 @@ from typing import Any, Callable
 import numpy as np
 
 from assistant.loop import Episode, RealTimeClock, Step, VirtualClock, run_episode
-from domains.base import Domain
-from domains.registry import get_domain
+from domains.base import AssistantContext, DomainOptions, DomainPlugin
+from domains.registry import get_plugin
 from sessions.protocol import Protocol
 from sessions.schedule import EpisodeItem, QuestionnaireItem, build_schedule, episode_seeds
 from sessions.store import Store
@@ -83,19 +83,41 @@ class _PausableClock:
 
 
 class Study:
-    """A protocol bound to a store and its (built) domain."""
+    """A protocol bound to a store and its (built) domain plugin."""
 
     def __init__(self, protocol: Protocol, store: Store, protocol_text: str | None = None):
         self.protocol = protocol
         self.store = store
-        self.domain: Domain = get_domain(protocol.domain)
-        if self.domain.study is None:
-            raise ValueError(f"domain {protocol.domain!r} cannot run in a study yet (it has no study support)")
+        self.plugin: DomainPlugin = get_plugin(protocol.domain)
         self.study_id = store.ensure_study(protocol.name, protocol.domain, protocol.seed, protocol_text or protocol.model_dump_json())
         self.retrainer = Retrainer(self)
+        self.user_models = UserModels(self.plugin, store)
 
     def schedule(self, participant_index: int):
         return build_schedule(self.protocol, participant_index)
+
+    def options(self, raw: dict) -> DomainOptions:
+        return self.plugin.options(raw)
+
+
+
+class UserModels:
+    """Stored user-model versions as the domain's family loads them, once per version."""
+
+    def __init__(self, plugin: DomainPlugin, store: Store):
+        self.plugin, self.store = plugin, store
+        self._loaded: dict[int, Any] = {}
+        self._lock = threading.Lock()
+
+    def get(self, version_id: int | None, options: DomainOptions):
+        """The loaded model of a stored version (the family's initial one for None)."""
+        family = self.plugin.user_model
+        if version_id is None:
+            return family.load(family.initial(options), options)
+        with self._lock:
+            if version_id not in self._loaded:
+                self._loaded[version_id] = family.load(self.store.load_model_version(version_id), options)
+            return self._loaded[version_id]
 
 
 class SessionRunner:
@@ -164,44 +186,51 @@ class SessionRunner:
         self._hook("show_closing", protocol.closing)
 
     # -- one episode ------------------------------------------------------------
-    def _model_for(self, item: EpisodeItem) -> dict | None:
-        """The newest finished user model for this participant (learning conditions only)."""
-        if item.condition not in self.study.domain.study.learning_conditions:
+    def _model_for(self, item: EpisodeItem) -> int | None:
+        """The id of the newest finished user model for this participant (learning
+        conditions only; None: the family's initial model)."""
+        if not self.study.plugin.conditions()[item.condition].learns:
             return None
-        return self.study.store.latest_model(self.study.study_id, self.row["id"])
+        row = self.study.store.latest_model(self.study.study_id, self.row["id"])
+        return None if row is None else int(row["id"])
 
     def run_episode(self, item: EpisodeItem, number: int, total: int) -> Episode:
-        study, store, domain = self.study, self.study.store, self.study.domain
-        support = domain.study
+        study, store, plugin = self.study, self.study.store, self.study.plugin
         if item.retrain_before:
             self._status(block=item.block, condition=item.condition, state="waiting for the user model")
             study.retrainer.ensure(self.row, item, item.retrain_before, wait=item.retrain_before.wait)
         attempt = store.attempts(self.row["id"], item.index)
-        seeds = episode_seeds(study.protocol.seed, self.index, item.index, attempt if study.protocol.resume == "replace" else 0)
-        model = self._model_for(item)
-        assistant = episode_assistant(domain, item.condition, seeds["assistant"], model, item.options)
-        env = domain.make_env()
-        screen = support.make_screen(item.options, item.practice)
+        seeds = episode_seeds(study.protocol.seed, self.index, item.index,
+                              attempt if study.protocol.resume == "replace" else 0, task=item.task)
+        options = study.options(item.options)
+        version_id = self._model_for(item)
+        assistant = episode_assistant(plugin, study.user_models, item.condition, seeds["assistant"], version_id, options)
+        env = plugin.make_env(options)
+        screen = plugin.make_screen(options, item.practice)
         screen.bind(env)
-        self._hook("begin_episode", EpisodeContext(item, number, total, screen, domain.controls, getattr(env, "max_steps", None)))
+        self._hook("begin_episode", EpisodeContext(item, number, total, screen, plugin.controls, _horizon(env)))
         self._hook("seed_episode", seeds)
-        clock = RealTimeClock(domain.controls.rate_hz) if self.realtime and domain.controls.realtime else VirtualClock()
+        controls = plugin.controls
+        clock = RealTimeClock(controls.rate_hz) if self.realtime and controls.realtime else VirtualClock()
         state: dict[str, Any] = {}
 
         def on_start(episode: Episode, info: dict) -> None:
-            state["id"] = store.begin_episode(self.row["id"], item, attempt, seeds, model["id"] if model else None, episode.task)
+            state["id"] = store.begin_episode(self.row["id"], item, attempt, seeds, version_id, episode.task)
             self._status(block=item.block, condition=item.condition, episode=number, step=0, state="playing")
 
+        encode = plugin.codec.encode
+
         def on_step(step: Step) -> None:
-            store.append_step(state["id"], step, self._hook("step_timing"))
+            stored = dataclasses.replace(step, ambient=encode(step.ambient), shown=encode(step.shown))
+            store.append_step(state["id"], stored, self._hook("step_timing"))
             self._status(step=step.t + 1)
 
         try:
             episode = run_episode(
-                env, assistant, self.participant, seed=seeds["env"], options=dict(item.options),
-                clock=_PausableClock(clock, self.control), measure=support.measure, on_start=on_start, on_step=on_step,
+                env, assistant, self.participant, seed=seeds["env"], options=plugin.reset_options(options, item.practice),
+                clock=_PausableClock(clock, self.control), measure=plugin.measures, on_start=on_start, on_step=on_step,
             )
-            question = support.task_question(episode.task, np.random.default_rng(seeds["env"]), item.options)
+            question = plugin.task_question(episode.task, np.random.default_rng(seeds["env"]), options)
             if question is None:  # a fixed task: nothing to ask
                 store.finish_episode(state["id"], None, None, episode.task)
             else:
@@ -234,8 +263,17 @@ class SessionRunner:
                 retrainer.submit(self.row, nxt, nxt.retrain_before)
 
 
-def episode_assistant(domain: Domain, condition: str, assistant_seed: int, model_row: dict | None, options: dict):
-    """The assistant of one episode, from what the store records about it. The runner and
-    replay both build it here, so a replay gets exactly the assistant the episode had."""
-    params = None if model_row is None else json.loads(model_row["params"])
-    return domain.study.make_assistant(condition, np.random.default_rng(assistant_seed), params, options)
+def episode_assistant(plugin: DomainPlugin, user_models: UserModels, condition: str, assistant_seed: int,
+                      version_id: int | None, options: DomainOptions):
+    """The assistant of one episode, from what the store records about it (condition,
+    seed, user-model version). The runner and replay both build it here, so a replay gets
+    exactly the assistant the episode had."""
+    cond = plugin.conditions()[condition]
+    user_model = user_models.get(version_id, options) if cond.learns else None
+    return cond.make(AssistantContext(options, np.random.default_rng(assistant_seed), user_model))
+
+
+def _horizon(env) -> int | None:
+    """Steps per episode, for the participant's "steps left": the env's TimeLimit or its own max_steps."""
+    spec = getattr(env, "spec", None)
+    return getattr(spec, "max_episode_steps", None) or getattr(env.unwrapped, "max_steps", None)

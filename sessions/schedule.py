@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import zlib
+
 import numpy as np
 
 from sessions.protocol import Block, Protocol, Questionnaire, Retrain
@@ -31,10 +33,18 @@ def balanced_latin_square(n: int) -> list[list[int]]:
     return rows
 
 
-def episode_seeds(study_seed: int, participant_index: int, schedule_index: int, attempt: int = 0) -> dict[str, int]:
-    """Seeds of one episode, derived from (study, participant, episode[, attempt])."""
+def episode_seeds(study_seed: int, participant_index: int, schedule_index: int, attempt: int = 0,
+                  task: tuple[str, int] | None = None) -> dict[str, int]:
+    """Seeds of one episode, derived from (study, participant, episode[, attempt]).
+
+    ``task`` = (tasks name, k) gives the env seed of the k-th task of that name instead,
+    so episodes of blocks that share their tasks start alike (paired comparisons).
+    """
     ss = np.random.SeedSequence([study_seed, participant_index, schedule_index, attempt])
     env, assistant, user = (int(v) for v in ss.generate_state(3))
+    if task is not None:
+        name, k = task
+        env = int(np.random.SeedSequence([study_seed, participant_index, zlib.crc32(name.encode()), k, attempt]).generate_state(1)[0])
     return {"env": env, "assistant": assistant, "user": user}
 
 
@@ -48,6 +58,7 @@ class EpisodeItem:
     options: dict = field(default_factory=dict)
     retrain_before: Retrain | None = None
     retrain_after: Retrain | None = None
+    task: tuple[str, int] | None = None  # (tasks name, k): the k-th task of a shared sequence
 
     kind = "episode"
 
@@ -87,8 +98,11 @@ def build_schedule(protocol: Protocol, participant_index: int) -> list[Item]:
     for bi, block in enumerate(protocol.blocks):
         options = {**protocol.options, **block.options}
         k = 0
+        per_condition: dict[str, int] = {}
         for run_condition, run in _condition_runs(block, participant_index, protocol.seed, bi):
             for cond in run:
+                ordinal = per_condition.get(cond, 0)
+                per_condition[cond] = ordinal + 1
                 retrain = block.retrain
                 items.append(
                     EpisodeItem(
@@ -100,6 +114,7 @@ def build_schedule(protocol: Protocol, participant_index: int) -> list[Item]:
                         options=options,
                         retrain_before=retrain if retrain and retrain.before_block and k == 0 else None,
                         retrain_after=retrain if retrain and retrain.after_each_episode else None,
+                        task=(block.tasks, ordinal) if block.tasks else None,
                     )
                 )
                 k += 1
@@ -128,7 +143,7 @@ def format_plan(protocol: Protocol, participants: int) -> str:
                     flags += f" [fit on {'+'.join(it.retrain_before.data_blocks)}, pool={it.retrain_before.pool}]"
                 if it.retrain_after:
                     flags += " [refit after]"
-                seeds = episode_seeds(protocol.seed, p, it.index)
+                seeds = episode_seeds(protocol.seed, p, it.index, task=it.task)
                 lines.append(f"  {it.index:>3}  {it.block:<12} {it.condition:<11} seed {seeds['env']:>10}{flags}")
             else:
                 about = f" ({it.condition})" if it.condition else ""

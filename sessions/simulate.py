@@ -1,32 +1,54 @@
-"""Dry runs: a whole protocol with simulated users, through the real runner and store."""
+"""Simulated participants: dry runs of a protocol, and ``ase-study simulate <domain>``.
+
+A simulation is a study with simulated participants: the protocol runs through the same
+`SessionRunner`, store and retraining that serve people, then `sessions.analysis` reads
+the store back and the domain's `Simulation.report` says what it found.
+"""
 
 from __future__ import annotations
 
+import argparse
 import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 from tqdm import tqdm
 
-from sessions.protocol import load_protocol
+from domains.base import DomainPlugin
+from domains.registry import get_plugin
+from sessions.analysis import StudyAnalysis
+from sessions.protocol import Protocol, load_protocol, protocol_data, shipped_protocol, validate_protocol
 from sessions.runner import SessionRunner, Study
 from sessions.store import Store
 
 
 class SimulatedParticipant:
-    """The domain's simulated user, re-created for each episode from that episode's user
-    seed (so every episode can be reproduced alone), with seeded questionnaire answers."""
+    """The protocol's simulated user, re-created for each episode from that episode's
+    options and user seed (so every episode can be reproduced alone), with seeded
+    questionnaire answers."""
 
     def __init__(self, study: Study, index: int, pace: float = 0.0):
         self.study = study
         self.pace = pace
         self.inner = None
+        self._options = None
+        spec = study.protocol.simulated_user
+        name = spec.name or study.plugin.default_user
+        users = study.plugin.simulated_users()
+        if name not in users:
+            raise ValueError(f"domain {study.plugin.name!r} has no simulated user {name!r}; expected one of {', '.join(users) or '(none)'}")
+        self.user = users[name]
+        self.user_options = self.user.Options.model_validate(spec.options)
         self._likert = np.random.default_rng([study.protocol.seed, index, 7])
 
-    def seed_episode(self, seeds: dict) -> None:
-        self.inner = self.study.domain.study.make_participant(np.random.default_rng(seeds["user"]), self.study.protocol.simulated_user)
+    def begin_episode(self, context) -> None:
+        self._options = self.study.options(context.item.options)
 
-    def __getattr__(self, name):  # e.g. log_belief, which measures read
+    def seed_episode(self, seeds: dict) -> None:
+        self.inner = self.user.make(self._options, self.user_options, np.random.default_rng(seeds["user"]))
+
+    def __getattr__(self, name):  # e.g. internal_measures, which the step loop reads
         inner = self.__dict__.get("inner")
         if inner is None:
             raise AttributeError(name)
@@ -47,34 +69,86 @@ class SimulatedParticipant:
         return [int(v) for v in self._likert.integers(1, scale + 1, size=len(items))]
 
 
-def simulate_study(protocol_path: str | Path, participants: int, db: str | Path, progress: bool | None = None,
-                   pace: float = 0.0) -> dict:
+def run_participants(study: Study, participants: int, *, pace: float = 0.0, progress: bool | None = None,
+                     prefix: str = "sim") -> dict:
     """Run (or resume) ``participants`` simulated participants ``sim-000``, ``sim-001``, ...
 
     Participants already finished in the store are skipped; an unfinished one resumes at
-    its first unfinished episode. ``pace`` seconds per simulated step slow a dry run down
-    to watch it live. Returns counts for a summary line.
+    its first unfinished episode. Background fits are waited for before each episode
+    (`SessionRunner` ``wait_for_retraining``). Returns counts for a summary line.
     """
+    store = study.store
+    ran = resumed = skipped = 0
+    name = study.protocol.name
+    for k in tqdm(range(participants), desc=f"{name} participants", disable=None if progress is None else not progress):
+        pid = f"{prefix}-{k:03d}"
+        existing = store.participant(study.study_id, pid)
+        if existing and existing["status"] == "finished":
+            skipped += 1
+            continue
+        runner = SessionRunner(study, pid, SimulatedParticipant(study, existing["idx"] if existing else k, pace),
+                               wait_for_retraining=True)
+        resumed += bool(existing)
+        runner.run()
+        ran += 1
+    study.retrainer.wait_idle()
+    episodes = store.query("SELECT status, COUNT(*) AS n FROM episodes GROUP BY status")
+    return {"ran": ran, "resumed": resumed, "skipped": skipped, "episodes": {r["status"]: r["n"] for r in episodes}}
+
+
+def simulate_study(protocol_path: str | Path, participants: int, db: str | Path, progress: bool | None = None,
+                   pace: float = 0.0) -> dict:
+    """A dry run of a protocol file (``ase-study simulate-study``); ``pace`` seconds per
+    simulated step slow it down to watch it live."""
     path = Path(protocol_path)
     protocol = load_protocol(path)
     store = Store(db)
     try:
         study = Study(protocol, store, path.read_text(encoding="utf-8"))
-        ran = resumed = skipped = 0
-        for k in tqdm(range(participants), desc=f"{protocol.name} participants", disable=None if progress is None else not progress):
-            pid = f"sim-{k:03d}"
-            existing = store.participant(study.study_id, pid)
-            if existing and existing["status"] == "finished":
-                skipped += 1
-                continue
-            runner = SessionRunner(study, pid, SimulatedParticipant(study, existing["idx"] if existing else k, pace),
-                                   wait_for_retraining=True)
-            resumed += bool(existing)
-            runner.run()
-            ran += 1
-        study.retrainer.wait_idle()
-        study.retrainer.shutdown()
-        episodes = store.query("SELECT status, COUNT(*) AS n FROM episodes GROUP BY status")
-        return {"ran": ran, "resumed": resumed, "skipped": skipped, "episodes": {r["status"]: r["n"] for r in episodes}}
+        try:
+            return run_participants(study, participants, pace=pace, progress=progress)
+        finally:
+            study.retrainer.shutdown()
     finally:
         store.close()
+
+
+# -- ase-study simulate <domain> -----------------------------------------------------------
+def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin) -> None:
+    plugin.simulation.add_arguments(parser)
+    parser.add_argument("--protocol", default=None,
+                        help=f"simulation protocol (default protocols/{plugin.simulation.protocol}.yaml); the flags above apply to it")
+    parser.add_argument("--db", default=None, help="keep the store here (default: an in-memory one)")
+
+
+def simulation_protocol(plugin: DomainPlugin, args: argparse.Namespace) -> tuple[Protocol, str]:
+    """The simulation's protocol (the shipped one or ``--protocol``) with the flags applied,
+    validated; and its YAML text as stored with the study."""
+    path = Path(args.protocol) if args.protocol else shipped_protocol(plugin.simulation.protocol)
+    if not path.is_file():
+        raise FileNotFoundError(f"no such protocol file: {path}")
+    data = plugin.simulation.configure(protocol_data(path.read_text(encoding="utf-8"), path), args)
+    return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
+
+
+def simulate(plugin: DomainPlugin, args: argparse.Namespace, progress: bool | None = None) -> dict:
+    """Run the domain's simulation protocol with simulated participants and report it."""
+    protocol, text = simulation_protocol(plugin, args)
+    store = Store(args.db or ":memory:", batch_steps=True)
+    try:
+        study = Study(protocol, store, text)
+        try:
+            run_participants(study, plugin.simulation.participants(args), progress=progress)
+        finally:
+            study.retrainer.shutdown()
+        return plugin.simulation.report(StudyAnalysis(store, protocol.name))
+    finally:
+        store.close()
+
+
+def run_simulation(domain: str, argv: list[str] | None = None, progress: bool | None = False) -> dict:
+    """``ase-study simulate <domain> ARGV...`` as a function: the report dict (tests, notebooks)."""
+    plugin = get_plugin(domain)
+    parser = argparse.ArgumentParser(prog=f"ase-study simulate {domain}")
+    add_simulation_arguments(parser, plugin)
+    return simulate(plugin, parser.parse_args(argv or []), progress=progress)

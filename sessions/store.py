@@ -11,6 +11,7 @@ One connection, guarded by a lock, serves every thread (viser callbacks, trainer
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sqlite3
 import threading
@@ -19,6 +20,8 @@ from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
+
+from domains.base import ModelVersion
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS studies (
@@ -47,6 +50,9 @@ CREATE TABLE IF NOT EXISTS model_versions (
     params TEXT NOT NULL,
     trained_on TEXT NOT NULL,
     losses TEXT NOT NULL,
+    artifact BLOB,
+    artifact_sha256 TEXT,
+    fit_seconds REAL,
     started REAL NOT NULL,
     finished REAL NOT NULL
 );
@@ -100,7 +106,18 @@ CREATE TABLE IF NOT EXISTS questionnaire_answers (
 );
 """
 
+# columns added since the first release: (table, column, type); added to older databases on open
+ADDED_COLUMNS = (
+    ("model_versions", "artifact", "BLOB"),
+    ("model_versions", "artifact_sha256", "TEXT"),
+    ("model_versions", "fit_seconds", "REAL"),
+)
+
 TABLES = ("studies", "participants", "model_versions", "episodes", "steps", "questionnaire_answers")
+
+
+_INSERT_STEP = """INSERT INTO steps (episode_id, t, ambient, shown, action, reward, measures, frame_sent, action_at, lag_steps, logged)
+                  VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"""
 
 
 def _default(o: Any):
@@ -121,19 +138,35 @@ class ParticipantIdInUse(ValueError):
 
 
 class Store:
-    def __init__(self, path: str | Path, durable: bool = False):
+    """``batch_steps``: simulations only. Steps are kept in memory and written with their
+    episode in one transaction (at finish or abort), which makes thousands of simulated
+    episodes cheap; a killed simulation loses its episode in progress, which a rerun
+    replays. ``path=":memory:"`` keeps the whole store in memory."""
+
+    def __init__(self, path: str | Path, durable: bool = False, batch_steps: bool = False):
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        memory = str(path) == ":memory:"
+        if not memory:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
         self._lock = threading.RLock()
-        self._db = sqlite3.connect(str(self.path), check_same_thread=False, isolation_level=None, timeout=30)
+        self._db = sqlite3.connect(str(path), check_same_thread=False, isolation_level=None, timeout=30)
         self._db.row_factory = sqlite3.Row
-        self._db.execute("PRAGMA journal_mode=WAL")
-        self._db.execute(f"PRAGMA synchronous={'FULL' if durable else 'NORMAL'}")
+        if not memory:
+            self._db.execute("PRAGMA journal_mode=WAL")
+        self._db.execute(f"PRAGMA synchronous={'FULL' if durable else ('OFF' if batch_steps else 'NORMAL')}")
         self._db.execute("PRAGMA foreign_keys=ON")
         self._db.executescript(SCHEMA)
+        for table, column, kind in ADDED_COLUMNS:
+            have = {r["name"] for r in self._db.execute(f"PRAGMA table_info({table})")}
+            if column not in have:
+                self._db.execute(f"ALTER TABLE {table} ADD COLUMN {column} {kind}")
+        self.batch_steps = batch_steps
+        self._pending_steps: dict[int, list[tuple]] = {}
 
     def close(self) -> None:
         with self._lock:
+            for episode_id in list(self._pending_steps):
+                self._flush_steps(episode_id)
             self._db.close()
 
     # -- plumbing ---------------------------------------------------------------
@@ -207,21 +240,41 @@ class Store:
     def append_step(self, episode_id: int, step, timing: dict | None = None) -> None:
         """Commit one step (its own transaction): durable before the next frame is shown."""
         timing = timing or {}
-        self._exec(
-            """INSERT INTO steps (episode_id, t, ambient, shown, action, reward, measures, frame_sent, action_at, lag_steps, logged)
-               VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)""",
-            (episode_id, step.t, dumps(step.ambient), dumps(step.shown), dumps(step.action), step.reward,
-             dumps(step.measures), timing.get("frame_sent"), timing.get("action_at"), timing.get("lag_steps"), time.time()),
-        )
+        row = (episode_id, step.t, dumps(step.ambient), dumps(step.shown), dumps(step.action), step.reward,
+               dumps(step.measures), timing.get("frame_sent"), timing.get("action_at"), timing.get("lag_steps"), time.time())
+        if self.batch_steps:
+            self._pending_steps.setdefault(episode_id, []).append(row)
+        else:
+            self._exec(_INSERT_STEP, row)
+
+    def _flush_steps(self, episode_id: int) -> None:
+        rows = self._pending_steps.pop(episode_id, None)
+        if rows:
+            with self._lock:
+                self._db.executemany(_INSERT_STEP, rows)
 
     def finish_episode(self, episode_id: int, question: Any, answer: Any, answer_task: Any) -> None:
-        self._exec(
-            "UPDATE episodes SET status = 'finished', question = ?, answer = ?, answer_task = ?, ended = ? WHERE id = ?",
-            (dumps(question), dumps(answer), dumps(answer_task), time.time(), episode_id),
-        )
+        with self._lock, self._transaction():
+            self._flush_steps(episode_id)
+            self._db.execute(
+                "UPDATE episodes SET status = 'finished', question = ?, answer = ?, answer_task = ?, ended = ? WHERE id = ?",
+                (dumps(question), dumps(answer), dumps(answer_task), time.time(), episode_id),
+            )
 
     def abort_episode(self, episode_id: int) -> None:
-        self._exec("UPDATE episodes SET status = 'aborted', ended = ? WHERE id = ? AND status = 'running'", (time.time(), episode_id))
+        with self._lock, self._transaction():
+            self._flush_steps(episode_id)
+            self._db.execute("UPDATE episodes SET status = 'aborted', ended = ? WHERE id = ? AND status = 'running'", (time.time(), episode_id))
+
+    @contextlib.contextmanager
+    def _transaction(self):
+        self._db.execute("BEGIN")
+        try:
+            yield
+            self._db.execute("COMMIT")
+        except BaseException:
+            self._db.execute("ROLLBACK")
+            raise
 
     def abort_running(self, participant_id: int) -> int:
         """Mark episodes left 'running' by a crash as aborted (their steps are kept)."""
@@ -260,32 +313,41 @@ class Store:
         if len(answers) != len(q.items):
             raise ValueError(f"expected {len(q.items)} answers, got {len(answers)}")
         now = time.time()
-        with self._lock:
-            self._db.execute("BEGIN")
-            try:
-                for k, (text, a) in enumerate(zip(q.items, answers)):
-                    if not 1 <= int(a) <= q.scale:
-                        raise ValueError(f"answer {a!r} to item {k} is outside 1..{q.scale}")
-                    self._db.execute(
-                        """INSERT OR REPLACE INTO questionnaire_answers
-                           (participant_id, schedule_index, block, condition, item_index, item, answer, answered)
-                           VALUES (?, ?, ?, ?, ?, ?, ?, ?)""",
-                        (participant_id, item.index, item.block, item.condition, k, text, int(a), now),
-                    )
-                self._db.execute("COMMIT")
-            except BaseException:
-                self._db.execute("ROLLBACK")
-                raise
+        with self._lock, self._transaction():
+            for k, (text, a) in enumerate(zip(q.items, answers)):
+                if not 1 <= int(a) <= q.scale:
+                    raise ValueError(f"answer {a!r} to item {k} is outside 1..{q.scale}")
+                self._db.execute(
+                    """INSERT OR REPLACE INTO questionnaire_answers
+                       (participant_id, schedule_index, block, condition, item_index, item, answer, answered)
+                       VALUES (?, ?, ?, ?, ?, ?, ?, ?)""",
+                    (participant_id, item.index, item.block, item.condition, k, text, int(a), now),
+                )
 
     # -- user-model versions ------------------------------------------------------
-    def add_model_version(self, study_id: int, for_participant: int | None, params: dict, trained_on: list[int],
-                          losses: list[float], started: float) -> int:
+    def add_model_version(self, study_id: int, for_participant: int | None, version: ModelVersion, trained_on: list[int],
+                          started: float) -> int:
+        """Store a fitted user model: its params, artifact (with its hash), losses, the
+        episodes it was trained on and how long the fit took."""
+        finished = time.time()
         cur = self._exec(
-            """INSERT INTO model_versions (study_id, for_participant, params, trained_on, losses, started, finished)
-               VALUES (?, ?, ?, ?, ?, ?, ?)""",
-            (study_id, for_participant, dumps(params), dumps(trained_on), dumps(losses), started, time.time()),
+            """INSERT INTO model_versions (study_id, for_participant, params, trained_on, losses, artifact,
+                   artifact_sha256, fit_seconds, started, finished)
+               VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)""",
+            (study_id, for_participant, dumps(version.params), dumps(trained_on), dumps(list(version.losses)),
+             version.artifact, version.sha256, finished - started, started, finished),
         )
         return int(cur.lastrowid)
+
+    def load_model_version(self, version_id: int) -> ModelVersion:
+        """A stored version as the domain's family loads it; its artifact must match its hash."""
+        row = self.model_version(version_id)
+        if row is None:
+            raise LookupError(f"{self.path}: no user-model version {version_id}")
+        version = ModelVersion(json.loads(row["params"]), row["artifact"], tuple(json.loads(row["losses"])))
+        if version.sha256 != row["artifact_sha256"]:
+            raise ValueError(f"{self.path}: the artifact of user-model version {version_id} does not match its sha256")
+        return version
 
     def model_version(self, version_id: int) -> dict | None:
         return self._one("SELECT * FROM model_versions WHERE id = ?", (version_id,))

@@ -42,11 +42,14 @@ class Retrainer:
                 if not ep["practice"] and ep["block"] in blocks]
 
     def demos(self, episodes: list[dict]) -> list[Demo]:
-        """What the user-model fit trains on: shown observations, actions and the stated task."""
+        """What the user-model fit trains on: shown observations (decoded by the domain's
+        codec), actions and the stated task."""
+        decode = self.study.plugin.codec.decode
         out = []
         for ep in episodes:
             steps = self.study.store.steps(ep["id"])
-            out.append(Demo([json.loads(s["shown"]) for s in steps], [json.loads(s["action"]) for s in steps], json.loads(ep["answer_task"])))
+            out.append(Demo([decode(json.loads(s["shown"])) for s in steps], [json.loads(s["action"]) for s in steps],
+                            json.loads(ep["answer_task"])))
         return out
 
     def submit(self, participant_row: dict, item, spec) -> Future:
@@ -62,35 +65,54 @@ class Retrainer:
                 done: Future = Future()
                 done.set_result(latest["id"])
                 return done
-            options = {**self.study.protocol.options, **item.options}
-            future = self._pool.submit(self._fit, participant_row, episodes, options)
+            future = self._pool.submit(self._fit, participant_row, episodes, self.study.options(item.options))
             self._pending[key] = future
+            future.add_done_callback(lambda f: self._forget_failed(key, f))
             return future
 
-    def ensure(self, participant_row: dict, item, spec, wait: bool = True) -> float:
-        """Make sure a model trained on ``spec``'s data exists (waiting for it when ``wait``).
-        Returns the seconds waited."""
+    def _forget_failed(self, key: tuple, future: Future) -> None:
+        """A failed fit is not cached: the next request for the same data tries again."""
+        if future.exception() is not None:
+            with self._lock:
+                if self._pending.get(key) is future:
+                    del self._pending[key]
+
+    def ensure(self, participant_row: dict, item, spec, wait: bool = True, tries: int = 3) -> float:
+        """Make sure a model trained on ``spec``'s data exists (waiting for it when ``wait``;
+        a failed fit is tried again, ``tries`` times in all). Returns the seconds waited."""
         t0 = time.perf_counter()
-        future = self.submit(participant_row, item, spec)
-        if wait:
-            future.result()
+        for attempt in range(tries):
+            future = self.submit(participant_row, item, spec)
+            if not wait:
+                break
+            try:
+                future.result()
+                break
+            except Exception:
+                if attempt == tries - 1:
+                    raise
         return time.perf_counter() - t0
 
-    def _fit(self, participant_row: dict, episodes: list[dict], options: dict) -> int:
+    def _fit(self, participant_row: dict, episodes: list[dict], options) -> int:
         """On the worker thread: load the steps (off the participant's path), fit, store a version."""
         study = self.study
         started = time.time()
         ids = [int(ep["id"]) for ep in episodes]
-        self._notify(state="started", pid=participant_row["pid"], episodes=len(ids))
+        pid = participant_row["pid"]
+        self._notify(state="started", pid=pid, episodes=len(ids))
         seed = int(np.random.SeedSequence([study.protocol.seed, participant_row["idx"], len(ids)]).generate_state(1)[0])
+
+        def progress(fraction: float, stage: str) -> None:
+            self._notify(state="progress", pid=pid, fraction=float(fraction), stage=stage)
+
         try:
-            result = study.domain.study.fit_user_model(self.demos(episodes), options, seed)
+            version = study.plugin.user_model.fit(self.demos(episodes), options, seed, progress)
         except Exception as exc:
-            self._notify(state="failed", pid=participant_row["pid"], error=str(exc))
+            self._notify(state="failed", pid=pid, error=f"{type(exc).__name__}: {exc}")
             raise
-        version = study.store.add_model_version(study.study_id, participant_row["id"], result["params"], ids, list(result.get("losses", [])), started)
-        self._notify(state="finished", pid=participant_row["pid"], version=version, params=result["params"], seconds=time.time() - started)
-        return version
+        version_id = study.store.add_model_version(study.study_id, participant_row["id"], version, ids, started)
+        self._notify(state="finished", pid=pid, version=version_id, params=version.params, seconds=time.time() - started)
+        return version_id
 
     def wait_idle(self) -> None:
         with self._lock:

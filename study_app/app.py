@@ -58,20 +58,17 @@ class StudyApp:
         for p in self.store.participants(self.study.study_id):
             self.registry.update(p["pid"], state=p["status"], connection="offline")
         self._ready = threading.Event()
-        prepare = self.study.domain.study.prepare
-        if prepare is None:
-            self._ready.set()
-        else:
-            threading.Thread(target=self._prepare, args=(prepare,), name="ase-prepare", daemon=True).start()
+        threading.Thread(target=self._prepare, name="ase-prepare", daemon=True).start()
         self.server.on_participant(self._on_participant)
 
-    def _prepare(self, prepare) -> None:
+    def _prepare(self) -> None:
         """The domain's one-off work (e.g. MNIST trains its networks on first use), with its
         progress in the experimenter view; participants wait on a "please wait" page."""
         name = self.protocol.domain
         self.registry.set_training(0.0, f"preparing {name}")
         try:
-            prepare(dict(self.protocol.options), lambda fraction, stage: self.registry.set_training(fraction, f"preparing {name}: {stage}"))
+            self.study.plugin.prepare(self.study.options(self.protocol.options),
+                                      lambda fraction, stage: self.registry.set_training(fraction, f"preparing {name}: {stage}"))
             self.registry.set_training(None)
         except Exception as exc:  # the sessions will report it too; the server stays up
             self.errors.append(exc)
@@ -136,11 +133,13 @@ class StudyApp:
     def _on_training(self, event: dict) -> None:
         if event["state"] == "started":
             self.registry.set_training(0.0, f"fitting the user model for {event['pid']} on {event['episodes']} episodes")
+        elif event["state"] == "progress":
+            self.registry.set_training(event["fraction"], f"fitting the user model for {event['pid']}: {event['stage']}")
         elif event["state"] == "finished":
             self.registry.set_training(None)
             self.registry.add_params(event["version"], event["params"], note=f"{event['pid']}, {event['seconds']:.1f} s")
         else:
-            self.registry.set_training(None, f"fit failed: {event.get('error')}")
+            self.registry.set_training(None, f"fit for {event['pid']} failed (tried again on the next request): {event.get('error')}")
 
     def _download(self) -> tuple[str, bytes]:
         """Every table as CSV, zipped."""

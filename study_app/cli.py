@@ -12,18 +12,20 @@ import json
 import sys
 from pathlib import Path
 
-from domains.registry import DomainNotAvailable, KNOWN_DOMAINS, get_domain
+from domains.registry import DomainNotAvailable, available_domains, get_plugin
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    domain = get_domain(args.domain)
-    result = domain.simulate(args)
-    print(json.dumps(result) if args.json else domain.format_simulation(result))
+    from sessions.simulate import simulate
+
+    plugin = get_plugin(args.domain)
+    result = simulate(plugin, args)
+    print(json.dumps(result) if args.json else plugin.simulation.format(result))
     return 0
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    result = get_domain(args.domain).train(args)
+    result = get_plugin(args.domain).train_command.run(args)
     print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
     return 0
 
@@ -61,9 +63,7 @@ def _runnable_protocol(path: str):
     from sessions.protocol import load_protocol
 
     protocol = load_protocol(path)
-    domain = get_domain(protocol.domain)  # raises DomainNotAvailable for a domain not built yet
-    if domain.study is None:
-        raise DomainNotAvailable(f"domain {protocol.domain!r} is built but cannot run in a study yet")
+    get_plugin(protocol.domain)  # raises DomainNotAvailable for a domain not built yet
     return protocol
 
 
@@ -137,28 +137,24 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ase-study", description="Assisted-perception user studies (ASE).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    sim = sub.add_parser("simulate", help="run a domain's simulated-user experiment (Algorithm 1)")
-    dom_sub = sim.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
-    for name, module in KNOWN_DOMAINS.items():
-        if module is None:
-            continue
-        domain = get_domain(name)
-        p = dom_sub.add_parser(name, help=domain.description)
-        domain.add_simulate_arguments(p)
-        p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
-        p.set_defaults(func=_cmd_simulate)
+    from sessions.simulate import add_simulation_arguments
 
+    sim = sub.add_parser("simulate", help="run a domain's simulation protocol with simulated participants (Algorithm 1)")
+    dom_sub = sim.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
     train = sub.add_parser("train", help="train a domain's networks and cache the weights")
     train_sub = train.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
-    for name in (n for n, module in KNOWN_DOMAINS.items() if module is not None):
-        domain = get_domain(name)
-        if domain.train is None:
-            continue
-        p = train_sub.add_parser(name, help=domain.description)
-        if domain.add_train_arguments:
-            domain.add_train_arguments(p)
-        p.add_argument("--json", action="store_true", help="print one JSON object")
-        p.set_defaults(func=_cmd_train)
+    for name in available_domains():
+        plugin = get_plugin(name)
+        if plugin.simulation is not None:
+            p = dom_sub.add_parser(name, help=plugin.description)
+            add_simulation_arguments(p, plugin)
+            p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+            p.set_defaults(func=_cmd_simulate)
+        if plugin.train_command is not None:
+            p = train_sub.add_parser(name, help=plugin.description)
+            plugin.train_command.add_arguments(p)
+            p.add_argument("--json", action="store_true", help="print one JSON object")
+            p.set_defaults(func=_cmd_train)
     proto = sub.add_parser("protocol", help="check a protocol file or print its schedules")
     proto_sub = proto.add_subparsers(dest="protocol_command", required=True, metavar="ACTION")
     check = proto_sub.add_parser("check", help="validate protocol files (exit 0 only when all are valid)")

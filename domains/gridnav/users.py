@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import logsumexp
 
+from pydantic import Field
+
 from assistant.bayes import predict, update
+from domains.base import DomainOptions, SimulatedUser
 
 
 class BayesFilterUser:
@@ -37,7 +40,31 @@ class BayesFilterUser:
         self.last_action = int(np.argmax(logits + self.rng.gumbel(size=logits.shape)))
         return self.last_action
 
+    def internal_measures(self, info: dict) -> dict:
+        """The user's log-belief in the true state after acting (a measure only it can report)."""
+        return {} if self.log_belief is None else {"belief_true": float(self.log_belief[info["state"]])}
+
     def answer_task(self, question=None):
         """A simulated user answers truthfully: the index of its goal among the options
         (the goal itself when asked without a multiple choice)."""
         return self.goal if question is None else question.index_of(self.goal)
+
+
+class BayesUserOptions(DomainOptions):
+    theta: float = Field(0.0, ge=0.0, le=1.0, description="how much of set (a) the user knows (0: none, as in the study)")
+    dyn_smoothing: float = Field(0.2, ge=0.0, le=1.0, description="the user's own dynamics noise")
+
+
+def make_bayes_user(options, user: BayesUserOptions, rng: np.random.Generator) -> BayesFilterUser:
+    """A user who knows fraction ``theta`` of set (a) and runs their own Bayes filter."""
+    from domains.gridnav.user_model import models_of
+
+    models = models_of(options)
+    log_init, log_trans, log_obs = models.user_model(user.theta, user.dyn_smoothing).matrices()
+    return BayesFilterUser(log_init, log_trans, log_obs, models.log_policies, rng)
+
+
+SIMULATED_USERS = {
+    "bayes": SimulatedUser(BayesUserOptions, make_bayes_user,
+                           "a Bayes-filter user inside the model family: knows fraction theta of set (a)"),
+}

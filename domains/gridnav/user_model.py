@@ -1,20 +1,27 @@
-"""What ASE needs to know about 2D navigation: its models, hypothesis space and conditions."""
+"""What ASE knows about 2D navigation: the derived tables, and the user-model family b_theta.
+
+theta weights how much of set (a) (unique but unknown objects) the user knows: b_init is
+the assistant's own model (theta = 1, what naive ASE keeps); the fit (Eq. 5) starts from
+theta = 0.5 on every call, so a version depends only on its data and seed.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from assistant.base import Assistant, Unassisted
+from functools import lru_cache
+
 from assistant.bayes import smooth_log
 from assistant.soft_q import log_policy, soft_q_iteration
-from assistant.tabular import RandomAssistant, TabularASE, TabularProblem
-from assistant.user_model import ObservationWeighting
+from assistant.tabular import TabularProblem
+from assistant.user_model import Demonstration, ObservationWeighting, fit_user_model
+from domains.base import Demo, ModelVersion, Progress, UserModelFamily
 from domains.gridnav.env import EPISODE_STEPS, reward_table
-from domains.gridnav.users import BayesFilterUser
 from domains.gridnav.world import UNKNOWN, GridWorld
 
-CONDITIONS = ("unassisted", "random", "naive_ase", "ase")
 ENV_SMOOTHING = 1e-9
+INITIAL_THETA = 1.0  # b_init: the assistant's own observation model
+FIT_START_THETA = 0.5
 
 
 class GridNavModels:
@@ -61,22 +68,6 @@ class GridNavModels:
             obs_floor=ENV_SMOOTHING,
         )
 
-    def make_assistant(self, condition: str, rng: np.random.Generator, fit_kwargs: dict | None = None) -> Assistant:
-        if condition == "unassisted":
-            return Unassisted()
-        if condition == "random":
-            return RandomAssistant(self.problem, rng)
-        if condition == "naive_ase":
-            return TabularASE(self.problem, self.user_model(theta=1.0), rng, learn=False)
-        if condition == "ase":
-            return TabularASE(self.problem, self.user_model(theta=0.5), rng, learn=True, fit_kwargs=fit_kwargs)
-        raise ValueError(f"unknown condition {condition!r} for gridnav; expected one of {', '.join(CONDITIONS)}")
-
-    def simulated_user(self, theta: float, rng: np.random.Generator, dyn_smoothing: float | None = None) -> BayesFilterUser:
-        """A user who knows fraction ``theta`` of set (a) and runs their own Bayes filter."""
-        log_init, log_trans, log_obs = self.user_model(theta, dyn_smoothing).matrices()
-        return BayesFilterUser(log_init, log_trans, log_obs, self.log_policies, rng)
-
     def consistent_states(self, shown: list[int], actions: list[int]) -> np.ndarray:
         """Poses consistent with the reports so far under the participant's mental map (practice shading).
 
@@ -92,3 +83,30 @@ class GridNavModels:
                 moved[w.next_state(s, a)] = True
             possible = moved & known[:, o]
         return possible
+
+
+@lru_cache(maxsize=8)
+def models_for(dyn_smoothing: float = 0.1, layout_seed: int = 0) -> GridNavModels:
+    """Tables are derived once per process and setting (soft-Q over 100 goals is the cost)."""
+    return GridNavModels(GridWorld(layout_seed=layout_seed), dyn_smoothing=dyn_smoothing)
+
+
+def models_of(options) -> GridNavModels:
+    return models_for(float(options.dyn_smoothing), int(options.layout_seed))
+
+
+class GridNavFamily(UserModelFamily):
+    """theta in [0, 1] (`ObservationWeighting`), JSON params ``{"theta": float}``, no artifact."""
+
+    def initial(self, options) -> ModelVersion:
+        return ModelVersion({"theta": INITIAL_THETA})
+
+    def fit(self, demos: list[Demo], options, seed: int, progress: Progress | None = None) -> ModelVersion:
+        models = models_of(options)
+        model = models.user_model(FIT_START_THETA)
+        data = [Demonstration(np.asarray(d.shown), np.asarray(d.actions), models.log_policies[int(d.task)]) for d in demos]
+        result = fit_user_model(model, data, seed=seed, **options.fit.model_dump())
+        return ModelVersion(result.params, losses=tuple(result.losses))
+
+    def load(self, version: ModelVersion, options) -> ObservationWeighting:
+        return models_of(options).user_model(float(version.params["theta"]))

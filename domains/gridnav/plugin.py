@@ -1,0 +1,178 @@
+"""2D navigation with an incomplete mental map (paper section 4.2.1): the domain's plugin.
+
+The participant is told, each step, about one object in front of them and must reach a
+goal pose; objects of set (a) are missing from their mental map. ASE learns theta, how
+much of set (a) they know (`domains.gridnav.user_model`).
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+from pydantic import Field
+
+from domains.base import Controls, DomainOptions, DomainPlugin, Screen, Simulation, TaskQuestion
+from domains.gridnav.world import FORWARD, HEADINGS, STAY, TURN_LEFT, TURN_RIGHT
+
+HEADING_WORDS = dict(zip(HEADINGS, ("north (up)", "east (right)", "south (down)", "west (left)")))
+REPORTED = ("unassisted", "naive_ase", "ase")
+SUMMARY = ("success", "time_to_goal", "distance", "belief_true")
+
+
+class FitOptions(DomainOptions):
+    """Adam on Eq. 5 (see `assistant.user_model.fit_user_model`)."""
+
+    lr: float = Field(5e-2, gt=0)
+    iterations: int = Field(1000, ge=1, strict=True)
+    rel_tol: float = Field(1e-6, ge=0)
+    param_tol: float = Field(1e-4, ge=0)
+
+
+class GridNavOptions(DomainOptions):
+    dyn_smoothing: float = Field(0.1, ge=0.0, le=1.0, description="the user model's dynamics noise (0.1 in the study, 0.2 in simulation)")
+    layout_seed: int = Field(0, ge=0, strict=True, description="where set (b)'s extra copies stand")
+    fit: FitOptions = FitOptions()
+
+
+class GridNavScreen(Screen):
+    """The mental map with the goal and the current report; practice shades consistent poses."""
+
+    def __init__(self, options: GridNavOptions, practice: bool):
+        from domains.gridnav.user_model import models_of
+
+        self.models = models_of(options)
+        self.practice = practice
+
+    def reset(self, task) -> None:
+        self.task = int(task)
+        self.shown: list[int] = []
+        self.actions: list[int] = []
+
+    def frame(self, shown):
+        from domains.gridnav.render import render_screen
+
+        self.shown.append(int(shown))
+        consistent = self.models.consistent_states(self.shown, self.actions) if self.practice else None
+        return render_screen(self.models.world, self.task, int(shown), consistent=consistent)
+
+    def observe_action(self, action) -> None:
+        self.actions.append(int(action))
+
+
+class GridNavPlugin(DomainPlugin):
+    name = "gridnav"
+    description = "2D navigation to a goal pose from reports of nearby objects"
+    env_id = "ase/GridNav-v0"
+    controls = Controls(
+        keys={"a": TURN_LEFT, "d": TURN_RIGHT, "w": FORWARD, "s": STAY},
+        legend={"W": "move forward", "A": "turn left", "D": "turn right", "S": "stay and look again"},
+    )
+    Options = GridNavOptions
+    default_user = "bayes"
+
+    def make_env(self, options: GridNavOptions):
+        from domains.gridnav.env import GridNavEnv
+        from domains.gridnav.user_model import models_of
+
+        return GridNavEnv(world=models_of(options).world)
+
+    def conditions(self):
+        from domains.gridnav.conditions import CONDITIONS
+
+        return CONDITIONS
+
+    @property
+    def user_model(self):
+        from domains.gridnav.user_model import GridNavFamily
+
+        return GridNavFamily()
+
+    def simulated_users(self):
+        from domains.gridnav.users import SIMULATED_USERS
+
+        return SIMULATED_USERS
+
+    def make_screen(self, options: GridNavOptions, practice: bool) -> Screen:
+        return GridNavScreen(options, practice)
+
+    def task_question(self, task: Any, rng: np.random.Generator, options: GridNavOptions) -> TaskQuestion:
+        from domains.gridnav.user_model import models_of
+
+        world = models_of(options).world
+        goal = int(task)
+        others = [int(s) for s in rng.permutation(world.n_states) if int(s) != goal][:3]
+        values = [goal, *others]
+        values = tuple(values[i] for i in rng.permutation(len(values)))
+        return TaskQuestion(
+            prompt="Which pose was your goal (the green triangle)?",
+            options=tuple(describe_pose(world, s) for s in values),
+            values=values,
+        )
+
+    def measures(self, info: dict, action: Any, next_info: dict) -> dict:
+        """Distance to the goal after the action (normalised), and whether it is the goal pose."""
+        return {"distance": float(next_info["distance"]), "at_goal": bool(next_info["at_goal"])}
+
+    def episode_measures(self, steps: list[dict]) -> dict[str, float]:
+        """Success, time to goal (steps until first at the goal pose; the episode length when
+        never), final normalised distance, and the mean log-belief in the true state (simulated users)."""
+        hits = [t + 1 for t, m in enumerate(steps) if m["at_goal"]]
+        beliefs = [m["belief_true"] for m in steps if "belief_true" in m]
+        return {
+            "success": float(bool(hits)),
+            "time_to_goal": float(hits[0] if hits else len(steps)),
+            "distance": float(steps[-1]["distance"]),
+            "belief_true": float(np.mean(beliefs)) if beliefs else float("nan"),
+        }
+
+
+def describe_pose(world, s: int) -> str:
+    x, y, h = world.pose(s)
+    return f"row {y + 1}, column {x + 1}, facing {HEADING_WORDS[HEADINGS[h]]}"
+
+
+# -- ase-study simulate gridnav ---------------------------------------------------------
+def _add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--episodes", type=int, default=10, help="episodes per condition (default 10)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--user-theta", type=float, default=0.0,
+                   help="how much of set (a) the simulated user knows, in [0, 1] (default 0: none, as in the study)")
+    p.add_argument("--user-dyn-smoothing", type=float, default=0.2, help="simulated user's dynamics noise (default 0.2)")
+
+
+def _configure(data: dict, args: argparse.Namespace) -> dict:
+    """--episodes per condition: the baseline block has both of its conditions, ASE its own."""
+    data["seed"] = args.seed
+    for block in data["blocks"]:
+        block["episodes"] = args.episodes * len(block["conditions"])
+    data["simulated_user"] = {"name": "bayes", "options": {"theta": args.user_theta, "dyn_smoothing": args.user_dyn_smoothing}}
+    return data
+
+
+def _report(analysis) -> dict:
+    from domains.gridnav.world import GridWorld
+
+    conds = analysis.condition_table(SUMMARY, [c for c in REPORTED if analysis.episodes(c)])
+    for c, row in conds.items():
+        sets = np.bincount([GridWorld.obs_set(int(o)) for ep in analysis.episodes(c) for o in ep.shown()], minlength=3)
+        row["shown_set_fraction"] = (sets / max(1, sets.sum())).tolist()
+    params = analysis.final_params()
+    return {"conditions": conds, "theta_hat": None if params is None else float(params["theta"])}
+
+
+def _format(result: dict) -> str:
+    lines = [f"{'condition':<12} {'success':>14} {'time to goal':>16} {'final distance':>16} {'log b(true s)':>16}"]
+    for cond, r in result["conditions"].items():
+        cells = [f"{r[k]:.3f} ± {r[k + '_se']:.3f}" if r[k + "_se"] is not None else f"{r[k]:.3f}" for k in SUMMARY]
+        lines.append(f"{cond:<12} {cells[0]:>14} {cells[1]:>16} {cells[2]:>16} {cells[3]:>16}")
+    theta = result["theta_hat"]
+    lines.append(f"theta_hat = {theta:.4f}" if theta is not None else "theta_hat: no fit")
+    return "\n".join(lines)
+
+
+GridNavPlugin.simulation = Simulation(
+    protocol="gridnav_sim", add_arguments=_add_arguments, configure=_configure, report=_report, format=_format
+)
+PLUGIN = GridNavPlugin()
