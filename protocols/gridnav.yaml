@@ -9,8 +9,8 @@ resume: replay
 options:
   dyn_smoothing: 0.1        # the user model's dynamics noise, as in the study
 simulated_user:             # dry runs (simulate-study): a user who knows nothing of set (a)
-  user_theta: 0.0
-  user_dyn_smoothing: 0.2
+  name: bayes
+  options: {theta: 0.0, dyn_smoothing: 0.2}
 instructions: |
   You are somewhere in a 5 x 5 building, facing north, east, south or west, but you
   cannot see where. Each step you are told about one thing directly in front of you.

@@ -23,7 +23,9 @@ blocks:
 
 
 def test_the_four_studies_ship_and_validate():
-    assert {p.stem for p in SHIPPED} == {"gridnav", "mnist", "lander", "carracing"}
+    studies = {p.stem for p in SHIPPED}
+    assert {"gridnav", "mnist", "lander", "carracing", "mnist_q4"} <= studies
+    assert {"gridnav_sim", "lander_sim", "mnist_sim"} <= studies  # what `ase-study simulate <domain>` runs
     for path in SHIPPED:
         load_protocol(path)
 
@@ -69,11 +71,33 @@ def test_each_error_names_file_key_and_expectation(change, expected):
         assert any(want in e for e in errors), errors
 
 
-def test_retraining_a_domain_without_a_user_model_is_refused():
-    text = GOOD.replace("domain: gridnav", "domain: mnist").replace("[unassisted, ase]", "[unassisted, random]")
-    text = text.replace("    episodes: 4\n", "    episodes: 4\n  - name: b\n    conditions: [ase]\n    episodes: 2\n    retrain: {data_blocks: [a]}\n")
+def test_retraining_a_domain_without_a_user_model_is_refused(monkeypatch):
+    from domains.gridnav.plugin import GridNavPlugin
+
+    monkeypatch.setattr(GridNavPlugin, "user_model", None)
+    text = GOOD.replace("    episodes: 4\n", "    episodes: 4\n  - name: b\n    conditions: [ase]\n    episodes: 2\n    retrain: {data_blocks: [a]}\n")
     errors = errors_of(text)
-    assert any("blocks[1].retrain: domain 'mnist' has no user model to retrain" in e for e in errors), errors
+    assert any("blocks[1].retrain: domain 'gridnav' has no user model to retrain" in e for e in errors), errors
+
+
+@pytest.mark.parametrize("options, where", [
+    ("{warp_speed: 9}", "options.warp_speed: unknown option (got 9)"),
+    ("{dyn_smoothing: banana}", "options.dyn_smoothing"),
+    ("{fit: {lr: -1}}", "options.fit.lr"),
+])
+def test_domain_options_are_checked_with_their_key_path(options, where):
+    errors = errors_of(GOOD.replace("instructions: go\n", f"instructions: go\noptions: {options}\n"))
+    assert any(where in e for e in errors), errors
+
+
+def test_block_options_and_simulated_users_are_checked():
+    text = GOOD.replace("    episodes: 4\n", "    episodes: 4\n    options: {layout_seed: -1}\n", 1)
+    text = text.replace("instructions: go\n", "instructions: go\nsimulated_user: {name: bayes, options: {theta: 2}}\n")
+    errors = errors_of(text)
+    assert any("blocks[0].options.layout_seed" in e for e in errors), errors
+    assert any("simulated_user.options.theta" in e for e in errors), errors
+    errors = errors_of(GOOD.replace("instructions: go\n", "instructions: go\nsimulated_user: {name: nobody}\n"))
+    assert any("simulated_user.name: unknown simulated user 'nobody'" in e for e in errors), errors
 
 
 def test_malformed_yaml_names_the_line():

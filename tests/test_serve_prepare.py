@@ -1,7 +1,6 @@
 """A study server runs the domain's one-off preparation (MNIST: training on first use) in
 the background and shows its progress to the experimenter; no browser needed."""
 
-import dataclasses
 import threading
 from pathlib import Path
 
@@ -11,16 +10,16 @@ SMALL = Path(__file__).resolve().parent / "data" / "gridnav_small.yaml"
 
 
 def test_preparation_progress_reaches_the_experimenter_view(tmp_path, monkeypatch):
-    import domains.gridnav.study as gridnav_study
+    from domains.gridnav.plugin import GridNavPlugin
 
     release, calls = threading.Event(), []
 
-    def prepare(options, progress):
-        calls.append(options)
+    def prepare(self, options, progress):
+        calls.append(options.dyn_smoothing)
         progress(0.5, "training the encoder")
         release.wait(10)
 
-    monkeypatch.setattr(gridnav_study, "STUDY", dataclasses.replace(gridnav_study.STUDY, prepare=prepare))
+    monkeypatch.setattr(GridNavPlugin, "prepare", prepare)
     app = StudyApp(SMALL, tmp_path / "s.sqlite", port=0)
     try:
         for _ in range(100):
@@ -33,6 +32,6 @@ def test_preparation_progress_reaches_the_experimenter_view(tmp_path, monkeypatc
         release.set()
         assert app.wait_ready(5)
         assert app.registry.training.fraction is None
-        assert calls == [{"dyn_smoothing": 0.1}]
+        assert calls == [0.1]
     finally:
         app.close()

@@ -140,6 +140,8 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--user-theta", type=float, default=0.0,
                    help="how much of set (a) the simulated user knows, in [0, 1] (default 0: none, as in the study)")
     p.add_argument("--user-dyn-smoothing", type=float, default=0.2, help="simulated user's dynamics noise (default 0.2)")
+    p.add_argument("--user-lapse", type=float, default=0.0,
+                   help="simulated user's probability of a random key (outside ASE's model family; default 0)")
 
 
 def _configure(data: dict, args: argparse.Namespace) -> dict:
@@ -147,7 +149,8 @@ def _configure(data: dict, args: argparse.Namespace) -> dict:
     data["seed"] = args.seed
     for block in data["blocks"]:
         block["episodes"] = args.episodes * len(block["conditions"])
-    data["simulated_user"] = {"name": "bayes", "options": {"theta": args.user_theta, "dyn_smoothing": args.user_dyn_smoothing}}
+    data["simulated_user"] = {"name": "bayes", "options": {"theta": args.user_theta, "dyn_smoothing": args.user_dyn_smoothing,
+                                                          "lapse": args.user_lapse}}
     return data
 
 

@@ -20,8 +20,10 @@ class BayesFilterUser:
     ``log_belief`` is exposed for measures only.
     """
 
-    def __init__(self, log_init: np.ndarray, log_trans: np.ndarray, log_obs: np.ndarray, log_policies: np.ndarray, rng: np.random.Generator):
+    def __init__(self, log_init: np.ndarray, log_trans: np.ndarray, log_obs: np.ndarray, log_policies: np.ndarray,
+                 rng: np.random.Generator, lapse: float = 0.0):
         self.log_init, self.log_trans, self.log_obs = log_init, log_trans, log_obs
+        self.lapse = lapse
         self.log_policies = log_policies
         self.rng = rng
         self.goal = None
@@ -38,6 +40,8 @@ class BayesFilterUser:
         self.log_belief = update(prior, self.log_obs, int(shown))
         logits = logsumexp(self.log_policies[self.goal] + self.log_belief[:, None], axis=0)
         self.last_action = int(np.argmax(logits + self.rng.gumbel(size=logits.shape)))
+        if self.lapse and self.rng.random() < self.lapse:  # a slip: any key, whatever the belief
+            self.last_action = int(self.rng.integers(len(logits)))
         return self.last_action
 
     def internal_measures(self, info: dict) -> dict:
@@ -53,6 +57,7 @@ class BayesFilterUser:
 class BayesUserOptions(DomainOptions):
     theta: float = Field(0.0, ge=0.0, le=1.0, description="how much of set (a) the user knows (0: none, as in the study)")
     dyn_smoothing: float = Field(0.2, ge=0.0, le=1.0, description="the user's own dynamics noise")
+    lapse: float = Field(0.0, ge=0.0, le=1.0, description="probability of a random key, outside the model family")
 
 
 def make_bayes_user(options, user: BayesUserOptions, rng: np.random.Generator) -> BayesFilterUser:
@@ -61,7 +66,7 @@ def make_bayes_user(options, user: BayesUserOptions, rng: np.random.Generator) -
 
     models = models_of(options)
     log_init, log_trans, log_obs = models.user_model(user.theta, user.dyn_smoothing).matrices()
-    return BayesFilterUser(log_init, log_trans, log_obs, models.log_policies, rng)
+    return BayesFilterUser(log_init, log_trans, log_obs, models.log_policies, rng, lapse=user.lapse)
 
 
 SIMULATED_USERS = {

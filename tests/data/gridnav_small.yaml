@@ -5,7 +5,8 @@ seed: 7
 options:
   dyn_smoothing: 0.1
 simulated_user:
-  user_theta: 0.0
+  name: bayes
+  options: {theta: 0.0}
 instructions: Reach the green goal pose.
 blocks:
   - name: practice
