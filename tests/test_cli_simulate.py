@@ -6,7 +6,11 @@ import sys
 
 import pytest
 
+from pathlib import Path
+
 from study_app.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def test_json_output_has_every_condition_and_measure(capsys):
@@ -34,3 +38,23 @@ def test_bad_arguments_give_a_clear_error(args, capsys):
 def test_console_script_runs():
     out = subprocess.run([sys.executable, "-m", "study_app.cli", "simulate", "--help"], capture_output=True, text=True)
     assert out.returncode == 0 and "gridnav" in out.stdout
+
+
+def test_a_kept_simulation_store_replays_exactly(tmp_path, capsys):
+    """The issue's check: `simulate gridnav --episodes 5 --seed 3 --db X` then `replay --db X`."""
+    db = tmp_path / "X.sqlite"
+    assert main(["simulate", "gridnav", "--episodes", "5", "--seed", "3", "--db", str(db), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert sum(c["n"] for c in report["conditions"].values()) == 15
+    assert main(["replay", "--db", str(db)]) == 0
+    out = capsys.readouterr().out
+    assert "replayed 15 episodes, 375 steps: 15 reproduced exactly, 0 mismatched" in out
+
+
+def test_protocol_check_names_an_unknown_domain_option(tmp_path, capsys):
+    bad = tmp_path / "warp.yaml"
+    good = (ROOT / "tests/data/gridnav_small.yaml").read_text()
+    bad.write_text(good.replace("options:\n", "options:\n  warp_speed: 9\n", 1))
+    assert main(["protocol", "check", str(bad)]) != 0
+    err = capsys.readouterr().err
+    assert "options.warp_speed" in err and str(bad) in err

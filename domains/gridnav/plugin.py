@@ -146,6 +146,8 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
 
 def _configure(data: dict, args: argparse.Namespace) -> dict:
     """--episodes per condition: the baseline block has both of its conditions, ASE its own."""
+    if args.episodes < 1:
+        raise ValueError("--episodes must be at least 1")
     data["seed"] = args.seed
     for block in data["blocks"]:
         block["episodes"] = args.episodes * len(block["conditions"])
