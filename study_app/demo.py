@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import threading
 import time
-from functools import partial
 
 from assistant.base import Unassisted
 from assistant.loop import RealTimeClock, run_episode
@@ -39,13 +38,19 @@ def _episode_setup(p: BrowserParticipant, realtime: bool, index: int, total: int
         p.configure(controls=synthetic.controls(20.0), screen=synthetic.make_screen(max_steps=200),
                     max_steps=200, label=f"Episode {index + 1} of {total}")
         return env, RealTimeClock(20.0)
-    from domains.gridnav import DOMAIN
-    from domains.gridnav.env import GridNavEnv
-    from domains.gridnav.render import render_screen
+    from domains.registry import get_plugin
 
-    env = GridNavEnv()
-    p.configure(controls=DOMAIN.controls, max_steps=env.max_steps, label=f"Episode {index + 1} of {total}",
-                screen_for_task=lambda goal: partial(render_screen, env.world, goal))
+    plugin = get_plugin("gridnav")
+    options = plugin.options()
+    env = plugin.make_env(options)
+    screen = plugin.make_screen(options, practice=False)
+
+    def screen_for_task(goal):
+        screen.reset(goal)
+        return screen.frame
+
+    p.configure(controls=plugin.controls, max_steps=env.max_steps, label=f"Episode {index + 1} of {total}",
+                screen_for_task=screen_for_task)
     return env, None
 
 

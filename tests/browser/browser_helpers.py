@@ -5,7 +5,9 @@ from __future__ import annotations
 import time
 from functools import partial
 
-from domains.gridnav import DOMAIN as GRIDNAV
+from domains.registry import get_plugin
+
+GRIDNAV = get_plugin("gridnav")
 from domains.gridnav.env import GridNavEnv
 from domains.gridnav.render import render_screen
 

@@ -8,7 +8,9 @@ import pytest
 
 from assistant.base import Unassisted
 from assistant.loop import run_episode
-from domains.gridnav import DOMAIN as GRIDNAV
+from domains.registry import get_plugin
+
+GRIDNAV = get_plugin("gridnav")
 from study_app.participant import ParticipantDisconnected
 from browser_helpers import frame_base, gridnav_setup, wait_frame, wait_page
 
