@@ -27,8 +27,8 @@ from sessions.store import Store
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def bench_appends(tmp: Path, durable: bool, n: int = 5000) -> float:
-    store = Store(tmp / f"appends-{durable}.sqlite", durable=durable)
+def bench_appends(tmp: Path, durable: bool, n: int = 5000, batch: bool = False) -> float:
+    store = Store(tmp / f"appends-{durable}-{batch}.sqlite", durable=durable, batch_steps=batch)
     study = store.ensure_study("bench", "gridnav", 0, "")
     p = store.add_or_resume_participant(study, "p")
     item = build_schedule(load_protocol(ROOT / "protocols/gridnav.yaml"), 0)[0]
@@ -36,6 +36,7 @@ def bench_appends(tmp: Path, durable: bool, n: int = 5000) -> float:
     t0 = time.perf_counter()
     for t in range(n):
         store.append_step(ep, Step(t, 17, 42, 2, 0.0, {"distance": 0.5, "at_goal": False}), {"frame_sent": time.time(), "lag_steps": 0})
+    store.finish_episode(ep, None, None, 5)
     rate = n / (time.perf_counter() - t0)
     store.close()
     return rate
@@ -46,6 +47,7 @@ def main() -> None:
         tmp = Path(d)
         for durable in (False, True):
             print(f"step appends, synchronous={'FULL' if durable else 'NORMAL'}: {bench_appends(tmp, durable):,.0f} committed steps/s")
+        print(f"step appends, batched per episode (simulations): {bench_appends(tmp, False, batch=True):,.0f} steps/s")
 
         # 12 participants' baseline data: a dry run of the gridnav protocol without its ASE block
         protocol = load_protocol(ROOT / "protocols/gridnav.yaml")
