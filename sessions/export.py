@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 import csv
 import importlib.util
 from pathlib import Path
@@ -15,7 +16,8 @@ def export_store(store: Store, out_dir: str | Path) -> list[Path]:
     written = []
     parquet = importlib.util.find_spec("pyarrow") is not None
     for table in TABLES:
-        rows = store.query(f"SELECT * FROM {table}")
+        rows = [{k: (base64.b64encode(v).decode("ascii") if isinstance(v, bytes) else v) for k, v in r.items()}
+                for r in store.query(f"SELECT * FROM {table}")]  # artifacts (state dicts) as base64 text
         columns = [r["name"] for r in store.query(f"PRAGMA table_info({table})")] if not rows else list(rows[0])
         path = out / f"{table}.csv"
         with path.open("w", newline="", encoding="utf-8") as fh:
