@@ -109,6 +109,7 @@ def fit_perception_model(
     rel_tol: float = 1e-7,
     seed: int = 0,
     num_threads: int | None = 1,
+    progress: Callable[[float, str], None] | None = None,
 ) -> FitResult:
     """Maximum-likelihood perception parameters (Eq. 5) by Adam.
 
@@ -127,12 +128,13 @@ def fit_perception_model(
     The models are tiny, so torch runs on ``num_threads`` threads (1 by default) during
     the fit: its thread pool costs more than it saves here, and on a busy machine it makes
     each iteration tens of times slower. ``None`` leaves torch's setting alone.
+    ``progress(fraction, message)``, if given, hears how far the iterations are (every 100).
     """
     with torch_threads(num_threads):
-        return _fit(model, log_policy, shown, actions, n_actions, class_balanced, logit_adjusted, lr, iterations, batch_size, rel_tol, seed)
+        return _fit(model, log_policy, shown, actions, n_actions, class_balanced, logit_adjusted, lr, iterations, batch_size, rel_tol, seed, progress)
 
 
-def _fit(model, log_policy, shown, actions, n_actions, class_balanced, logit_adjusted, lr, iterations, batch_size, rel_tol, seed):
+def _fit(model, log_policy, shown, actions, n_actions, class_balanced, logit_adjusted, lr, iterations, batch_size, rel_tol, seed, progress):
     shown_t = torch.as_tensor(np.asarray(shown, dtype=np.float64).reshape(-1))
     act = np.asarray(actions, dtype=np.int64).reshape(-1)
     if shown_t.numel() != act.size:
@@ -168,6 +170,8 @@ def _fit(model, log_policy, shown, actions, n_actions, class_balanced, logit_adj
         loss.backward()
         opt.step()
         losses.append(float(loss.detach()))
+        if progress is not None and it % 100 == 0:
+            progress(it / iterations, f"iteration {it}/{iterations}, loss {losses[-1]:.4f}")
         if full_batch and len(losses) > 1 and abs(losses[-2] - losses[-1]) <= rel_tol * abs(losses[-2]):
             break
     return FitResult(params=model.parameters_dict(), losses=losses, iterations=it)
@@ -189,34 +193,18 @@ class ShowFeature(Assistant):
 
 
 class PerceptionASE(Assistant):
-    """Algorithm 1 for a perceived scalar: show the inverse of the learned perception model.
+    """ASE for a perceived scalar (Eq. 3 with the perceived value as the belief): show the
+    inverse of the perception model it is given, ``model.inverse(feature(obs, info))``.
 
-    Keeps D (every shown value and action recorded so far); ``end_episode`` records the
-    episode and, when ``learn``, refits on all of D (warm-started from the current theta).
-    With ``learn=False`` it is naive ASE: the initial model is never refit.
+    It does not learn: the model is one version of the domain's user-model family (fitted
+    between episodes by the family, `domains.base.UserModelFamily.fit`), so an episode's
+    assistant is determined by the version it was built with.
     """
 
-    def __init__(
-        self,
-        model: LogisticPerception,
-        log_policy: LogPolicy,
-        feature: Callable[[Any, dict], float],
-        n_actions: int,
-        *,
-        learn: bool = True,
-        fit_kwargs: dict | None = None,
-        name: str | None = None,
-    ):
+    def __init__(self, model: LogisticPerception, feature: Callable[[Any, dict], float], *, name: str = "ase"):
         self.model = model
-        self.log_policy = log_policy
         self.feature = feature
-        self.n_actions = n_actions
-        self.learn = learn
-        self.fit_kwargs = dict(fit_kwargs or {})
-        self.name = name or ("ase" if learn else "naive_ase")
-        self.shown: list[np.ndarray] = []
-        self.actions: list[np.ndarray] = []
-        self.fits: list[FitResult] = []
+        self.name = name
 
     def show(self, value: float) -> float:
         return float(self.model.inverse(value))
@@ -226,31 +214,3 @@ class PerceptionASE(Assistant):
 
     def step(self, action, obs, info):
         return self.show(self.feature(obs, info))
-
-    def record(self, shown, actions) -> None:
-        """Add one episode's shown values and actions to D (without refitting)."""
-        shown, actions = np.asarray(shown, dtype=np.float64), np.asarray(actions, dtype=np.int64)
-        if shown.shape != actions.shape:
-            raise ValueError(f"shown {shown.shape} and actions {actions.shape} differ")
-        self.shown.append(shown)
-        self.actions.append(actions)
-
-    def refit(self) -> FitResult:
-        """Eq. 5 on all of D; the new model is used from the next step on."""
-        shown = np.concatenate(self.shown) if self.shown else np.zeros(0)
-        actions = np.concatenate(self.actions) if self.actions else np.zeros(0, dtype=np.int64)
-        result = fit_perception_model(self.model, self.log_policy, shown, actions, n_actions=self.n_actions, **self.fit_kwargs)
-        self.fits.append(result)
-        return result
-
-    def end_episode(self, episode, task) -> None:
-        self.record(episode.shown, episode.actions)
-        if self.learn:
-            self.refit()
-
-    def user_model_params(self) -> dict:
-        params = self.model.parameters_dict()
-        if hasattr(self.log_policy, "parameters_dict"):
-            params["policy"] = self.log_policy.parameters_dict()
-        return params
-

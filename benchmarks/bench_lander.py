@@ -1,13 +1,16 @@
 """Speed figures for the tilt lander (prints numbers; not a test).
 
 - fitting theta on 15 unassisted episodes of the half-angle user: the first fit in the
-  process (includes torch's one-off warm-up) and warm fits (median), with this repo's
-  settings and with the original code's (Adam lr 1e-3, mini-batches of 32, 5000 iterations);
+  process (includes torch's one-off warm-up) and warm fits (median) of `LanderFamily.fit`
+  (what the retrainer runs, from scratch each time), with this repo's settings and with the
+  original code's (Adam lr 1e-3, mini-batches of 32, 5000 iterations);
 - headless throughput: physics steps/s and whole episodes/s through `run_episode`
   (VirtualClock) with a simulated user;
 - the participant's frame: milliseconds per `render_screen` at full and half scale;
 - real time: 45 ticks of RealTimeClock(15) through `run_episode`, achieved rate and the
-  worst lateness against the 1/15 s schedule.
+  worst lateness against the 1/15 s schedule;
+- the whole pipeline: one `ase-study simulate lander` (10 + 5 + 10 episodes, 6 fits)
+  through the session runner and store, where `sessions.simulate.run_simulation` exists.
 
     .venv/bin/python benchmarks/bench_lander.py [--repeats 5]
 """
@@ -26,23 +29,36 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from assistant.loop import RealTimeClock, VirtualClock, run_episode  # noqa: E402
 from assistant.perception import fit_perception_model  # noqa: E402
+from domains.base import AssistantContext, Demo  # noqa: E402
 from domains.lander.env import NOOP, TiltLanderEnv  # noqa: E402
-from domains.lander.experiment import step_measures  # noqa: E402
-from domains.lander.models import FIT_DEFAULTS, N_ACTIONS, ThrusterPolicy, make_assistant, user_model  # noqa: E402
+from domains.lander.plugin import PLUGIN  # noqa: E402
 from domains.lander.render import render_screen  # noqa: E402
+from domains.lander.user_model import N_ACTIONS, ThrusterPolicy, user_model  # noqa: E402
 from domains.lander.users import simulated_user  # noqa: E402
+
+OPTIONS = PLUGIN.options({})
+FIT = OPTIONS.fit.model_dump()
+
+
+def unassisted():
+    return PLUGIN.conditions()["unassisted"].make(AssistantContext(OPTIONS, np.random.default_rng(0)))
 
 
 def collect(episodes: int, seed: int = 0):
-    env, user, una = TiltLanderEnv(), simulated_user("half", np.random.default_rng(seed)), make_assistant("unassisted")
-    shown, actions, steps = [], [], 0
+    env, user, una = TiltLanderEnv(), simulated_user("half", np.random.default_rng(seed)), unassisted()
+    demos, steps = [], 0
     t0 = time.perf_counter()
     for i in range(episodes):
-        ep = run_episode(env, una, user, seed=seed * 1000 + i, clock=VirtualClock(), measure=step_measures)
-        shown += ep.shown
-        actions += ep.actions
+        ep = run_episode(env, una, user, seed=seed * 1000 + i, clock=VirtualClock(), measure=PLUGIN.measures)
+        demos.append(Demo(ep.shown, ep.actions, None))
         steps += len(ep.steps)
-    return np.array(shown), np.array(actions), steps, time.perf_counter() - t0
+    return demos, steps, time.perf_counter() - t0
+
+
+def time_family_fit(demos):
+    t0 = time.perf_counter()
+    version = PLUGIN.user_model.fit(demos, OPTIONS, seed=0)
+    return time.perf_counter() - t0, version
 
 
 def time_fit(shown, actions, **kwargs):
@@ -57,18 +73,21 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
 
-    shown, actions, steps, sim_s = collect(15)
+    demos, steps, sim_s = collect(15)
+    shown = np.concatenate([np.asarray(d.shown) for d in demos])
+    actions = np.concatenate([np.asarray(d.actions) for d in demos])
     print(f"data: 15 unassisted episodes of the half-angle user, {steps} steps "
           f"(actions none/left/right = {np.bincount(actions, minlength=3).tolist()})")
     print(f"headless run_episode with a simulated user: {15 / sim_s:.1f} episodes/s, {steps / sim_s:.0f} steps/s")
 
-    first, fit, theta = time_fit(shown, actions, **FIT_DEFAULTS)
-    warm = [time_fit(shown, actions, **FIT_DEFAULTS) for _ in range(args.repeats)]
+    first, version = time_family_fit(demos)
+    warm = [time_family_fit(demos) for _ in range(args.repeats)]
     med = statistics.median(w[0] for w in warm)
-    print(f"fit theta on 15 episodes (full-batch Adam, lr {FIT_DEFAULTS['lr']}): first call {first:.3f} s "
+    theta = version.params["theta"]
+    print(f"LanderFamily.fit on 15 episodes (full-batch Adam, lr {FIT['lr']}): first call {first:.3f} s "
           f"(includes torch.optim's one-off import of torch._dynamo), "
           f"warm median {med:.3f} s over {args.repeats} (min {min(w[0] for w in warm):.3f}, max {max(w[0] for w in warm):.3f}), "
-          f"{fit.iterations} iterations, theta = [{theta[0]:.4f}, {theta[1]:.4f}] (true user: [0, {1 / np.pi:.4f}])")
+          f"{len(version.losses)} iterations, theta = [{theta[0]:.4f}, {theta[1]:.4f}] (true user: [0, {1 / np.pi:.4f}])")
     orig_s, orig_fit, orig_theta = time_fit(shown, actions, lr=1e-3, iterations=5000, batch_size=32)
     print(f"fit with the original settings (lr 1e-3, batch 32, 5000 iterations): {orig_s:.3f} s, "
           f"theta = [{orig_theta[0]:.4f}, {orig_theta[1]:.4f}]")
@@ -108,11 +127,22 @@ def main() -> None:
             return NOOP
 
     ticks = Ticks()
-    run_episode(TiltLanderEnv(max_steps=45), make_assistant("unassisted"), ticks, seed=0, clock=RealTimeClock(15))
+    run_episode(TiltLanderEnv(max_steps=45), unassisted(), ticks, seed=0, clock=RealTimeClock(15))
     t = np.array(ticks.times)
     late = (t - t[0]) - np.arange(len(t)) / 15
     print(f"RealTimeClock(15) through run_episode: {(len(t) - 1) / (t[-1] - t[0]):.2f} steps/s over {len(t)} ticks, "
           f"worst lateness {late.max() * 1e3:.1f} ms")
+
+    try:
+        from sessions.simulate import run_simulation
+    except ImportError as exc:
+        print(f"simulate lander through the session pipeline: not available ({exc})")
+        return
+    t0 = time.perf_counter()
+    result = run_simulation("lander", ["--episodes", "10", "--seed", "0"])
+    print(f"simulate lander (10 + 5 + 10 episodes, half-angle user) through runner and store: {time.perf_counter() - t0:.2f} s, "
+          f"exaggeration {result['exaggeration']:.3f}, mean tilt unassisted {result['conditions']['unassisted']['tilt_mean']:.4f} "
+          f"vs ASE {result['conditions']['ase']['tilt_mean']:.4f}")
 
 
 if __name__ == "__main__":

@@ -5,8 +5,9 @@ domain: lander
 description: Lunar Lander with a tilt indicator
 seed: 2019
 resume: replay
-simulated_user:
-  user: half
+simulated_user:             # dry runs: a user who perceives half the shown angle
+  name: half
+  options: {}
 instructions: |
   Keep the lander upright while it descends; the main engine fires by itself. Hold the
   LEFT or RIGHT arrow key to fire a side thruster; release it to stop. The red line

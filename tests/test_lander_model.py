@@ -6,16 +6,15 @@ import numpy as np
 import pytest
 import torch
 
-from assistant.loop import Episode, Step
 from assistant.perception import LogisticPerception, PerceptionASE, ShowFeature, class_weights, fit_perception_model
 from domains.lander.actions import LEFT, NOOP, RIGHT
-from domains.lander.models import (
+from domains.lander.user_model import (
     N_ACTIONS,
     POLICY_THRESHOLD,
     ThrusterPolicy,
     exaggeration_ratio,
     hard_policy,
-    make_assistant,
+    perceived_at,
     true_angle,
     user_model,
 )
@@ -105,28 +104,32 @@ def test_minibatch_fit_and_bad_input():
     assert fit_perception_model(m, ThrusterPolicy(), [], [], n_actions=N_ACTIONS).iterations == 0
 
 
-def _episode(shown, actions):
-    steps = [Step(t=i, ambient=None, shown=s, action=a, reward=0.0) for i, (s, a) in enumerate(zip(shown, actions))]
-    return Episode(task=None, seed=None, steps=steps)
+def test_perceived_at_matches_the_model():
+    theta = (0.06, 0.5)
+    for x in (-0.4, 0.0, 0.25):
+        assert perceived_at(theta, x) == pytest.approx(float(user_model(theta).perceive(x)), abs=1e-12)
 
 
-def test_ase_shows_the_inverse_and_learns_only_from_episodes():
-    ase = make_assistant("ase")
-    assert isinstance(ase, PerceptionASE) and isinstance(make_assistant("unassisted"), ShowFeature)
+def test_ase_shows_the_inverse_of_the_model_it_is_given():
     info = {"angle": 0.1}
-    assert ase.reset(None, info) == pytest.approx(0.1, abs=1e-3)  # before any data: shows the truth
-    assert make_assistant("unassisted").step(NOOP, None, info) == 0.1 and true_angle(None, info) == 0.1
-    shown, actions = _synthetic((0.0, 1 / math.pi), 1500, seed=4)
-    ase.end_episode(_episode(shown, actions), None)
-    assert len(ase.fits) == 1
-    assert ase.user_model_params()["theta"][1] == pytest.approx(1 / math.pi, rel=0.08)
-    assert ase.step(NOOP, None, info) == pytest.approx(0.2, rel=0.1)
-    assert abs(ase.step(NOOP, None, {"angle": 3.1})) <= math.pi
-    naive = PerceptionASE(user_model(), ThrusterPolicy(), true_angle, N_ACTIONS, learn=False)
-    naive.end_episode(_episode(shown, actions), None)
-    assert naive.fits == [] and naive.name == "naive_ase"
-    with pytest.raises(ValueError):
-        make_assistant("random")
+    assert true_angle(None, info) == 0.1 and ShowFeature(true_angle).step(NOOP, None, info) == 0.1
+    ase = PerceptionASE(user_model(), true_angle)
+    assert ase.name == "ase" and ase.reset(None, info) == pytest.approx(0.1, abs=1e-3)  # b_init: shows the truth
+    half = PerceptionASE(user_model((0.0, 1 / math.pi)), true_angle, name="half")
+    assert half.step(NOOP, None, info) == pytest.approx(0.2, rel=0.01) and half.show(0.0) == pytest.approx(0.0, abs=1e-12)
+    assert abs(half.step(NOOP, None, {"angle": 3.1})) <= math.pi
+    t0 = math.log((math.pi + 0.1) / (math.pi - 0.1))  # perceives +0.1 when shown 0
+    assert perceived_at((t0, 2 / math.pi), 0.0) == pytest.approx(0.1)
+    shifted = PerceptionASE(user_model((t0, 2 / math.pi)), true_angle)
+    assert shifted.show(0.0) == pytest.approx(-0.1, abs=0.005)
+
+
+def test_fit_reports_progress():
+    shown, actions = _synthetic((0.0, 1 / math.pi), 500, seed=5)
+    seen = []
+    fit = fit_perception_model(user_model(), ThrusterPolicy(), shown, actions, n_actions=N_ACTIONS, lr=5e-2,
+                               iterations=250, rel_tol=0.0, progress=lambda f, m: seen.append((f, m)))
+    assert fit.iterations == 250 and [f for f, _ in seen] == [0.4, 0.8] and "loss" in seen[0][1]
 
 
 def test_exaggeration_ratio():

@@ -7,7 +7,7 @@ import pytest
 
 from domains.lander.env import NOOP, SCALE, TiltLanderEnv
 from domains.lander.render import BODY_FILL, FRAME_H, FRAME_W, SKY, blend, render_screen
-from domains.registry import get_domain
+from domains.registry import get_plugin
 
 
 @pytest.fixture(scope="module")
@@ -69,8 +69,10 @@ def test_body_is_blended_into_the_background_except_in_practice(env):
 
 def test_env_render_and_domain_renderer_agree(env):
     np.testing.assert_array_equal(env.render(), render_screen(env, env.angle, practice=env.practice))
-    frame = get_domain("lander").extras["render_screen"](env, 0.2, practice=True)
-    np.testing.assert_array_equal(frame, render_screen(env, 0.2, practice=True))
+    plugin = get_plugin("lander")
+    screen = plugin.make_screen(plugin.options({}), True)
+    screen.bind(env)
+    np.testing.assert_array_equal(screen.frame(0.2), render_screen(env, 0.2, practice=True))
     half = render_screen(env, 0.2, scale=0.5)
     assert half.shape == (round(FRAME_H * 0.5), round(FRAME_W * 0.5), 3)
 

@@ -65,8 +65,8 @@ class TiltLanderEnv(_gym_ll.LunarLander):
     """The true world of the tilt study (see the module docstring).
 
     ``render_mode="rgb_array"`` renders the participant's screen with the indicator at the
-    true angle (the unassisted view); the study app calls `render_screen` with the angle its
-    assistant chose. ``reset(options={"practice": True})`` makes ``render()`` show the body
+    true angle (the unassisted view); studies draw the participant's frame with the angle its
+    assistant chose (`domains.lander.plugin.LanderScreen`). ``reset(options={"practice": True})`` makes ``render()`` show the body
     normally, as in practice episodes.
     """
 

@@ -3,6 +3,8 @@
 They see only the shown indicator angle, perceive it through their bias, add perception
 noise, and act with the hard-coded policy; now and then they press a random key (a lapse).
 The assistant is told none of this: ASE has to learn the bias from their actions.
+
+Light on purpose (numpy and pydantic only): protocol checks list the simulated users.
 """
 
 from __future__ import annotations
@@ -10,28 +12,22 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
+from pydantic import Field
 
-from domains.lander.models import N_ACTIONS, POLICY_THRESHOLD, hard_policy
+from domains.base import DomainOptions, SimulatedUser
+from domains.lander.actions import N_ACTIONS, POLICY_THRESHOLD, hard_policy
 
-USERS = ("half", "offset", "unbiased")
 OFFSET = 0.1  # rad: the offset user's constant error
 NOISE_SD = 0.02  # rad: per-step perception noise
 LAPSE = 0.02  # probability of a random action
 
 
-def perception(name: str, offset: float = OFFSET) -> Callable[[float], float]:
-    """How a simulated user distorts the shown angle: half of it (the original study's), shifted, or not at all."""
-    if name == "half":
-        return lambda shown: 0.5 * shown
-    if name == "offset":
-        return lambda shown: shown + offset
-    if name == "unbiased":
-        return lambda shown: shown
-    raise ValueError(f"unknown simulated user {name!r}; expected one of {', '.join(USERS)}")
-
-
 class TiltUser:
-    """A participant who acts on their own perception of the indicator angle."""
+    """A participant who acts on their own perception of the indicator angle.
+
+    ``perceived`` (their last perceived angle) is internal: it reaches the store only
+    through `internal_measures`, never an assistant.
+    """
 
     def __init__(
         self,
@@ -57,9 +53,44 @@ class TiltUser:
             return int(self.rng.integers(N_ACTIONS))
         return hard_policy(self.perceived, self.threshold)
 
-    def answer_task(self):
-        return None
+    def internal_measures(self, info: dict) -> dict:
+        """The angle the user perceived for the frame they just answered (the true one is ``info["angle"]``)."""
+        return {} if self.perceived is None else {"perceived": self.perceived}
+
+    def answer_task(self, question=None):
+        return None  # the task is always "keep the lander level": nothing to ask
 
 
-def simulated_user(name: str, rng: np.random.Generator, offset: float = OFFSET) -> TiltUser:
-    return TiltUser(perception(name, offset), rng, name=name)
+class UserOptions(DomainOptions):
+    noise_sd: float = Field(NOISE_SD, ge=0.0, description="rad: per-step perception noise")
+    lapse: float = Field(LAPSE, ge=0.0, le=1.0, description="probability of a random key press each step")
+
+
+class OffsetUserOptions(UserOptions):
+    offset: float = Field(OFFSET, ge=-1.0, le=1.0, description="rad: the constant error added to the shown angle")
+
+
+def _maker(name: str, perceive: Callable[[DomainOptions], Callable[[float], float]]):
+    def make(options, user: UserOptions, rng: np.random.Generator) -> TiltUser:
+        return TiltUser(perceive(user), rng, noise_sd=user.noise_sd, lapse=user.lapse, name=name)
+
+    return make
+
+
+SIMULATED_USERS = {
+    "half": SimulatedUser(UserOptions, _maker("half", lambda u: lambda shown: 0.5 * shown),
+                          "perceives half the shown angle (the original study's simulated user)"),
+    "offset": SimulatedUser(OffsetUserOptions, _maker("offset", lambda u: lambda shown: shown + u.offset),
+                            "perceives the shown angle plus a constant offset"),
+    "unbiased": SimulatedUser(UserOptions, _maker("unbiased", lambda u: lambda shown: shown),
+                              "perceives the shown angle as it is"),
+}
+USERS = tuple(SIMULATED_USERS)
+
+
+def simulated_user(name: str, rng: np.random.Generator, **options) -> TiltUser:
+    """One of `SIMULATED_USERS` by name with its options (for tests and benchmarks)."""
+    if name not in SIMULATED_USERS:
+        raise ValueError(f"unknown simulated user {name!r}; expected one of {', '.join(USERS)}")
+    spec = SIMULATED_USERS[name]
+    return spec.make(None, spec.Options(**options), rng)

@@ -1,4 +1,4 @@
-"""What ASE needs to know about the tilt lander: the hard-coded policy, the hypothesis space, the conditions.
+"""What ASE knows about the tilt lander: the hard-coded policy and the user-model family b_theta.
 
 User model (paper section 4.2.2): the user perceives the tilt indicator's angle ``o`` as
 ``b_theta(o) = -pi + 2 pi sigmoid(theta0 + theta1 o)`` and acts with the hard-coded policy:
@@ -6,6 +6,10 @@ fire the thruster that counters the perceived tilt once it passes a threshold. F
 fit the policy is made differentiable with soft thresholds (a softmax over {none, left,
 right}) and a lapse floor, so that a stray key press cannot dominate the likelihood; both
 the softness and the lapse rate are fitted with theta (see `ThrusterPolicy`).
+
+`LanderFamily` is the family the platform trains: b_init is a user who perceives what is
+shown (theta = (0, 2/pi)); every fit starts from b_init and the default policy, so a
+version depends only on its demonstrations, options and seed.
 """
 
 from __future__ import annotations
@@ -16,19 +20,13 @@ import numpy as np
 import torch
 from torch import nn
 
-from assistant.base import Assistant
-from assistant.perception import LogisticPerception, PerceptionASE, ShowFeature
-from domains.lander.actions import LEFT, NOOP, RIGHT
+from assistant.perception import LogisticPerception, fit_perception_model
+from domains.base import Demo, ModelVersion, Progress, UserModelFamily
+from domains.lander.actions import N_ACTIONS, POLICY_THRESHOLD, hard_policy  # noqa: F401  (re-exported)
 
-CONDITIONS = ("unassisted", "ase")
-N_ACTIONS = 3
 ANGLE_RANGE = (-math.pi, math.pi)
-POLICY_THRESHOLD = 0.05  # rad: the perceived tilt at which the hard-coded policy fires a thruster
 POLICY_TEMPERATURE = 0.02  # rad: initial softness of that threshold in the user model (fitted)
 POLICY_LAPSE = 0.05  # initial probability of a random key press in the user model (fitted)
-# Adam on the full batch (D holds at most a few thousand steps); the paper's original used
-# lr 1e-3 with 5000 mini-batch iterations of 32, which reaches the same optimum far slower.
-FIT_DEFAULTS = {"lr": 5e-2, "iterations": 2000, "rel_tol": 1e-7}
 
 
 class ThrusterPolicy(nn.Module):
@@ -69,15 +67,6 @@ class ThrusterPolicy(nn.Module):
         return {"threshold": self.threshold, "temperature": float(self.temperature.detach()), "lapse": float(self.lapse.detach())}
 
 
-def hard_policy(perceived: float, threshold: float = POLICY_THRESHOLD) -> int:
-    """The hard-coded policy itself: counter the perceived tilt once past the threshold."""
-    if perceived > threshold:
-        return RIGHT
-    if perceived < -threshold:
-        return LEFT
-    return NOOP
-
-
 def true_angle(obs, info: dict) -> float:
     """What the assistant sees: the lander's true tilt."""
     return float(info["angle"])
@@ -88,15 +77,43 @@ def user_model(theta: tuple[float, float] | None = None) -> LogisticPerception:
     return LogisticPerception(*ANGLE_RANGE, theta=theta)
 
 
-def make_assistant(condition: str, *, theta: tuple[float, float] | None = None, fit_kwargs: dict | None = None) -> Assistant:
-    """The assistant of a condition: unassisted shows the true angle; ASE its learned inverse."""
-    if condition == "unassisted":
-        return ShowFeature(true_angle)
-    if condition == "ase":
-        return PerceptionASE(
-            user_model(theta), ThrusterPolicy(), true_angle, N_ACTIONS, fit_kwargs={**FIT_DEFAULTS, **(fit_kwargs or {})}
-        )
-    raise ValueError(f"unknown condition {condition!r} for lander; expected one of {', '.join(CONDITIONS)}")
+def perceived_at(theta, shown: float) -> float:
+    """b_theta(shown) without torch: the angle a user with ``theta`` perceives for ``shown``."""
+    lo, hi = ANGLE_RANGE
+    return lo + (hi - lo) / (1.0 + math.exp(-(float(theta[0]) + float(theta[1]) * shown)))
+
+
+class LanderFamily(UserModelFamily):
+    """theta = (theta0, theta1) of `LogisticPerception` plus the policy's nuisance parameters.
+
+    Params (JSON): ``{"theta": [theta0, theta1], "policy": {"threshold", "temperature",
+    "lapse"}}``, no artifact. ``load`` gives the perception model b_theta (what ASE inverts);
+    the policy's parameters are stored for the record (and for `policy_of`).
+    """
+
+    def initial(self, options) -> ModelVersion:
+        return ModelVersion({"theta": list(user_model().identity_theta()), "policy": ThrusterPolicy().parameters_dict()})
+
+    def fit(self, demos: list[Demo], options, seed: int, progress: Progress | None = None) -> ModelVersion:
+        """Eq. 5 on all the demos' shown angles and thruster actions, from b_init and the default policy."""
+        model, policy = user_model(), ThrusterPolicy()
+        shown = np.concatenate([np.asarray(d.shown, dtype=np.float64).reshape(-1) for d in demos]) if demos else np.zeros(0)
+        actions = np.concatenate([np.asarray(d.actions, dtype=np.int64).reshape(-1) for d in demos]) if demos else np.zeros(0, dtype=np.int64)
+        result = fit_perception_model(model, policy, shown, actions, n_actions=N_ACTIONS, seed=int(seed),
+                                      progress=progress, **options.fit.model_dump())
+        if progress is not None:
+            progress(1.0, f"fitted on {len(demos)} episodes ({actions.size} steps)")
+        return ModelVersion({"theta": [float(v) for v in result.params["theta"]], "policy": policy.parameters_dict()},
+                            losses=tuple(result.losses))
+
+    def load(self, version: ModelVersion, options) -> LogisticPerception:
+        return user_model(tuple(float(v) for v in version.params["theta"]))
+
+
+def policy_of(version: ModelVersion) -> ThrusterPolicy:
+    """The fitted hard-coded policy of a version (threshold fixed; softness and lapse as fitted)."""
+    p = version.params.get("policy") or {}
+    return ThrusterPolicy(**{k: float(p[k]) for k in ("threshold", "temperature", "lapse") if k in p})
 
 
 def exaggeration_ratio(true_angles, shown, max_abs: float = 0.2) -> float:
