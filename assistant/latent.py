@@ -15,9 +15,10 @@ What is generic here (no domain is named):
   (e.g. the rows not shown yet) and what the assistant's full observation is (the sequence
   the target latent is computed from).
 - `RNNUserModel` / `fit_rnn_user_model`: the multivariate hypothesis space of paper Q4, an
-  RNN f_theta with a policy head pi_theta trained end to end on the user's actions (Eq. 5),
-  and `LearnedLatentASE`, Algorithm 1 with it: ``end_episode`` adds the episode to D and
-  refits.
+  RNN f_theta with a policy head pi_theta trained end to end on the user's actions (Eq. 5).
+  Algorithm 1's outer loop (collect D, refit, use the new model) is the session runner's:
+  a domain's user-model family fits f_theta on stored episodes and an assistant is built
+  from one loaded, fixed model version (``LatentSynthesisAssistant(f_theta.latent_model())``).
 
 The target is computed in the *user model's* latent space: the state the user model would
 reach having seen the assistant's full observation. With the paper's singleton hypothesis
@@ -29,12 +30,11 @@ For a learned f_theta the distance can also be taken after a readout of the stat
 the policy head (``readout="policy"``: the predicted answer distribution). The fit sees only
 actions, so it identifies what the state says about actions and not the geometry of the
 hidden state; on MNIST Q4 the hidden-state distance with a learned f_theta did not beat
-naive ASE while the policy readout did (numbers in the MNIST experiment's docs).
+naive ASE while the policy readout did (numbers in `domains.mnist.plugin`).
 """
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -167,7 +167,7 @@ class LatentSynthesisAssistant(Assistant):
 
 
 # --------------------------------------------------------------------------------------
-# The learned user model f_theta (paper Q4) and Algorithm 1 with it.
+# The learned user model f_theta (paper Q4) and its fit (Eq. 5).
 
 
 class RNNUserModel(nn.Module):
@@ -243,8 +243,8 @@ def fit_rnn_user_model(
 ) -> RNNFitResult:
     """Eq. 5 for f_theta: Adam on the mean negative log-likelihood of the user's actions.
 
-    Warm-starts from the model's current weights (refits after each new episode continue
-    from the last fit). Mini-batches of ``batch_size`` episodes drawn from all of D; every
+    Continues from the model's current weights (a family that wants a fit to depend only on
+    its data and seed passes a freshly initialised model). Mini-batches of ``batch_size`` episodes drawn from all of D; every
     step of an episode contributes p(a_t | o_0:t). ``threads``: torch threads while fitting
     (1 by default: for a network this small, a thread pool on a shared CPU mostly waits).
     """
@@ -280,64 +280,3 @@ def _fit(model, obs, act, iterations, lr, batch_size, seed, progress) -> RNNFitR
             progress(it + 1, iterations)
     model.eval()
     return RNNFitResult(losses=losses, iterations=iterations, episodes=n)
-
-
-class LearnedLatentASE(LatentSynthesisAssistant):
-    """Algorithm 1 with the learned RNN user model: after each episode, add it to D and refit.
-
-    ``readout`` is passed to `RNNUserModel.latent_model` ("hidden": the paper's distance
-    between hidden states; "policy": between predicted answer distributions).
-    ``refit_every`` refits once every that many new episodes (1 is Algorithm 1 as written;
-    larger values batch the refits, as the paper's Q4 experiment did with 500 episodes).
-    ``record`` adds episodes collected under other assistants (e.g. the initial random and
-    naive-ASE rollouts) without refitting.
-    """
-
-    name = "ase"
-
-    def __init__(
-        self,
-        user_model: RNNUserModel,
-        candidates: CandidateFn,
-        full_observation: FullObservationFn,
-        rng: np.random.Generator,
-        *,
-        readout: str = "hidden",
-        refit_every: int = 1,
-        fit_kwargs: dict | None = None,
-        name: str | None = None,
-    ):
-        self.net = copy.deepcopy(user_model)
-        self.readout = readout
-        super().__init__(self.net.latent_model(readout), candidates, full_observation, rng, name=name)
-        self.refit_every = max(1, int(refit_every))
-        self.fit_kwargs = dict(fit_kwargs or {})
-        self.dataset: list[SequenceDemo] = []
-        self.fits: list[RNNFitResult] = []
-        self._since_fit = 0
-
-    def record(self, shown: list, actions: list) -> None:
-        self.dataset.append(SequenceDemo(np.asarray(shown, dtype=np.float32), np.asarray(actions, dtype=np.int64)))
-        self._since_fit += 1
-
-    def refit(self, **overrides) -> RNNFitResult:
-        kwargs = {**self.fit_kwargs, **overrides}
-        kwargs["seed"] = int(kwargs.get("seed", 0)) + len(self.fits)  # a fresh mini-batch stream per refit
-        result = fit_rnn_user_model(self.net, self.dataset, **kwargs)
-        self.fits.append(result)
-        self.model = self.net.latent_model(self.readout)
-        self._since_fit = 0
-        return result
-
-    def end_episode(self, episode, task) -> None:
-        self.record(episode.shown, episode.actions)
-        if self._since_fit >= self.refit_every:
-            self.refit()
-
-    def user_model_params(self) -> dict:
-        last = self.fits[-1] if self.fits else None
-        return {
-            "episodes_in_D": len(self.dataset),
-            "fits": len(self.fits),
-            "last_loss": float(np.mean(last.losses[-20:])) if last and last.losses else None,
-        }

@@ -6,6 +6,13 @@ domain: mnist
 description: Digit classification under a bandwidth limit of one pixel row per step
 seed: 2019
 resume: replace
+# ASE's user model is the assistant's own encoder f (user_model: encoder, the default):
+# the paper's MNIST study had nothing to learn, so there is no retrain section.
+options:
+  user_model: encoder
+simulated_user:             # dry runs (simulate-study): the paper's bandwidth-limited user
+  name: bandwidth
+  options: {}
 instructions: |
   A handwritten digit is revealed one row of pixels at a time. At every step, choose the
   digit you think it is (keys 0-9), or N for "not sure". You may change your answer at

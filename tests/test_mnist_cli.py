@@ -1,20 +1,22 @@
 """`ase-study simulate mnist` and `ase-study train mnist` as a user runs them (tiny weights)."""
 
+import argparse
 import json
 from dataclasses import dataclass
 
 import pytest
 
-import domains.mnist.models as mnist_models
-from domains.mnist.testing import tiny_models
+import domains.mnist.networks as mnist_networks
+from domains.mnist.testing import tiny_weights
+from domains.registry import get_plugin
 from study_app.cli import main
+
+PLUGIN = get_plugin("mnist")
 
 
 @pytest.fixture(scope="module")
 def weights(tmp_path_factory):
-    path = tmp_path_factory.mktemp("mnist") / "tiny.pt"
-    mnist_models.save(tiny_models(), path)
-    return str(path)
+    return tiny_weights(tmp_path_factory.mktemp("mnist"))
 
 
 def test_json_has_the_issues_keys(weights, capsys):
@@ -22,19 +24,12 @@ def test_json_has_the_issues_keys(weights, capsys):
     out = json.loads(capsys.readouterr().out)
     assert set(out["conditions"]) == {"unassisted", "random", "ase"}
     for c in out["conditions"].values():
-        assert len(c["accuracy"]) == 28 and all(0.0 <= a <= 1.0 for a in c["accuracy"])
+        assert c["n"] == 5 and len(c["accuracy"]) == 28 and all(0.0 <= a <= 1.0 for a in c["accuracy"])
         assert c["auc_1_10"] == pytest.approx(sum(c["accuracy"][:10]))
+        assert c["auc_all"] == pytest.approx(sum(c["accuracy"]))
         assert "auc_1_10_se" in c and len(c["accuracy_se"]) == 28
-
-
-def test_q4_json_adds_naive_ase_and_a_learning_curve(weights, capsys):
-    args = ["simulate", "mnist", "--user", "q4", "--episodes", "4", "--seed", "1", "--json", "--weights", weights,
-            "--initial-episodes", "10", "--rounds", "1", "--round-episodes", "10", "--fit-iterations", "5"]
-    assert main(args) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert set(out["conditions"]) == {"unassisted", "random", "naive_ase", "ase"}
-    assert [n for n, _ in out["learning_curve"]] == [0, 20, 30]
-    assert all(isinstance(auc, float) for _, auc in out["learning_curve"])
+    assert set(out["comparisons"]) == {"ase_vs_random", "ase_vs_unassisted"}
+    assert set(out["comparisons"]["ase_vs_random"]) == {"diff", "se", "t", "p", "n"}
 
 
 def test_table_output(weights, capsys):
@@ -43,26 +38,46 @@ def test_table_output(weights, capsys):
     assert "area 1-10" in text and "ase_vs_random" in text and "unassisted" in text
 
 
-@pytest.mark.parametrize("args", [["--episodes", "0"], ["--weights", "/nonexistent/w.pt"], ["--data-dir", "/nonexistent"]])
+@pytest.mark.parametrize("args", [["--episodes", "0"], ["--weights", "/nonexistent/w.pt"], ["--data-dir", "/nonexistent"],
+                                  ["--rounds", "-1"], ["--fit-iterations", "0"]])
 def test_bad_arguments_give_a_clear_error(args, capsys):
     assert main(["simulate", "mnist", *args]) == 2
     assert "error" in capsys.readouterr().err
 
 
+def test_configure_applies_the_flags_to_the_simulation_protocol(weights):
+    from sessions.protocol import validate_protocol
+
+    parser = argparse.ArgumentParser()
+    PLUGIN.simulation.add_arguments(parser)
+    args = parser.parse_args(["--episodes", "7", "--seed", "4", "--weights", weights, "--readout", "hidden"])
+    from sessions.protocol import protocol_data, shipped_protocol
+
+    path = shipped_protocol(PLUGIN.simulation.protocol)
+    q1 = validate_protocol(PLUGIN.simulation.configure(protocol_data(path.read_text()), args))
+    assert q1.seed == 4 and q1.options["weights"] == weights and q1.options["user_model"] == "encoder"
+    assert [(b.name, b.episodes, b.tasks) for b in q1.blocks] == [(c, 7, "mnist-eval") for c in ("unassisted", "random", "ase")]
+    assert q1.simulated_user.name == "bandwidth"
+    args.user = "q4"
+    q4 = validate_protocol(PLUGIN.simulation.configure(protocol_data(path.read_text()), args))
+    assert q4.options["user_model"] == "rnn" and q4.options["readout"] == "hidden" and q4.options["fit"]["iterations"] == 1000
+    assert q4.simulated_user.name == "q4" and q4.blocks[0].name == "eval_0" and q4.blocks[-1].name == "final"
+
+
 def test_train_caches_versioned_weights_and_reuses_them(tmp_path, monkeypatch, capsys):
     @dataclass(frozen=True)
-    class Quick(mnist_models.TrainConfig):  # the command's default config, shrunk for the test
+    class Quick(mnist_networks.TrainConfig):  # the command's default config, shrunk for the test
         encoder_iterations: int = 30
         classifier_iterations: int = 20
         user_iterations: int = 30
 
-    monkeypatch.setattr(mnist_models, "TrainConfig", Quick)
+    monkeypatch.setattr(mnist_networks, "TrainConfig", Quick)
     assert main(["train", "mnist", "--cache-dir", str(tmp_path), "--json"]) == 0
     first = json.loads(capsys.readouterr().out)
     assert first["from_cache"] is False
     files = list(tmp_path.glob("mnist-v*.pt"))
     assert [str(f) for f in files] == [first["weights"]]
-    assert f"mnist-v{mnist_models.WEIGHTS_VERSION}-" in files[0].name
+    assert f"mnist-v{mnist_networks.WEIGHTS_VERSION}-" in files[0].name
     assert main(["train", "mnist", "--cache-dir", str(tmp_path), "--json"]) == 0
     second = json.loads(capsys.readouterr().out)
     assert second["from_cache"] is True and second["weights"] == first["weights"]
@@ -70,28 +85,35 @@ def test_train_caches_versioned_weights_and_reuses_them(tmp_path, monkeypatch, c
     assert "from_cache: False" in capsys.readouterr().out
 
 
-def test_first_use_trains_with_progress_for_the_experimenter_view(tmp_path, monkeypatch):
-    from domains.mnist import DOMAIN
-
+def test_prepare_trains_on_first_use_with_progress_for_the_experimenter_view(tmp_path, monkeypatch):
     @dataclass(frozen=True)
-    class Quick(mnist_models.TrainConfig):
+    class Quick(mnist_networks.TrainConfig):
         encoder_iterations: int = 50
         classifier_iterations: int = 25
         user_iterations: int = 25
 
-    monkeypatch.setattr(mnist_models, "TrainConfig", Quick)
+    monkeypatch.setattr(mnist_networks, "TrainConfig", Quick)
     seen = []
-    models = DOMAIN.extras["ensure_models"](cache_dir=str(tmp_path), progress=lambda f, stage: seen.append((f, stage)))
+    options = PLUGIN.options({"cache_dir": str(tmp_path)})
+    PLUGIN.prepare(options, progress=lambda f, stage: seen.append((f, stage)))
+    models = mnist_networks.networks_of(options)
     assert not models.from_cache and models.path.is_file()
     fractions = [f for f, _ in seen]
     assert fractions == sorted(fractions) and fractions[-1] == 1.0 and len(fractions) >= 4
     assert {"encoder", "classifier", "q4 user"} <= {stage for _, stage in seen}
     seen.clear()
-    again = DOMAIN.extras["ensure_models"](cache_dir=str(tmp_path), progress=lambda f, stage: seen.append((f, stage)))
-    assert again.from_cache and seen == [(1.0, "loaded from cache")]
+    PLUGIN.prepare(options, progress=lambda f, stage: seen.append((f, stage)))  # loaded once per process
+    assert seen == [(1.0, "loaded")] and mnist_networks.networks_of(options) is models
+    del mnist_networks._loaded[mnist_networks.networks_key(None, str(tmp_path), None)]  # as in a new process: from the cache
+    PLUGIN.prepare(options, progress=lambda f, stage: seen.append((f, stage)))
+    assert seen[-1] == (1.0, "loaded from cache") and mnist_networks.networks_of(options).from_cache
 
 
-def test_help_lists_train_for_mnist(capsys):
+def test_help_lists_train_and_simulate_for_mnist(capsys):
     with pytest.raises(SystemExit):
         main(["train", "--help"])
     assert "mnist" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main(["simulate", "mnist", "--help"])
+    text = capsys.readouterr().out
+    assert "--initial-episodes" in text and "--readout" in text and "--weights" in text

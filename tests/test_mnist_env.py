@@ -1,6 +1,8 @@
-"""MNIST domain: the digits, the row observations, the environment, the screen and the registry entry."""
+"""MNIST domain: the digits, the row observations and their stored form, the environment, the
+screen, the options and the plugin's registry entry."""
 
 import gzip
+import json
 import struct
 import subprocess
 import sys
@@ -14,6 +16,7 @@ import domains  # noqa: F401  (registers the gymnasium ids)
 from domains.mnist.data import (
     N_ROWS,
     OBS_DIM,
+    SIDE,
     all_rows,
     batch_rollouts,
     binarise,
@@ -22,8 +25,9 @@ from domains.mnist.data import (
     row_observation,
 )
 from domains.mnist.env import NOT_SURE, MNISTBandwidthEnv, score
-from domains.mnist.render import UNSHOWN, render_screen
-from domains.registry import get_domain
+from domains.mnist.data import RowCodec
+from domains.mnist.render import UNSHOWN, MNISTScreen, render_screen
+from domains.registry import get_plugin
 
 
 def test_shipped_digits_are_binary_and_split_the_same_way_every_time():
@@ -158,12 +162,87 @@ def test_screen_draws_shown_rows_at_their_positions_and_the_rest_neutral():
     assert np.array_equal(env.render(), render_screen([row_observation(image, 0), row_observation(image, 1)]))
 
 
+def test_codec_stores_a_row_compactly_and_gives_back_the_exact_observation():
+    codec = RowCodec()
+    image = load_digits().test_images[3]
+    for r in range(N_ROWS):
+        obs = row_observation(image, r)
+        stored = codec.encode(obs)
+        assert stored == [r, "".join(str(int(p)) for p in image[r])]
+        back = codec.decode(json.loads(json.dumps(stored)))  # through the store's JSON
+        assert back.dtype == np.float32 and back.shape == (OBS_DIM,) and np.array_equal(back, obs)
+        assert codec.same(stored, obs) and codec.same(back, obs)
+        other = obs.copy()
+        other[SIDE + 3] = 1.0 - other[SIDE + 3]
+        assert not codec.same(stored, other)
+        assert not codec.same(stored, row_observation(image, (r + 1) % N_ROWS))  # another row index
+    # anything that is not a row observation is kept as its plain list, exactly
+    odd = np.zeros(OBS_DIM, dtype=np.float32)
+    assert codec.encode(odd) == [0.0] * OBS_DIM and np.array_equal(codec.decode(codec.encode(odd)), odd)
+    with pytest.raises(ValueError):
+        codec.decode([3, "012"])
+
+
+def test_options_are_typed_and_refuse_unknown_keys():
+    from pydantic import ValidationError
+
+    plugin = get_plugin("mnist")
+    o = plugin.options({})
+    assert (o.split, o.index, o.user_model, o.readout, o.fit.iterations, o.weights) == ("test", None, "encoder", "policy", 1000, None)
+    assert plugin.reset_options(o, practice=False) is None
+    assert plugin.reset_options(plugin.options({"index": 7}), practice=True) == {"index": 7}
+    assert plugin.options({"user_model": "rnn", "fit": {"iterations": 20}}).fit.iterations == 20
+    for bad in ({"weigths": "x.pt"}, {"split": "validation"}, {"user_model": "lstm"}, {"fit": {"iters": 3}}, {"index": -1}):
+        with pytest.raises(ValidationError):
+            plugin.options(bad)
+    env = plugin.make_env(plugin.options({"split": "train"}))
+    assert len(env.labels) == 4000
+    obs, info = env.reset(options=plugin.reset_options(plugin.options({"index": 12}), False))
+    assert info["index"] == 12
+
+
+def test_measures_score_the_answer_passed_in():
+    plugin = get_plugin("mnist")
+    info = {"label": 4, "index": 17}
+    assert plugin.measures(info, NOT_SURE, info) == {"digit": 17, "label": 4, "correct": 0.1, "not_sure": True}
+    assert plugin.measures(info, 4, info)["correct"] == 1.0 and plugin.measures(info, 3, info)["correct"] == 0.0
+    steps = [{"correct": c, "not_sure": c == 0.1, "p_true": 0.5} for c in [0.0, 0.1] + [1.0] * 26]
+    m = plugin.episode_measures(steps)
+    assert m["auc_1_10"] == pytest.approx(8.1) and m["auc_all"] == pytest.approx(26.1)
+    assert m["correct_first"] == 0.0 and m["correct_last"] == 1.0 and m["not_sure"] == pytest.approx(1 / 28)
+    assert m["p_true"] == 0.5 and all(isinstance(v, float) for v in m.values())
+    assert np.isnan(plugin.episode_measures([{k: v for k, v in s.items() if k != "p_true"} for s in steps])["p_true"])
+
+
+def test_screen_shows_the_rows_so_far_at_their_positions_and_the_answer():
+    screen = get_plugin("mnist").make_screen(get_plugin("mnist").options({}), False)
+    assert isinstance(screen, MNISTScreen)
+    screen.bind(MNISTBandwidthEnv())
+    image = np.zeros((28, 28), dtype=np.uint8)
+    image[5, 3:9] = 1
+    image[20, 10] = 1
+    screen.reset(None)
+    screen.frame(row_observation(image, 20))
+    frame = screen.frame(RowCodec().encode(row_observation(image, 5)))  # the stored form draws the same
+    np.testing.assert_array_equal(frame, render_screen({20: image[20], 5: image[5]}, latest=5))
+    np.testing.assert_array_equal(screen.frame(row_observation(image, 5)), frame)  # drawn again: the same
+    screen.observe_action(NOT_SURE)
+    assert not np.array_equal(screen.frame(row_observation(image, 5)), frame)  # "your answer: not sure"
+    np.testing.assert_array_equal(screen.frame(row_observation(image, 5)),
+                                  render_screen({20: image[20], 5: image[5]}, latest=5, answer="not sure"))
+    screen.reset(None)
+    np.testing.assert_array_equal(screen.frame(row_observation(image, 0)), render_screen({0: image[0]}, latest=0))
+    assert frame.dtype == np.uint8 and frame.shape[2] == 3
+
+
 def test_registry_entry_controls_and_light_import():
-    d = get_domain("mnist")
-    assert d.env_id == "ase/MNISTBandwidth-v0" and d.train is not None
-    assert not d.controls.realtime
-    assert {d.controls.keys[str(k)] for k in range(10)} == set(range(10)) and d.controls.keys["n"] == NOT_SURE
-    frame = d.extras["render_screen"]([row_observation(load_digits().test_images[0], 5)])
-    assert frame.shape[2] == 3
-    code = "import sys, domains.mnist; sys.exit(int(any(m in sys.modules for m in ('torch', 'mlxtend'))))"
+    plugin = get_plugin("mnist")
+    assert plugin.env_id == "ase/MNISTBandwidth-v0" and plugin.train_command is not None and plugin.simulation is not None
+    assert not plugin.controls.realtime and plugin.default_user == "bandwidth"
+    assert {plugin.controls.keys[str(k)] for k in range(10)} == set(range(10)) and plugin.controls.keys["n"] == NOT_SURE
+    assert set(plugin.condition_names()) == {"unassisted", "random", "naive_ase", "ase"}
+    assert plugin.learning_conditions() == ("ase",) and set(plugin.simulated_users()) == {"bandwidth", "q4"}
+    assert plugin.task_question(None, np.random.default_rng(0), plugin.options({})) is None
+    code = ("import sys, domains.mnist.plugin as p; p.PLUGIN.options({}); p.PLUGIN.codec.encode([0.0] * 56); "
+            "sys.exit(int(any(m in sys.modules for m in ('torch', 'mlxtend', 'PIL', 'scipy'))))")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0

@@ -11,7 +11,6 @@ from torch import nn
 
 from assistant.latent import (
     LatentSynthesisAssistant,
-    LearnedLatentASE,
     NumpyLSTM,
     RNNUserModel,
     SequenceDemo,
@@ -121,26 +120,18 @@ def test_fit_learns_a_users_answers_from_variable_length_episodes():
     assert before < 0.5 and after > 0.85
 
 
-def test_algorithm_1_end_episode_adds_to_D_and_refits():
-    class Ep:
-        def __init__(self, shown, actions):
-            self.shown, self.actions = shown, actions
+def test_fit_is_deterministic_given_its_data_and_seed():
+    """What a user-model family relies on: the same start, data and seed give the same weights."""
+    demos = _teacher_demos(20, 0)
 
-    net = RNNUserModel(obs_dim=6, n_actions=4, hidden=5)
-    ase = LearnedLatentASE(net, _candidates, lambda o, i: i["items"], np.random.default_rng(0),
-                           refit_every=3, fit_kwargs={"iterations": 5})
-    demos = _teacher_demos(7, 0)
-    weights0 = ase.net.head.weight.detach().clone()
-    for i, d in enumerate(demos):
-        ase.end_episode(Ep(list(d.observations), list(d.actions)), None)
-        assert len(ase.dataset) == i + 1
-        assert len(ase.fits) == (i + 1) // 3
-    assert ase.fits[-1].episodes == 6
-    assert not torch.equal(weights0, ase.net.head.weight)
-    assert net.head.weight.data_ptr() != ase.net.head.weight.data_ptr()  # the caller's model is not changed
-    # the numpy copy used for choosing follows the refit weights
-    x = demos[0].observations.astype(np.float64)
-    with torch.no_grad():
-        _, (h, _) = ase.net.rnn(torch.as_tensor(x[None]).float())
-    assert np.allclose(ase.model.mean(ase.model.run(x))[0], h[0, 0].numpy(), atol=1e-5)
-    assert ase.user_model_params()["episodes_in_D"] == 7
+    def fit(seed):
+        torch.manual_seed(3)
+        net = RNNUserModel(obs_dim=6, n_actions=4, hidden=5)
+        result = fit_rnn_user_model(net, demos, iterations=15, seed=seed)
+        return net, result
+
+    (a, ra), (b, rb), (c, _) = fit(1), fit(1), fit(2)
+    assert ra.losses == rb.losses and ra.iterations == 15 and ra.episodes == 20
+    assert all(torch.equal(x, y) for x, y in zip(a.state_dict().values(), b.state_dict().values()))
+    assert not all(torch.equal(x, y) for x, y in zip(a.state_dict().values(), c.state_dict().values()))
+    assert fit_rnn_user_model(RNNUserModel(6, 4, 5), [], iterations=5).iterations == 0  # no data: nothing done

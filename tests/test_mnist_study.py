@@ -1,23 +1,20 @@
-"""MNIST in a study session (domains.mnist.study): a dry run through the real runner and
-store with tiny networks, what the database holds, and an exact replay."""
+"""MNIST in a study session: dry runs of the live protocols (protocols/mnist.yaml and the Q4
+one, protocols/mnist_q4.yaml, where f_theta is refit between a person's episodes) through
+the real runner and store with micro networks, what the database holds, and exact replays."""
 
 import json
 import sqlite3
-import subprocess
-import sys
 import time
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import yaml
 
-from domains.mnist.data import N_ROWS, decode_row, row_observation
-from domains.mnist.env import MNISTBandwidthEnv, NOT_SURE
-from domains.mnist.models import TrainConfig, save, train_models
-from domains.mnist.render import render_screen
-from domains.registry import get_domain
+from domains.mnist.data import N_ROWS, RowCodec, decode_row
+from domains.mnist.env import NOT_SURE
+from domains.mnist.testing import tiny_weights
+from domains.registry import get_plugin
 from sessions.protocol import load_protocol
 from sessions.replay import replay
 from sessions.schedule import build_schedule
@@ -25,23 +22,33 @@ from sessions.simulate import simulate_study
 from sessions.store import Store
 
 ROOT = Path(__file__).resolve().parents[1]
-SMALL = ROOT / "tests" / "data" / "mnist_small.yaml"
-# smaller than testing.tiny_models (~3 s to train instead of ~13): the plumbing needs no accuracy
-MICRO = TrainConfig(encoder_iterations=150, classifier_iterations=60, user_iterations=40)
+PLUGIN = get_plugin("mnist")
 
 
 @pytest.fixture(scope="module")
 def weights(tmp_path_factory):
-    return save(train_models(config=MICRO, show_bar=False), tmp_path_factory.mktemp("weights") / "micro.pt")
+    return tiny_weights(tmp_path_factory.mktemp("weights"), micro=True)
+
+
+def _small(name: str, d: Path, weights: str, edit) -> Path:
+    """A shipped protocol with the micro networks and fewer episodes."""
+    proto = yaml.safe_load((ROOT / "protocols" / f"{name}.yaml").read_text())
+    proto.setdefault("options", {})["weights"] = weights
+    edit(proto)
+    path = d / f"{name}_small.yaml"
+    path.write_text(yaml.safe_dump(proto))
+    return path
 
 
 @pytest.fixture(scope="module")
 def dry_run(tmp_path_factory, weights):
     d = tmp_path_factory.mktemp("mnist_study")
-    proto = yaml.safe_load(SMALL.read_text())
-    proto["options"] = {"weights": str(weights)}
-    path = d / "mnist_small.yaml"
-    path.write_text(yaml.safe_dump(proto))
+
+    def edit(p):
+        p["blocks"][0]["episodes"] = 6
+        p["simulated_user"]["options"] = {"not_sure_below": 0.5}  # some "not sure" answers, so their 0.1 is exercised
+
+    path = _small("mnist", d, weights, edit)
     t0 = time.perf_counter()
     summary = simulate_study(path, 2, d / "m.sqlite", progress=False)
     seconds = time.perf_counter() - t0
@@ -54,6 +61,7 @@ def test_store_holds_interleaved_episodes_of_28_scored_steps(dry_run):
     path, db = dry_run
     protocol = load_protocol(path)
     store = Store(db)
+    codec = RowCodec()
     try:
         orders = []
         for p in store.participants(1):
@@ -67,7 +75,9 @@ def test_store_holds_interleaved_episodes_of_28_scored_steps(dry_run):
                 assert json.loads(e["options"])["weights"] == protocol.options["weights"]
                 steps = store.steps(e["id"])
                 assert [s["t"] for s in steps] == list(range(N_ROWS))
-                rows = [decode_row(np.asarray(json.loads(s["shown"])))[0] for s in steps]
+                stored = [json.loads(s["shown"]) for s in steps]
+                assert all(isinstance(x, list) and len(x) == 2 and len(x[1]) == 28 for x in stored)  # [row, "bits"]
+                rows = [decode_row(codec.decode(x))[0] for x in stored]
                 assert sorted(rows) == list(range(N_ROWS))  # every row shown once
                 if e["condition"] == "unassisted":
                     assert rows == list(range(N_ROWS))
@@ -80,6 +90,7 @@ def test_store_holds_interleaved_episodes_of_28_scored_steps(dry_run):
                     assert m["correct"] == s["reward"] == (0.1 if action == NOT_SURE else float(action == m["label"]))
                     assert m["not_sure"] == (action == NOT_SURE) and 0.0 <= m["p_true"] <= 1.0
                 assert len({json.loads(s["measures"])["digit"] for s in steps}) == 1
+                assert e["model_version_id"] is None  # the encoder family: nothing is fitted
         assert orders[0] != orders[1]  # the interleaving is per participant
         answers = [json.loads(s["action"]) for e in store.episodes() for s in store.steps(e["id"])]
         assert NOT_SURE in answers and set(answers) - {NOT_SURE}
@@ -96,66 +107,62 @@ def test_replay_reproduces_every_shown_observation(dry_run):
         assert sum(r.steps for r in results) == 12 * N_ROWS
         # and a changed stored observation is caught
         ep = store.episodes()[-1]
+        shown = json.loads(store.steps(ep["id"])[3]["shown"])
+        flipped = [shown[0], ("1" if shown[1][0] == "0" else "0") + shown[1][1:]]
         with sqlite3.connect(db) as con:
-            con.execute("UPDATE steps SET shown = ? WHERE episode_id = ? AND t = 3", (json.dumps([0.0] * 56), ep["id"]))
+            con.execute("UPDATE steps SET shown = ? WHERE episode_id = ? AND t = 3", (json.dumps(flipped), ep["id"]))
         (bad,) = replay(store, schedule_index=ep["schedule_index"], pid="sim-001")
         assert bad.mismatches == [3]
     finally:
         store.close()
 
 
-def test_hooks(weights):
-    study = get_domain("mnist").study
-    assert study.learning_conditions == () and study.task_question(None, np.random.default_rng(0), {}) is None
-    with pytest.raises(NotImplementedError, match="known user"):
-        study.fit_user_model([], {}, 0)
-    opts = {"weights": str(weights)}
-    with pytest.raises(ValueError, match="unknown condition"):
-        study.make_assistant("oracle", np.random.default_rng(0), None, opts)
-    with pytest.raises(ValueError, match="known user model"):
-        study.make_assistant("ase", np.random.default_rng(0), {"theta": 1}, opts)
-    with pytest.raises(FileNotFoundError):
-        study.make_assistant("ase", np.random.default_rng(0), None, {"weights": str(weights) + ".missing"})
-    with pytest.raises(ValueError, match="simulated_user.user"):
-        study.make_participant(np.random.default_rng(0), {"user": "oracle", **opts})
-    # same rng seed, same rows: what replay relies on
-    env = MNISTBandwidthEnv()
-    obs, info = env.reset(seed=5)
-    for cond in ("random", "ase"):
-        a, b = (study.make_assistant(cond, np.random.default_rng(9), None, opts) for _ in range(2))
-        seq_a, seq_b = [a.reset(obs, info)], [b.reset(obs, info)]
-        for _ in range(5):
-            seq_a.append(a.step(0, obs, info))
-            seq_b.append(b.step(0, obs, info))
-        assert json.dumps([s.tolist() for s in seq_a]) == json.dumps([s.tolist() for s in seq_b])
+def test_live_q4_study_refits_f_theta_between_episodes_and_replays_exactly(tmp_path, weights):
+    def edit(p):
+        p["options"]["fit"]["iterations"] = 20
+        p["blocks"][0]["episodes"] = 4
+        p["blocks"][1]["episodes"] = 3
+
+    path = _small("mnist_q4", tmp_path, weights, edit)
+    db = tmp_path / "q4.sqlite"
+    summary = simulate_study(path, 2, db, progress=False)
+    assert summary["episodes"] == {"finished": 14}
+    store = Store(db)
+    try:
+        versions = store.model_versions(1)
+        by_id = {int(v["id"]): v for v in versions}
+        # participant 0: a fit before the ASE block on its baseline, then one after each ASE episode
+        # (the last is for nobody's episode); participant 1 starts from everyone's earlier data
+        sizes = [len(json.loads(v["trained_on"])) for v in versions]
+        assert sizes == [4, 5, 6, 7, 4 + 7, 4 + 7 + 1, 4 + 7 + 2, 4 + 7 + 3], sizes
+        assert all(v["artifact"] and v["artifact_sha256"] for v in versions)
+        for p in store.participants(1):
+            ase = [e for e in store.episodes(p["id"]) if e["condition"] == "ase"]
+            used = [e["model_version_id"] for e in ase]
+            assert None not in used and used == sorted(used) and len(set(used)) == 3  # the newest fit each time
+            assert json.loads(by_id[used[0]]["params"])["kind"] == "rnn"
+            for e in store.episodes(p["id"]):
+                if e["condition"] != "ase":
+                    assert e["model_version_id"] is None
+        results = replay(store)
+        assert len(results) == 14 and all(r.ok for r in results), [(r.episode_id, r.mismatches, r.error) for r in results if not r.ok]
+    finally:
+        store.close()
 
 
-def test_measures_read_the_answer_from_a_browser_participant_too():
-    measure = get_domain("mnist").study.measure
-    info = {"label": 4, "index": 17}
-    browser_like = SimpleNamespace(last_timing=SimpleNamespace(action=NOT_SURE))  # study_app's BrowserParticipant
-    assert measure(info, info, browser_like) == {"digit": 17, "label": 4, "correct": 0.1, "not_sure": True}
-    assert measure(info, info, SimpleNamespace(last_action=4))["correct"] == 1.0
-    assert measure(info, info, object()) == {"digit": 17, "label": 4}  # answer unknown: the reward still has it
+def test_shipped_protocols_validate_and_a_live_refit_takes_seconds(weights):
+    from domains.base import Demo
 
-
-def test_screen_shows_the_rows_so_far_at_their_positions():
-    study = get_domain("mnist").study
-    screen = study.make_screen({}, False)
-    screen.bind(MNISTBandwidthEnv())
-    image = np.zeros((28, 28), dtype=np.uint8)
-    image[5, 3:9] = 1
-    image[20, 10] = 1
-    screen.reset(None)
-    screen.frame(row_observation(image, 20))
-    frame = screen.frame(row_observation(image, 5))
-    np.testing.assert_array_equal(frame, render_screen({20: image[20], 5: image[5]}, latest=5))
-    np.testing.assert_array_equal(screen.frame(row_observation(image, 5)), frame)  # drawn again: the same
-    screen.reset(None)
-    np.testing.assert_array_equal(screen.frame(row_observation(image, 0)), render_screen({0: image[0]}, latest=0))
-    assert frame.dtype == np.uint8 and frame.shape[2] == 3
-
-
-def test_import_stays_light():
-    code = "import sys, domains.mnist as m; assert m.DOMAIN.study is not None; assert 'torch' not in sys.modules"
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+    for name in ("mnist", "mnist_q4", "mnist_sim"):
+        load_protocol(ROOT / "protocols" / f"{name}.yaml")
+    q4 = load_protocol(ROOT / "protocols" / "mnist_q4.yaml")
+    options = PLUGIN.options({**q4.options, "weights": weights})
+    assert options.user_model == "rnn" and q4.blocks[1].retrain.after_each_episode
+    rng = np.random.default_rng(0)
+    codec = RowCodec()
+    image = rng.integers(0, 2, (28, 28))
+    demos = [Demo([codec.encode(np.r_[np.eye(28)[r], image[r]].astype(np.float32)) for r in rng.permutation(28)],
+                  list(rng.integers(0, 11, 28)), None) for _ in range(120)]  # ten people's worth of D
+    t0 = time.perf_counter()
+    PLUGIN.user_model.fit(demos, options, seed=0)
+    assert time.perf_counter() - t0 < 10.0

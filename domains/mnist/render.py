@@ -2,7 +2,8 @@
 
 Shown pixels are ink (dark) on paper (white); rows not shown yet are a neutral grey, so
 "not shown" is never confused with "shown and blank". The newest row is marked in the
-margin, and a line under the image says how many rows have been shown.
+margin, and a line under the image says how many rows have been shown (and the
+participant's current answer). `MNISTScreen` is the study's screen.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ from typing import Iterable, Mapping
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from domains.mnist.data import N_ROWS, SIDE, decode_row
+from domains.base import Screen
+from domains.mnist.data import N_ROWS, SIDE, RowCodec, decode_row
 
 PIXEL = 12
 MARGIN = 24
@@ -76,3 +78,33 @@ def render_screen(rows: Mapping[int, np.ndarray] | Iterable[np.ndarray], latest:
     caption = f"rows shown: {len(rows)} of {N_ROWS}" + (f"     your answer: {answer}" if answer is not None else "")
     draw.text((MARGIN, side + 2 * MARGIN), caption, fill=TEXT, font=_font(18))
     return np.asarray(img, dtype=np.uint8)
+
+
+NOT_SURE = 10  # = domains.mnist.env.NOT_SURE
+
+
+class MNISTScreen(Screen):
+    """The participant's view: the rows shown so far at their true positions, unshown rows a
+    neutral grey, the newest row marked, the current answer under the image. Practice
+    episodes look the same. ``frame`` takes a row observation (or its stored form)."""
+
+    def __init__(self, practice: bool = False):
+        self.practice = bool(practice)
+        self.task = None
+        self.rows: dict[int, np.ndarray] = {}
+        self.answer: str | None = None
+        self._codec = RowCodec()
+
+    def reset(self, task) -> None:
+        self.task = task
+        self.rows = {}
+        self.answer = None
+
+    def frame(self, shown):
+        row, pixels = decode_row(self._codec.decode(shown))
+        self.rows[row] = pixels  # keyed by row: drawing a frame again changes nothing
+        return render_screen(self.rows, latest=row, answer=self.answer)
+
+    def observe_action(self, action) -> None:
+        """The participant's latest label, shown under the image from the next frame on."""
+        self.answer = "not sure" if int(action) == NOT_SURE else str(int(action))

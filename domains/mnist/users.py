@@ -9,13 +9,20 @@ sure": the top label of ten has probability >= 0.1, so guessing it scores at lea
 0.1 that "not sure" earns.) ``not_sure_below``
 makes one answer "not sure" when its top probability is below that, and ``temperature``
 > 0 samples labels instead (softmax of logits / temperature), for less tidy users.
+
+Each user's probability of the true label after a row is reported by
+``internal_measures`` as ``p_true``, stored with the step's measures (never shown to an
+assistant). ``weights`` gives a simulated user networks of its own (a weights file);
+by default it uses the study's (the domain options' ``weights``, or the cached ones).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from pydantic import Field
 
 from assistant.latent import NumpyLSTM
+from domains.base import DomainOptions, SimulatedUser
 from domains.mnist.env import NOT_SURE
 
 
@@ -63,7 +70,11 @@ class LatentLabelUser:
             return NOT_SURE
         return label
 
-    def answer_task(self):
+    def internal_measures(self, info: dict) -> dict:
+        """The user's probability of the true label after the row it just saw."""
+        return {} if self.probs is None else {"p_true": float(self.probs[int(info["label"])])}
+
+    def answer_task(self, question=None):
         return None  # the task is always "say which digit this is"; there is nothing to ask
 
 
@@ -75,3 +86,40 @@ def bandwidth_user(models, rng=None, **kw) -> LatentLabelUser:
 def q4_user(models, rng=None, **kw) -> LatentLabelUser:
     """The Q4 user: a separately trained LSTM classifier."""
     return LatentLabelUser(models.np_q4, models.np_q4_head, rng, **kw)
+
+
+class LabellerOptions(DomainOptions):
+    not_sure_below: float = Field(0.0, ge=0.0, le=1.0, description='answer "not sure" when the top label probability is below this')
+    temperature: float = Field(0.0, ge=0.0, description="0: the most probable label; > 0: sample softmax(logits / temperature)")
+    weights: str | None = Field(None, description="a weights file of the user's own (default: the study's networks)")
+
+
+class BandwidthUserOptions(LabellerOptions):
+    """Options of the Q1 user (the assistant's encoder f with the latent classifier)."""
+
+
+class Q4UserOptions(LabellerOptions):
+    """Options of the Q4 user (its own LSTM classifier)."""
+
+
+def _networks(options, user: LabellerOptions):
+    from domains.mnist.networks import networks_for, networks_of
+
+    if user.weights:
+        return networks_for(user.weights, options.cache_dir, options.data_dir)
+    return networks_of(options)
+
+
+def _make(kind):
+    def make(options, user: LabellerOptions, rng: np.random.Generator) -> LatentLabelUser:
+        return kind(_networks(options, user), rng, not_sure_below=user.not_sure_below, temperature=user.temperature)
+
+    return make
+
+
+SIMULATED_USERS = {
+    "bandwidth": SimulatedUser(BandwidthUserOptions, _make(bandwidth_user),
+                               "the paper's Q1 user: the assistant's encoder f fed one row per step, labelling from f's latent"),
+    "q4": SimulatedUser(Q4UserOptions, _make(q4_user),
+                        "the Q4 user: a separately trained LSTM classifier whose state ASE does not know"),
+}

@@ -19,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import threading
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -358,3 +359,37 @@ def load_or_train(
     models = train_models(digits, config, progress=progress, show_bar=show_bar)
     save(models, cache_path(digits, config, cache_dir))
     return models
+
+
+# -- the networks of a study's options, once per process ---------------------------------
+_lock = threading.Lock()  # one load (or first-use training) at a time; sessions run in threads
+_loaded: dict[tuple, MNISTModels] = {}
+
+
+def networks_key(weights: str | None, cache_dir: str | None, data_dir: str | None) -> tuple:
+    """What identifies a set of networks: the weights file, or (cache, data) when trained on first use."""
+    if weights:
+        return ("file", str(Path(weights).expanduser().resolve()))
+    return ("cache", str(Path(cache_dir).expanduser().resolve()) if cache_dir else None,
+            str(Path(data_dir).expanduser().resolve()) if data_dir else None)
+
+
+def networks_for(weights: str | None = None, cache_dir: str | None = None, data_dir: str | None = None,
+                 progress: Progress | None = None) -> MNISTModels:
+    """The networks for a weights file, or the cached default ones (trained on first use
+    on ``data_dir``'s digits, ``progress(fraction, stage)``), loaded once per process."""
+    key = networks_key(weights, cache_dir, data_dir)
+    with _lock:
+        if key not in _loaded:
+            if weights:
+                _loaded[key] = load_weights(Path(weights).expanduser())
+            else:
+                _loaded[key] = load_or_train(load_digits(data_dir), cache_dir=cache_dir, progress=progress)
+        elif progress:
+            progress(1.0, "loaded")
+        return _loaded[key]
+
+
+def networks_of(options) -> MNISTModels:
+    """The networks a domain's options (`domains.mnist.plugin.MNISTOptions`) name."""
+    return networks_for(options.weights, options.cache_dir, options.data_dir)
