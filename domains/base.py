@@ -204,7 +204,8 @@ class Simulation:
     ``protocol``: the shipped protocol it runs by default (``protocols/<protocol>.yaml``);
     ``add_arguments`` adds the domain's flags; ``configure(data, args)`` applies them to the
     protocol's data (the parsed YAML) before it is validated; ``report(analysis)`` turns the
-    analysed store (`sessions.analysis.StudyAnalysis`) into the ``--json`` object;
+    analysed store (`sessions.analysis.StudyAnalysis`) into the ``--json`` object (the
+    pipeline turns NaN into null);
     ``format`` prints it as a table.
     """
 

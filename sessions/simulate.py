@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from domains.base import DomainPlugin
 from domains.registry import get_plugin
-from sessions.analysis import StudyAnalysis
+from sessions.analysis import StudyAnalysis, finite_or_none
 from sessions.protocol import Protocol, load_protocol, protocol_data, shipped_protocol, validate_protocol
 from sessions.runner import SessionRunner, Study
 from sessions.store import Store
@@ -141,7 +141,7 @@ def simulate(plugin: DomainPlugin, args: argparse.Namespace, progress: bool | No
             run_participants(study, plugin.simulation.participants(args), progress=progress)
         finally:
             study.retrainer.shutdown()
-        return plugin.simulation.report(StudyAnalysis(store, protocol.name))
+        return finite_or_none(plugin.simulation.report(StudyAnalysis(store, protocol.name)))
     finally:
         store.close()
 

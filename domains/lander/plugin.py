@@ -174,17 +174,6 @@ def _configure(data: dict, args: argparse.Namespace) -> dict:
     return data
 
 
-def _finite_or_none(x):
-    """JSON has no NaN: undefined figures (an SE from one episode) become null."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, dict):
-        return {k: _finite_or_none(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_finite_or_none(v) for v in x]
-    return x
-
-
 def _evaluation(analysis, condition: str):
     """A condition's evaluation episodes: those of the last block it ran in (for ASE the
     assisted block, not the training block it also ran in), and that block's name."""
@@ -240,7 +229,7 @@ def _report(analysis) -> dict:
     model = analysis.load_user_model(evaluation["ase"][-1].model_version_id if "ase" in evaluation else None)
     fitted = [v for v in analysis.model_versions() if v.get("trained_on")]
     params = analysis.final_params()
-    return _finite_or_none({
+    return {
         "user": _user_name(analysis),
         "conditions": conds,
         "theta_hat": None if params is None else [float(t) for t in params["theta"]],
@@ -248,7 +237,7 @@ def _report(analysis) -> dict:
         "shown_at_level": float(model.inverse(0.0)),
         "tilt_mean_paired_p": p,
         "theta_history": [[float(t) for t in v["params"]["theta"]] for v in fitted],
-    })
+    }
 
 
 def _format(result: dict) -> str:
