@@ -14,11 +14,10 @@ SMALL = Path(__file__).resolve().parents[1] / "data" / "mnist_small.yaml"
 
 
 def test_mnist_digits_answered_with_keys(open_url, tmp_path, artifacts):
-    from domains.mnist.models import TrainConfig, save, train_models
+    from domains.mnist.testing import tiny_weights
     from study_app.app import StudyApp
 
-    weights = save(train_models(config=TrainConfig(encoder_iterations=150, classifier_iterations=60, user_iterations=40),
-                                show_bar=False), tmp_path / "micro.pt")
+    weights = tiny_weights(tmp_path, micro=True)
     proto = yaml.safe_load(SMALL.read_text())
     proto["options"] = {"weights": str(weights)}
     proto["blocks"][0]["episodes"] = 3

@@ -6,8 +6,9 @@ domain: mnist
 seed: 11
 resume: replace
 simulated_user:
-  user: bandwidth
-  not_sure_below: 0.5  # some "not sure" answers, so their 0.1 score is exercised
+  name: bandwidth
+  options:
+    not_sure_below: 0.5  # some "not sure" answers, so their 0.1 score is exercised
 instructions: Say which digit it is, one row at a time.
 blocks:
   - name: digits
