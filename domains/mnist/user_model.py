@@ -34,11 +34,12 @@ from domains.mnist.data import N_CLASSES, OBS_DIM, RowCodec
 N_ACTIONS = N_CLASSES + 1  # 0-9 and "not sure"
 USER_MODEL_HIDDEN = 32
 ENCODER_VERSION = {"kind": "encoder"}
+_INIT_LOCK = threading.Lock()  # torch's global generator seeds the init: one at a time across threads
 
 
 def new_user_model(seed: int, hidden: int = USER_MODEL_HIDDEN) -> RNNUserModel:
-    """A fresh f_theta, the same for the same seed (torch's global generator is not touched)."""
-    with torch.random.fork_rng(devices=[]):
+    """A fresh f_theta, the same for the same seed (torch's global generator is left as it was)."""
+    with _INIT_LOCK, torch.random.fork_rng(devices=[]):
         torch.manual_seed(int(seed))
         net = RNNUserModel(OBS_DIM, N_ACTIONS, hidden=hidden)
     net.eval()
