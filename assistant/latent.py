@@ -238,16 +238,22 @@ def fit_rnn_user_model(
     lr: float = 1e-2,
     batch_size: int = 32,
     seed: int = 0,
+    lr_schedule: str = "constant",
     progress: Callable[[int, int], None] | None = None,
     threads: int | None = 1,
 ) -> RNNFitResult:
     """Eq. 5 for f_theta: Adam on the mean negative log-likelihood of the user's actions.
 
     Continues from the model's current weights (a family that wants a fit to depend only on
-    its data and seed passes a freshly initialised model). Mini-batches of ``batch_size`` episodes drawn from all of D; every
-    step of an episode contributes p(a_t | o_0:t). ``threads``: torch threads while fitting
-    (1 by default: for a network this small, a thread pool on a shared CPU mostly waits).
+    its data and seed passes a freshly initialised model). Mini-batches of ``batch_size``
+    episodes drawn from all of D; every step of an episode contributes p(a_t | o_0:t).
+    ``lr_schedule``: ``"constant"``, or ``"cosine"`` (the step size annealed from ``lr`` to
+    0 over the iterations, so the fit ends at a settled point rather than wherever the last
+    noisy steps left it). ``threads``: torch threads while fitting (1 by default: for a
+    network this small, a thread pool on a shared CPU mostly waits).
     """
+    if lr_schedule not in ("constant", "cosine"):
+        raise ValueError(f"lr_schedule must be 'constant' or 'cosine', not {lr_schedule!r}")
     if not demos:
         return RNNFitResult()
     horizon = max(len(d.actions) for d in demos)
@@ -257,13 +263,14 @@ def fit_rnn_user_model(
         obs[i, : len(d.actions)] = torch.as_tensor(np.asarray(d.observations[: len(d.actions)]), dtype=torch.float32)
         act[i, : len(d.actions)] = torch.as_tensor(np.asarray(d.actions), dtype=torch.long)
     with torch_threads(threads or None):
-        return _fit(model, obs, act, iterations, lr, batch_size, seed, progress)
+        return _fit(model, obs, act, iterations, lr, batch_size, seed, lr_schedule, progress)
 
 
-def _fit(model, obs, act, iterations, lr, batch_size, seed, progress) -> RNNFitResult:
+def _fit(model, obs, act, iterations, lr, batch_size, seed, lr_schedule, progress) -> RNNFitResult:
     n = len(obs)
     gen = torch.Generator().manual_seed(seed)
     opt = torch.optim.Adam(model.parameters(), lr=lr)
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, iterations)) if lr_schedule == "cosine" else None
     loss_fn = nn.CrossEntropyLoss(ignore_index=-100)
     losses = []
     model.train()
@@ -275,6 +282,8 @@ def _fit(model, obs, act, iterations, lr, batch_size, seed, progress) -> RNNFitR
         loss.backward()
         nn.utils.clip_grad_norm_(model.parameters(), 1.0)
         opt.step()
+        if schedule is not None:
+            schedule.step()
         losses.append(float(loss.detach()))
         if progress:
             progress(it + 1, iterations)

@@ -60,7 +60,8 @@ def test_configure_applies_the_flags_to_the_simulation_protocol(weights):
     assert q1.simulated_user.name == "bandwidth"
     args.user = "q4"
     q4 = validate_protocol(PLUGIN.simulation.configure(protocol_data(path.read_text()), args))
-    assert q4.options["user_model"] == "rnn" and q4.options["readout"] == "hidden" and q4.options["fit"]["iterations"] == 1000
+    assert q4.options["user_model"] == "rnn" and q4.options["readout"] == "hidden"
+    assert q4.options["fit"] == {"iterations": 6000, "lr_schedule": "cosine"}
     assert q4.simulated_user.name == "q4" and q4.blocks[0].name == "eval_0" and q4.blocks[-1].name == "final"
 
 

@@ -135,3 +135,21 @@ def test_fit_is_deterministic_given_its_data_and_seed():
     assert all(torch.equal(x, y) for x, y in zip(a.state_dict().values(), b.state_dict().values()))
     assert not all(torch.equal(x, y) for x, y in zip(a.state_dict().values(), c.state_dict().values()))
     assert fit_rnn_user_model(RNNUserModel(6, 4, 5), [], iterations=5).iterations == 0  # no data: nothing done
+
+
+def test_cosine_schedule_starts_at_the_full_step_size_and_unknown_schedules_are_refused():
+    demos = _teacher_demos(40, 0)
+    torch.manual_seed(0)
+    net = RNNUserModel(obs_dim=6, n_actions=4, hidden=5)
+    fit_rnn_user_model(net, demos, iterations=30, seed=0, lr_schedule="cosine")
+    before = [p.detach().clone() for p in net.parameters()]
+    # a cosine fit takes its first step at the full lr: a one-step fit equals the constant one
+    a, b = (RNNUserModel(6, 4, 5) for _ in range(2))
+    for m in (a, b):
+        m.load_state_dict(net.state_dict())
+    fit_rnn_user_model(a, demos, iterations=1, seed=1, lr_schedule="cosine")
+    fit_rnn_user_model(b, demos, iterations=1, seed=1, lr_schedule="constant")
+    assert all(torch.equal(x, y) for x, y in zip(a.parameters(), b.parameters()))
+    assert not all(torch.equal(x, y) for x, y in zip(a.parameters(), before))
+    with pytest.raises(ValueError, match="lr_schedule"):
+        fit_rnn_user_model(net, demos, iterations=1, lr_schedule="linear")

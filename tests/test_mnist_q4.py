@@ -196,8 +196,9 @@ def test_small_q4_simulation_through_the_store(weights, tmp_path):
 
 @pytest.mark.slow
 def test_learned_user_model_beats_naive_ase_and_the_initial_one_loses_the_gain_over_three_seeds():
-    """The default schedule (500 + 500 initial episodes, 5 rounds of 1000, 1000 iterations
-    per fit) with the full weights, 300 evaluation digits, seeds 0-2. Ablation: ASE with the
+    """The default schedule (500 + 500 initial episodes, 5 rounds of 1000, each fit 6000
+    cosine-annealed Adam iterations from b_init) with the full weights, 300 evaluation
+    digits, seeds 0-2. Ablation: ASE with the
     initial f_theta in place of the learned one (the curve's first point, the same digits)
     is far worse than naive ASE, let alone the learned model."""
     results = [run_simulation("mnist", ["--user", "q4", "--episodes", "300", "--seed", str(s)]) for s in (0, 1, 2)]

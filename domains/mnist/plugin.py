@@ -27,13 +27,20 @@ only on its data and seed), and an evaluation block after each fit is one point 
 learning curve. Accuracy at a step is the answer's score; ``auc_1_10`` is the area under
 the accuracy curve over steps 1-10 (the sum of the ten accuracies, in [0, 10]).
 
-Measured with the default networks (CPU, seed 0, 200 evaluation digits): Q1: ASE 8.53 +-
-0.21 over steps 1-10, random 6.41 +- 0.33, unassisted 2.91 +- 0.19 (100 digits). Q4 with
-the default schedule (500 + 500 initial episodes, 5 rounds of 1000, 1000 iterations per
-fit, ``readout: policy``): learned ASE 8.52 +- 0.20 against naive ASE 7.96 +- 0.19 (paired
-+0.56 +- 0.18, p = 0.002), its gain in the first steps (step-1 accuracy 0.79 against
-0.45); the learning curve (episodes in D -> area) 0 -> 4.58 (the initial f_theta), 1000 ->
-7.64, 2000 -> 8.29, then 8.5-8.6 up to 6000. The run took about 5 minutes.
+Measured with the default networks (CPU; 300 evaluation digits, seeds 0-2): Q1: ASE's
+area over steps 1-10 8.16 / 7.95 / 8.13 against random 6.56 / 6.75 / 6.54 and unassisted
+2.83 / 2.97 / 3.26 (paired ASE - random +1.60 / +1.20 / +1.58, p < 1e-10 each). Q4 with
+the default schedule (500 + 500 initial episodes, 5 rounds of 1000, each fit 6000
+cosine-annealed Adam iterations from b_init, ``readout: policy``): learned ASE beat naive
+ASE on every seed, +0.74 / +0.40 / +0.54 (p = 5e-5 / 0.011 / 6e-4), its gain in the first
+steps (step-1 accuracy 0.83 / 0.86 / 0.86 against 0.42 / 0.54 / 0.54); the learning curve
+of seed 0 (episodes in D -> area) 0 -> 4.66 (the initial f_theta: far below naive ASE's
+7.95), 1000 -> 7.86, 2000 -> 8.60, then 8.44-8.69 up to 6000. A fit from b_init needs
+the budget that the earlier warm-started refits (1000 iterations per round, continued)
+accumulated: with 1000 constant-step iterations per fit the final fit was a matter of
+luck (seed 0 +0.39, seed 1 -0.21), as it was with 3000 cosine ones (+1.00 / -0.16 /
++0.15). One run with 300 evaluation digits (9,000 episodes, six fits of ~15 s) takes
+about 4.5 minutes on one CPU core.
 """
 
 from __future__ import annotations
@@ -53,11 +60,12 @@ AUC_STEPS = 10
 
 
 class FitOptions(DomainOptions):
-    """Adam on Eq. 5 for f_theta (`assistant.latent.fit_rnn_user_model`)."""
+    """Adam on Eq. 5 for f_theta (`assistant.latent.fit_rnn_user_model`), from b_init on every fit."""
 
     iterations: int = Field(1000, ge=1, strict=True)
     lr: float = Field(1e-2, gt=0)
     batch_size: int = Field(32, ge=1, strict=True)
+    lr_schedule: Literal["constant", "cosine"] = Field("constant", description="cosine: the step size annealed to 0 over the fit")
 
 
 class MNISTOptions(DomainOptions):
@@ -167,7 +175,10 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
                    help="random and naive-ASE episodes each that start D (default 500, as the paper)")
     g.add_argument("--rounds", type=int, default=5, help="rounds of ASE episodes, f_theta refit after each (default 5)")
     g.add_argument("--round-episodes", type=int, default=1000, help="ASE episodes per round (default 1000)")
-    g.add_argument("--fit-iterations", type=int, default=1000, help="Adam iterations per fit of f_theta (default 1000)")
+    g.add_argument("--fit-iterations", type=int, default=6000,
+                   help="Adam iterations per fit of f_theta, each fit from b_init on all of D (default 6000)")
+    g.add_argument("--fit-schedule", choices=("cosine", "constant"), default="cosine",
+                   help="the fit's step size: annealed to 0 (cosine, default) or constant")
     g.add_argument("--readout", choices=("policy", "hidden"), default="policy",
                    help="distance between f_theta's predicted answers (policy, default) or its hidden states (hidden)")
     _add_data_arguments(p)
@@ -246,7 +257,7 @@ def _configure(data: dict, args: argparse.Namespace) -> dict:
             block["episodes"] = args.episodes * len(block["conditions"])
     else:
         options.update(user_model="rnn", readout=args.readout,
-                       fit={**dict(options.get("fit") or {}), "iterations": args.fit_iterations})
+                       fit={**dict(options.get("fit") or {}), "iterations": args.fit_iterations, "lr_schedule": args.fit_schedule})
         data["name"] = f"{data.get('name', 'mnist-simulation')}-q4"
         data["blocks"] = q4_blocks(args.episodes, args.initial_episodes, args.rounds, args.round_episodes)
     data["options"] = options

@@ -105,9 +105,9 @@ class MNISTFamily(UserModelFamily):
                     progress(done / total, f"fitting f_theta on {len(data)} episodes")
 
         result = fit_rnn_user_model(net, data, iterations=fit.iterations, lr=fit.lr, batch_size=fit.batch_size,
-                                    seed=int(seed), progress=tick)
+                                    seed=int(seed), lr_schedule=fit.lr_schedule, progress=tick)
         params = {**self._rnn_params(options), "episodes": len(data), "iterations": result.iterations,
-                  "final_loss": float(np.mean(result.losses[-50:])) if result.losses else None}
+                  "lr_schedule": fit.lr_schedule, "final_loss": float(np.mean(result.losses[-50:])) if result.losses else None}
         return ModelVersion(params, artifact=to_artifact(net), losses=tuple(result.losses))
 
     # -- loading ------------------------------------------------------------------
