@@ -13,8 +13,9 @@ resume: replace
 options:
   user_model: rnn
   readout: policy
-  fit:
-    iterations: 300
+  fit:                      # a person's D is small: a short constant-step fit (the default, 6000
+    iterations: 300         # cosine-annealed iterations, is what simulations of 6,000 episodes need)
+    lr_schedule: constant
     batch_size: 32
 simulated_user:             # dry runs (simulate-study): the Q4 user, its own LSTM classifier
   name: q4

@@ -188,7 +188,8 @@ def test_options_are_typed_and_refuse_unknown_keys():
 
     plugin = get_plugin("mnist")
     o = plugin.options({})
-    assert (o.split, o.index, o.user_model, o.readout, o.fit.iterations, o.weights) == ("test", None, "encoder", "policy", 1000, None)
+    assert (o.split, o.index, o.user_model, o.readout, o.weights) == ("test", None, "encoder", "policy", None)
+    assert (o.fit.iterations, o.fit.lr_schedule, o.fit.batch_size) == (6000, "cosine", 32)
     assert plugin.reset_options(o, practice=False) is None
     assert plugin.reset_options(plugin.options({"index": 7}), practice=True) == {"index": 7}
     assert plugin.options({"user_model": "rnn", "fit": {"iterations": 20}}).fit.iterations == 20

@@ -124,7 +124,7 @@ def test_q4_user_is_not_the_assistants_encoder(weights):
 def test_fitting_f_theta_on_the_users_answers_predicts_held_out_answers(weights):
     """Algorithm 1's fit (Eq. 5) learns the Q4 user's answers: held-out answer accuracy of
     pi_theta rises far above chance (and above the untrained model) with a few hundred episodes."""
-    options = _rnn_options(weights, fit={"iterations": 300})
+    options = _rnn_options(weights, fit={"iterations": 300, "lr_schedule": "constant"})  # a live study's short fit
     family = PLUGIN.user_model
     version = family.fit(_demos(_episodes(options, "random", 300, 1)), options, seed=0)
     held = _episodes(options, "random", 100, 2, split="test")

@@ -39,8 +39,9 @@ of seed 0 (episodes in D -> area) 0 -> 4.66 (the initial f_theta: far below naiv
 the budget that the earlier warm-started refits (1000 iterations per round, continued)
 accumulated: with 1000 constant-step iterations per fit the final fit was a matter of
 luck (seed 0 +0.39, seed 1 -0.21), as it was with 3000 cosine ones (+1.00 / -0.16 /
-+0.15). One run with 300 evaluation digits (9,000 episodes, six fits of ~15 s) takes
-about 4.5 minutes on one CPU core.
++0.15). With ``readout: hidden`` (the paper's distance between hidden states) learned ASE
+did not beat naive ASE (seed 0: +0.18 +- 0.14, p = 0.21). A default run (200 evaluation
+digits, 8,000 episodes, six fits of ~15 s) takes about 4.5 minutes on one CPU core.
 """
 
 from __future__ import annotations
@@ -62,10 +63,10 @@ AUC_STEPS = 10
 class FitOptions(DomainOptions):
     """Adam on Eq. 5 for f_theta (`assistant.latent.fit_rnn_user_model`), from b_init on every fit."""
 
-    iterations: int = Field(1000, ge=1, strict=True)
+    iterations: int = Field(6000, ge=1, strict=True)
     lr: float = Field(1e-2, gt=0)
     batch_size: int = Field(32, ge=1, strict=True)
-    lr_schedule: Literal["constant", "cosine"] = Field("constant", description="cosine: the step size annealed to 0 over the fit")
+    lr_schedule: Literal["constant", "cosine"] = Field("cosine", description="cosine: the step size annealed to 0 over the fit")
 
 
 class MNISTOptions(DomainOptions):
