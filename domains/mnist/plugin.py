@@ -53,7 +53,7 @@ import numpy as np
 from pydantic import Field
 
 from domains.base import Controls, DomainOptions, DomainPlugin, Screen, Simulation, TrainCommand
-from domains.mnist.data import N_ROWS, RowCodec, decode_row
+from domains.mnist.data import RowCodec, decode_row
 
 NOT_SURE = 10  # = domains.mnist.env.NOT_SURE, repeated here so --help needs no gymnasium
 NOT_SURE_SCORE = 0.1
