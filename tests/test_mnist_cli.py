@@ -22,6 +22,7 @@ def weights(tmp_path_factory):
 def test_json_has_the_issues_keys(weights, capsys):
     assert main(["simulate", "mnist", "--episodes", "5", "--seed", "3", "--json", "--weights", weights]) == 0
     out = json.loads(capsys.readouterr().out)
+    assert out["user"] == "bandwidth" and out["seed"] == 3 and out["episodes"] == 5
     assert set(out["conditions"]) == {"unassisted", "random", "ase"}
     for c in out["conditions"].values():
         assert c["n"] == 5 and len(c["accuracy"]) == 28 and all(0.0 <= a <= 1.0 for a in c["accuracy"])
@@ -35,7 +36,7 @@ def test_json_has_the_issues_keys(weights, capsys):
 def test_table_output(weights, capsys):
     assert main(["simulate", "mnist", "--episodes", "3", "--weights", weights]) == 0
     text = capsys.readouterr().out
-    assert "area 1-10" in text and "ase_vs_random" in text and "unassisted" in text
+    assert "area 1-10" in text and "ase_vs_random" in text and "unassisted" in text and "seed 0" in text
 
 
 @pytest.mark.parametrize("args", [["--episodes", "0"], ["--weights", "/nonexistent/w.pt"], ["--data-dir", "/nonexistent"],

@@ -354,9 +354,7 @@ def _report(analysis) -> dict:
         result.update(learning_curve=curve, learning_curve_se=curve_se, fit_losses=losses)
     first = next(iter(result["conditions"].values()), {"n": 0})
     result["episodes"] = first["n"]
-    protocol = getattr(analysis, "protocol", None)
-    if protocol is not None and hasattr(protocol, "seed"):
-        result["seed"] = protocol.seed
+    result["seed"] = int(analysis.study["seed"])  # the study's seed: the simulation's --seed
     return result
 
 
