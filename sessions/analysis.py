@@ -18,6 +18,7 @@ import numpy as np
 from scipy import stats
 
 from domains.registry import get_plugin
+from sessions.protocol import Protocol, parse_protocol
 from sessions.store import Store
 
 
@@ -121,23 +122,33 @@ class StudyAnalysis:
     def values(self, measure: str, condition: str | None = None, block: str | None = None) -> np.ndarray:
         return np.asarray([e.measures[measure] for e in self.episodes(condition, block)], dtype=float)
 
-    def condition_table(self, measures: Sequence[str], conditions: Sequence[str] | None = None) -> dict[str, dict]:
-        """Per condition: ``n`` and each measure's mean and standard error over episodes (``<m>_se``)."""
+    def last_block(self, condition: str) -> str | None:
+        """The last block a condition ran in: its evaluation when it also ran earlier (e.g.
+        the lander's ASE trains in one block and is evaluated in the next)."""
+        eps = self.episodes(condition)
+        return eps[-1].block if eps else None
+
+    def condition_table(self, measures: Sequence[str], conditions: Sequence[str] | None = None,
+                        blocks: dict[str, str | None] | None = None) -> dict[str, dict]:
+        """Per condition: ``n`` and each measure's mean and standard error over episodes
+        (``<m>_se``); ``blocks`` restricts a condition to one block."""
         out = {}
         for c in conditions if conditions is not None else self.conditions():
-            row: dict[str, Any] = {"n": len(self.episodes(c))}
+            block = (blocks or {}).get(c)
+            row: dict[str, Any] = {"n": len(self.episodes(c, block))}
             for m in measures:
-                row[m], row[f"{m}_se"] = mean_se(self.values(m, c))
+                row[m], row[f"{m}_se"] = mean_se(self.values(m, c, block))
             out[c] = finite_or_none(row)
         return out
 
-    def paired(self, measure: str, a: str, b: str) -> dict:
+    def paired(self, measure: str, a: str, b: str, block_a: str | None = None, block_b: str | None = None) -> dict:
         """``a`` minus ``b`` on paired episodes (the k-th episode of each condition of a
-        participant; with shared ``tasks`` those are the same task): mean, SE, paired t-test."""
+        participant, optionally within one block each; with shared ``tasks`` those are the
+        same task): mean, SE, paired t-test (two-sided)."""
         da, db = [], []
         for pid in dict.fromkeys(e.pid for e in self._episodes):
-            ea = [e.measures[measure] for e in self.episodes(a) if e.pid == pid]
-            eb = [e.measures[measure] for e in self.episodes(b) if e.pid == pid]
+            ea = [e.measures[measure] for e in self.episodes(a, block_a) if e.pid == pid]
+            eb = [e.measures[measure] for e in self.episodes(b, block_b) if e.pid == pid]
             n = min(len(ea), len(eb))
             da += ea[:n]
             db += eb[:n]
@@ -167,9 +178,16 @@ class StudyAnalysis:
         version = family.initial(opts) if version_id is None else self.store.load_model_version(version_id)
         return family.load(version, opts)
 
+    @cached_property
+    def protocol(self) -> Protocol:
+        """The protocol stored with the study (as it ran, flags applied)."""
+        return parse_protocol(self.study["protocol_yaml"], f"{self.store.path}:{self.study['name']}")
+
     @property
     def protocol_options(self) -> dict:
-        import yaml
+        return dict(self.protocol.options)
 
-        data = yaml.safe_load(self.study["protocol_yaml"]) or {}
-        return dict(data.get("options") or {}) if isinstance(data, dict) else {}
+    @property
+    def simulated_user(self) -> str | None:
+        """The name of the study's simulated user (the domain's default when unnamed)."""
+        return self.protocol.simulated_user.name or self.plugin.default_user

@@ -174,63 +174,27 @@ def _configure(data: dict, args: argparse.Namespace) -> dict:
     return data
 
 
-def _evaluation(analysis, condition: str):
-    """A condition's evaluation episodes: those of the last block it ran in (for ASE the
-    assisted block, not the training block it also ran in), and that block's name."""
-    eps = analysis.episodes(condition)
-    if not eps:
-        return None, []
-    block = eps[-1].block
-    return block, [e for e in eps if e.block == block]
-
-
-def _user_name(analysis) -> str | None:
-    """The simulated user's name, from the protocol stored with the study."""
-    import yaml
-
-    data = yaml.safe_load(analysis.study["protocol_yaml"]) or {}
-    spec = data.get("simulated_user") or {}
-    return spec.get("name") or LanderPlugin.default_user
-
-
 def _report(analysis) -> dict:
-    import numpy as np
-    from scipy import stats
-
     from domains.lander.user_model import exaggeration_ratio
 
-    conds, values = {}, {}
-    evaluation = {}
-    for c in REPORTED:
-        block, eps = _evaluation(analysis, c)
-        if not eps:
-            continue
-        evaluation[c] = eps
-        row = {"n": len(eps)}
-        for m in SUMMARY:
-            v = np.asarray(analysis.values(m, c, block), dtype=float)
-            values[c, m] = v
-            row[m] = float(v.mean()) if v.size else math.nan
-            row[m + "_se"] = float(stats.sem(v)) if v.size > 1 else math.nan
-        conds[c] = row
-
-    una, ase = values.get(("unassisted", "tilt_mean")), values.get(("ase", "tilt_mean"))
+    # each condition's evaluation is its last block (ASE also ran in the training block)
+    blocks = {c: analysis.last_block(c) for c in REPORTED if analysis.episodes(c)}
+    conds = analysis.condition_table(SUMMARY, list(blocks), blocks)
     p = math.nan
-    if una is not None and ase is not None and len(una) == len(ase) > 1:
-        p = float(stats.ttest_rel(ase, una).pvalue)  # paired over episodes with the same starts, two-sided
-
+    if "unassisted" in blocks and "ase" in blocks:  # paired over episodes with the same starts
+        p = analysis.paired("tilt_mean", "ase", "unassisted", blocks["ase"], blocks["unassisted"])["p"]
+    evaluation = analysis.episodes("ase", blocks.get("ase")) if "ase" in blocks else []
     true, shown = [], []
-    for ep in evaluation.get("ase", []):
+    for ep in evaluation:
         true += [s["angle"] for s in ep.steps()]
         shown += [float(x) for x in ep.shown()]
     ratio = exaggeration_ratio(true, shown, LEVEL_RANGE) if true else math.nan
-
     # the model the assisted episodes were shown with (None: no fit came before, b_init)
-    model = analysis.load_user_model(evaluation["ase"][-1].model_version_id if "ase" in evaluation else None)
+    model = analysis.load_user_model(evaluation[-1].model_version_id if evaluation else None)
     fitted = [v for v in analysis.model_versions() if v.get("trained_on")]
     params = analysis.final_params()
     return {
-        "user": _user_name(analysis),
+        "user": analysis.simulated_user,
         "conditions": conds,
         "theta_hat": None if params is None else [float(t) for t in params["theta"]],
         "exaggeration": ratio,
