@@ -299,21 +299,6 @@ def summarize_episodes(episodes) -> dict:
     }
 
 
-def paired(a, b) -> dict:
-    """a minus b on the same tasks (episode k with episode k): mean, SE, two-sided paired t-test."""
-    from scipy import stats
-
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    if len(a) != len(b):
-        raise ValueError(f"paired samples differ in size ({len(a)} and {len(b)})")
-    d = a - b
-    out = {"diff": float(d.mean()) if len(d) else None, "se": _sem(d), "t": None, "p": None, "n": int(len(d))}
-    if len(d) > 1 and not np.all(d == d[0]):
-        t, p = stats.ttest_rel(a, b)
-        out.update(t=float(t), p=float(p))
-    return out
-
-
 def _eval_blocks(analysis) -> list[str]:
     names, k = [], 0
     while analysis.episodes(block=f"eval_{k}"):
@@ -333,10 +318,10 @@ def _report(analysis) -> dict:
         episodes = {c: analysis.episodes(c, block="final") for c in ("unassisted", "random", "naive_ase")}
         episodes["ase"] = analysis.episodes("ase", block=evals[-1])
         result = {"user": "q4", "conditions": {c: summarize_episodes(eps) for c, eps in episodes.items() if eps}}
-        auc = {c: [float(ep.measures["auc_1_10"]) for ep in eps] for c, eps in episodes.items()}
+        block = {c: "final" for c in episodes} | {"ase": evals[-1]}
         result["comparisons"] = {
-            f"{a}_vs_{b}": paired(auc[a], auc[b])
-            for a, b in (("ase", "naive_ase"), ("ase", "random"), ("naive_ase", "random")) if auc.get(a) and auc.get(b)
+            f"{a}_vs_{b}": analysis.paired("auc_1_10", a, b, block[a], block[b])
+            for a, b in (("ase", "naive_ase"), ("ase", "random"), ("naive_ase", "random")) if episodes[a] and episodes[b]
         }
         versions = {v["id"]: v for v in analysis.model_versions()}
         curve, curve_se, losses = [], [], []
