@@ -40,6 +40,7 @@ class EpisodeContext:
     screen: Any
     controls: Any
     max_steps: int | None = None
+    options: Any = None  # the episode's validated domain options
 
 
 @dataclass
@@ -98,7 +99,6 @@ class Study:
 
     def options(self, raw: dict) -> DomainOptions:
         return self.plugin.options(raw)
-
 
 
 class UserModels:
@@ -208,7 +208,7 @@ class SessionRunner:
         env = plugin.make_env(options)
         screen = plugin.make_screen(options, item.practice)
         screen.bind(env)
-        self._hook("begin_episode", EpisodeContext(item, number, total, screen, plugin.controls, _horizon(env)))
+        self._hook("begin_episode", EpisodeContext(item, number, total, screen, plugin.controls, _horizon(env), options))
         self._hook("seed_episode", seeds)
         controls = plugin.controls
         clock = RealTimeClock(controls.rate_hz) if self.realtime and controls.realtime else VirtualClock()

@@ -43,7 +43,7 @@ class SimulatedParticipant:
         self._likert = np.random.default_rng([study.protocol.seed, index, 7])
 
     def begin_episode(self, context) -> None:
-        self._options = self.study.options(context.item.options)
+        self._options = context.options
 
     def seed_episode(self, seeds: dict) -> None:
         self.inner = self.user.make(self._options, self.user_options, np.random.default_rng(seeds["user"]))

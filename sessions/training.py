@@ -58,8 +58,9 @@ class Retrainer:
         ids = [int(ep["id"]) for ep in episodes]
         key = (participant_row["id"], tuple(ids))
         with self._lock:
-            if key in self._pending:
-                return self._pending[key]
+            pending = self._pending.get(key)
+            if pending is not None and not (pending.done() and pending.exception() is not None):
+                return pending  # running, or done: a failed fit is not cached, it is tried again
             latest = self.study.store.latest_model(self.study.study_id, participant_row["id"])
             if latest is not None and json.loads(latest["trained_on"]) == ids:
                 done: Future = Future()
@@ -67,15 +68,7 @@ class Retrainer:
                 return done
             future = self._pool.submit(self._fit, participant_row, episodes, self.study.options(item.options))
             self._pending[key] = future
-            future.add_done_callback(lambda f: self._forget_failed(key, f))
             return future
-
-    def _forget_failed(self, key: tuple, future: Future) -> None:
-        """A failed fit is not cached: the next request for the same data tries again."""
-        if future.exception() is not None:
-            with self._lock:
-                if self._pending.get(key) is future:
-                    del self._pending[key]
 
     def ensure(self, participant_row: dict, item, spec, wait: bool = True, tries: int = 3) -> float:
         """Make sure a model trained on ``spec``'s data exists (waiting for it when ``wait``;

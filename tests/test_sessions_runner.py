@@ -178,3 +178,28 @@ def test_export_of_an_empty_store_writes_headers(tmp_path):
     header = (tmp_path / "out" / "steps.csv").read_text().splitlines()
     assert header == ["episode_id,t,ambient,shown,action,reward,measures,frame_sent,action_at,lag_steps,logged"]
     store.close()
+
+
+def test_a_failed_fit_is_tried_again_not_cached(tmp_path, monkeypatch):
+    """The first fit raises; the participant's wait for the model tries again and the run
+    goes on with a stored version (a failed fit is never served from the cache)."""
+    from domains.gridnav.user_model import GridNavFamily
+
+    real, calls = GridNavFamily.fit, []
+
+    def flaky(self, demos, options, seed, progress=None):
+        calls.append(len(demos))
+        if len(calls) == 1:
+            raise RuntimeError("out of memory (simulated)")
+        return real(self, demos, options, seed, progress)
+
+    monkeypatch.setattr(GridNavFamily, "fit", flaky)
+    summary = simulate_study(SMALL, 1, tmp_path / "f.sqlite", progress=False)
+    assert summary["episodes"].get("aborted", 0) == 0 and len(calls) >= 2
+    store = Store(tmp_path / "f.sqlite")
+    try:
+        versions = store.query("SELECT id FROM model_versions")
+        ase = [e for e in store.episodes(status="finished") if e["condition"] == "ase"]
+        assert versions and ase and all(e["model_version_id"] == versions[0]["id"] for e in ase)
+    finally:
+        store.close()
