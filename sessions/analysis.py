@@ -84,9 +84,6 @@ class EpisodeRecord:
     def actions(self) -> list:
         return [json.loads(s["action"]) for s in self._steps]
 
-    def rewards(self) -> list[float]:
-        return [float(s["reward"]) for s in self._steps]
-
     @cached_property
     def measures(self) -> dict[str, float]:
         return self.analysis.plugin.episode_measures(self.steps())

@@ -159,10 +159,8 @@ def _option_problems(model, values: dict, where: str, only: set | None = None) -
         for err in exc.errors():
             if only is not None and err["loc"] and err["loc"][0] not in only:
                 continue  # a protocol-level option, reported there
-            got = err.get("input")
-            shown = "" if err["type"] == "missing" or isinstance(got, (dict, list)) else f" (got {got!r})"
             msg = "unknown option" if err["type"] == "extra_forbidden" else err["msg"]
-            out.append(f"{where}.{_loc(err['loc'])}: {msg}{shown}")
+            out.append(f"{where}.{_loc(err['loc'])}: {msg}{_got(err)}")
         return out
     return []
 
@@ -175,6 +173,12 @@ def _simulated_user_problems(plugin, spec: SimulatedUserSpec) -> list[str]:
     if name not in users:
         return [f"simulated_user.name: unknown simulated user {name!r} for domain {plugin.name!r}; expected one of {', '.join(users)}"]
     return _option_problems(users[name].Options, spec.options, "simulated_user.options")
+
+
+def _got(err: dict) -> str:
+    """`` (got X)`` for a bad scalar value; nothing for a missing key or a whole mapping or list."""
+    got = err.get("input")
+    return "" if err["type"] == "missing" or isinstance(got, (dict, list)) else f" (got {got!r})"
 
 
 def _loc(loc: tuple) -> str:
@@ -211,9 +215,7 @@ def validate_protocol(data: dict, path: str | Path = "<protocol>") -> Protocol:
             if err["type"] == "value_error" and msg.startswith(_PROBLEMS):
                 lines += [f"{path}: {part}" for part in msg.removeprefix(_PROBLEMS).splitlines()]
             else:
-                got = err.get("input")
-                shown = "" if err["type"] == "missing" or isinstance(got, (dict, list)) else f" (got {got!r})"
-                lines.append(f"{path}: {loc}: {msg}{shown}")
+                lines.append(f"{path}: {loc}: {msg}{_got(err)}")
         raise ProtocolError(path, lines) from None
 
 
