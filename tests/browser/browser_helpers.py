@@ -48,8 +48,16 @@ def play_step(page, presses: int, keys: str = "wasd") -> tuple[str | None, int]:
         page.click("#ase-continue")
         page.wait_for_function(f"{CURRENT} !== 'instructions'")
     elif now == "task":
+        # A person presses on a frame they have not answered yet. Right after a new episode's
+        # page appears, the screen can still hold the last frame of the one before (already
+        # answered); a press then is stale and ignored by design, so wait for the new frame.
         f = page.evaluate("window.__ase.f")
+        if f < 0 or page.evaluate("window.__asePressedOn") == f:
+            page.wait_for_function(f"(window.__ase.f >= 0 && window.__ase.f !== window.__asePressedOn)"
+                                   f" || {CURRENT} !== 'task'")
+            return now, presses
         page.keyboard.press(keys[presses % len(keys)])
+        page.evaluate(f"window.__asePressedOn = {f}")
         presses += 1
         page.wait_for_function(f"window.__ase.f > {f} || {CURRENT} !== 'task'")
     elif now == "answer_task":
