@@ -24,7 +24,7 @@ from domains.base import AssistantContext, DomainOptions, DomainPlugin
 from domains.registry import get_plugin
 from sessions.protocol import Protocol
 from sessions.schedule import EpisodeItem, QuestionnaireItem, build_schedule, episode_seeds
-from sessions.store import Store
+from sessions.store import ParticipantIdInUse, Store
 from sessions.training import Retrainer
 
 
@@ -131,23 +131,53 @@ class SessionRunner:
         control: SessionControl | None = None,
         on_status: Callable[[dict], None] | None = None,
         wait_for_retraining: bool = False,
+        simulated: bool = False,
     ):
         """``wait_for_retraining``: finish every background fit before the next episode.
         Headless dry runs use it: their episodes take milliseconds, a person's take seconds,
-        so without it a dry run would always play with a stale model."""
+        so without it a dry run would always play with a stale model.
+
+        ``simulated``: a simulated participant (flagged in the store, counted apart from
+        real participants, never pooled into a real participant's fit).
+
+        The runner holds the participant's lease in the store from here until `run`
+        returns (`LeaseHeld` when another runner has it). A new participant is written to
+        the store only when the first episode starts, so an opened and closed link takes
+        no counterbalancing slot; until then the schedule is that of the next free index.
+        """
         self.study, self.pid, self.participant = study, pid, participant
         self.wait_for_retraining = wait_for_retraining
+        self.simulated = simulated
         self.realtime = realtime
         self.control = control or SessionControl()
         self.on_status = on_status or (lambda status: None)
         store = study.store
-        self.row = store.add_or_resume_participant(study.study_id, pid)
-        self.recovered = store.abort_running(self.row["id"])  # a crash left these running: keep, mark aborted
-        self.schedule = study.schedule(self.row["idx"])
+        self.row = store.participant(study.study_id, pid)
+        if self.row is not None and self.row["status"] == "finished":
+            raise ParticipantIdInUse(f"participant id {pid!r} has already finished this study; use a new id")
+        if self.row is not None and bool(self.row["simulated"]) != simulated:
+            kind = "a simulated" if self.row["simulated"] else "a real"
+            raise ParticipantIdInUse(f"participant id {pid!r} is already {kind} participant of this study; use another id")
+        store.acquire_lease(study.study_id, pid)
+        self.recovered = 0
+        if self.row is not None:
+            self.recovered = store.abort_running(self.row["id"])  # a crash left these running: keep, mark aborted
+        self._index = int(self.row["idx"]) if self.row is not None else store.next_index(study.study_id, simulated)
+        self.schedule = study.schedule(self._index)
+
+    def _ensure_row(self) -> None:
+        """Write the participant to the store (at the first episode); a participant who
+        arrived meanwhile may have taken the index, and the schedule follows the one given."""
+        if self.row is not None:
+            return
+        self.row = self.study.store.add_or_resume_participant(self.study.study_id, self.pid, self.simulated)
+        if int(self.row["idx"]) != self._index:
+            self._index = int(self.row["idx"])
+            self.schedule = self.study.schedule(self._index)
 
     @property
     def index(self) -> int:
-        return int(self.row["idx"])
+        return self._index
 
     def _hook(self, name: str, *args, **kwargs):
         fn = getattr(self.participant, name, None)
@@ -157,18 +187,26 @@ class SessionRunner:
         self.on_status({"pid": self.pid, "index": self.index, **fields})
 
     def remaining(self) -> list:
-        done = self.study.store.done_items(self.row["id"])
+        done = self.study.store.done_items(self.row["id"]) if self.row is not None else set()
         return [it for it in self.schedule if it.index not in done]
 
     def run(self) -> None:
+        try:
+            self._run()
+        finally:
+            self.study.store.release_lease(self.study.study_id, self.pid)
+
+    def _run(self) -> None:
         store, protocol = self.study.store, self.study.protocol
+        if len(self.remaining()) == len(self.schedule):
+            self._hook("show_instructions", protocol.instructions)
+        self._ensure_row()
         remaining = self.remaining()
         n_episodes = sum(1 for it in self.schedule if it.kind == "episode")
-        if len(remaining) == len(self.schedule):
-            self._hook("show_instructions", protocol.instructions)
         done = n_episodes - sum(1 for it in remaining if it.kind == "episode")
         for item in remaining:
             self.control.checkpoint()
+            store.check_file()
             self._hook("show_progress", done, n_episodes)
             if isinstance(item, QuestionnaireItem):
                 self._status(block=item.block, condition=item.condition, state="questionnaire")
@@ -180,6 +218,7 @@ class SessionRunner:
             else:
                 self.run_episode(item, done + 1, n_episodes)
                 done += 1
+        store.check_file()
         self._hook("show_progress", n_episodes, n_episodes)
         store.set_participant_status(self.row["id"], "finished")
         self._status(state="finished")
@@ -196,6 +235,7 @@ class SessionRunner:
 
     def run_episode(self, item: EpisodeItem, number: int, total: int) -> Episode:
         study, store, plugin = self.study, self.study.store, self.study.plugin
+        self._ensure_row()
         if item.retrain_before:
             self._status(block=item.block, condition=item.condition, state="waiting for the user model")
             study.retrainer.ensure(self.row, item, item.retrain_before, wait=item.retrain_before.wait)

@@ -71,11 +71,12 @@ class SimulatedParticipant:
 
 def run_participants(study: Study, participants: int, *, pace: float = 0.0, progress: bool | None = None,
                      prefix: str = "sim") -> dict:
-    """Run (or resume) ``participants`` simulated participants ``sim-000``, ``sim-001``, ...
+    """Run (or resume) ``participants`` simulated participants ``<prefix>-000``, ``-001``, ...
 
-    Participants already finished in the store are skipped; an unfinished one resumes at
-    its first unfinished episode. Background fits are waited for before each episode
-    (`SessionRunner` ``wait_for_retraining``). Returns counts for a summary line.
+    They are flagged as simulated in the store. Participants already finished are skipped;
+    an unfinished one resumes at its first unfinished episode; one that another run holds
+    (its lease is live) is refused with `LeaseHeld`. Background fits are waited for before
+    each episode (`SessionRunner` ``wait_for_retraining``). Returns counts for a summary line.
     """
     store = study.store
     ran = resumed = skipped = 0
@@ -87,28 +88,53 @@ def run_participants(study: Study, participants: int, *, pace: float = 0.0, prog
             skipped += 1
             continue
         runner = SessionRunner(study, pid, SimulatedParticipant(study, existing["idx"] if existing else k, pace),
-                               wait_for_retraining=True)
+                               wait_for_retraining=True, simulated=True)
         resumed += bool(existing)
         runner.run()
         ran += 1
     study.retrainer.wait_idle()
-    episodes = store.query("SELECT status, COUNT(*) AS n FROM episodes GROUP BY status")
-    return {"ran": ran, "resumed": resumed, "skipped": skipped, "episodes": {r["status"]: r["n"] for r in episodes}}
+    store.check_file()
+    prefixed = [p["id"] for p in store.participants(study.study_id, simulated=True) if p["pid"].startswith(f"{prefix}-")]
+    counts: dict[str, int] = {}
+    for ep in store.episodes():
+        if ep["participant_id"] in prefixed:
+            counts[ep["status"]] = counts.get(ep["status"], 0) + 1
+    return {"ran": ran, "resumed": resumed, "skipped": skipped, "episodes": counts}
+
+
+def refuse_real_study(store: Store, name: str) -> None:
+    """A dry run must not join a study that real participants are in."""
+    row = store.study(name)
+    if row is None:
+        return
+    real = store.participants(row["id"], simulated=False)
+    if real:
+        raise ValueError(f"{store.path} holds {len(real)} real participant(s) of study {name!r}; a dry run must not join it: "
+                         f"use another --db, or --study NAME to run the dry run as a separate study")
 
 
 def simulate_study(protocol_path: str | Path, participants: int, db: str | Path, progress: bool | None = None,
-                   pace: float = 0.0) -> dict:
+                   pace: float = 0.0, pid_prefix: str = "sim", study_name: str | None = None) -> dict:
     """A dry run of a protocol file (``ase-study simulate-study``); ``pace`` seconds per
-    simulated step slow it down to watch it live."""
+    simulated step slow it down to watch it live. ``study_name`` runs it as a study of
+    that name instead of the protocol's (a dry run beside a live study on one database)."""
     path = Path(protocol_path)
     protocol = load_protocol(path)
+    if study_name is not None:
+        protocol = protocol.model_copy(update={"name": study_name})
     store = Store(db)
     try:
+        refuse_real_study(store, protocol.name)
         study = Study(protocol, store, path.read_text(encoding="utf-8"))
         try:
-            return run_participants(study, participants, pace=pace, progress=progress)
+            return run_participants(study, participants, pace=pace, progress=progress, prefix=pid_prefix)
         finally:
             study.retrainer.shutdown()
+    except BaseException:
+        if not store.query("SELECT 1 FROM participants LIMIT 1"):
+            store.close()
+            store.discard()  # a failed start leaves no database behind
+        raise
     finally:
         store.close()
 

@@ -7,21 +7,49 @@ drop the last few commits, which ``synchronous=FULL`` (``durable=True``) also co
 a measured cost (see benchmarks/bench_store.py).
 
 One connection, guarded by a lock, serves every thread (viser callbacks, trainers).
+
+Guards against losing or mixing data:
+
+- **Schema versions.** ``PRAGMA user_version`` says which schema a file has; opening an
+  older one as a writer migrates it in one transaction (`MIGRATIONS`). Readers
+  (``read_only=True``: replay, export, analysis) never write, not even to migrate: they
+  read older schemas as they are, and refuse a file that is not an ase-study database.
+- **A vanished database.** `check_file` compares the path's device and inode with those
+  of the file opened; a removed directory or a replaced file raises `StoreVanished`
+  instead of writing on into a deleted file.
+- **One writer per participant.** `acquire_lease` holds a participant for one runner
+  (owner, heartbeat, expiry); a second runner is refused while the lease is live. A lease
+  whose process died on this machine is taken over at once, so a killed run restarts.
+- **Simulated participants are flagged** and counted apart from real ones: they take no
+  counterbalancing slot of the real study and are never pooled into a real fit.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
+import os
+import socket
 import sqlite3
 import threading
 import time
+import uuid
 from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
 
 from domains.base import ModelVersion
+
+SCHEMA_VERSION = 3
+"""1: the first release; 2: user-model artifacts (artifact, artifact_sha256, fit_seconds;
+written with user_version 0 by the release before versions); 3: schema versions, every
+step timing field, simulated participants, leases."""
+
+STEP_TIMING_FIELDS = ("frame", "frame_sent", "action_at", "lag_steps", "encode_ms", "frame_bytes",
+                      "key_events", "stale_presses", "wait_ms", "paused_s")
+"""What a participant's ``step_timing()`` reports, each kept in its own column of ``steps``
+(see `study_app.frames.StepTiming` for what they mean)."""
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS studies (
@@ -40,8 +68,9 @@ CREATE TABLE IF NOT EXISTS participants (
     status TEXT NOT NULL DEFAULT 'active',
     created REAL NOT NULL,
     finished REAL,
+    simulated INTEGER NOT NULL DEFAULT 0,
     UNIQUE (study_id, pid),
-    UNIQUE (study_id, idx)
+    UNIQUE (study_id, simulated, idx)
 );
 CREATE TABLE IF NOT EXISTS model_versions (
     id INTEGER PRIMARY KEY,
@@ -90,6 +119,13 @@ CREATE TABLE IF NOT EXISTS steps (
     action_at REAL,
     lag_steps INTEGER,
     logged REAL NOT NULL,
+    frame INTEGER,
+    encode_ms REAL,
+    frame_bytes INTEGER,
+    key_events INTEGER,
+    stale_presses INTEGER,
+    wait_ms REAL,
+    paused_s REAL,
     PRIMARY KEY (episode_id, t)
 );
 CREATE TABLE IF NOT EXISTS questionnaire_answers (
@@ -104,20 +140,56 @@ CREATE TABLE IF NOT EXISTS questionnaire_answers (
     answered REAL NOT NULL,
     UNIQUE (participant_id, schedule_index, item_index)
 );
+CREATE TABLE IF NOT EXISTS leases (
+    study_id INTEGER NOT NULL REFERENCES studies(id),
+    pid TEXT NOT NULL,
+    owner TEXT NOT NULL,
+    host TEXT NOT NULL,
+    process INTEGER NOT NULL,
+    acquired REAL NOT NULL,
+    heartbeat REAL NOT NULL,
+    expires REAL NOT NULL,
+    PRIMARY KEY (study_id, pid)
+);
 """
 
-# columns added since the first release: (table, column, type); added to older databases on open
-ADDED_COLUMNS = (
-    ("model_versions", "artifact", "BLOB"),
-    ("model_versions", "artifact_sha256", "TEXT"),
-    ("model_versions", "fit_seconds", "REAL"),
-)
-
 TABLES = ("studies", "participants", "model_versions", "episodes", "steps", "questionnaire_answers")
+"""The study data (what export writes); ``leases`` is bookkeeping, not data."""
 
 
-_INSERT_STEP = """INSERT INTO steps (episode_id, t, ambient, shown, action, reward, measures, frame_sent, action_at, lag_steps, logged)
-                  VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"""
+def _migrate_1_to_2(db: sqlite3.Connection) -> None:
+    for column, kind in (("artifact", "BLOB"), ("artifact_sha256", "TEXT"), ("fit_seconds", "REAL")):
+        db.execute(f"ALTER TABLE model_versions ADD COLUMN {column} {kind}")
+
+
+def _migrate_2_to_3(db: sqlite3.Connection) -> None:
+    for column, kind in (("frame", "INTEGER"), ("encode_ms", "REAL"), ("frame_bytes", "INTEGER"), ("key_events", "INTEGER"),
+                         ("stale_presses", "INTEGER"), ("wait_ms", "REAL"), ("paused_s", "REAL")):
+        db.execute(f"ALTER TABLE steps ADD COLUMN {column} {kind}")
+    # participants gain the simulated flag, and indices count real and simulated people apart
+    # (a table rebuild: SQLite cannot change a UNIQUE constraint in place). The release
+    # before named every dry-run participant sim-NNN, so those are flagged.
+    db.execute("""CREATE TABLE participants_v3 (
+        id INTEGER PRIMARY KEY, study_id INTEGER NOT NULL REFERENCES studies(id), pid TEXT NOT NULL,
+        idx INTEGER NOT NULL, status TEXT NOT NULL DEFAULT 'active', created REAL NOT NULL, finished REAL,
+        simulated INTEGER NOT NULL DEFAULT 0, UNIQUE (study_id, pid), UNIQUE (study_id, simulated, idx))""")
+    db.execute("""INSERT INTO participants_v3 (id, study_id, pid, idx, status, created, finished, simulated)
+                  SELECT id, study_id, pid, idx, status, created, finished, pid GLOB 'sim-[0-9][0-9][0-9]*'
+                  FROM participants""")
+    db.execute("DROP TABLE participants")
+    db.execute("ALTER TABLE participants_v3 RENAME TO participants")
+
+
+MIGRATIONS = {1: _migrate_1_to_2, 2: _migrate_2_to_3}
+"""version -> the step to version + 1, run in one transaction with the new user_version."""
+
+_INSERT_STEP = (f"INSERT INTO steps (episode_id, t, ambient, shown, action, reward, measures, logged, "
+                f"{', '.join(STEP_TIMING_FIELDS)}) VALUES ({', '.join('?' * (8 + len(STEP_TIMING_FIELDS)))})")
+
+LEASE_TTL_S = 30.0
+"""A lease not renewed for this long is free; the holder renews it every third of this."""
+
+SQLITE_MAGIC = b"SQLite format 3\x00"
 
 
 def _default(o: Any):
@@ -133,41 +205,243 @@ def dumps(value: Any) -> str:
     return json.dumps(value, default=_default, separators=(",", ":"), sort_keys=True)
 
 
+class StoreError(ValueError):
+    """A database that cannot be used as asked (one line, naming the file)."""
+
+
+class NotAStudyDatabase(StoreError):
+    pass
+
+
+class StoreVanished(StoreError):
+    """The database file was removed or replaced while it was open."""
+
+
 class ParticipantIdInUse(ValueError):
     pass
 
 
+class LeaseHeld(ValueError):
+    """Another runner holds this participant."""
+
+
+def _uri_path(path: Path) -> str:
+    from urllib.parse import quote
+
+    return quote(str(path.resolve()))
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 class Store:
-    """``batch_steps``: simulations only. Steps are kept in memory and written with their
+    """An ase-study database.
+
+    ``read_only``: a reader (replay, export, analysis): the file must exist and be an
+    ase-study database of any known schema version; nothing is written, not even a
+    migration. Writers create the file when missing and migrate an older one.
+
+    ``batch_steps``: simulations only. Steps are kept in memory and written with their
     episode in one transaction (at finish or abort), which makes thousands of simulated
     episodes cheap; a killed simulation loses its episode in progress, which a rerun
-    replays. ``path=":memory:"`` keeps the whole store in memory."""
+    replays. ``path=":memory:"`` keeps the whole store in memory.
 
-    def __init__(self, path: str | Path, durable: bool = False, batch_steps: bool = False):
+    ``owner``: who holds the leases taken through this store (default: this process).
+    """
+
+    def __init__(self, path: str | Path, durable: bool = False, batch_steps: bool = False, *,
+                 read_only: bool = False, owner: str | None = None):
         self.path = Path(path)
-        memory = str(path) == ":memory:"
-        if not memory:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.read_only = read_only
+        self.memory = str(path) == ":memory:"
+        self.created = False  # this open created the file (a failed start removes it: `discard`)
+        self.host = socket.gethostname()
+        self.owner = owner or f"{Path(os.sys.argv[0]).name or 'python'} (process {os.getpid()} on {self.host}, {uuid.uuid4().hex[:8]})"
         self._lock = threading.RLock()
-        self._db = sqlite3.connect(str(path), check_same_thread=False, isolation_level=None, timeout=30)
-        self._db.row_factory = sqlite3.Row
-        if not memory:
-            self._db.execute("PRAGMA journal_mode=WAL")
-        self._db.execute(f"PRAGMA synchronous={'FULL' if durable else ('OFF' if batch_steps else 'NORMAL')}")
-        self._db.execute("PRAGMA foreign_keys=ON")
-        self._db.executescript(SCHEMA)
-        for table, column, kind in ADDED_COLUMNS:
-            have = {r["name"] for r in self._db.execute(f"PRAGMA table_info({table})")}
-            if column not in have:
-                self._db.execute(f"ALTER TABLE {table} ADD COLUMN {column} {kind}")
+        self._leases: set[tuple[int, str]] = set()
+        self._heartbeat: threading.Thread | None = None
+        self._closed = threading.Event()
+        self._db = self._connect(durable, batch_steps)
         self.batch_steps = batch_steps
         self._pending_steps: dict[int, list[tuple]] = {}
 
+    # -- opening ------------------------------------------------------------------
+    def _connect(self, durable: bool, batch_steps: bool) -> sqlite3.Connection:
+        if self.memory:
+            if self.read_only:
+                raise StoreError("an in-memory database cannot be read back")
+            db = self._sqlite(":memory:")
+            self._create(db)
+            return db
+        path = self.path
+        if path.is_dir():
+            raise StoreError(f"{path} is a directory, not a database file")
+        if path.exists():
+            self._check_header(path)
+        elif self.read_only:
+            raise StoreError(f"no database at {path}")
+        else:
+            if not path.parent.is_dir():
+                raise StoreError(f"cannot create the database {path}: its folder {path.parent} does not exist")
+            self.created = True
+        db = self._open_read_only(path) if self.read_only else self._sqlite(str(path))
+        try:
+            version = self._version(db)
+            if not self.read_only:
+                db.execute("PRAGMA journal_mode=WAL")
+                db.execute(f"PRAGMA synchronous={'FULL' if durable else ('OFF' if batch_steps else 'NORMAL')}")
+                db.execute("PRAGMA foreign_keys=ON")
+                if version is None:
+                    self._create(db)
+                elif version < SCHEMA_VERSION:
+                    self._migrate(db)
+            self.schema_version = version if self.read_only else SCHEMA_VERSION
+            self._identity = self._stat_identity()
+        except sqlite3.DatabaseError as exc:
+            db.close()
+            self.discard()
+            raise StoreError(f"{path}: {self._describe(exc)}") from None
+        except BaseException:
+            db.close()
+            self.discard()
+            raise
+        return db
+
+    def _sqlite(self, target: str, uri: bool = False) -> sqlite3.Connection:
+        try:
+            db = sqlite3.connect(target, check_same_thread=False, isolation_level=None, timeout=30, uri=uri)
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot open the database {self.path}: {self._describe(exc)}") from None
+        db.row_factory = sqlite3.Row
+        return db
+
+    def _open_read_only(self, path: Path) -> sqlite3.Connection:
+        """``mode=ro``; on read-only media (a WAL database whose folder cannot be written)
+        fall back to ``immutable=1``, which reads the main file as it is."""
+        uri = f"file:{_uri_path(path)}?mode=ro"
+        db = self._sqlite(uri, uri=True)
+        try:
+            db.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()
+            return db
+        except sqlite3.OperationalError:
+            db.close()
+        return self._sqlite(f"file:{_uri_path(path)}?immutable=1", uri=True)
+
+    def _check_header(self, path: Path) -> None:
+        if not path.is_file():
+            raise StoreError(f"{path} is not a regular file, so it cannot be a database")
+        try:
+            with path.open("rb") as fh:
+                head = fh.read(len(SQLITE_MAGIC))
+        except OSError as exc:
+            raise StoreError(f"cannot read {path}: {exc.strerror or exc}") from None
+        if head and head != SQLITE_MAGIC:
+            raise NotAStudyDatabase(f"{path} is not an ase-study database (not an SQLite file)")
+
+    def _version(self, db: sqlite3.Connection) -> int | None:
+        """The file's schema version; None for an empty file (a new database)."""
+        tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        version = int(db.execute("PRAGMA user_version").fetchone()[0])
+        if not tables and version == 0:
+            if self.read_only:
+                raise NotAStudyDatabase(f"{self.path} is not an ase-study database (it is empty)")
+            return None
+        if "studies" not in tables or "participants" not in tables:
+            raise NotAStudyDatabase(f"{self.path} is not an ase-study database (it has tables {', '.join(sorted(tables)) or 'none'})")
+        if version == 0:  # before schema versions: 1 or 2, told by the artifact column
+            cols = {r[1] for r in db.execute("PRAGMA table_info(model_versions)")}
+            version = 2 if "artifact" in cols else 1
+        if version > SCHEMA_VERSION:
+            raise StoreError(f"{self.path} was written by a newer ase-study (schema {version}); this one reads schemas up to {SCHEMA_VERSION}")
+        return version
+
+    def _create(self, db: sqlite3.Connection) -> None:
+        db.executescript(SCHEMA)
+        db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+
+    def _migrate(self, db: sqlite3.Connection) -> None:
+        """Bring an older schema to `SCHEMA_VERSION`, all steps in one transaction."""
+        db.execute("PRAGMA foreign_keys=OFF")  # a table rebuild must not cascade
+        db.execute("BEGIN IMMEDIATE")
+        try:
+            version = self._version(db)  # again under the write lock: another process may have migrated it
+            while version < SCHEMA_VERSION:
+                MIGRATIONS[version](db)
+                version += 1
+            for stmt in SCHEMA.split(";"):  # tables new in this version (CREATE TABLE IF NOT EXISTS)
+                if stmt.strip():
+                    db.execute(stmt)
+            db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+            db.execute("COMMIT")
+        except BaseException:
+            db.execute("ROLLBACK")
+            raise
+        finally:
+            db.execute("PRAGMA foreign_keys=ON")
+
+    @staticmethod
+    def _describe(exc: sqlite3.Error) -> str:
+        text = str(exc)
+        if "file is not a database" in text:
+            return "not an ase-study database (not an SQLite file, or encrypted)"
+        if "malformed" in text:
+            return "the database is damaged (database disk image is malformed)"
+        if "disk is full" in text or "database or disk is full" in text:
+            return "the disk is full"
+        return text
+
+    def _stat_identity(self) -> tuple[int, int] | None:
+        if self.memory:
+            return None
+        st = os.stat(self.path)
+        return st.st_dev, st.st_ino
+
+    def check_file(self) -> None:
+        """Raise `StoreVanished` when the path no longer names the file this store opened
+        (its folder removed, the file deleted or replaced): everything written from then
+        on would be lost."""
+        if self.memory:
+            return
+        try:
+            now = self._stat_identity()
+        except OSError:
+            now = None
+        if now != self._identity:
+            what = "removed" if now is None else "replaced by another file"
+            raise StoreVanished(f"the database {self.path} was {what} while the study ran; "
+                                f"stopped so that nothing more is written where it cannot be kept")
+
+    def discard(self) -> None:
+        """Remove the file this store created (and its WAL files), after a failed start."""
+        if self.created and not self.memory:
+            for suffix in ("", "-wal", "-shm", "-journal"):
+                with contextlib.suppress(OSError):
+                    os.remove(f"{self.path}{suffix}")
+            self.created = False
+
     def close(self) -> None:
+        if self._closed.is_set():
+            return
+        self._closed.set()
         with self._lock:
             for episode_id in list(self._pending_steps):
                 self._flush_steps(episode_id)
+            if not self.read_only:
+                with contextlib.suppress(sqlite3.Error):
+                    for study_id, pid in list(self._leases):
+                        self._db.execute("DELETE FROM leases WHERE study_id = ? AND pid = ? AND owner = ?", (study_id, pid, self.owner))
+            self._leases.clear()
             self._db.close()
+
+    def has_column(self, table: str, column: str) -> bool:
+        return any(r["name"] == column for r in self.query(f"PRAGMA table_info({table})"))
 
     # -- plumbing ---------------------------------------------------------------
     def _exec(self, sql: str, args: Iterable = ()) -> sqlite3.Cursor:
@@ -181,6 +455,16 @@ class Store:
     def _one(self, sql: str, args: Iterable = ()) -> dict | None:
         rows = self.query(sql, args)
         return rows[0] if rows else None
+
+    @contextlib.contextmanager
+    def snapshot(self):
+        """Reads inside see one consistent state of the database (a read transaction)."""
+        with self._lock:
+            self._db.execute("BEGIN")
+            try:
+                yield self
+            finally:
+                self._db.execute("COMMIT")
 
     # -- studies and participants -------------------------------------------------
     def ensure_study(self, name: str, domain: str, seed: int, protocol_yaml: str) -> int:
@@ -198,29 +482,94 @@ class Store:
         )
         return int(cur.lastrowid)
 
+    def study(self, name: str) -> dict | None:
+        return self._one("SELECT * FROM studies WHERE name = ?", (name,))
+
     def participant(self, study_id: int, pid: str) -> dict | None:
         return self._one("SELECT * FROM participants WHERE study_id = ? AND pid = ?", (study_id, pid))
 
-    def add_or_resume_participant(self, study_id: int, pid: str) -> dict:
-        """A new participant gets the next index (which drives counterbalancing); a known id resumes.
+    def next_index(self, study_id: int, simulated: bool = False) -> int:
+        """The counterbalancing index the next new participant of this kind would get."""
+        return int(self._one("SELECT COALESCE(MAX(idx) + 1, 0) AS n FROM participants WHERE study_id = ? AND simulated = ?",
+                             (study_id, int(simulated)))["n"])
 
-        Raises `ParticipantIdInUse` for an id whose session already finished.
+    def add_or_resume_participant(self, study_id: int, pid: str, simulated: bool = False) -> dict:
+        """A new participant gets the next index among its kind (real or simulated: it
+        drives counterbalancing); a known id resumes.
+
+        Raises `ParticipantIdInUse` for an id whose session already finished, or one that
+        belongs to the other kind (a real id used by a dry run, or the reverse).
         """
-        with self._lock:
+        with self._lock, self._transaction():
             row = self.participant(study_id, pid)
             if row is None:
-                nxt = self._one("SELECT COALESCE(MAX(idx) + 1, 0) AS n FROM participants WHERE study_id = ?", (study_id,))["n"]
-                self._exec(
-                    "INSERT INTO participants (study_id, pid, idx, created) VALUES (?, ?, ?, ?)",
-                    (study_id, pid, nxt, time.time()),
-                )
+                self._db.execute("INSERT INTO participants (study_id, pid, idx, created, simulated) VALUES (?, ?, ?, ?, ?)",
+                                 (study_id, pid, self.next_index(study_id, simulated), time.time(), int(simulated)))
                 row = self.participant(study_id, pid)
+            elif bool(row["simulated"]) != simulated:
+                kind = "a simulated" if row["simulated"] else "a real"
+                raise ParticipantIdInUse(f"participant id {pid!r} is already {kind} participant of this study; use another id")
             elif row["status"] == "finished":
                 raise ParticipantIdInUse(f"participant id {pid!r} has already finished this study; use a new id")
             return row
 
-    def participants(self, study_id: int) -> list[dict]:
-        return self.query("SELECT * FROM participants WHERE study_id = ? ORDER BY idx", (study_id,))
+    # -- leases: one runner per participant ------------------------------------------
+    def acquire_lease(self, study_id: int, pid: str, ttl_s: float = LEASE_TTL_S) -> None:
+        """Hold ``pid`` for this store's owner, or raise `LeaseHeld` naming the holder.
+
+        A live lease of another owner refuses; one that expired, or whose process is gone
+        from this machine (a killed run), is taken over.
+        """
+        now = time.time()
+        with self._lock, self._transaction(immediate=True):
+            row = self._one("SELECT * FROM leases WHERE study_id = ? AND pid = ?", (study_id, pid))
+            if row is not None and row["owner"] != self.owner and row["expires"] > now:
+                dead = row["host"] == self.host and not _process_alive(int(row["process"]))
+                if not dead:
+                    raise LeaseHeld(f"participant {pid!r} is already being run by {row['owner']} "
+                                    f"(last heartbeat {now - row['heartbeat']:.0f} s ago); "
+                                    f"wait for it to end, stop it, or use another participant id")
+            self._db.execute(
+                """INSERT OR REPLACE INTO leases (study_id, pid, owner, host, process, acquired, heartbeat, expires)
+                   VALUES (?, ?, ?, ?, ?, ?, ?, ?)""",
+                (study_id, pid, self.owner, self.host, os.getpid(), now, now, now + ttl_s))
+            self._leases.add((study_id, pid))
+        self._start_heartbeat(ttl_s)
+
+    def release_lease(self, study_id: int, pid: str) -> None:
+        with self._lock:
+            self._leases.discard((study_id, pid))
+            self._exec("DELETE FROM leases WHERE study_id = ? AND pid = ? AND owner = ?", (study_id, pid, self.owner))
+
+    def leases(self, study_id: int) -> list[dict]:
+        return self.query("SELECT * FROM leases WHERE study_id = ? ORDER BY pid", (study_id,))
+
+    def _start_heartbeat(self, ttl_s: float) -> None:
+        with self._lock:
+            if self._heartbeat is not None:
+                return
+            self._heartbeat = threading.Thread(target=self._beat, args=(ttl_s,), name="ase-store-leases", daemon=True)
+            self._heartbeat.start()
+
+    def _beat(self, ttl_s: float) -> None:
+        while not self._closed.wait(ttl_s / 3):
+            with self._lock:
+                if self._closed.is_set():
+                    return
+                now = time.time()
+                with contextlib.suppress(sqlite3.Error):
+                    for study_id, pid in list(self._leases):
+                        self._db.execute("UPDATE leases SET heartbeat = ?, expires = ? WHERE study_id = ? AND pid = ? AND owner = ?",
+                                         (now, now + ttl_s, study_id, pid, self.owner))
+
+    def participants(self, study_id: int, simulated: bool | None = None) -> list[dict]:
+        """Real participants first, then simulated ones, each by index (``simulated``: only
+        that kind). Databases from before the flag read as real participants."""
+        rows = self.query("SELECT * FROM participants WHERE study_id = ?", (study_id,))
+        for r in rows:
+            r.setdefault("simulated", 0)
+        rows.sort(key=lambda r: (r["simulated"], r["idx"]))
+        return rows if simulated is None else [r for r in rows if bool(r["simulated"]) == simulated]
 
     def set_participant_status(self, participant_id: int, status: str) -> None:
         finished = time.time() if status == "finished" else None
@@ -238,10 +587,11 @@ class Store:
         return int(cur.lastrowid)
 
     def append_step(self, episode_id: int, step, timing: dict | None = None) -> None:
-        """Commit one step (its own transaction): durable before the next frame is shown."""
+        """Commit one step (its own transaction): durable before the next frame is shown.
+        ``timing``: the participant's `STEP_TIMING_FIELDS` for this step (None for simulations)."""
         timing = timing or {}
         row = (episode_id, step.t, dumps(step.ambient), dumps(step.shown), dumps(step.action), step.reward,
-               dumps(step.measures), timing.get("frame_sent"), timing.get("action_at"), timing.get("lag_steps"), time.time())
+               dumps(step.measures), time.time(), *(timing.get(k) for k in STEP_TIMING_FIELDS))
         if self.batch_steps:
             self._pending_steps.setdefault(episode_id, []).append(row)
         else:
@@ -267,8 +617,8 @@ class Store:
             self._db.execute("UPDATE episodes SET status = 'aborted', ended = ? WHERE id = ? AND status = 'running'", (time.time(), episode_id))
 
     @contextlib.contextmanager
-    def _transaction(self):
-        self._db.execute("BEGIN")
+    def _transaction(self, immediate: bool = False):
+        self._db.execute("BEGIN IMMEDIATE" if immediate else "BEGIN")
         try:
             yield
             self._db.execute("COMMIT")
@@ -344,8 +694,8 @@ class Store:
         row = self.model_version(version_id)
         if row is None:
             raise LookupError(f"{self.path}: no user-model version {version_id}")
-        version = ModelVersion(json.loads(row["params"]), row["artifact"], tuple(json.loads(row["losses"])))
-        if version.sha256 != row["artifact_sha256"]:
+        version = ModelVersion(json.loads(row["params"]), row.get("artifact"), tuple(json.loads(row["losses"])))
+        if version.sha256 != row.get("artifact_sha256"):
             raise ValueError(f"{self.path}: the artifact of user-model version {version_id} does not match its sha256")
         return version
 

@@ -36,8 +36,11 @@ class Retrainer:
         """The finished, non-practice episodes ``spec`` names (episode rows, no steps)."""
         store = self.study.store
         blocks = set(spec.data_blocks) | ({item.block} if spec.include_block else set())
+        # pooled: every participant of the same kind who came before (a real participant's
+        # model never learns from dry-run participants, nor the reverse)
         people = [p for p in store.participants(self.study.study_id)
-                  if p["id"] == participant_row["id"] or (spec.pool == "study" and p["idx"] < participant_row["idx"])]
+                  if p["id"] == participant_row["id"]
+                  or (spec.pool == "study" and p["simulated"] == participant_row["simulated"] and p["idx"] < participant_row["idx"])]
         return [ep for p in people for ep in store.episodes(p["id"], status="finished")
                 if not ep["practice"] and ep["block"] in blocks]
 

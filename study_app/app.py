@@ -9,9 +9,12 @@ unfinished episode of their schedule, as the protocol says (same seed or a fresh
 
 from __future__ import annotations
 
+import errno
 import io
 import json
+import os
 import signal
+import socket
 import sys
 import tempfile
 import threading
@@ -20,46 +23,78 @@ import traceback
 import zipfile
 from pathlib import Path
 
-from sessions.export import export_store
+from sessions.export import MANIFEST, write_tables
 from sessions.protocol import load_protocol
 from sessions.runner import SessionAborted, SessionControl, SessionRunner, Study
-from sessions.store import ParticipantIdInUse, Store
+from sessions.store import LeaseHeld, ParticipantIdInUse, Store, StoreVanished
 from study_app.participant import ParticipantDisconnected
 from study_app.server import StudyServer
 
 
 class StudyApp:
+    """``watch_s``: how often the store's file is checked (`Store.check_file`); a vanished
+    or replaced database stops the study: every session ends, the experimenter's page says
+    why, and `serve_forever` raises the error (``ase-study serve`` exits non-zero)."""
+
     def __init__(self, protocol_path: str | Path, db: str | Path, *, host: str = "127.0.0.1", port: int = 0,
                  token: str | None = None, require_start: bool = False, reconnect_grace_s: float = 60.0,
-                 participant_options: dict | None = None):
+                 participant_options: dict | None = None, watch_s: float = 2.0):
         path = Path(protocol_path)
         self.protocol = load_protocol(path)
-        self.store = Store(db)
-        self.study = Study(self.protocol, self.store, path.read_text(encoding="utf-8"))
-        self.require_start = require_start
-        options = {"reconnect_grace_s": reconnect_grace_s, **(participant_options or {})}
-        self.server = StudyServer(host, port, title=self.protocol.description or self.protocol.name,
-                                  token=token, participant_options=options)
+        check_can_listen(host, port)  # before the store: a failed start leaves no database behind
+        self.store = Store(db, owner=f"ase-study serve (process {os.getpid()} on {socket.gethostname()})")
+        try:
+            self.study = Study(self.protocol, self.store, path.read_text(encoding="utf-8"))
+            self.require_start = require_start
+            options = {"reconnect_grace_s": reconnect_grace_s, **(participant_options or {})}
+            self.server = StudyServer(host, port, title=self.protocol.description or self.protocol.name,
+                                      token=token, participant_options=options, pid_allowed=self.protocol.allows)
+        except BaseException:
+            self.store.close()
+            self.store.discard()
+            raise
         if port and self.server.port != port:  # viser moves to the next free port silently
             taken = self.server.port
             self.server.stop()
             self.store.close()
-            raise OSError(f"port {port} is already in use (the next free one would be {taken}); choose another with --port")
+            self.store.discard()
+            raise OSError(f"--port {port} is already in use (the next free one would be {taken}); choose another with --port")
         self.registry = self.server.registry
         self._lock = threading.Lock()
         self._sessions: dict[str, threading.Thread] = {}
         self._controls: dict[str, SessionControl] = {}
         self.errors: list[BaseException] = []
+        self.fatal: StoreVanished | None = None
+        self._closed = threading.Event()
         self.registry.on_command(self._command)
         self.registry.set_download(self._download)
         self.study.retrainer.listeners.append(self._on_training)
         for v in self.store.model_versions(self.study.study_id):
             self.registry.add_params(v["id"], json.loads(v["params"]), note=f"{len(json.loads(v['trained_on']))} episodes")
-        for p in self.store.participants(self.study.study_id):
+        for p in self.store.participants(self.study.study_id, simulated=False):
             self.registry.update(p["pid"], state=p["status"], connection="offline")
         self._ready = threading.Event()
         threading.Thread(target=self._prepare, name="ase-prepare", daemon=True).start()
+        threading.Thread(target=self._watch_store, args=(watch_s,), name="ase-store-watch", daemon=True).start()
         self.server.on_participant(self._on_participant)
+
+    def _watch_store(self, every_s: float) -> None:
+        while not self._closed.wait(every_s):
+            try:
+                self.store.check_file()
+            except StoreVanished as exc:
+                self._stop_study(exc)
+                return
+
+    def _stop_study(self, exc: StoreVanished) -> None:
+        """The database is gone: end every session (what they do next could not be kept)."""
+        if self.fatal is not None:
+            return
+        self.fatal = exc
+        print(f"ase-study serve: error: {exc}", file=sys.stderr)
+        self.registry.set_alert(f"The study has stopped: {exc}. Restore the database file, then start the server again.")
+        for control in list(self._controls.values()):
+            control.abort()
 
     def _prepare(self) -> None:
         """The domain's one-off work (e.g. MNIST trains its networks on first use), with its
@@ -95,12 +130,20 @@ class StudyApp:
 
     def _run(self, participant, control: SessionControl) -> None:
         pid = participant.pid
+        if self.fatal is not None:
+            participant.show_message("The study has stopped. Please tell the experimenter.", title="Sorry")
+            return
         try:
             runner = SessionRunner(self.study, pid, participant, realtime=True, control=control,
                                    on_status=self.registry.on_status)
         except ParticipantIdInUse as exc:
             participant.show_closing(f"{exc}. If you think this is a mistake, please tell the experimenter.",
                                      title="Already finished")
+            return
+        except LeaseHeld as exc:
+            self.registry.update(pid, state="refused", note=str(exc))
+            participant.show_message("This participant ID is in use in another session right now. "
+                                     "Please close this tab, or tell the experimenter.", title="Already open")
             return
         if runner.recovered:
             self.registry.update(pid, note=f"{runner.recovered} interrupted episode(s) kept as aborted")
@@ -114,7 +157,15 @@ class StudyApp:
             runner.run()
         except ParticipantDisconnected as exc:
             self.registry.update(pid, state="disconnected", note=str(exc))
+        except StoreVanished as exc:
+            self._stop_study(exc)
+            self.registry.update(pid, state="stopped", note=str(exc))
+            participant.show_message("The study has stopped. Please tell the experimenter.", title="Sorry")
         except SessionAborted:
+            if self.fatal is not None:
+                self.registry.update(pid, state="stopped", note=str(self.fatal))
+                participant.show_message("The study has stopped. Please tell the experimenter.", title="Sorry")
+                return
             self.registry.update(pid, state="aborted")
             participant.show_closing("The experimenter has ended this session. Thank you.", title="Session ended")
         except Exception as exc:  # keep serving everyone else; the data up to here are stored
@@ -142,10 +193,12 @@ class StudyApp:
             self.registry.set_training(None, f"fit for {event['pid']} failed (tried again on the next request): {event.get('error')}")
 
     def _download(self) -> tuple[str, bytes]:
-        """Every table as CSV, zipped."""
+        """Every table as CSV from one snapshot, zipped in memory, its manifest last."""
         buf = io.BytesIO()
         with tempfile.TemporaryDirectory() as d, zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
-            for f in export_store(self.store, d):
+            write_tables(self.store, Path(d))
+            files = sorted(Path(d).iterdir(), key=lambda f: f.name == MANIFEST)
+            for f in files:
                 zf.write(f, arcname=f.name)
         return f"{self.protocol.name}-{time.strftime('%Y%m%d-%H%M%S')}.zip", buf.getvalue()
 
@@ -156,6 +209,7 @@ class StudyApp:
         self.server.print_urls(file=file)
 
     def close(self) -> None:
+        self._closed.set()
         self.server.stop()
         for control in self._controls.values():
             control.abort()
@@ -169,6 +223,25 @@ class StudyApp:
         self.close()
 
 
+def check_can_listen(host: str, port: int) -> None:
+    """Refuse, before anything starts, a host that is not an address of this machine or a
+    port that is taken (viser would hang, or move to another port silently)."""
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except socket.gaierror as exc:
+        raise OSError(f"--host {host}: not a known host name or address ({exc.strerror})") from None
+    family, kind, proto, _, addr = infos[0]
+    with socket.socket(family, kind, proto) as sock:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            sock.bind(addr)
+        except OSError as exc:
+            if exc.errno == errno.EADDRINUSE:
+                raise OSError(f"--port {port} is already in use on {host}; choose another with --port") from None
+            raise OSError(f"--host {host}: cannot listen on {host}:{port} ({exc.strerror}); "
+                          f"use an address of this machine, e.g. 127.0.0.1 or 0.0.0.0") from None
+
+
 def serve_forever(app: StudyApp) -> None:
     """Serve until Ctrl-C or SIGTERM; every step is already stored, so stopping loses nothing."""
 
@@ -178,9 +251,11 @@ def serve_forever(app: StudyApp) -> None:
     signal.signal(signal.SIGTERM, _terminate)
     app.print_urls()
     try:
-        while True:
-            time.sleep(1.0)
+        while app.fatal is None:
+            time.sleep(0.5)
     except KeyboardInterrupt:
         print("stopping; every step so far is stored", file=sys.stderr)
     finally:
         app.close()
+    if app.fatal is not None:
+        raise app.fatal

@@ -9,10 +9,63 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
+import sqlite3
 import sys
-from pathlib import Path
+import traceback
 
 from domains.registry import DomainNotAvailable, available_domains, get_plugin
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with every refusal on one line (usage stays in ``--help``)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a port number 0-65535, got {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"expected a port number 0-65535, got {value}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {value}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds (a number >= 0), got {text!r}") from None
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"expected seconds (a finite number >= 0), got {text}")
+    return value
+
+
+def _pid_prefix(text: str) -> str:
+    from sessions.protocol import valid_pid
+
+    if not valid_pid(f"{text}-000"):
+        raise argparse.ArgumentTypeError(f"expected letters, digits, - _ . (a participant id prefix), got {text!r}")
+    return text
+
+
+def _study_name(text: str) -> str:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a study name, got an empty one")
+    return text
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -52,6 +105,7 @@ def _cmd_protocol_check(args: argparse.Namespace) -> int:
 
 def _cmd_protocol_plan(args: argparse.Namespace) -> int:
     from sessions.protocol import load_protocol
+
     from sessions.schedule import format_plan
 
     print(format_plan(load_protocol(args.file), args.participants))
@@ -73,12 +127,9 @@ def _cmd_serve(args: argparse.Namespace) -> int:
 
     path = args.protocol or str(shipped_protocol("gridnav"))
     _runnable_protocol(path)
-    try:
-        app = StudyApp(path, args.db, host=args.host, port=args.port, token=args.token,
-                       require_start=args.require_start, reconnect_grace_s=args.reconnect_grace)
-    except OSError as exc:
-        raise ValueError(str(exc)) from None
-    serve_forever(app)
+    app = StudyApp(path, args.db, host=args.host, port=args.port, token=args.token,
+                   require_start=args.require_start, reconnect_grace_s=args.reconnect_grace)
+    serve_forever(app)  # raises when the database vanished while serving
     return 0
 
 
@@ -86,7 +137,8 @@ def _cmd_simulate_study(args: argparse.Namespace) -> int:
     from sessions.simulate import simulate_study
 
     _runnable_protocol(args.protocol)
-    summary = simulate_study(args.protocol, args.participants, args.db, pace=args.pace)
+    summary = simulate_study(args.protocol, args.participants, args.db, pace=args.pace, pid_prefix=args.pid_prefix,
+                             study_name=args.study)
     eps = summary["episodes"]
     print(f"{args.db}: ran {summary['ran']} participants ({summary['resumed']} resumed, {summary['skipped']} already finished); "
           f"episodes finished {eps.get('finished', 0)}, aborted {eps.get('aborted', 0)}")
@@ -95,12 +147,10 @@ def _cmd_simulate_study(args: argparse.Namespace) -> int:
 
 @contextlib.contextmanager
 def _existing_store(path: str):
-    """Open a store that must already exist (replay, export never create an empty one)."""
+    """Open an ase-study database read-only (replay, export never create or change one)."""
     from sessions.store import Store
 
-    if not Path(path).is_file():
-        raise FileNotFoundError(f"no database at {path}")
-    store = Store(path)
+    store = Store(path, read_only=True)
     try:
         yield store
     finally:
@@ -125,8 +175,9 @@ def _cmd_replay(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from sessions.export import export_store
+    from sessions.export import check_export_target, export_store
 
+    check_export_target(args.out)  # before opening anything
     with _existing_store(args.db) as store:
         files = export_store(store, args.out)
     print(f"wrote {len(files)} files to {args.out}")
@@ -134,7 +185,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="ase-study", description="Assisted-perception user studies (ASE).")
+    parser = _Parser(prog="ase-study", description="Assisted-perception user studies (ASE).")
+    parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     from sessions.simulate import add_simulation_arguments
@@ -162,25 +214,30 @@ def build_parser() -> argparse.ArgumentParser:
     check.set_defaults(func=_cmd_protocol_check)
     plan = proto_sub.add_parser("plan", help="print every participant's schedule")
     plan.add_argument("file")
-    plan.add_argument("--participants", type=int, default=12)
+    plan.add_argument("--participants", type=_count, default=12)
     plan.set_defaults(func=_cmd_protocol_plan)
 
     serve = sub.add_parser("serve", help="serve a study to browsers (default: the shipped gridnav study)")
     serve.add_argument("protocol", nargs="?", help="protocol file (default protocols/gridnav.yaml)")
     serve.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
-    serve.add_argument("--port", type=int, default=8080, help="port (default 8080; 0 picks a free one)")
+    serve.add_argument("--port", type=_port, default=8080, help="port (default 8080; 0 picks a free one)")
     serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1; 0.0.0.0 for other machines)")
     serve.add_argument("--token", help="experimenter token (default: a random one, printed)")
     serve.add_argument("--require-start", action="store_true", help="participants wait until the experimenter starts them")
-    serve.add_argument("--reconnect-grace", type=float, default=60.0,
+    serve.add_argument("--reconnect-grace", type=_seconds, default=60.0,
                        help="seconds a closed tab may take to come back and continue the same step (default 60)")
     serve.set_defaults(func=_cmd_serve)
 
     sim_study = sub.add_parser("simulate-study", help="run a whole protocol with simulated participants (a dry run)")
     sim_study.add_argument("protocol")
-    sim_study.add_argument("--participants", type=int, default=12)
+    sim_study.add_argument("--participants", type=_count, default=12)
     sim_study.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
-    sim_study.add_argument("--pace", type=float, default=0.0, help="seconds per simulated step, to watch a dry run live")
+    sim_study.add_argument("--pace", type=_seconds, default=0.0, help="seconds per simulated step, to watch a dry run live")
+    sim_study.add_argument("--pid-prefix", type=_pid_prefix, default="sim",
+                           help="simulated participants are PREFIX-000, PREFIX-001, ... (default sim); "
+                                "runs with different prefixes can share a database")
+    sim_study.add_argument("--study", type=_study_name, default=None,
+                           help="run as a study of this name instead of the protocol's (a dry run beside a live study)")
     sim_study.set_defaults(func=_cmd_simulate_study)
 
     rep = sub.add_parser("replay", help="re-run stored episodes with their logged actions; non-zero exit on any mismatch")
@@ -197,16 +254,39 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Every refusal is one line per problem, ``ase-study CMD: error: ...``, exit code 2
+    (``--debug`` shows the traceback too)."""
+    from sessions.protocol import ProtocolError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (DomainNotAvailable, ValueError, FileNotFoundError) as exc:
-        print(f"ase-study {args.command}: error: {exc}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print(f"ase-study {args.command}: interrupted", file=sys.stderr)
         return 130
+    except (DomainNotAvailable, ValueError, OSError, sqlite3.Error, RecursionError, MemoryError) as exc:
+        if args.debug:
+            traceback.print_exc()
+        lines = exc.errors if isinstance(exc, ProtocolError) else [_one_line(exc)]
+        for line in lines:
+            print(f"ase-study {args.command}: error: {line}", file=sys.stderr)
+        return 2
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, sqlite3.Error):
+        from sessions.store import Store
+
+        return f"database: {Store._describe(exc)}"
+    if isinstance(exc, OSError) and exc.strerror and exc.filename:
+        return f"{exc.filename}: {exc.strerror}"
+    if isinstance(exc, RecursionError):
+        return "input nested too deeply"
+    if isinstance(exc, MemoryError):
+        return "out of memory"
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text
 
 
 if __name__ == "__main__":

@@ -205,8 +205,9 @@ def pid_body(error: str = "") -> str:
             f'onclick="{esc(send)}">Start</button></div></div>')
 
 
-def experimenter_body(statuses, training, params, *, download: bool, message: str = "") -> str:
-    """The experimenter's page: live participant list with commands, retraining, parameters."""
+def experimenter_body(statuses, training, params, *, download: bool, message: str = "", alert: str = "") -> str:
+    """The experimenter's page: live participant list with commands, retraining, parameters;
+    ``alert``: something that stopped the study (shown first, in red)."""
     rows = []
     for s in statuses:
         pid = s.pid
@@ -253,7 +254,8 @@ def experimenter_body(statuses, training, params, *, download: bool, message: st
     dl = (f'<button class="ase-btn small" id="ase-download" type="button" onclick="{esc(dl_call)}">Download the data</button>'
           if download else '<span id="ase-download" style="color:#777">Download: not available yet (no store attached).</span>')
     msg = f'<p class="ase-err">{esc(message)}</p>' if message else ""
-    return (f'<div class="ase-card ase-wide"><h2>Participants</h2>{table}{msg}</div>'
+    top = f'<div class="ase-card ase-wide"><p class="ase-err" id="ase-alert">{esc(alert)}</p></div>' if alert else ""
+    return (f'{top}<div class="ase-card ase-wide"><h2>Participants</h2>{table}{msg}</div>'
             f'<div class="ase-card ase-wide"><h2>User model</h2>{train}<h3>Parameter history</h3>{hist}</div>'
             f'<div class="ase-card ase-wide"><h2>Data</h2>{dl}</div>')
 

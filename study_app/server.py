@@ -19,7 +19,6 @@ from __future__ import annotations
 import contextlib
 import hmac
 import io
-import re
 import secrets
 import threading
 import time
@@ -29,13 +28,13 @@ from urllib.parse import parse_qs, quote
 
 import viser
 
+from sessions.protocol import valid_pid
 from study_app import pages
 from study_app.keys import BrowserEvent
 from study_app.participant import BrowserParticipant
 from study_app.status import StatusRegistry
 from study_app.view import ClientView
 
-PID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}$")
 
 ParticipantCallback = Callable[[BrowserParticipant, bool], None]
 
@@ -54,8 +53,11 @@ class StudyServer:
     def __init__(self, host: str = "127.0.0.1", port: int = 0, *, title: str = "ASE study",
                  token: str | None = None, registry: StatusRegistry | None = None,
                  on_participant: ParticipantCallback | None = None,
-                 participant_options: dict | None = None, refresh_s: float = 0.5):
+                 participant_options: dict | None = None, refresh_s: float = 0.5,
+                 pid_allowed: Callable[[str], bool] | None = None):
+        """``pid_allowed``: the ids this study accepts (default: any well-formed id)."""
         self.title = title
+        self.pid_allowed = pid_allowed
         self.token = token or secrets.token_urlsafe(18)
         self.registry = registry or StatusRegistry()
         self.participant_options = dict(participant_options or {})
@@ -188,21 +190,30 @@ class StudyServer:
                 view.role = "invalid"
                 view.set_page(pages.message_body("Not found", "This link is not valid."), page_id="invalid")
             return
-        if pid is not None and PID_RE.match(pid):
+        problem = self._pid_problem(pid) if pid is not None else ""
+        if pid is not None and not problem:
             self._attach(view, pid)
         else:
             view.role = "pending"
-            view.set_page(pages.pid_body("That is not a valid participant ID." if pid else ""), page_id="pid")
+            view.set_page(pages.pid_body(problem), page_id="pid")
+
+    def _pid_problem(self, pid: str) -> str:
+        """Why ``pid`` cannot be used ("" when it can)."""
+        if not valid_pid(pid):  # the whole string: "P01\n" is not "P01"
+            return "That is not a valid participant ID (letters, digits, - _ . only)."
+        if self.pid_allowed is not None and not self.pid_allowed(pid):
+            return "That participant ID is not on this study's list. Please check it, or ask the experimenter."
+        return ""
 
     def _ui(self, view: ClientView, ev: BrowserEvent) -> None:
         d = ev.data
         if view.role == "pending" and d.get("r") == "pid":
             pid = str(d.get("v", "")).strip()
-            if PID_RE.match(pid):
+            problem = self._pid_problem(pid)
+            if not problem:
                 self._attach(view, pid, url=f"?pid={quote(pid)}")
             else:
-                view.set_page(pages.pid_body("Please type a valid participant ID (letters, digits, - _ .)."),
-                              page_id="pid")
+                view.set_page(pages.pid_body(problem), page_id="pid")
         elif view.role == "experimenter" and d.get("r") == "exp":
             action = d.get("a")
             if action == "download":
@@ -259,7 +270,7 @@ class StudyServer:
     def _render_experimenter(self, view: ClientView) -> None:
         body = pages.experimenter_body(self.registry.snapshot(), self.registry.training,
                                        self.registry.param_history, download=self.registry.download is not None,
-                                       message=self._exp_message.get(view.client_id, ""))
+                                       message=self._exp_message.get(view.client_id, ""), alert=self.registry.alert)
         if body != getattr(view, "last_body", None):  # re-render only on change: clicks are not lost
             view.last_body = body
             view.set_page(body, page_id="experimenter")

@@ -56,6 +56,7 @@ class StatusRegistry:
         self._lock = threading.Condition()
         self._status: dict[str, ParticipantStatus] = {}
         self._training = Training()
+        self._alert = ""
         self._params: list[ParamVersion] = []
         self._version = 0
         self._listeners: list[Callable[[str, str], None]] = []
@@ -108,6 +109,17 @@ class StatusRegistry:
             f = None if fraction is None else min(1.0, max(0.0, float(fraction)))
             self._training = Training(f, label)
             self._bump()
+
+    def set_alert(self, text: str) -> None:
+        """Something that stopped the study, for the experimenter's page."""
+        with self._lock:
+            self._alert = str(text)
+            self._bump()
+
+    @property
+    def alert(self) -> str:
+        with self._lock:
+            return self._alert
 
     @property
     def training(self) -> Training:
