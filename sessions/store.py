@@ -500,7 +500,7 @@ class Store:
         Raises `ParticipantIdInUse` for an id whose session already finished, or one that
         belongs to the other kind (a real id used by a dry run, or the reverse).
         """
-        with self._lock, self._transaction():
+        with self._lock, self._transaction(immediate=True):  # the index is read and taken under one write lock
             row = self.participant(study_id, pid)
             if row is None:
                 self._db.execute("INSERT INTO participants (study_id, pid, idx, created, simulated) VALUES (?, ?, ?, ?, ?)",
