@@ -6,15 +6,47 @@ so an experimenter can fix a protocol without reading code.
 
 from __future__ import annotations
 
+import re
+import stat
+import types
+import typing
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 from domains.registry import KNOWN_DOMAINS, DomainNotAvailable, get_plugin
 
 STANDARD_CONDITIONS = ("unassisted", "random", "naive_ase", "ase")
+
+# Bounds on what a protocol file may hold: a typo or a hostile file is refused with one
+# line instead of a hang, a RecursionError or a run that never ends.
+MAX_FILE_BYTES = 256 << 10  # a protocol is a few KB, instructions included
+MAX_DEPTH = 64  # lists and mappings inside each other, aliases expanded
+MAX_VALUES = 100_000  # YAML values (nodes) after aliases are expanded
+MAX_SEED = 2**63 - 1  # the store keeps seeds as SQLite (64-bit signed) integers
+MAX_BLOCK_EPISODES = 10_000
+MAX_EPISODES = 100_000  # per participant, all blocks together
+MAX_ITEMS = 100  # questionnaire items
+
+PID_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.\-]{0,63}")  # use with fullmatch
+PID_EXPECTED = "1-64 letters, digits, '_', '.' or '-', starting with a letter or digit"
+
+
+def valid_pid(pid: object) -> bool:
+    """Whether ``pid`` is a participant id: the whole string matches `PID_PATTERN`."""
+    return isinstance(pid, str) and PID_PATTERN.fullmatch(pid) is not None
+
+
+def _check_pid(pid: str) -> str:
+    if not valid_pid(pid):
+        raise ValueError(f"not a valid participant id; expected {PID_EXPECTED}")
+    return pid
+
+
+StrictBool = Annotated[bool, Field(strict=True)]  # true/false, not 1, 0 or "yes"
 
 
 class ProtocolError(ValueError):
@@ -34,8 +66,8 @@ class Questionnaire(_Strict):
     (after the whole block when its conditions are interleaved)."""
 
     title: str = "About the episodes you just played"
-    items: list[str] = Field(min_length=1)
-    scale: int = Field(default=7, ge=2, le=11)
+    items: list[str] = Field(min_length=1, max_length=MAX_ITEMS)
+    scale: int = Field(default=7, ge=2, le=11, strict=True)
     low_label: str = "Strongly disagree"
     high_label: str = "Strongly agree"
 
@@ -52,18 +84,18 @@ class Retrain(_Strict):
 
     data_blocks: list[str] = Field(min_length=1)
     pool: Literal["participant", "study"] = "participant"
-    before_block: bool = True
-    after_each_episode: bool = False
-    include_block: bool = False  # also train on this block's own finished episodes
-    wait: bool = True
+    before_block: StrictBool = True
+    after_each_episode: StrictBool = False
+    include_block: StrictBool = False  # also train on this block's own finished episodes
+    wait: StrictBool = True
 
 
 class Block(_Strict):
     name: str = Field(min_length=1)
     conditions: list[str] = Field(min_length=1)
-    episodes: PositiveInt = Field(description="episodes in the block, all conditions together")
+    episodes: int = Field(gt=0, le=MAX_BLOCK_EPISODES, strict=True, description="episodes in the block, all conditions together")
     ordering: Literal["fixed", "counterbalanced", "interleaved"] = "fixed"
-    practice: bool = False
+    practice: StrictBool = False
     questionnaire: Questionnaire | None = None
     retrain: Retrain | None = None
     options: dict = Field(default_factory=dict, description="domain options for this block only")
@@ -96,13 +128,16 @@ class Protocol(_Strict):
     description: str = ""
     instructions: str = Field(min_length=1)
     closing: str = "Thank you for taking part. You may close this window now."
-    seed: int = 0
+    seed: int = Field(default=0, ge=0, le=MAX_SEED, strict=True)
     resume: Literal["replay", "replace"] = Field(
         default="replay", description="an episode cut short is re-run with its seed (replay) or a fresh one (replace)"
     )
     options: dict = Field(default_factory=dict, description="domain options for every block")
     simulated_user: SimulatedUserSpec = Field(default_factory=SimulatedUserSpec)
     blocks: list[Block] = Field(min_length=1)
+    participants: list[Annotated[str, AfterValidator(_check_pid)]] | None = Field(
+        default=None, min_length=1, description="the participant ids allowed to take part (default: any valid id)",
+    )
 
     @field_validator("domain")
     @classmethod
@@ -121,6 +156,14 @@ class Protocol(_Strict):
         learns = plugin is None or plugin.user_model is not None
         names: list[str] = []
         problems = []
+        total = sum(b.episodes for b in self.blocks)
+        if total > MAX_EPISODES:
+            problems.append(f"blocks: {total} episodes per participant in all; expected at most {MAX_EPISODES}")
+        seen: dict[str, int] = {}
+        for i, pid in enumerate(self.participants or ()):
+            if pid in seen:
+                problems.append(f"participants[{i}]: participant id {pid!r} is listed twice (first at participants[{seen[pid]}]); expected unique ids")
+            seen.setdefault(pid, i)
         if plugin is not None:
             problems += _option_problems(plugin.Options, self.options, "options")
             problems += _simulated_user_problems(plugin, self.simulated_user)
@@ -146,23 +189,86 @@ class Protocol(_Strict):
     def block(self, name: str) -> Block:
         return next(b for b in self.blocks if b.name == name)
 
+    def allows(self, pid: str) -> bool:
+        """Whether ``pid`` may take part: a valid id, and listed in ``participants`` where
+        the protocol gives that list."""
+        return valid_pid(pid) and (self.participants is None or pid in self.participants)
+
 
 _PROBLEMS = "protocol problems:\n"  # marks a cross-check error made of one line per problem
 
 
 def _option_problems(model, values: dict, where: str, only: set | None = None) -> list[str]:
-    """One line per bad option, named by its key path (``options.fit.lr``)."""
+    """One line per bad option, named by its key path (``options.fit.lr``).
+
+    Numbers are strict: a boolean, a numeric string or (for an integer) a float where the
+    options model expects a number is refused, though pydantic's lax mode would take it."""
+    strict = [(loc, msg) for loc, msg in _number_problems(model, values, ()) if only is None or loc[0] in only]
+    out = [f"{where}.{_loc(loc)}: {msg}" for loc, msg in strict]
+    flagged = {loc for loc, _ in strict}
     try:
         model.model_validate(values)
     except ValidationError as exc:
-        out = []
         for err in exc.errors():
             if only is not None and err["loc"] and err["loc"][0] not in only:
                 continue  # a protocol-level option, reported there
+            if tuple(err["loc"]) in flagged:
+                continue  # already said, more precisely
             msg = "unknown option" if err["type"] == "extra_forbidden" else err["msg"]
             out.append(f"{where}.{_loc(err['loc'])}: {msg}{_got(err)}")
-        return out
-    return []
+    return out
+
+
+def _members(annotation) -> tuple:
+    """The types a field annotation allows (``int | None`` -> (int, NoneType))."""
+    if typing.get_origin(annotation) is Annotated:
+        return _members(typing.get_args(annotation)[0])
+    if typing.get_origin(annotation) in (Union, types.UnionType):
+        return tuple(m for a in typing.get_args(annotation) for m in _members(a))
+    return (annotation,)
+
+
+def _number_problems(model, values, loc: tuple) -> list[tuple[tuple, str]]:
+    """(key path, message) for each number-typed option of ``model`` given a bool, a
+    string or, for an integer, a float; nested option models are walked too."""
+    if not isinstance(values, dict) or not (isinstance(model, type) and issubclass(model, BaseModel)):
+        return []
+    out = []
+    for name, field in model.model_fields.items():
+        key = field.alias or name
+        if key in values:
+            out += _value_problems(field.annotation, values[key], (*loc, key))
+    return out
+
+
+def _value_problems(annotation, value, loc: tuple) -> list[tuple[tuple, str]]:
+    members = _members(annotation)
+    if any(m is Any or m is object for m in members):
+        return []
+    numbers = {m for m in members if m in (int, float)}
+    if numbers and not any(isinstance(value, m) and not (m in (int, float) and isinstance(value, bool))
+                           for m in members if isinstance(m, type)):
+        kind = "an integer" if numbers == {int} else "a number"
+        if isinstance(value, bool):
+            return [(loc, f"expected {kind}, not a boolean (got {value!r})")]
+        if isinstance(value, str):
+            return [(loc, f"expected {kind}, not a string (got {_short(value)})")]
+        if isinstance(value, float) and numbers == {int}:
+            return [(loc, f"expected an integer, not a decimal number (got {value!r})")]
+        return []
+    out = []
+    for m in members:
+        origin, args = typing.get_origin(m), typing.get_args(m)
+        if isinstance(m, type) and issubclass(m, BaseModel) and isinstance(value, dict):
+            out += _number_problems(m, value, loc)
+        elif origin in (list, tuple, set, frozenset) and args and isinstance(value, list):
+            for i, item in enumerate(value):
+                arg = args[min(i, len(args) - 1)] if origin is tuple and args[-1] is not Ellipsis else args[0]
+                out += _value_problems(arg, item, (*loc, i))
+        elif origin is dict and len(args) == 2 and isinstance(value, dict):
+            for k, item in value.items():
+                out += _value_problems(args[1], item, (*loc, k))
+    return out
 
 
 def _simulated_user_problems(plugin, spec: SimulatedUserSpec) -> list[str]:
@@ -175,10 +281,18 @@ def _simulated_user_problems(plugin, spec: SimulatedUserSpec) -> list[str]:
     return _option_problems(users[name].Options, spec.options, "simulated_user.options")
 
 
+def _short(value, limit: int = 80) -> str:
+    """``repr(value)`` on one line, cut to about ``limit`` characters."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return text[: limit - 4] + "...'" if isinstance(value, str) else text[: limit - 3] + "..."
+
+
 def _got(err: dict) -> str:
     """`` (got X)`` for a bad scalar value; nothing for a missing key or a whole mapping or list."""
     got = err.get("input")
-    return "" if err["type"] == "missing" or isinstance(got, (dict, list)) else f" (got {got!r})"
+    return "" if err["type"] == "missing" or isinstance(got, (dict, list)) else f" (got {_short(got)})"
 
 
 def _loc(loc: tuple) -> str:
@@ -188,16 +302,179 @@ def _loc(loc: tuple) -> str:
     return out or "(top level)"
 
 
-def protocol_data(text: str, path: str | Path = "<protocol>") -> dict:
-    """The parsed YAML of a protocol (a mapping), before validation."""
+# -- reading the YAML --------------------------------------------------------------------
+class _Refused(Exception):
+    """A bound of `_ProtocolLoader` was passed; ``mark`` (a yaml Mark or None) says where."""
+
+    def __init__(self, message: str, mark=None):
+        super().__init__(message)
+        self.message, self.mark = message, mark
+
+
+_MERGE = "tag:yaml.org,2002:merge"
+_TOO_MANY = f"the YAML expands to more than {MAX_VALUES} values (aliases); write it out or use fewer aliases"
+_TOO_LARGE = f"the YAML holds more than {MAX_VALUES} values; a protocol is expected to be far smaller"
+_TOO_DEEP = f"nesting deeper than {MAX_DEPTH} levels"
+
+
+class _ProtocolLoader(yaml.SafeLoader):
+    """`yaml.SafeLoader` that refuses duplicate keys, nesting deeper than `MAX_DEPTH` and
+    more than `MAX_VALUES` values once aliases are expanded (a "billion laughs" file);
+    merge keys (``<<: *defaults``) and ordinary anchors and aliases work as usual."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+        self._nodes = 0
+
+    # composing: bounded while the file is read, before any recursion gets deep
+    def compose_node(self, parent, index):
+        self._nodes += 1
+        if self._nodes > MAX_VALUES:
+            raise _Refused(_TOO_LARGE, self.peek_event().start_mark)
+        return super().compose_node(parent, index)
+
+    def compose_sequence_node(self, anchor):
+        return self._nested(super().compose_sequence_node, anchor)
+
+    def compose_mapping_node(self, anchor):
+        return self._nested(super().compose_mapping_node, anchor)
+
+    def _nested(self, compose, anchor):
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise _Refused(_TOO_DEEP, self.peek_event().start_mark)
+            return compose(anchor)
+        finally:
+            self._depth -= 1
+
+    def get_single_node(self):
+        node = super().get_single_node()
+        if node is not None:
+            self._check_tree(node)
+        return node
+
+    def _check_tree(self, root) -> None:
+        """Walk the node graph once (iteratively, each node once): duplicate keys, and the
+        size and depth of the data once aliases are expanded."""
+        size: dict[int, int] = {}
+        depth: dict[int, int] = {}
+        open_: set[int] = set()  # the nodes on the current path (an alias to one: a cycle)
+        stack = [(root, (), False)]
+        while stack:
+            node, loc, done = stack.pop()
+            kids = _children(node)
+            if done:
+                open_.discard(id(node))
+                size[id(node)] = n = 1 + sum(size[id(k)] for k, _ in kids)
+                depth[id(node)] = d = (not isinstance(node, ScalarNode)) + max((depth[id(k)] for k, _ in kids), default=0)
+                if n > MAX_VALUES:
+                    raise _Refused(_TOO_MANY)
+                if d > MAX_DEPTH:
+                    raise _Refused(f"{_TOO_DEEP} (aliases expanded)")
+                continue
+            if id(node) in size:
+                continue
+            if id(node) in open_:
+                raise _Refused(f"{_loc(loc)}: an alias refers to a list or mapping that holds it; expected a finite value", node.start_mark)
+            if isinstance(node, MappingNode):
+                self._check_duplicates(node, loc)
+            open_.add(id(node))
+            stack.append((node, loc, True))
+            stack += [(k, (*loc, *part), False) for k, part in kids if id(k) not in size]
+
+    def _check_duplicates(self, node: MappingNode, loc: tuple) -> None:
+        first: dict = {}
+        for key, _ in node.value:
+            if not isinstance(key, ScalarNode) or key.tag == _MERGE:
+                continue  # a merge key may repeat; a non-scalar key is refused by the constructor
+            value = self.construct_object(key)
+            try:
+                ident = (type(value), value)
+                seen = first.get(ident)
+            except TypeError:
+                continue
+            if seen is not None:
+                raise _Refused(f"{_loc((*loc, key.value))}: duplicate key {key.value!r} (first at line {seen.line + 1}, "
+                               f"column {seen.column + 1}); expected each key once", key.start_mark)
+            first[ident] = key.start_mark
+
+    # constructing: a value the resolver took for a timestamp or number but is not one
+    # (``2020-02-30``, ``!!float abc``) raises ValueError in PyYAML; name where it is
+    def construct_object(self, node, deep=False):
+        try:
+            return super().construct_object(node, deep)
+        except (ValueError, TypeError, OverflowError) as exc:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read {_short(getattr(node, 'value', ''))} as {node.tag.rsplit(':', 1)[-1]}: {exc}",
+                node.start_mark) from None
+
+
+def _children(node) -> list[tuple[object, tuple]]:
+    """(child node, key path below ``node``) for a sequence's items and a mapping's keys and values."""
+    if isinstance(node, SequenceNode):
+        return [(child, (i,)) for i, child in enumerate(node.value)]
+    if isinstance(node, MappingNode):
+        out = []
+        for key, value in node.value:
+            out.append((key, ()))
+            part = () if key.tag == _MERGE else ((key.value,) if isinstance(key, ScalarNode) else ("?",))
+            out.append((value, part))
+        return out
+    return []
+
+
+def _where(path, mark) -> str:
+    return f"{path}:{mark.line + 1}:{mark.column + 1}" if mark is not None else str(path)
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _decode(data: bytes, path) -> str:
     try:
-        data = yaml.safe_load(text)
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ProtocolError(path, [f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}); "
+                                   "expected a YAML file saved as UTF-8"]) from None
+
+
+def protocol_data(text: str | bytes, path: str | Path = "<protocol>") -> dict:
+    """The parsed YAML of a protocol (a mapping), before validation.
+
+    The one place protocol YAML is parsed: every refusal is a `ProtocolError` with one
+    line naming the file (and line:column where known)."""
+    if isinstance(text, (bytes, bytearray)):
+        text = _decode(bytes(text), path)
+    if len(text) > MAX_FILE_BYTES:
+        raise ProtocolError(path, [f"{path}: {len(text)} characters; a protocol is expected to be at most {MAX_FILE_BYTES}"])
+    loader = None
+    try:
+        loader = _ProtocolLoader(text)
+        data = loader.get_single_data()
+    except _Refused as exc:
+        raise ProtocolError(path, [f"{_where(path, exc.mark)}: {exc.message}"]) from None
+    except yaml.reader.ReaderError as exc:  # not a MarkedYAMLError: a character YAML does not allow
+        before = text[: exc.position]
+        line, col = before.count("\n") + 1, exc.position - (before.rfind("\n") + 1) + 1
+        char = f"#x{exc.character:04x}" if isinstance(exc.character, int) else repr(exc.character)
+        raise ProtocolError(path, [f"{path}:{line}:{col}: malformed YAML: character {char} is not allowed "
+                                   "(control characters and NUL bytes cannot appear in YAML); expected text"]) from None
     except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        raise ProtocolError(path, [f"{where}: malformed YAML: {exc.problem or exc}"]) from None
+        problem = " ".join(p for p in (exc.context, exc.problem) if p) or str(exc)
+        raise ProtocolError(path, [f"{_where(path, exc.problem_mark)}: malformed YAML: {_one_line(problem)}"]) from None
     except yaml.YAMLError as exc:
-        raise ProtocolError(path, [f"{path}: malformed YAML: {exc}"]) from None
+        raise ProtocolError(path, [f"{path}: malformed YAML: {_one_line(exc)}"]) from None
+    except RecursionError:  # the bounds above should come first; never a traceback
+        raise ProtocolError(path, [f"{path}: {_TOO_DEEP}"]) from None
+    finally:
+        if loader is not None:
+            loader.dispose()
+    if data is None:
+        raise ProtocolError(path, [f"{path}: (top level): the file is empty; expected a mapping of protocol keys "
+                                   "(name, domain, instructions, blocks)"])
     if not isinstance(data, dict):
         raise ProtocolError(path, [f"{path}: (top level): expected a mapping of protocol keys, got {type(data).__name__}"])
     return data
@@ -205,8 +482,12 @@ def protocol_data(text: str, path: str | Path = "<protocol>") -> dict:
 
 def validate_protocol(data: dict, path: str | Path = "<protocol>") -> Protocol:
     """The protocol of parsed YAML data, or a `ProtocolError` with one line per problem."""
+    if not isinstance(data, dict):
+        raise ProtocolError(path, [f"{path}: (top level): expected a mapping of protocol keys, got {type(data).__name__}"])
     try:
         return Protocol.model_validate(data)
+    except RecursionError:
+        raise ProtocolError(path, [f"{path}: {_TOO_DEEP}"]) from None
     except ValidationError as exc:
         lines = []
         for err in exc.errors():
@@ -215,19 +496,41 @@ def validate_protocol(data: dict, path: str | Path = "<protocol>") -> Protocol:
             if err["type"] == "value_error" and msg.startswith(_PROBLEMS):
                 lines += [f"{path}: {part}" for part in msg.removeprefix(_PROBLEMS).splitlines()]
             else:
-                lines.append(f"{path}: {loc}: {msg}{_got(err)}")
+                lines.append(f"{path}: {loc}: {_one_line(msg)}{_got(err)}")
         raise ProtocolError(path, lines) from None
 
 
-def parse_protocol(text: str, path: str | Path = "<protocol>") -> Protocol:
+def parse_protocol(text: str | bytes, path: str | Path = "<protocol>") -> Protocol:
     return validate_protocol(protocol_data(text, path), path)
+
+
+def read_protocol_text(path: str | Path) -> str:
+    """The text of a protocol file, or a `ProtocolError` saying in one line why it cannot be
+    read (missing, a directory, no permission, too large, not UTF-8)."""
+    p = Path(path)
+    try:
+        st = p.stat()
+    except FileNotFoundError:
+        raise ProtocolError(p, [f"{p}: no such protocol file"]) from None
+    except OSError as exc:
+        raise ProtocolError(p, [f"{p}: cannot read protocol file ({exc.strerror or exc})"]) from None
+    if stat.S_ISDIR(st.st_mode):
+        raise ProtocolError(p, [f"{p}: cannot read protocol file (Is a directory); expected a YAML file"])
+    if not stat.S_ISREG(st.st_mode):
+        raise ProtocolError(p, [f"{p}: cannot read protocol file (not a regular file); expected a YAML file"])
+    try:
+        with open(p, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ProtocolError(p, [f"{p}: cannot read protocol file ({exc.strerror or exc})"]) from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ProtocolError(p, [f"{p}: larger than {MAX_FILE_BYTES} bytes; a protocol is expected to be a few KB"])
+    return _decode(data, p)
 
 
 def load_protocol(path: str | Path) -> Protocol:
     p = Path(path)
-    if not p.is_file():
-        raise ProtocolError(p, [f"{p}: no such protocol file"])
-    return parse_protocol(p.read_text(encoding="utf-8"), p)
+    return parse_protocol(read_protocol_text(p), p)
 
 
 def shipped_protocol(name: str) -> Path:
