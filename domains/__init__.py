@@ -12,6 +12,7 @@ _GYM_IDS = {
     "ase/GridNav-v0": "domains.gridnav.env:GridNavEnv",
     "ase/MNISTBandwidth-v0": "domains.mnist.env:MNISTBandwidthEnv",
     "ase/TiltLander-v0": "domains.lander.env:TiltLanderEnv",
+    "ase/IndoorNav-v0": "domains.indoor.env:IndoorNavEnv",
 }
 
 for _env_id, _entry in _GYM_IDS.items():

@@ -16,7 +16,7 @@ KNOWN_DOMAINS: dict[str, str | None] = {
     "mnist": "domains.mnist.plugin",
     "lander": "domains.lander.plugin",
     "carracing": None,
-    "indoor": None,
+    "indoor": "domains.indoor.plugin",
 }
 
 
