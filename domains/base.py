@@ -100,6 +100,10 @@ class Screen:
     def observe_action(self, action: Any) -> None:
         """The participant acted (screens with history, e.g. practice shading, use this)."""
 
+    def speech(self, shown: Any) -> str | None:
+        """Words the browser says aloud with this frame (speech synthesis); None: silence."""
+        return None
+
 
 @dataclass(frozen=True)
 class ModelVersion:

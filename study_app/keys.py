@@ -117,7 +117,11 @@ if(!A){
     for(var k in A.held){A.send({k:k,d:0,f:A.f});}
     A.held={};A.send({e:why});
   };
-  A.frame=function(img,fid,ack,status){
+  A.frame=function(img,fid,ack,status,speech){
+    if(speech&&fid>(A.said||0)){  /* a frame's caption to say aloud, once per frame */
+      A.said=fid;A.spoken=A.spoken||[];A.spoken.push(speech);if(A.spoken.length>100)A.spoken.shift();
+      try{var S=window.speechSynthesis;if(S){S.cancel();S.speak(new SpeechSynthesisUtterance(speech));}}catch(err){}
+    }
     A.f=fid;A.nf++;var now=performance.now();A.ft.push(now);if(A.ft.length>600)A.ft.shift();
     A.fl.push([fid,performance.timeOrigin+now]);if(A.fl.length>2000)A.fl.shift();
     var s=document.getElementById('ase-screen');if(s&&s.src!==img.src)s.src=img.src;
@@ -181,9 +185,11 @@ def boot_html(nonce: str, keys: list[str] | tuple[str, ...] = (), ack: int = 0, 
     return f'<img src="{GIF_1PX}" alt="" style="display:none" onload="{html.escape(js, quote=True)}">'
 
 
-def frame_html(data_url: str, frame_id: int, ack: int, status: str | None) -> str:
-    """Hidden ``<img>`` carrying one frame; its onload swaps it onto ``#ase-screen`` (no flicker)."""
-    call = f"window.__ase&&__ase.frame(this,{int(frame_id)},{int(ack)},{json.dumps(status)})"
+def frame_html(data_url: str, frame_id: int, ack: int, status: str | None, speech: str | None = None) -> str:
+    """Hidden ``<img>`` carrying one frame; its onload swaps it onto ``#ase-screen`` (no flicker)
+    and, with ``speech``, says it with the browser's speech synthesis (once per frame id;
+    ``window.__ase.spoken`` keeps what was said)."""
+    call = f"window.__ase&&__ase.frame(this,{int(frame_id)},{int(ack)},{json.dumps(status)},{json.dumps(speech)})"
     return f'<img src="{data_url}" alt="" style="display:none" onload="{html.escape(call, quote=True)}">'
 
 

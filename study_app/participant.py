@@ -126,6 +126,7 @@ class BrowserParticipant:
         self._fid = 0  # frame ids grow over the whole session
         self._fid_step: dict[int, int] = {}
         self._frame_url = GIF_1PX
+        self._frame_speech: str | None = None
         self._status_text = ""
         self._banner: str | None = None
         self._gate_since: float | None = None
@@ -233,7 +234,7 @@ class BrowserParticipant:
         url, nbytes, enc_ms = encode_frame(self._draw(shown), self._format())
         with self._cv:
             self._require_view("act")
-            fid = self._show_frame(url, t)
+            fid = self._show_frame(url, t, self._speech(shown))
             timing = StepTiming(t=t, frame=fid, frame_sent=time.time(), encode_ms=enc_ms, frame_bytes=nbytes)
             t0 = time.monotonic()
             if self.realtime:
@@ -381,7 +382,10 @@ class BrowserParticipant:
             view.set_header(done, total, label, title=self.title)
             self._render_page()
             if self._page and self._page[0] == "task":
-                view.push_frame(self._frame_url, self._fid, self._status_text)
+                if self._frame_speech:  # a tab that comes back hears the current report once
+                    view.push_frame(self._frame_url, self._fid, self._status_text, speech=self._frame_speech)
+                else:
+                    view.push_frame(self._frame_url, self._fid, self._status_text)
             self._status(connection="connected")
             self._cv.notify_all()
 
@@ -468,17 +472,26 @@ class BrowserParticipant:
             return f"step {t + 1} of {self.max_steps}"
         return f"step {t + 1}"
 
-    def _show_frame(self, url: str, t: int) -> int:
+    def _speech(self, shown: Any) -> str | None:
+        """The screen's words to say aloud with this frame (`domains.base.Screen.speech`), if any."""
+        speech = getattr(self._screen, "speech", None)
+        return speech(shown) if callable(speech) else None
+
+    def _show_frame(self, url: str, t: int, speech: str | None = None) -> int:
         self._fid += 1
         fid = self._fid
         self._fid_step[fid] = t
         self._frame_url = url
+        self._frame_speech = speech
         step = self._step_text(t)
         self._status_text = f"{self.label}  ·  {step[0].upper()}{step[1:]}" if self.label else step[0].upper() + step[1:]
         if self._page is None or self._page[0] != "task":
             self._show_task_page()
         if self._view is not None:
-            self._view.push_frame(url, fid, self._status_text)
+            if speech:  # said once per frame (the browser skips a frame id it has said)
+                self._view.push_frame(url, fid, self._status_text, speech=speech)
+            else:
+                self._view.push_frame(url, fid, self._status_text)
         return fid
 
     def _show_task_page(self) -> None:

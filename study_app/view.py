@@ -51,10 +51,10 @@ class ClientView:
                                                 page_id=page_id, dwell_ms=dwell_ms)
                 self.client.flush()
 
-    def push_frame(self, data_url: str, frame_id: int, status: str | None) -> None:
+    def push_frame(self, data_url: str, frame_id: int, status: str | None, speech: str | None = None) -> None:
         with self._lock:
             if self.connected:
-                self._frame.content = frame_html(data_url, frame_id, self.ack, status)
+                self._frame.content = frame_html(data_url, frame_id, self.ack, status, speech)
                 self.client.flush()
 
     def send_file(self, filename: str, content: bytes) -> None:

@@ -34,6 +34,7 @@ CASES = {
     "gridnav": lambda tmp_path: {"fit": {"iterations": 20}},
     "lander": lambda tmp_path: {"fit": {"iterations": 20}, "max_steps": 40},
     "mnist": _mnist_options,
+    "indoor": lambda tmp_path: {"max_steps": 30, "user_model": "fit"},
 }
 DOMAINS = available_domains()
 
