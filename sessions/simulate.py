@@ -18,7 +18,7 @@ from tqdm import tqdm
 from domains.base import DomainPlugin
 from domains.registry import get_plugin
 from sessions.analysis import StudyAnalysis, finite_or_none
-from sessions.protocol import Protocol, load_protocol, protocol_data, shipped_protocol, validate_protocol
+from sessions.protocol import Protocol, parse_protocol, protocol_data, read_protocol_text, shipped_protocol, validate_protocol
 from sessions.runner import SessionRunner, Study
 from sessions.store import Store
 
@@ -119,13 +119,14 @@ def simulate_study(protocol_path: str | Path, participants: int, db: str | Path,
     simulated step slow it down to watch it live. ``study_name`` runs it as a study of
     that name instead of the protocol's (a dry run beside a live study on one database)."""
     path = Path(protocol_path)
-    protocol = load_protocol(path)
+    text = read_protocol_text(path)
+    protocol = parse_protocol(text, path)
     if study_name is not None:
         protocol = protocol.model_copy(update={"name": study_name})
     store = Store(db)
     try:
         refuse_real_study(store, protocol.name)
-        study = Study(protocol, store, path.read_text(encoding="utf-8"))
+        study = Study(protocol, store, text)
         try:
             return run_participants(study, participants, pace=pace, progress=progress, prefix=pid_prefix)
         finally:
@@ -151,9 +152,7 @@ def simulation_protocol(plugin: DomainPlugin, args: argparse.Namespace) -> tuple
     """The simulation's protocol (the shipped one or ``--protocol``) with the flags applied,
     validated; and its YAML text as stored with the study."""
     path = Path(args.protocol) if args.protocol else shipped_protocol(plugin.simulation.protocol)
-    if not path.is_file():
-        raise FileNotFoundError(f"no such protocol file: {path}")
-    data = plugin.simulation.configure(protocol_data(path.read_text(encoding="utf-8"), path), args)
+    data = plugin.simulation.configure(protocol_data(read_protocol_text(path), path), args)
     return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
 
 

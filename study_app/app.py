@@ -24,7 +24,7 @@ import zipfile
 from pathlib import Path
 
 from sessions.export import MANIFEST, write_tables
-from sessions.protocol import load_protocol
+from sessions.protocol import parse_protocol, read_protocol_text
 from sessions.runner import SessionAborted, SessionControl, SessionRunner, Study
 from sessions.store import LeaseHeld, ParticipantIdInUse, Store, StoreVanished
 from study_app.participant import ParticipantDisconnected
@@ -40,11 +40,12 @@ class StudyApp:
                  token: str | None = None, require_start: bool = False, reconnect_grace_s: float = 60.0,
                  participant_options: dict | None = None, watch_s: float = 2.0):
         path = Path(protocol_path)
-        self.protocol = load_protocol(path)
+        text = read_protocol_text(path)
+        self.protocol = parse_protocol(text, path)
         check_can_listen(host, port)  # before the store: a failed start leaves no database behind
         self.store = Store(db, owner=f"ase-study serve (process {os.getpid()} on {socket.gethostname()})")
         try:
-            self.study = Study(self.protocol, self.store, path.read_text(encoding="utf-8"))
+            self.study = Study(self.protocol, self.store, text)
             self.require_start = require_start
             options = {"reconnect_grace_s": reconnect_grace_s, **(participant_options or {})}
             self.server = StudyServer(host, port, title=self.protocol.description or self.protocol.name,
