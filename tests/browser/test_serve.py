@@ -66,6 +66,10 @@ def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts)
     assert row["status"] == "finished"
     assert [e["status"] for e in eps] == ["finished"] * 7
     assert all(len(app.store.steps(e["id"])) == 25 for e in eps)
+    steps = [s for e in eps for s in app.store.steps(e["id"])]
+    from sessions.store import STEP_TIMING_FIELDS
+    assert all(s[k] is not None for s in steps for k in STEP_TIMING_FIELDS)  # every timing field is kept
+    assert all(s["key_events"] == 1 and s["lag_steps"] == 0 and s["wait_ms"] > 0 and s["paused_s"] == 0 for s in steps)
     assert [e["condition"] for e in eps] == ["unassisted"] * 3 + ["naive_ase"] * 2 + ["ase"] * 2
     ase = [e for e in eps if e["condition"] == "ase"]
     assert all(e["model_version_id"] for e in ase)  # trained on the baseline before the ASE block
