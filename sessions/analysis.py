@@ -12,6 +12,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
@@ -90,9 +91,18 @@ class EpisodeRecord:
 
 
 class StudyAnalysis:
-    """The finished, non-practice episodes of one study in a store, and its model versions."""
+    """The finished, non-practice episodes of one study in a store, and its model versions.
 
-    def __init__(self, store: Store, study: str | None = None):
+    Real and simulated participants are never pooled: ``simulated=None`` takes the real
+    participants when the study has any and the simulated ones otherwise (a simulation);
+    True or False picks one kind. `open` reads a database file read-only.
+    """
+
+    @classmethod
+    def open(cls, path: str | Path, study: str | None = None, simulated: bool | None = None) -> "StudyAnalysis":
+        return cls(Store(path, read_only=True), study, simulated)
+
+    def __init__(self, store: Store, study: str | None = None, simulated: bool | None = None):
         studies = store.query("SELECT * FROM studies ORDER BY id")
         if study is not None:
             studies = [s for s in studies if s["name"] == study]
@@ -103,7 +113,13 @@ class StudyAnalysis:
         self.study = studies[0]
         self.plugin = get_plugin(self.study["domain"])
         self._episodes: list[EpisodeRecord] = []
-        for p in store.participants(self.study["id"]):
+        people = store.participants(self.study["id"])
+        if simulated is None:
+            simulated = not any(not p["simulated"] for p in people)
+        self.simulated = simulated
+        chosen = [p for p in people if bool(p["simulated"]) == simulated]
+        self._participant_ids = {p["id"] for p in chosen}
+        for p in chosen:
             for ep in store.episodes(p["id"], status="finished"):
                 if not ep["practice"]:
                     self._episodes.append(EpisodeRecord(ep, p["pid"], int(p["idx"]), self))
@@ -158,10 +174,14 @@ class StudyAnalysis:
 
     # -- user models ------------------------------------------------------------
     def model_versions(self) -> list[dict]:
+        """The fits for the participants analysed (the kind chosen: real or simulated)."""
         out = []
         for v in self.store.model_versions(self.study["id"]):
+            if v["for_participant"] is not None and v["for_participant"] not in self._participant_ids:
+                continue
             out.append({"id": int(v["id"]), "params": json.loads(v["params"]), "trained_on": json.loads(v["trained_on"]),
-                        "losses": json.loads(v["losses"]), "fit_seconds": v["fit_seconds"], "artifact_sha256": v["artifact_sha256"]})
+                        "losses": json.loads(v["losses"]), "fit_seconds": v.get("fit_seconds"),
+                        "artifact_sha256": v.get("artifact_sha256")})
         return out
 
     def final_params(self) -> dict | None:

@@ -8,6 +8,7 @@ the store back and the domain's `Simulation.report` says what it found.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import time
 from pathlib import Path
 
@@ -102,15 +103,26 @@ def run_participants(study: Study, participants: int, *, pace: float = 0.0, prog
     return {"ran": ran, "resumed": resumed, "skipped": skipped, "episodes": counts}
 
 
-def refuse_real_study(store: Store, name: str) -> None:
-    """A dry run must not join a study that real participants are in."""
-    row = store.study(name)
-    if row is None:
-        return
-    real = store.participants(row["id"], simulated=False)
-    if real:
-        raise ValueError(f"{store.path} holds {len(real)} real participant(s) of study {name!r}; a dry run must not join it: "
-                         f"use another --db, or --study NAME to run the dry run as a separate study")
+@contextlib.contextmanager
+def dry_run_store(db: str | Path, study_name: str, batch_steps: bool = False):
+    """The store of a dry run: refused when real participants of ``study_name`` are in it
+    (a dry run must not join a live study); removed again when the run fails before its
+    first participant was written (a failed start leaves no database behind)."""
+    store = Store(db, batch_steps=batch_steps)
+    try:
+        row = store.study(study_name)
+        real = store.participants(row["id"], simulated=False) if row else []
+        if real:
+            raise ValueError(f"{store.path} holds {len(real)} real participant(s) of study {study_name!r}; a dry run must "
+                             f"not join it: use another --db, or --study NAME to run the dry run as a separate study")
+        yield store
+    except BaseException:
+        if not store.memory and not store.query("SELECT 1 FROM participants LIMIT 1"):
+            store.close()
+            store.discard()
+        raise
+    finally:
+        store.close()
 
 
 def simulate_study(protocol_path: str | Path, participants: int, db: str | Path, progress: bool | None = None,
@@ -123,21 +135,12 @@ def simulate_study(protocol_path: str | Path, participants: int, db: str | Path,
     protocol = parse_protocol(text, path)
     if study_name is not None:
         protocol = protocol.model_copy(update={"name": study_name})
-    store = Store(db)
-    try:
-        refuse_real_study(store, protocol.name)
+    with dry_run_store(db, protocol.name) as store:
         study = Study(protocol, store, text)
         try:
             return run_participants(study, participants, pace=pace, progress=progress, prefix=pid_prefix)
         finally:
             study.retrainer.shutdown()
-    except BaseException:
-        if not store.query("SELECT 1 FROM participants LIMIT 1"):
-            store.close()
-            store.discard()  # a failed start leaves no database behind
-        raise
-    finally:
-        store.close()
 
 
 # -- ase-study simulate <domain> -----------------------------------------------------------
@@ -159,16 +162,13 @@ def simulation_protocol(plugin: DomainPlugin, args: argparse.Namespace) -> tuple
 def simulate(plugin: DomainPlugin, args: argparse.Namespace, progress: bool | None = None) -> dict:
     """Run the domain's simulation protocol with simulated participants and report it."""
     protocol, text = simulation_protocol(plugin, args)
-    store = Store(args.db or ":memory:", batch_steps=True)
-    try:
+    with dry_run_store(args.db or ":memory:", protocol.name, batch_steps=True) as store:
         study = Study(protocol, store, text)
         try:
             run_participants(study, plugin.simulation.participants(args), progress=progress)
         finally:
             study.retrainer.shutdown()
         return finite_or_none(plugin.simulation.report(StudyAnalysis(store, protocol.name)))
-    finally:
-        store.close()
 
 
 def run_simulation(domain: str, argv: list[str] | None = None, progress: bool | None = False) -> dict:

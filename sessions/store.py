@@ -31,6 +31,7 @@ import json
 import os
 import socket
 import sqlite3
+import sys
 import threading
 import time
 import uuid
@@ -231,6 +232,14 @@ def _uri_path(path: Path) -> str:
     return quote(str(path.resolve()))
 
 
+def _program() -> str:
+    """What this process is, for a lease's owner: ``ase-study simulate-study``, ``pytest``..."""
+    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "python"
+    if name in ("cli.py", "ase-study"):
+        return "ase-study" + (f" {sys.argv[1]}" if len(sys.argv) > 1 else "")
+    return name
+
+
 def _process_alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -263,7 +272,7 @@ class Store:
         self.memory = str(path) == ":memory:"
         self.created = False  # this open created the file (a failed start removes it: `discard`)
         self.host = socket.gethostname()
-        self.owner = owner or f"{Path(os.sys.argv[0]).name or 'python'} (process {os.getpid()} on {self.host}, {uuid.uuid4().hex[:8]})"
+        self.owner = owner or f"{_program()} (process {os.getpid()} on {self.host}, {uuid.uuid4().hex[:8]})"
         self._lock = threading.RLock()
         self._leases: set[tuple[int, str]] = set()
         self._heartbeat: threading.Thread | None = None

@@ -12,7 +12,6 @@ from __future__ import annotations
 import errno
 import io
 import json
-import os
 import signal
 import socket
 import sys
@@ -43,7 +42,7 @@ class StudyApp:
         text = read_protocol_text(path)
         self.protocol = parse_protocol(text, path)
         check_can_listen(host, port)  # before the store: a failed start leaves no database behind
-        self.store = Store(db, owner=f"ase-study serve (process {os.getpid()} on {socket.gethostname()})")
+        self.store = Store(db)
         try:
             self.study = Study(self.protocol, self.store, text)
             self.require_start = require_start

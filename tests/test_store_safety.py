@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 
+from sessions.analysis import StudyAnalysis
 from sessions.export import MANIFEST, export_store
 from sessions.protocol import load_protocol
 from sessions.replay import replay
@@ -203,6 +204,12 @@ def test_simulated_participants_take_no_slot_and_no_part_in_a_real_fit(tmp_path)
     assert fits and all(set(json.loads(v["trained_on"])) <= own for v in fits)
     study.retrainer.shutdown()
     store.close()
+    # analysis never pools the two kinds either: by default the real participants
+    real_view = StudyAnalysis.open(db, protocol.name)
+    assert not real_view.simulated and {e.pid for e in real_view.episodes()} == {"P01"}
+    assert {v["id"] for v in real_view.model_versions()} == {v["id"] for v in fits}
+    sim_view = StudyAnalysis.open(db, protocol.name, simulated=True)
+    assert {e.pid for e in sim_view.episodes()} == {"sim-000", "sim-001"}
 
 
 def test_a_participant_is_stored_when_the_first_episode_starts(tmp_path):
