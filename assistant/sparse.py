@@ -19,11 +19,32 @@ from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
 import numpy as np
-from scipy.special import logsumexp
 
 from assistant.base import Assistant
-from assistant.bayes import normalize
 from assistant.synthesis import argmin_random_tie, kl_divergence
+
+
+def logsumexp(a: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarray:
+    """log sum exp along ``axis``, max-shifted: scipy's gives the same numbers at ~10x the
+    cost on these small arrays, which is most of a step here."""
+    m = np.max(a, axis=axis, keepdims=True)
+    m = np.where(np.isfinite(m), m, 0.0)
+    with np.errstate(divide="ignore"):
+        out = np.log(np.sum(np.exp(a - m), axis=axis, keepdims=True)) + m
+    return out if keepdims else np.squeeze(out, axis=axis)
+
+
+def normalize(log_b: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Renormalise log-beliefs along ``axis`` (as `assistant.bayes.normalize`)."""
+    z = logsumexp(log_b, axis=axis, keepdims=True)
+    with np.errstate(invalid="ignore"):
+        out = log_b - z
+    return np.where(np.isfinite(z), out, -np.inf)
+
+
+def log_policy(q: np.ndarray) -> np.ndarray:
+    """log pi(a | s) = Q(s, a) - logsumexp_a Q(s, a)."""
+    return q - logsumexp(q, axis=-1, keepdims=True)
 
 
 def predict_deterministic(log_b: np.ndarray, next_a: np.ndarray, eps: float) -> np.ndarray:
@@ -72,22 +93,30 @@ class SparseBeliefModel:
         return np.stack(out) if out else np.zeros((0, self.log_init.shape[0]))
 
 
-def soft_q_deterministic(next_state: np.ndarray, goal: int, step_cost: float = 1.0, horizon: int = 100) -> np.ndarray:
+def soft_q_deterministic(next_state: np.ndarray, goal: int, step_cost: float = 1.0, horizon: int = 100,
+                         tol: float = 1e-12) -> np.ndarray:
     """Soft Q [S, A] of reaching ``goal`` with ``step_cost`` per move that does not reach it.
 
     Finite-horizon soft Q-iteration (gamma = 1): V = logsumexp_a Q, and
     Q(s, a) = -step_cost + V(next(s, a)), with 0 for a move onto the goal, which ends
     the episode (V(goal) = 0). With A actions the entropy bonus per step is up to log A,
-    so ``step_cost`` above log A makes the soft-optimal policy take shortest paths.
+    so ``step_cost`` above log A makes the soft-optimal policy take shortest paths. The
+    sweeps stop early once no value moves by more than ``tol`` (then more sweeps change
+    nothing).
     """
     n_states = next_state.shape[1]
-    reward = np.where(next_state == int(goal), 0.0, -float(step_cost))  # [A, S]
+    arrive = next_state == int(goal)
+    reward = np.where(arrive, 0.0, -float(step_cost))  # [A, S]
     v = np.zeros(n_states)
     q = reward.T.copy()
     for _ in range(horizon):
-        q = (reward + np.where(next_state == int(goal), 0.0, v[next_state])).T
-        v = logsumexp(q, axis=1)
-        v[int(goal)] = 0.0
+        q = (reward + np.where(arrive, 0.0, v[next_state])).T
+        new = logsumexp(q, axis=1)
+        new[int(goal)] = 0.0
+        done = np.max(np.abs(new - v)) <= tol
+        v = new
+        if done:
+            break
     return q
 
 

@@ -53,6 +53,8 @@ class IndoorOptions(DomainOptions):
                            description="a report every this many steps, nothing said between (1: the paper's table; the notes: 5)")
     dyn_smoothing: float = Field(0.2, ge=0.0, le=1.0, description="the user model's dynamics noise (the paper's simulations: 0.2)")
     step_cost: float = Field(3.0, gt=0.0, description="the soft-optimal policy's cost per step (above log 4 for shortest paths)")
+    ambient: Literal["share", "uniform"] = Field(
+        "share", description="the ambient report: a visible category by its share of the view (the notes) or uniformly (the paper's figure)")
     user_model: Literal["known", "fit"] = Field(
         "known", description="ASE's user model: b_H itself (the paper's Q3) or theta fitted from demonstrations")
     speak: bool = Field(False, description="the browser says each report aloud (speech synthesis)")
@@ -156,8 +158,12 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episodes", type=int, default=20, help="episodes per condition, on the same tasks (default 20; the paper: 100)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--obs-every", type=int, default=None, help="a report every N steps (default 1, the paper's table; the notes: 5)")
+    p.add_argument("--ambient", choices=("share", "uniform"), default=None,
+                   help="the ambient report: by share of the view (default) or uniform among the visible categories")
     p.add_argument("--user-model", choices=("known", "fit"), default="known",
                    help="known: ASE knows b_H (the paper); fit: theta fitted on the naive-ASE block first (Algorithm 1)")
+    p.add_argument("--user-theta", type=float, default=0.0,
+                   help="how much of a multi-object observation the simulated user takes in (default 0: the bandwidth limit)")
     p.add_argument("--user-lapse", type=float, default=0.0, help="simulated user's probability of a random key (default 0)")
     p.add_argument("--floor-seed", type=int, default=None, help="another generated floor (default 0: 1,640 poses)")
 
@@ -171,6 +177,8 @@ def _configure(data: dict, args: argparse.Namespace) -> dict:
     options = data.setdefault("options", {})
     if args.obs_every is not None:
         options["obs_every"] = args.obs_every
+    if args.ambient is not None:
+        options["ambient"] = args.ambient
     if args.floor_seed is not None:
         options["floor_seed"] = args.floor_seed
     options["user_model"] = args.user_model
@@ -179,7 +187,7 @@ def _configure(data: dict, args: argparse.Namespace) -> dict:
         if args.user_model == "fit" and block["conditions"] == ["ase"]:
             block["retrain"] = {"data_blocks": ["naive_ase"], "before_block": True}
     user = data.setdefault("simulated_user", {"name": "bandwidth", "options": {}})
-    user.setdefault("options", {})["lapse"] = args.user_lapse
+    user.setdefault("options", {}).update(theta=args.user_theta, lapse=args.user_lapse)
     return data
 
 

@@ -33,8 +33,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from assistant.soft_q import log_policy
-from assistant.sparse import SparseBeliefModel, SparseProblem, policy_logits, soft_q_deterministic
+from assistant.sparse import SparseBeliefModel, SparseProblem, log_policy, policy_logits, soft_q_deterministic
 from domains.base import Demo, ModelVersion, Progress, UserModelFamily
 from domains.indoor.env import NOTHING
 from domains.indoor.floorplan import N_CATEGORIES, generate
@@ -56,7 +55,7 @@ class IndoorModels:
     """Tables derived once from a floor: the assistant's filter, its evidence, the
     candidates it may show, b_theta, and soft-Q policies for the goals asked for (cached)."""
 
-    def __init__(self, world: IndoorWorld, dyn_smoothing: float = 0.2, step_cost: float = 2.0,
+    def __init__(self, world: IndoorWorld, dyn_smoothing: float = 0.2, step_cost: float = 3.0,
                  horizon: int = 100, policy_cache: int = 512):
         self.world = world
         self.dyn_smoothing = float(dyn_smoothing)
@@ -135,14 +134,20 @@ class IndoorModels:
 
 
 @lru_cache(maxsize=4)
-def models_for(floor_seed: int = 0, dyn_smoothing: float = 0.2, step_cost: float = 2.0, horizon: int = 100) -> IndoorModels:
-    """One set of tables per process and setting (the ray cast is the cost, ~0.2 s)."""
-    return IndoorModels(IndoorWorld(generate(floor_seed)), dyn_smoothing, step_cost, horizon)
+def world_for(floor_seed: int = 0, ambient: str = "share") -> IndoorWorld:
+    return IndoorWorld(generate(floor_seed), ambient=ambient)
+
+
+@lru_cache(maxsize=8)
+def models_for(floor_seed: int = 0, dyn_smoothing: float = 0.2, step_cost: float = 3.0, horizon: int = 100,
+               ambient: str = "share") -> IndoorModels:
+    """One set of tables per process and setting (the ray cast is the cost, ~0.2 s, once per floor)."""
+    return IndoorModels(world_for(floor_seed, ambient), dyn_smoothing, step_cost, horizon)
 
 
 def models_of(options) -> IndoorModels:
     return models_for(int(options.floor_seed), float(options.dyn_smoothing), float(options.step_cost),
-                      int(options.max_steps))
+                      int(options.max_steps), str(options.ambient))
 
 
 def fit_theta(models: IndoorModels, demos: list[Demo]) -> tuple[float, list[float]]:

@@ -7,7 +7,7 @@ furniture: you stay), stay. Dynamics are deterministic and kept as an index arra
 ``next_state[a, s]`` (no |S| x |S| x |A| tensor).
 
 The view stands in for Habitat's semantic pixel counts: from the middle of the cell, rays
-spread over a 90 degree field of view, one per image column. Each ray meets the first
+spread over a 90 degree field of view (90 degrees tall too), one per image column. Each ray meets the first
 wall or piece of furniture; a perspective column (eye at half the wall's height) is then
 split into floor, the object (up to its height), the wall behind a low object, and
 ceiling, and a doorway the ray passes under adds its lintel. A category's share of the
@@ -36,6 +36,7 @@ N_ACTIONS = 4
 _HEIGHTS = np.array([HEIGHT.get(c, 1.0) for c in CATEGORIES])
 _DECOR = {CAT["painting"]: 0.4, CAT["window"]: 0.5}  # share of the wall's span they cover
 _LINTEL = 0.8  # a doorway's opening, as a fraction of the wall's height
+_HALF_VIEW = 1.0  # tan(half the vertical field of view): 90 degrees, Habitat's default camera
 
 
 @dataclass(frozen=True, eq=False)  # arrays inside: hashed by identity
@@ -46,6 +47,7 @@ class IndoorWorld:
     fov_deg: float = 90.0
     n_rays: int = 24
     min_share: float = 0.002
+    ambient: str = "share"  # the ambient report: "share" (by share of the view) or "uniform" (among the visible)
 
     # -- indexing ---------------------------------------------------------------
     @cached_property
@@ -110,6 +112,8 @@ class IndoorWorld:
                     cols.append(int(n))
         graph = csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(self.n_cells, self.n_cells))
         dist = shortest_path(graph, unweighted=True, directed=False)
+        if not np.isfinite(dist).all():
+            raise ValueError("the floor's walkable cells are not all connected")
         return dist.astype(np.int16)
 
     def distance(self, a: int, b: int) -> int:
@@ -133,8 +137,11 @@ class IndoorWorld:
 
     @cached_property
     def obs_prob(self) -> np.ndarray:
-        """[S, K] p(ambient report = k | s): the visible categories, in proportion to their share."""
-        p = np.where(self.visible_mask, self.view_share, 0.0)
+        """[S, K] p(ambient report = k | s): the visible categories, in proportion to their
+        share (``ambient="share"``) or uniformly (``"uniform"``)."""
+        if self.ambient not in ("share", "uniform"):
+            raise ValueError(f"ambient must be 'share' or 'uniform', not {self.ambient!r}")
+        p = np.where(self.visible_mask, self.view_share if self.ambient == "share" else 1.0, 0.0)
         p = p / p.sum(axis=1, keepdims=True)
         p.setflags(write=False)
         return p
@@ -195,8 +202,8 @@ def _cast(plan: FloorPlan, cells: np.ndarray, fov_deg: float, n_rays: int, step:
         stage[active[behind]] = 2
         active = active[stage[active] < 2]
 
-    def frac(lo, hi):
-        return np.clip(np.minimum(hi, 0.5) - np.maximum(lo, -0.5), 0.0, None)
+    def frac(lo, hi):  # share of a column between heights lo and hi on screen (90 degrees tall)
+        return np.clip(np.minimum(hi, _HALF_VIEW) - np.maximum(lo, -_HALF_VIEW), 0.0, None) / (2 * _HALF_VIEW)
 
     h1 = _HEIGHTS[c1]
     share = np.zeros((n, N_CATEGORIES))
