@@ -179,6 +179,10 @@ class Protocol(_Strict):
                 for j, d in enumerate(b.retrain.data_blocks):
                     if d not in names:
                         problems.append(f"blocks[{i}].retrain.data_blocks[{j}]: {d!r} is not an earlier block; expected one of {names or '(none)'}")
+                known = [self.blocks[names.index(d)] for d in b.retrain.data_blocks if d in names]
+                if known and all(k.practice for k in known) and not (b.retrain.include_block and not b.practice):
+                    problems.append(f"blocks[{i}].retrain.data_blocks: only practice blocks ({', '.join(k.name for k in known)}), "
+                                    f"which are never trained on; expected at least one block that is not practice")
             if plugin is not None and b.options:
                 problems += _option_problems(plugin.Options, {**self.options, **b.options}, f"blocks[{i}].options", only=set(b.options))
             names.append(b.name)

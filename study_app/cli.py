@@ -99,13 +99,13 @@ def _cmd_protocol_check(args: argparse.Namespace) -> int:
                 print(line, file=sys.stderr)
             continue
         episodes = sum(b.episodes for b in p.blocks)
-        print(f"{path}: ok ({p.domain}, {len(p.blocks)} blocks, {episodes} episodes per participant)")
+        built = "" if p.domain in available_domains() else f"; domain {p.domain!r} is not built yet, so it cannot run"
+        print(f"{path}: ok ({p.domain}, {len(p.blocks)} blocks, {episodes} episodes per participant{built})")
     return 0 if ok else 1
 
 
 def _cmd_protocol_plan(args: argparse.Namespace) -> int:
     from sessions.protocol import load_protocol
-
     from sessions.schedule import format_plan
 
     print(format_plan(load_protocol(args.file), args.participants))

@@ -93,6 +93,8 @@ CASES = [
                                "--db", "{db}"], "options.warp_speed: unknown option"),
     ("domain-not-built", ["simulate-study", lambda t: _protocol(t, GOOD.replace("domain: gridnav", "domain: carracing")),
                           "--db", "{db}"], "not built yet"),
+    ("retrain-on-practice-only", ["simulate-study", lambda t: _protocol(t, GOOD.replace("data_blocks: [baseline]", "data_blocks: [practice]")),
+                                  "--db", "{db}"], "blocks[2].retrain.data_blocks: only practice blocks"),
     ("study-empty-name", ["simulate-study", "{good}", "--db", "{db}", "--study", " "], "--study: expected a study name"),
     ("dry-run-on-live-study", ["simulate-study", "{good}", "--db", "{live}"], "real participant(s) of study 'gridnav-small'"),
 ]
