@@ -46,7 +46,7 @@ def main() -> None:
         t0 = time.perf_counter()
         models.log_policy(1000 + g)
         times.append(time.perf_counter() - t0)
-    print(f"soft Q-iteration for one goal (100 sweeps): median {1e3 * np.median(times):.1f} ms")
+    print(f"soft Q-iteration for one goal (to convergence, at most 100 sweeps): median {1e3 * np.median(times):.1f} ms")
     env = plugin.make_env(options)
     spec = plugin.simulated_users()["bandwidth"]
     family = plugin.user_model
@@ -68,7 +68,7 @@ def main() -> None:
     dt = time.perf_counter() - t0
     n = sum(c["n"] for c in report["conditions"].values())
     print(f"whole pipeline (simulate indoor, in-memory store): {n} episodes in {dt:.2f} s = {n / dt:.1f} episodes/s")
-    s, k = world.n_states, world.n_categories
+    s = world.n_states
     tables = {"view share [S, K]": world.view_share.nbytes, "next_state [A, S]": world.next_state.nbytes,
               "log p(k|s) [S, K]": models.log_single.nbytes, "cell distances [C, C]": world.cell_distance.nbytes,
               "one goal's log-policy [S, A]": s * 4 * 8}

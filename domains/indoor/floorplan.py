@@ -76,10 +76,6 @@ class Room:
     def cells(self) -> list[tuple[int, int]]:
         return [(x, y) for y in range(self.y0, self.y1 + 1) for x in range(self.x0, self.x1 + 1)]
 
-    @property
-    def area(self) -> int:
-        return (self.x1 - self.x0 + 1) * (self.y1 - self.y0 + 1)
-
 
 @dataclass(frozen=True, eq=False)  # arrays inside: hashed by identity
 class FloorPlan:
@@ -133,8 +129,8 @@ def generate(seed: int = 0, width: int = 35, room_depth: int = 7, hall_width: in
             x += w + 1
     types = list(ROOM_TYPES)
     rng.shuffle(types)
-    extra = ["bedroom", "office", "bathroom", "gym", "kitchen"]
-    # the largest box is the living room (if the shuffle gave it elsewhere, swap)
+    extra = ["bedroom", "office", "bathroom", "gym", "kitchen"]  # for more boxes than room types
+    # the largest box is the living room (if the shuffle put it elsewhere, swap)
     names = [types[i] if i < len(types) else extra[(i - len(types)) % len(extra)] for i in range(len(boxes))]
     big = int(np.argmax([(b[2] - b[0] + 1) * (b[3] - b[1] + 1) for b in boxes]))
     li = names.index("living room")
@@ -145,9 +141,8 @@ def generate(seed: int = 0, width: int = 35, room_depth: int = 7, hall_width: in
         for x, y in r.cells:
             kind[y, x] = FREE
             room[y, x] = i
-    hall = len(rooms) - 1
     # doors: every room to the hall, and some neighbours to each other
-    for i, r in enumerate(rooms[:-1]):
+    for r in rooms[:-1]:
         dy = r.y1 + 1 if r.y1 + 1 == hy0 - 1 else r.y0 - 1
         x = int(rng.integers(r.x0 + 1, r.x1))
         kind[dy, x] = DOOR
@@ -191,7 +186,6 @@ def _furnish(rng, kind, category, room, rooms) -> None:
                     for x, y in cells:  # undo: it cut the floor in two
                         kind[y, x] = FREE
                         category[y, x] = -1
-                    continue
 
 
 def _spots(r: Room, length: int, depth: int, against_wall: bool) -> list[list[tuple[int, int]]]:

@@ -14,8 +14,14 @@ Choices where the paper is silent or the notes differ (see the options' descript
   observation every 5 actions, but the paper's table cannot come from that here: with
   the user's dynamics smoothed by 0.2, a belief after any silent step is at least 0.2/|S|
   everywhere (log >= -9.0), so random's mean log-belief of -20.44 needs a report every
-  step; measured on this floor, every step gives random -20.8 and ASE 1.00 success in
-  ~37 steps, near the paper's -20.44 and 1.00 in 38.55. ``obs_every: 5`` runs the notes'.
+  step. Measured (100 episodes x seeds 0-2): every step gives random -20.36/-20.37/-20.37
+  and ASE success 1.00/0.99/1.00 in 39-41 steps (the paper: -20.44; 1.00 in 38.55);
+  ``obs_every: 5`` (the notes') gives random about -10.5 and ASE success 0.20-0.27.
+- ``ambient`` (default ``share``, as the notes and the issue say: a visible category drawn
+  by the share of the view it fills, so walls, floor and ceiling are ~92% of the reports):
+  unassisted then reaches the goal in 0.24-0.30 of episodes (the paper: 0.73).
+  ``ambient: uniform`` (uniform among the visible categories, as the paper's figure
+  caption says) measured 0.75-0.79 and a log-belief of -1.53 to -1.62 (the paper: -1.70).
 - ``step_cost`` (default 3): the paper's "constant negative penalty" per step has no size.
   With 4 actions the soft-Q entropy bonus is up to log 4 = 1.39 per step, so a cost of 1
   makes the soft-optimal user wander (an oracle who knows its pose: success 0.00 in 100
