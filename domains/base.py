@@ -18,6 +18,9 @@ Everything a study needs about a domain goes through the plugin:
   ``episode_measures(steps)``, ``codec`` (what of an observation is stored), ``prepare``.
 - ``simulation``: how ``ase-study simulate <name>`` maps its flags onto the domain's
   simulation protocol and reports the analysed store.
+- ``analysis`` (an `AnalysisSpec`): which measures ``ase-study analyze`` reports, their
+  names, per-step curves, and the paper's figures to print beside ours.
+- ``codec.describe(value)``: a readable name of a stored observation, for exports.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import argparse
 import hashlib
 import json
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, ClassVar
 
 from pydantic import BaseModel, ConfigDict
@@ -190,6 +193,11 @@ class ObservationCodec:
         """``stored`` is the decoded JSON of the stored value, ``replayed`` a fresh observation."""
         return json.dumps(stored, sort_keys=True) == json.dumps(self.encode(replayed), sort_keys=True)
 
+    def describe(self, stored: Any) -> str | None:
+        """A readable name of a stored observation (the decoded JSON), for exports and
+        reports; None when the domain has none (the stored value speaks for itself)."""
+        return None
+
 
 def _plain(value: Any) -> Any:
     if hasattr(value, "tolist"):  # numpy arrays and scalars
@@ -222,6 +230,39 @@ class Simulation:
 
 
 @dataclass(frozen=True)
+class PaperResult:
+    """A statistic the paper reports for people, printed beside ours by ``analyze``:
+    ``measure`` compared between ``conditions`` by a one-way repeated-measures ANOVA."""
+
+    measure: str
+    conditions: tuple[str, ...]
+    F: float
+    df: tuple[int, int]
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class AnalysisSpec:
+    """How ``ase-study analyze`` reads a domain's study.
+
+    ``measures``: the dependent measures (keys of ``episode_measures``), in report order
+    (None: every one); ``labels``: their readable names; ``curves``: step measures drawn
+    per step with standard-error bands (name -> label); ``last_block``: each condition is
+    analysed in the last block it ran in (its evaluation, when it also trained earlier);
+    ``paper``: the paper's statistics for people.
+    """
+
+    measures: tuple[str, ...] | None = None
+    labels: dict[str, str] = field(default_factory=dict)
+    curves: dict[str, str] = field(default_factory=dict)
+    last_block: bool = False
+    paper: tuple[PaperResult, ...] = ()
+
+    def label(self, measure: str) -> str:
+        return self.labels.get(measure, measure.replace("_", " "))
+
+
+@dataclass(frozen=True)
 class TrainCommand:
     """``ase-study train <domain>``, for domains with networks to train before a study."""
 
@@ -242,6 +283,7 @@ class DomainPlugin(ABC):
     codec: ClassVar[ObservationCodec] = ObservationCodec()
     simulation: ClassVar[Simulation | None] = None
     train_command: ClassVar[TrainCommand | None] = None
+    analysis: ClassVar[AnalysisSpec] = AnalysisSpec()
 
     # -- options ----------------------------------------------------------------
     def options(self, raw: dict | DomainOptions | None = None) -> DomainOptions:

@@ -95,20 +95,25 @@ class StudyAnalysis:
 
     Real and simulated participants are never pooled: ``simulated=None`` takes the real
     participants when the study has any and the simulated ones otherwise (a simulation);
-    True or False picks one kind. `open` reads a database file read-only.
+    True or False picks one kind. ``include_practice`` and ``include_aborted`` add those
+    episodes (an aborted one's measures cover the steps it has). `open` reads a database
+    file read-only.
     """
 
     @classmethod
-    def open(cls, path: str | Path, study: str | None = None, simulated: bool | None = None) -> "StudyAnalysis":
-        return cls(Store(path, read_only=True), study, simulated)
+    def open(cls, path: str | Path, study: str | None = None, simulated: bool | None = None,
+             **include: bool) -> "StudyAnalysis":
+        return cls(Store(path, read_only=True), study, simulated, **include)
 
-    def __init__(self, store: Store, study: str | None = None, simulated: bool | None = None):
+    def __init__(self, store: Store, study: str | None = None, simulated: bool | None = None, *,
+                 include_practice: bool = False, include_aborted: bool = False):
         studies = store.query("SELECT * FROM studies ORDER BY id")
         if study is not None:
             studies = [s for s in studies if s["name"] == study]
         if len(studies) != 1:
             names = ", ".join(s["name"] for s in store.query("SELECT name FROM studies")) or "(none)"
-            raise ValueError(f"{store.path}: name one study to analyse; studies here: {names}")
+            raise ValueError(f"{store.path}: name one study to analyse (--study NAME); studies here: {names}"
+                             if study is None else f"{store.path}: no study named {study!r}; studies here: {names}")
         self.store = store
         self.study = studies[0]
         self.plugin = get_plugin(self.study["domain"])
@@ -117,11 +122,12 @@ class StudyAnalysis:
         if simulated is None:
             simulated = not any(not p["simulated"] for p in people)
         self.simulated = simulated
-        chosen = [p for p in people if bool(p["simulated"]) == simulated]
-        self._participant_ids = {p["id"] for p in chosen}
-        for p in chosen:
-            for ep in store.episodes(p["id"], status="finished"):
-                if not ep["practice"]:
+        self.participants = [p for p in people if bool(p["simulated"]) == simulated]
+        self._participant_ids = {p["id"] for p in self.participants}
+        statuses = {"finished", "aborted"} if include_aborted else {"finished"}
+        for p in self.participants:
+            for ep in store.episodes(p["id"]):
+                if ep["status"] in statuses and (include_practice or not ep["practice"]):
                     self._episodes.append(EpisodeRecord(ep, p["pid"], int(p["idx"]), self))
 
     # -- episodes ---------------------------------------------------------------

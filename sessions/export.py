@@ -10,6 +10,7 @@ complete: the target does not exist, and the partial one has no manifest.
 from __future__ import annotations
 
 import base64
+import contextlib
 import csv
 import importlib.util
 import json
@@ -17,8 +18,12 @@ import os
 import shutil
 import tempfile
 import time
+from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
+from domains.registry import DomainNotAvailable, get_plugin
+from sessions.codebook import CODEBOOK, EPOCH_COLUMNS
 from sessions.store import TABLES, Store, StoreError
 
 MANIFEST = "manifest.json"
@@ -35,9 +40,45 @@ def check_export_target(out_dir: str | Path) -> Path:
     return out
 
 
+def _iso(value: Any) -> str | None:
+    if value is None:
+        return None
+    return datetime.fromtimestamp(float(value), tz=timezone.utc).isoformat(timespec="milliseconds")
+
+
+def _readable(store: Store, table: str, rows: list[dict], columns: list[str]) -> list[str]:
+    """Add readable twins in place: ``<time>_iso`` beside each epoch column, and for steps
+    the observations' names (the domain codec's ``describe``). Returns the new columns."""
+    added = []
+    for col in EPOCH_COLUMNS.get(table, ()):
+        if col in columns:
+            added.append(f"{col}_iso")
+            for r in rows:
+                r[f"{col}_iso"] = _iso(r[col])
+    if table == "steps":
+        codec_of = {}  # episode id -> the codec of its study's domain
+        for r in store.query("""SELECT e.id AS id, s.domain AS domain FROM episodes e
+                                JOIN participants p ON p.id = e.participant_id JOIN studies s ON s.id = p.study_id"""):
+            try:
+                codec_of[r["id"]] = get_plugin(r["domain"]).codec
+            except DomainNotAvailable:
+                codec_of[r["id"]] = None
+        for col in ("ambient", "shown"):
+            added.append(f"{col}_name")
+            for r in rows:
+                codec = codec_of.get(r["episode_id"])
+                r[f"{col}_name"] = codec.describe(json.loads(r[col])) if codec is not None else None
+    order = []
+    for c in columns:  # each twin right after its column
+        order.append(c)
+        order += [a for a in added if a.rsplit("_", 1)[0] == c]
+    return order
+
+
 def write_tables(store: Store, folder: Path) -> dict[str, int]:
-    """Every table of ``store`` as CSV (+ Parquet) in ``folder``, from one snapshot; the
-    manifest last. Returns the row counts."""
+    """Every table of ``store`` as CSV (+ Parquet) in ``folder``, from one snapshot, with
+    readable twins of times and observations and ``codebook.csv``; the manifest last.
+    Returns the row counts."""
     parquet = importlib.util.find_spec("pyarrow") is not None
     counts: dict[str, int] = {}
     with store.snapshot():
@@ -45,6 +86,7 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
             columns = [r["name"] for r in store.query(f"PRAGMA table_info({table})")]
             rows = [{k: (base64.b64encode(v).decode("ascii") if isinstance(v, bytes) else v) for k, v in r.items()}
                     for r in store.query(f"SELECT * FROM {table}")]  # artifacts (state dicts) as base64 text
+            columns = _readable(store, table, rows, columns)
             with (folder / f"{table}.csv").open("w", newline="", encoding="utf-8") as fh:
                 writer = csv.DictWriter(fh, fieldnames=columns)
                 writer.writeheader()
@@ -56,6 +98,12 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
                 pq.write_table(pa.Table.from_pylist(rows) if rows else pa.table({c: [] for c in columns}),
                                folder / f"{table}.parquet")
             counts[table] = len(rows)
+    with (folder / "codebook.csv").open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["file", "column", "meaning"])
+        for table, cols in CODEBOOK.items():
+            for col, meaning in cols.items():
+                writer.writerow([f"{table}.csv" if table != "manifest" else "manifest.json", col, meaning])
     manifest = {"source": str(store.path), "schema_version": store.schema_version, "exported": time.time(),
                 "rows": counts, "files": sorted(p.name for p in folder.iterdir())}
     tmp = folder / f".{MANIFEST}.tmp"
@@ -64,16 +112,24 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
     return counts
 
 
-def export_store(store: Store, out_dir: str | Path) -> list[Path]:
-    """Write the store's tables into the new folder ``out_dir``, atomically; the files written."""
+@contextlib.contextmanager
+def atomic_folder(out_dir: str | Path):
+    """Yield a hidden temporary folder beside ``out_dir``; renamed to ``out_dir`` when the
+    block succeeds, removed when it fails (a killed process leaves only the hidden one)."""
     out = check_export_target(out_dir)
     partial = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
     try:
-        write_tables(store, partial)
+        yield partial
         if out.is_dir():
             out.rmdir()  # empty (checked above)
         os.rename(partial, out)
     except BaseException:
         shutil.rmtree(partial, ignore_errors=True)
         raise
-    return sorted(out.iterdir())
+
+
+def export_store(store: Store, out_dir: str | Path) -> list[Path]:
+    """Write the store's tables into the new folder ``out_dir``, atomically; the files written."""
+    with atomic_folder(out_dir) as partial:
+        write_tables(store, partial)
+    return sorted(Path(out_dir).iterdir())

@@ -13,6 +13,7 @@ import math
 import sqlite3
 import sys
 import traceback
+from pathlib import Path
 
 from domains.registry import DomainNotAvailable, available_domains, get_plugin
 
@@ -184,6 +185,48 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from sessions.analysis import StudyAnalysis
+    from sessions.export import atomic_folder, check_export_target
+    from sessions.report import build_report
+    from sessions.report_html import write_report
+
+    if args.out:
+        check_export_target(args.out)
+    with _existing_store(args.db) as store:
+        analysis = StudyAnalysis(store, args.study, args.simulated, include_practice=args.include_practice,
+                                 include_aborted=args.include_aborted)
+        report = build_report(analysis)
+        if args.out:
+            with atomic_folder(args.out) as folder:
+                write_report(report, folder, analysis.study["protocol_yaml"])
+    if args.json:
+        print(json.dumps(report))
+    else:
+        print(format_report(report))
+        if args.out:
+            print(f"report: {Path(args.out) / 'report.html'}")
+    return 0
+
+
+def format_report(report: dict) -> str:
+    """The report's measures as a short text table."""
+    lines = [f"{report['study']} ({report['domain']}): {report['participants']} "
+             f"{'simulated ' if report['simulated'] else ''}participants, {report['counts']['analysed']} episodes"]
+    for name, m in report["measures"].items():
+        cells = ", ".join(f"{c} {m['means'][c]:.3g} ± {m['se'][c] or 0:.2g}" for c in report["conditions"]
+                          if m["means"].get(c) is not None)
+        a = m.get("anova")
+        test = f"; F({a['df'][0]}, {a['df'][1]}) = {a['F']:.2f}, p = {a['p']:.3g}" if a and a.get("F") is not None else ""
+        lines.append(f"  {m['label']}: {cells}{test}")
+    for p in report["paper"]:
+        ours = (p.get("ours") or {}).get("anova") or {}
+        mine = f"F({ours['df'][0]}, {ours['df'][1]}) = {ours['F']:.2f}" if ours.get("F") is not None else "-"
+        lines.append(f"  paper, {p['measure']} ({' vs '.join(p['conditions'])}): F({p['paper']['df'][0]}, "
+                     f"{p['paper']['df'][1]}) = {p['paper']['F']}; here {mine}")
+    return "\n".join(lines)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="ase-study", description="Assisted-perception user studies (ASE).")
     parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
@@ -245,6 +288,19 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--participant", help="participant id")
     rep.add_argument("--episode", type=int, help="schedule index of the episode")
     rep.set_defaults(func=_cmd_replay)
+
+    ana = sub.add_parser("analyze", help="the paper's statistics and figures from a store (read-only): a report folder")
+    ana.add_argument("--db", default=DEFAULT_DB)
+    ana.add_argument("--study", help="the study to analyse (needed when the store holds several)")
+    ana.add_argument("--out", help="write report.html, report.json and the figures (PNG, SVG) into this new folder")
+    ana.add_argument("--json", action="store_true", help="print the report as one JSON object")
+    kind = ana.add_mutually_exclusive_group()
+    kind.add_argument("--simulated", dest="simulated", action="store_true", default=None,
+                      help="analyse the simulated participants (default: the real ones when there are any)")
+    kind.add_argument("--real", dest="simulated", action="store_false", help="analyse the real participants")
+    ana.add_argument("--include-practice", action="store_true", help="analyse practice episodes too")
+    ana.add_argument("--include-aborted", action="store_true", help="analyse aborted episodes too (their steps so far)")
+    ana.set_defaults(func=_cmd_analyze)
 
     exp = sub.add_parser("export", help="write every table as CSV (and Parquet with pyarrow)")
     exp.add_argument("--db", default=DEFAULT_DB)
