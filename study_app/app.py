@@ -76,6 +76,9 @@ class StudyApp:
         self._ready = threading.Event()
         threading.Thread(target=self._prepare, name="ase-prepare", daemon=True).start()
         threading.Thread(target=self._watch_store, args=(watch_s,), name="ase-store-watch", daemon=True).start()
+        self._measured: dict[int, dict] = {}  # episode id -> its measures (the live summary computes each once)
+        self.registry.set_report(self._report)
+        threading.Thread(target=self._summarise_loop, name="ase-summary", daemon=True).start()
         self.server.on_participant(self._on_participant)
 
     def _watch_store(self, every_s: float) -> None:
@@ -201,6 +204,57 @@ class StudyApp:
             for f in files:
                 zf.write(f, arcname=f.name)
         return f"{self.protocol.name}-{time.strftime('%Y%m%d-%H%M%S')}.zip", buf.getvalue()
+
+    def _report(self) -> tuple[str, bytes]:
+        """The analysis report of the real participants so far (``ase-study analyze``), zipped."""
+        from sessions.analysis import StudyAnalysis
+        from sessions.report import build_report
+        from sessions.report_html import write_report
+
+        analysis = StudyAnalysis(self.store, self.protocol.name, simulated=False)
+        if not analysis.episodes():
+            raise ValueError("no finished episode of a real participant yet")
+        buf = io.BytesIO()
+        with tempfile.TemporaryDirectory() as d, zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+            write_report(build_report(analysis), Path(d), analysis.study["protocol_yaml"])
+            for f in sorted(Path(d).iterdir()):
+                zf.write(f, arcname=f"report/{f.name}")
+        return f"{self.protocol.name}-report-{time.strftime('%Y%m%d-%H%M%S')}.zip", buf.getvalue()
+
+    def _summarise_loop(self, every_s: float = 3.0) -> None:
+        while not self._closed.wait(every_s):
+            try:
+                self.registry.set_summary(self.summary())
+            except Exception as exc:  # the summary is a convenience: never stop the study for it
+                self.registry.set_summary(None)
+                print(f"ase-study serve: live summary failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+
+    def summary(self) -> dict | None:
+        """Means per condition so far of the domain's first measures (each real participant's
+        mean, averaged), and how many participants are done; None before any episode."""
+        study_id, plugin = self.study.study_id, self.study.plugin
+        people = {p["id"]: p for p in self.store.participants(study_id, simulated=False)}
+        if not people:
+            return None
+        eps = [e for e in self.store.episodes(status="finished") if e["participant_id"] in people and not e["practice"]]
+        for e in eps:
+            if e["id"] not in self._measured:
+                steps = [json.loads(s["measures"]) for s in self.store.steps(e["id"])]
+                self._measured[e["id"]] = plugin.episode_measures(steps)
+        conditions = [c for c in plugin.condition_names() if any(e["condition"] == c for e in eps)]
+        names = list(plugin.analysis.measures or (self._measured[eps[0]["id"]] if eps else ()))[:4]
+        measures = {}
+        for name in names:
+            per: dict[str, dict[int, list[float]]] = {}
+            for e in eps:
+                v = self._measured[e["id"]].get(name)
+                if isinstance(v, (int, float)) and v == v:
+                    per.setdefault(e["condition"], {}).setdefault(e["participant_id"], []).append(float(v))
+            if per:  # a measure nobody has (a person's belief) gets no row
+                measures[plugin.analysis.label(name)] = {
+                    c: round(sum(sum(v) / len(v) for v in by.values()) / len(by), 4) for c, by in per.items()}
+        return {"done": sum(p["status"] == "finished" for p in people.values()), "participants": len(people),
+                "episodes": len(eps), "conditions": conditions, "measures": measures}
 
     # -- lifetime -----------------------------------------------------------------
     def print_urls(self, file=None) -> None:

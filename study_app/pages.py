@@ -205,7 +205,8 @@ def pid_body(error: str = "") -> str:
             f'onclick="{esc(send)}">Start</button></div></div>')
 
 
-def experimenter_body(statuses, training, params, *, download: bool, message: str = "", alert: str = "") -> str:
+def experimenter_body(statuses, training, params, *, download: bool, message: str = "", alert: str = "",
+                      summary: dict | None = None, report: bool = False) -> str:
     """The experimenter's page: live participant list with commands, retraining, parameters;
     ``alert``: something that stopped the study (shown first, in red)."""
     rows = []
@@ -253,10 +254,24 @@ def experimenter_body(statuses, training, params, *, download: bool, message: st
     dl_call = "window.__ase&&__ase.ui({r:'exp',a:'download'})"
     dl = (f'<button class="ase-btn small" id="ase-download" type="button" onclick="{esc(dl_call)}">Download the data</button>'
           if download else '<span id="ase-download" style="color:#777">Download: not available yet (no store attached).</span>')
+    if report:
+        rep_call = "window.__ase&&__ase.ui({r:'exp',a:'report'})"
+        dl += (f' <button class="ase-btn small" id="ase-report" type="button" onclick="{esc(rep_call)}">'
+               'Download the analysis report</button>')
     msg = f'<p class="ase-err">{esc(message)}</p>' if message else ""
+    results = ""
+    if summary:
+        conds = summary["conditions"]
+        head = "".join(f"<th>{esc(c)}</th>" for c in conds)
+        body = "".join(f"<tr><td>{esc(label)}</td>" + "".join(f"<td>{esc(_fmt(v.get(c, '')))}</td>" for c in conds) + "</tr>"
+                       for label, v in summary["measures"].items())
+        results = (f'<div class="ase-card ase-wide"><h2>Results so far</h2><p id="ase-done">{summary["done"]} of '
+                   f'{summary["participants"]} participants done; {summary["episodes"]} episodes analysed.</p>'
+                   f'<table class="ase-grid" id="ase-summary"><thead><tr><th>mean per participant</th>{head}</tr></thead>'
+                   f'<tbody>{body}</tbody></table></div>')
     top = f'<div class="ase-card ase-wide"><p class="ase-err" id="ase-alert">{esc(alert)}</p></div>' if alert else ""
     return (f'{top}<div class="ase-card ase-wide"><h2>Participants</h2>{table}{msg}</div>'
-            f'<div class="ase-card ase-wide"><h2>User model</h2>{train}<h3>Parameter history</h3>{hist}</div>'
+            f'{results}<div class="ase-card ase-wide"><h2>User model</h2>{train}<h3>Parameter history</h3>{hist}</div>'
             f'<div class="ase-card ase-wide"><h2>Data</h2>{dl}</div>')
 
 

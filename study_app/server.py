@@ -216,13 +216,17 @@ class StudyServer:
                 view.set_page(pages.pid_body(problem), page_id="pid")
         elif view.role == "experimenter" and d.get("r") == "exp":
             action = d.get("a")
-            if action == "download":
-                provider = self.registry.download
+            if action in ("download", "report"):
+                provider = self.registry.download if action == "download" else self.registry.report
                 if provider is None:
-                    self._exp_message[view.client_id] = "No data to download yet."
+                    self._exp_message[view.client_id] = "Nothing to download yet."
                 else:
-                    name, content = provider()
-                    view.send_file(name, content)
+                    try:
+                        name, content = provider()
+                        view.send_file(name, content)
+                        self._exp_message.pop(view.client_id, None)
+                    except Exception as exc:  # e.g. no finished episode to analyse yet
+                        self._exp_message[view.client_id] = f"Could not make the {action}: {exc}"
                 self._render_experimenter(view)
             elif action in ("start", "pause", "resume", "abort") and isinstance(d.get("pid"), str):
                 self.registry.command(d["pid"], action)
@@ -270,7 +274,8 @@ class StudyServer:
     def _render_experimenter(self, view: ClientView) -> None:
         body = pages.experimenter_body(self.registry.snapshot(), self.registry.training,
                                        self.registry.param_history, download=self.registry.download is not None,
-                                       message=self._exp_message.get(view.client_id, ""), alert=self.registry.alert)
+                                       message=self._exp_message.get(view.client_id, ""), alert=self.registry.alert,
+                                       summary=self.registry.summary, report=self.registry.report is not None)
         if body != getattr(view, "last_body", None):  # re-render only on change: clicks are not lost
             view.last_body = body
             view.set_page(body, page_id="experimenter")

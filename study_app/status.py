@@ -148,6 +148,30 @@ class StatusRegistry:
         with self._lock:
             return self._download
 
+    def set_report(self, provider: Callable[[], tuple[str, bytes]] | None) -> None:
+        """``provider() -> (filename, bytes)``: the analysis report the experimenter can download."""
+        with self._lock:
+            self._report = provider
+            self._bump()
+
+    @property
+    def report(self) -> Callable[[], tuple[str, bytes]] | None:
+        with self._lock:
+            return getattr(self, "_report", None)
+
+    # -- the study's results so far ---------------------------------------------------
+    def set_summary(self, summary: dict | None) -> None:
+        """``{"done": n, "participants": n, "conditions": [...], "measures": {label: {cond: mean}}}``."""
+        with self._lock:
+            if summary != getattr(self, "_summary", None):
+                self._summary = summary
+                self._bump()
+
+    @property
+    def summary(self) -> dict | None:
+        with self._lock:
+            return getattr(self, "_summary", None)
+
     # -- commands from the experimenter view ------------------------------------------
     def on_command(self, callback: Callable[[str, str], None]) -> Callable[[str, str], None]:
         """``callback(pid, command)`` for each experimenter command (start/pause/resume/abort)."""
