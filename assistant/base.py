@@ -24,6 +24,12 @@ class Assistant(ABC):
     def step(self, action: Any, obs: Any, info: dict) -> Any:
         """The participant took ``action`` and the environment answered ``obs``; return what to show."""
 
+    def beliefs(self) -> tuple[Any, Any] | None:
+        """(its own belief, the belief it predicts the participant holds after what it
+        showed), for the experimenter's live belief view; None for assistants that keep none.
+        Tabular assistants give log-probabilities over states."""
+        return None
+
 
 class Unassisted(Assistant):
     """Passes the ambient observation through unchanged."""

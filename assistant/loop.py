@@ -77,6 +77,7 @@ def run_episode(
     measure: Measure | None = None,
     on_start: Callable[[Episode, dict], None] | None = None,
     on_step: Callable[[Step], None] | None = None,
+    on_show: Callable[[int, dict, Any], None] | None = None,
 ) -> Episode:
     """Run one episode: env -> assistant -> participant -> env, until the env ends it.
 
@@ -84,7 +85,9 @@ def run_episode(
     participant with ``internal_measures(info_t)`` (a simulated user) adds its internal
     state scored against the truth. ``on_start(episode, info)`` runs once the task is
     known, before anything is shown; ``on_step`` sees each step as soon as it exists (a
-    store appends it there, before the next frame is shown). The end-of-episode task
+    store appends it there, before the next frame is shown); ``on_show(t, info, shown)``
+    as each observation is chosen, before the participant sees it (the experimenter's
+    belief view reads the assistant then). The end-of-episode task
     question and learning belong to the caller (`sessions.runner`).
     """
     clock = clock or VirtualClock()
@@ -97,6 +100,8 @@ def run_episode(
     shown = assistant.reset(obs, info)
     t = 0
     while True:
+        if on_show:
+            on_show(t, info, shown)
         clock.tick()
         action = participant.act(shown)
         next_obs, reward, terminated, truncated, next_info = env.step(action)

@@ -164,6 +164,10 @@ class SparseASE(Assistant):
                  name: str = "ase"):
         self.problem, self.user, self.rng, self.name = problem, user_model, rng, name
 
+    def beliefs(self):
+        user = getattr(self, "user_belief", None)
+        return None if user is None else (self.belief, user)
+
     def _synthesize(self, info: dict):
         cand = list(self.problem.candidates(info))
         posteriors = self.user.update_batch(self.user_prior, cand)

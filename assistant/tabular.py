@@ -77,6 +77,10 @@ class TabularASE(Assistant):
         )
         return shown
 
+    def beliefs(self):
+        user = getattr(self, "user_belief", None)
+        return None if user is None else (self.belief, user)
+
     def reset(self, obs, info):
         self.belief = normalize(self.problem.log_init + self.problem.evidence(obs, info))
         self.user_prior = self._u_init

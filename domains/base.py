@@ -285,6 +285,12 @@ class DomainPlugin(ABC):
     train_command: ClassVar[TrainCommand | None] = None
     analysis: ClassVar[AnalysisSpec] = AnalysisSpec()
 
+    def draw_beliefs(self, options: DomainOptions, assistant: Any, user: Any, info: dict) -> Any:
+        """The experimenter's live belief view of one step: an RGB image of the assistant's
+        belief and the belief it predicts the participant holds (`Assistant.beliefs`),
+        ``info`` the step's true state; None when the domain has no such picture."""
+        return None
+
     # -- options ----------------------------------------------------------------
     def options(self, raw: dict | DomainOptions | None = None) -> DomainOptions:
         """Validated options (raises pydantic's ValidationError naming the bad key)."""

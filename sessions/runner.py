@@ -146,6 +146,7 @@ class SessionRunner:
         no counterbalancing slot; until then the schedule is that of the next free index.
         """
         self.study, self.pid, self.participant = study, pid, participant
+        self.watch: Callable[[Any, int, dict, Any], None] | None = None  # (assistant, t, info, options): a belief view
         self.wait_for_retraining = wait_for_retraining
         self.simulated = simulated
         self.realtime = realtime
@@ -265,10 +266,16 @@ class SessionRunner:
             store.append_step(state["id"], stored, self._hook("step_timing"))
             self._status(step=step.t + 1)
 
+        def on_show(t: int, info: dict, shown: Any) -> None:
+            watch = self.watch
+            if watch is not None:
+                watch(assistant, t, info, options)
+
         try:
             episode = run_episode(
                 env, assistant, self.participant, seed=seeds["env"], options=plugin.reset_options(options, item.practice),
                 clock=_PausableClock(clock, self.control), measure=plugin.measures, on_start=on_start, on_step=on_step,
+                on_show=on_show,
             )
             question = plugin.task_question(episode.task, np.random.default_rng(seeds["env"]), options)
             if question is None:  # a fixed task: nothing to ask

@@ -9,6 +9,7 @@ unfinished episode of their schedule, as the protocol says (same seed or a fresh
 
 from __future__ import annotations
 
+import base64
 import errno
 import io
 import json
@@ -21,6 +22,9 @@ import time
 import traceback
 import zipfile
 from pathlib import Path
+
+import numpy as np
+from PIL import Image
 
 from sessions.export import MANIFEST, write_tables
 from sessions.protocol import parse_protocol, read_protocol_text
@@ -150,6 +154,7 @@ class StudyApp:
             return
         if runner.recovered:
             self.registry.update(pid, note=f"{runner.recovered} interrupted episode(s) kept as aborted")
+        runner.watch = lambda assistant, t, info, options: self._on_show(runner, assistant, t, info, options)
         try:
             if not self._ready.is_set():
                 participant.show_message("The study is being prepared and will start in a moment.", title="Please wait")
@@ -204,6 +209,30 @@ class StudyApp:
             for f in files:
                 zf.write(f, arcname=f.name)
         return f"{self.protocol.name}-{time.strftime('%Y%m%d-%H%M%S')}.zip", buf.getvalue()
+
+    def _on_show(self, runner: SessionRunner, assistant, t: int, info: dict, options) -> None:
+        """The watched participant's step, for the experimenter's belief view (only while
+        someone watches this participant)."""
+        if self.registry.watched != runner.pid:
+            return
+        condition = getattr(assistant, "name", "")
+        kl = [] if t == 0 else list((self.registry.belief or {}).get("kl", []))
+        beliefs = assistant.beliefs()
+        image = None if beliefs is None else self.study.plugin.draw_beliefs(options, *beliefs, info)
+        if image is None:
+            why = ("this condition keeps no beliefs" if beliefs is None else "this domain has no belief picture")
+            self.registry.set_belief({"pid": runner.pid, "t": t, "condition": condition, "png_b64": None, "kl": [],
+                                      "note": f"{condition}: {why}."})
+            return
+        own, user = (np.asarray(b, dtype=float) for b in beliefs)
+        p = np.exp(own)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            value = float(np.sum(np.where(p > 0, p * (own - user), 0.0)))
+        buf = io.BytesIO()
+        Image.fromarray(np.asarray(image, dtype=np.uint8)).save(buf, format="PNG")
+        self.registry.set_belief({"pid": runner.pid, "t": t, "condition": condition,
+                                  "png_b64": base64.b64encode(buf.getvalue()).decode("ascii"),
+                                  "kl": kl + [value if np.isfinite(value) else None]})
 
     def _report(self) -> tuple[str, bytes]:
         """The analysis report of the real participants so far (``ase-study analyze``), zipped."""

@@ -206,7 +206,8 @@ def pid_body(error: str = "") -> str:
 
 
 def experimenter_body(statuses, training, params, *, download: bool, message: str = "", alert: str = "",
-                      summary: dict | None = None, report: bool = False) -> str:
+                      summary: dict | None = None, report: bool = False, belief: dict | None = None,
+                      watched: str | None = None) -> str:
     """The experimenter's page: live participant list with commands, retraining, parameters;
     ``alert``: something that stopped the study (shown first, in red)."""
     rows = []
@@ -221,6 +222,7 @@ def experimenter_body(statuses, training, params, *, download: bool, message: st
                     f'type="button" onclick="{esc(call)}">{esc(label)}</button>')
 
         pause = btn("resume", "Resume") if s.paused else btn("pause", "Pause")
+        pause += " " + btn("watch", "Beliefs", "secondary")
         lag = "" if s.lag_steps is None else f"{s.lag_steps:g}"
         behind = "" if s.frames_behind is None else str(s.frames_behind)
         fps = "" if s.browser_fps is None else str(s.browser_fps)
@@ -259,6 +261,26 @@ def experimenter_body(statuses, training, params, *, download: bool, message: st
         dl += (f' <button class="ase-btn small" id="ase-report" type="button" onclick="{esc(rep_call)}">'
                'Download the analysis report</button>')
     msg = f'<p class="ase-err">{esc(message)}</p>' if message else ""
+    view = ""
+    if watched:
+        stop = "window.__ase&&__ase.ui({r:'exp',a:'watch',pid:''})"
+        head = (f'<h2>Belief view: {esc(watched)}</h2><button class="ase-btn small secondary" id="ase-unwatch" type="button" '
+                f'onclick="{esc(stop)}">Stop watching</button>')
+        if not belief:
+            inner = "<p>Waiting for this participant's next step.</p>"
+        elif belief.get("png_b64") is None:
+            inner = f'<p id="ase-belief-note">{esc(belief.get("note", ""))}</p>'
+        else:
+            kl = [k for k in belief["kl"] if k is not None]
+            top = max(kl + [1e-9])
+            pts = " ".join(f"{4 + 292 * i / max(1, len(belief['kl']) - 1):.1f},{56 - 52 * (k if k is not None else top) / top:.1f}"
+                           for i, k in enumerate(belief["kl"]))
+            inner = (f'<p id="ase-belief-step">{esc(belief["condition"])}, step {belief["t"] + 1}: '
+                     f'KL(assistant ‖ predicted participant) = {esc(_fmt(belief["kl"][-1]))}</p>'
+                     f'<img id="ase-belief" alt="beliefs" src="data:image/png;base64,{belief["png_b64"]}" style="max-width:100%">'
+                     f'<p>KL over the episode (max {esc(_fmt(top))}):</p><svg id="ase-kl" width="300" height="60" '
+                     f'style="border:1px solid #ddd"><polyline fill="none" stroke="#1f77b4" stroke-width="2" points="{pts}"/></svg>')
+        view = f'<div class="ase-card ase-wide" id="ase-belief-view">{head}{inner}</div>'
     results = ""
     if summary:
         conds = summary["conditions"]
@@ -271,7 +293,7 @@ def experimenter_body(statuses, training, params, *, download: bool, message: st
                    f'<tbody>{body}</tbody></table></div>')
     top = f'<div class="ase-card ase-wide"><p class="ase-err" id="ase-alert">{esc(alert)}</p></div>' if alert else ""
     return (f'{top}<div class="ase-card ase-wide"><h2>Participants</h2>{table}{msg}</div>'
-            f'{results}<div class="ase-card ase-wide"><h2>User model</h2>{train}<h3>Parameter history</h3>{hist}</div>'
+            f'{view}{results}<div class="ase-card ase-wide"><h2>User model</h2>{train}<h3>Parameter history</h3>{hist}</div>'
             f'<div class="ase-card ase-wide"><h2>Data</h2>{dl}</div>')
 
 

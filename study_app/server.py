@@ -228,6 +228,9 @@ class StudyServer:
                     except Exception as exc:  # e.g. no finished episode to analyse yet
                         self._exp_message[view.client_id] = f"Could not make the {action}: {exc}"
                 self._render_experimenter(view)
+            elif action == "watch":
+                pid = d.get("pid")
+                self.registry.set_watched(pid if isinstance(pid, str) and pid else None)
             elif action in ("start", "pause", "resume", "abort") and isinstance(d.get("pid"), str):
                 self.registry.command(d["pid"], action)
 
@@ -275,7 +278,8 @@ class StudyServer:
         body = pages.experimenter_body(self.registry.snapshot(), self.registry.training,
                                        self.registry.param_history, download=self.registry.download is not None,
                                        message=self._exp_message.get(view.client_id, ""), alert=self.registry.alert,
-                                       summary=self.registry.summary, report=self.registry.report is not None)
+                                       summary=self.registry.summary, report=self.registry.report is not None,
+                                       belief=self.registry.belief, watched=self.registry.watched)
         if body != getattr(view, "last_body", None):  # re-render only on change: clicks are not lost
             view.last_body = body
             view.set_page(body, page_id="experimenter")

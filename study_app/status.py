@@ -159,6 +159,30 @@ class StatusRegistry:
         with self._lock:
             return getattr(self, "_report", None)
 
+    # -- the live belief view -----------------------------------------------------------
+    def set_watched(self, pid: str | None) -> None:
+        """The participant whose beliefs the experimenter watches (None: nobody)."""
+        with self._lock:
+            self._watched = pid
+            self._belief = None
+            self._bump()
+
+    @property
+    def watched(self) -> str | None:
+        with self._lock:
+            return getattr(self, "_watched", None)
+
+    def set_belief(self, view: dict | None) -> None:
+        """``{"pid", "t", "condition", "png_b64", "kl": [...], "note"}`` of the watched participant's step."""
+        with self._lock:
+            self._belief = view
+            self._bump()
+
+    @property
+    def belief(self) -> dict | None:
+        with self._lock:
+            return getattr(self, "_belief", None)
+
     # -- the study's results so far ---------------------------------------------------
     def set_summary(self, summary: dict | None) -> None:
         """``{"done": n, "participants": n, "conditions": [...], "measures": {label: {cond: mean}}}``."""

@@ -126,6 +126,17 @@ class IndoorPlugin(DomainPlugin):
     def make_screen(self, options: IndoorOptions, practice: bool) -> Screen:
         return IndoorScreen(options)
 
+    def draw_beliefs(self, options: IndoorOptions, assistant: Any, user: Any, info: dict):
+        """Heatmaps over the floor plan (each square's belief summed over headings)."""
+        from domains.belief_maps import draw_belief_maps
+        from domains.indoor.user_model import models_of
+
+        world = models_of(options).world
+        xy = world.cells[np.arange(world.n_states) // 4]
+        x, y, _ = world.pose(info["state"])
+        h, w = world.plan.walkable.shape
+        return draw_belief_maps(xy, w, h, np.exp(assistant), np.exp(user), (x, y), walkable=world.plan.walkable)
+
     def task_question(self, task: Any, rng: np.random.Generator, options: IndoorOptions) -> TaskQuestion:
         from domains.indoor.user_model import models_of
 
