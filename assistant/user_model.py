@@ -42,9 +42,16 @@ class TabularBeliefModel(nn.Module):
 class ObservationWeighting(TabularBeliefModel):
     """A user who may not know what some observations mean.
 
-    For the observations in ``weighted``, the user's likelihood is
-    ``theta * p(o|s) + (1 - theta) * mean_s p(o|s)``: theta = 1 is the true model, theta = 0
-    makes those observations carry no information about the state. theta = sigmoid(v).
+    For the observations in ``weighted``, the user's weight is
+    ``theta * p(o|s) + (1 - theta) * mean_s p(o|s)``, and p_theta(.|s) is that weighting
+    renormalised over observations for every state, so each row is a distribution (the
+    paper: p_theta(o|s) proportional to theta * p(o|s) for the weighted o). theta = 1 is
+    the true model; theta = 0 makes those observations carry no information about the state
+    except through the normalisation (seeing one is a little likelier where fewer other
+    observations compete). The weighted observations are mixed with their state-marginal,
+    as the original code did, rather than only scaled by theta: with the paper's bare
+    ``theta * p`` renormalised, theta cancels from every posterior for any theta > 0 (the
+    user would learn as much from set (a) at theta = 0.01 as at 1). theta = sigmoid(v).
     The user's dynamics are the true ones mixed with uniform by ``dyn_smoothing``.
     """
 
@@ -85,6 +92,7 @@ class ObservationWeighting(TabularBeliefModel):
         p = self._obs
         mixed = self.theta * p + (1 - self.theta) * p.mean(dim=0, keepdim=True)
         p = torch.where(self._mask[None, :], mixed, p)
+        p = p / p.sum(dim=1, keepdim=True)  # a distribution over observations for every state
         return torch.log(p + self.obs_floor)
 
     def parameters_dict(self) -> dict:

@@ -55,10 +55,14 @@ def test_theta_weights_only_the_named_observations():
     full = model.log_obs().detach().numpy()
     model.set_theta(0.0)
     blind = model.log_obs().detach().numpy()
-    # unnamed observations unchanged; named ones become constant over states (uninformative)
-    np.testing.assert_allclose(full[:, [1, 3, 4]], blind[:, [1, 3, 4]])
-    assert np.ptp(blind[:, 0]) < 1e-6 and np.ptp(blind[:, 2]) < 1e-6
-    assert np.ptp(full[:, 0]) > 1e-2
+    # every row is a distribution (the weighting is renormalised per state, as in the paper)
+    np.testing.assert_allclose(np.exp(blind).sum(axis=1), 1.0, atol=1e-6)
+    np.testing.assert_allclose(np.exp(full).sum(axis=1), 1.0, atol=1e-6)
+    # unnamed observations keep their odds within each state (only the state's normaliser changes)
+    shift = full[:, [1, 3, 4]] - blind[:, [1, 3, 4]]
+    assert np.ptp(shift, axis=1).max() < 1e-6
+    # named ones carry nothing but the normaliser: their odds against each other are the same in every state
+    assert np.ptp(blind[:, 0] - blind[:, 2]) < 1e-6 and np.ptp(full[:, 0] - full[:, 2]) > 1e-2
 
 
 def test_likelihood_gradient_flows_to_theta():

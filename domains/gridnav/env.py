@@ -18,16 +18,20 @@ class GridNavEnv(gym.Env):
 
     The task is a goal pose, given in ``info["task"]`` at reset (or chosen with
     ``options={"goal": s, "start": s}``). Start and goal are at different positions so the
-    normalised distance is defined. Reward 10 on every step spent at the goal pose; the
-    episode is never terminated early, only truncated after 25 steps, as in the study.
+    normalised distance is defined. Reward 10 on reaching the goal pose. With
+    ``end_at_goal`` (the default, as the original code did) the episode terminates there;
+    without it, it goes on (reward 10 on every step spent at the goal) until it is
+    truncated after 25 steps.
     ``info["visible"]`` lists everything in front: what the assistant sees.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, render_mode: str | None = None, world: GridWorld | None = None, max_steps: int = EPISODE_STEPS):
+    def __init__(self, render_mode: str | None = None, world: GridWorld | None = None, max_steps: int = EPISODE_STEPS,
+                 end_at_goal: bool = True):
         self.world = world or GridWorld()
         self.max_steps = max_steps
+        self.end_at_goal = bool(end_at_goal)
         self.render_mode = render_mode
         self.observation_space = spaces.Discrete(self.world.n_obs)
         self.action_space = spaces.Discrete(self.world.n_actions)
@@ -76,7 +80,8 @@ class GridNavEnv(gym.Env):
         self.t += 1
         reward = GOAL_REWARD if self.state == self.goal else 0.0
         self.last_obs = self._observe()
-        return self.last_obs, reward, False, self.t >= self.max_steps, self._info()
+        terminated = self.end_at_goal and self.state == self.goal
+        return self.last_obs, reward, terminated, (not terminated) and self.t >= self.max_steps, self._info()
 
     def render(self):
         if self.render_mode == "rgb_array":

@@ -86,13 +86,13 @@ class GridNavModels:
 
 
 @lru_cache(maxsize=8)
-def models_for(dyn_smoothing: float = 0.1, layout_seed: int = 0) -> GridNavModels:
+def models_for(dyn_smoothing: float = 0.1, layout_seed: int = 0, layout: str = "paper") -> GridNavModels:
     """Tables are derived once per process and setting (soft-Q over 100 goals is the cost)."""
-    return GridNavModels(GridWorld(layout_seed=layout_seed), dyn_smoothing=dyn_smoothing)
+    return GridNavModels(GridWorld(layout_seed=layout_seed, layout=layout), dyn_smoothing=dyn_smoothing)
 
 
 def models_of(options) -> GridNavModels:
-    return models_for(float(options.dyn_smoothing), int(options.layout_seed))
+    return models_for(float(options.dyn_smoothing), int(options.layout_seed), str(options.layout))
 
 
 class GridNavFamily(UserModelFamily):

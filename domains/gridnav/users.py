@@ -1,4 +1,19 @@
-"""Simulated participants for 2D navigation: a Bayes-filter user with a known bias."""
+"""Simulated participants for 2D navigation: Bayes-filter users with a bias we set.
+
+``bayes`` lies inside ASE's model family (it is b_theta itself, with the simulation's
+dynamics noise); the others lie outside it, so that an effect measured with them does not
+rest on the assistant's model being exactly right:
+
+- ``dynamics``: its own dynamics noise differs from the one the model assumes (0.05, the
+  model's 0.2 in simulation): it trusts its dead reckoning more.
+- ``forgetful``: now and then (``forget`` per step) it loses its belief entirely and
+  starts again from uniform; the model's filter never forgets.
+- ``temperature``: acts with its policy's logits divided by ``temperature`` (2: noisier
+  than the soft-optimal policy Eq. 4 assumes).
+
+All of them know fraction ``theta`` of set (a) (0: none, as in the study) and may lapse
+(a random key with probability ``lapse``).
+"""
 
 from __future__ import annotations
 
@@ -17,13 +32,14 @@ class BayesFilterUser:
     Actions follow Eq. 4: p(a) = sum_s pi(a|s, goal) b(s), with pi the soft-optimal policy,
     sampled with Gumbel noise. (Weighting Q-values instead of the policy, as the original
     code did, makes a user act as if at the most promising state with any belief at all.)
+    ``forget`` and ``temperature`` (default 0 and 1: off) take the user outside that family.
     ``log_belief`` is exposed for measures only.
     """
 
     def __init__(self, log_init: np.ndarray, log_trans: np.ndarray, log_obs: np.ndarray, log_policies: np.ndarray,
-                 rng: np.random.Generator, lapse: float = 0.0):
+                 rng: np.random.Generator, lapse: float = 0.0, forget: float = 0.0, temperature: float = 1.0):
         self.log_init, self.log_trans, self.log_obs = log_init, log_trans, log_obs
-        self.lapse = lapse
+        self.lapse, self.forget, self.temperature = lapse, forget, temperature
         self.log_policies = log_policies
         self.rng = rng
         self.goal = None
@@ -36,9 +52,14 @@ class BayesFilterUser:
         self.last_action = None
 
     def act(self, shown) -> int:
-        prior = self.log_init if self.log_belief is None else predict(self.log_belief, self.log_trans[self.last_action])
+        if self.log_belief is None:
+            prior = self.log_init
+        elif self.forget and self.rng.random() < self.forget:  # a lapse of memory: where was I?
+            prior = self.log_init
+        else:
+            prior = predict(self.log_belief, self.log_trans[self.last_action])
         self.log_belief = update(prior, self.log_obs, int(shown))
-        logits = logsumexp(self.log_policies[self.goal] + self.log_belief[:, None], axis=0)
+        logits = logsumexp(self.log_policies[self.goal] + self.log_belief[:, None], axis=0) / self.temperature
         self.last_action = int(np.argmax(logits + self.rng.gumbel(size=logits.shape)))
         if self.lapse and self.rng.random() < self.lapse:  # a slip: any key, whatever the belief
             self.last_action = int(self.rng.integers(len(logits)))
@@ -60,16 +81,36 @@ class BayesUserOptions(DomainOptions):
     lapse: float = Field(0.0, ge=0.0, le=1.0, description="probability of a random key, outside the model family")
 
 
+class DynamicsUserOptions(BayesUserOptions):
+    dyn_smoothing: float = Field(0.05, ge=0.0, le=1.0, description="the user's own dynamics noise (the model assumes the domain's)")
+
+
+class ForgetfulUserOptions(BayesUserOptions):
+    forget: float = Field(0.1, ge=0.0, le=1.0, description="probability per step of losing the belief (back to uniform)")
+
+
+class TemperatureUserOptions(BayesUserOptions):
+    temperature: float = Field(2.0, gt=0.0, description="the policy's temperature (the model's is 1)")
+
+
 def make_bayes_user(options, user: BayesUserOptions, rng: np.random.Generator) -> BayesFilterUser:
     """A user who knows fraction ``theta`` of set (a) and runs their own Bayes filter."""
     from domains.gridnav.user_model import models_of
 
     models = models_of(options)
     log_init, log_trans, log_obs = models.user_model(user.theta, user.dyn_smoothing).matrices()
-    return BayesFilterUser(log_init, log_trans, log_obs, models.log_policies, rng, lapse=user.lapse)
+    return BayesFilterUser(log_init, log_trans, log_obs, models.log_policies, rng, lapse=user.lapse,
+                           forget=getattr(user, "forget", 0.0), temperature=getattr(user, "temperature", 1.0))
 
 
 SIMULATED_USERS = {
     "bayes": SimulatedUser(BayesUserOptions, make_bayes_user,
                            "a Bayes-filter user inside the model family: knows fraction theta of set (a)"),
+    "dynamics": SimulatedUser(DynamicsUserOptions, make_bayes_user,
+                              "outside the family: its own dynamics noise (0.05) is not the one the model assumes"),
+    "forgetful": SimulatedUser(ForgetfulUserOptions, make_bayes_user,
+                               "outside the family: loses its belief (back to uniform) with probability forget per step"),
+    "temperature": SimulatedUser(TemperatureUserOptions, make_bayes_user,
+                                 "outside the family: acts with its policy's logits divided by temperature (2)"),
 }
+USERS = tuple(SIMULATED_USERS)

@@ -8,6 +8,17 @@ Observations come in three sets of 26 (25 objects + one border item), index
 ``set * 26 + j``. Object j of every set stands in cell j. The border item (j = 25) is seen
 when facing out of the grid.
 
+Two layouts (``layout``):
+
+- ``paper``: the study's: every cell holds one object of each set. Every cell then has a
+  unique known landmark (set (c)), so an assistant that believes the participant knows set
+  (a) at all (any theta < 1) picks set (c) anyway: what it learns about theta changes
+  nothing it shows.
+- ``sparse``: set (c) stands in only ``SPARSE_KNOWN`` of the 25 cells (drawn with
+  ``layout_seed``); in the other cells the choice is between set (a)'s unique but unknown
+  object and set (b)'s known but ambiguous ones, which is where knowing theta matters.
+  Set (b) objects there have ``SPARSE_COPIES`` locations, not two.
+
 - set 0, category (a): unique, but the participant's mental map does not show where they are;
 - set 1, category (b): known, not unique: each object has a second, random cell;
 - set 2, category (c): unique and known.
@@ -49,18 +60,45 @@ _NAMES = (
 )
 
 
+LAYOUTS = ("paper", "sparse")
+SPARSE_KNOWN = 8  # cells with a set (c) landmark in the sparse layout
+SPARSE_COPIES = 3  # locations of each set (b) object in the sparse layout
+
+
 @dataclass(frozen=True)
 class GridWorld:
     size: int = 5
     layout_seed: int = 0
     extra_cells: tuple[int, ...] = field(default=())
+    layout: str = "paper"
+    known_landmarks: tuple[int, ...] = field(default=())  # cells with a set (c) object
 
     def __post_init__(self):
+        if self.layout not in LAYOUTS:
+            raise ValueError(f"unknown gridnav layout {self.layout!r}; expected one of {', '.join(LAYOUTS)}")
+        cells = self.size * self.size
         if not self.extra_cells:
             rng = np.random.default_rng(self.layout_seed)
-            cells = self.size * self.size
             extra = tuple(int((j + rng.integers(1, cells)) % cells) for j in range(cells))
             object.__setattr__(self, "extra_cells", extra)
+        if self.layout == "sparse":
+            # a second generator: the paper layout's draws above stay as they were
+            rng = np.random.default_rng([self.layout_seed, 1])
+            if not self.known_landmarks:
+                keep = np.sort(rng.choice(cells, size=SPARSE_KNOWN, replace=False))
+                object.__setattr__(self, "known_landmarks", tuple(int(c) for c in keep))
+            # every set (b) object gets SPARSE_COPIES - 1 extra cells, all different from its own
+            more = tuple(tuple(int(c) for c in rng.choice([c for c in range(cells) if c != j], size=SPARSE_COPIES - 1, replace=False))
+                         for j in range(cells))
+            object.__setattr__(self, "_copies", more)
+        else:
+            if not self.known_landmarks:
+                object.__setattr__(self, "known_landmarks", tuple(range(cells)))
+            object.__setattr__(self, "_copies", tuple((c,) for c in self.extra_cells))
+
+    def copies(self, j: int) -> tuple[int, ...]:
+        """The cells other than j where set (b)'s object j also stands."""
+        return self._copies[j]
 
     # -- indexing ---------------------------------------------------------------
     @property
@@ -103,7 +141,9 @@ class GridWorld:
         k, j = divmod(int(o), PER_SET)
         if k == UNKNOWN or j == WALL:
             return []
-        return [j, self.extra_cells[j]] if k == AMBIGUOUS else [j]
+        if k == AMBIGUOUS:
+            return [j, *self.copies(j)]
+        return [j] if j in self.known_landmarks else []
 
     def is_wall(self, o: int) -> bool:
         k, j = divmod(int(o), PER_SET)
@@ -134,8 +174,10 @@ class GridWorld:
         c = self.front_cell(s)
         if c is None:
             return [self.obs_index(k, WALL) for k in range(3)]
-        out = [self.obs_index(UNKNOWN, c), self.obs_index(AMBIGUOUS, c), self.obs_index(KNOWN, c)]
-        out += [self.obs_index(AMBIGUOUS, j) for j in range(self.n_cells) if self.extra_cells[j] == c]
+        out = [self.obs_index(UNKNOWN, c), self.obs_index(AMBIGUOUS, c)]
+        if c in self.known_landmarks:
+            out.append(self.obs_index(KNOWN, c))
+        out += [self.obs_index(AMBIGUOUS, j) for j in range(self.n_cells) if c in self.copies(j)]
         return sorted(out)
 
     @cached_property
