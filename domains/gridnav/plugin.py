@@ -13,7 +13,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import Controls, DomainOptions, DomainPlugin, Screen, Simulation, TaskQuestion
+from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, PaperResult, Screen, Simulation, TaskQuestion
 from domains.gridnav.world import FORWARD, HEADINGS, STAY, TURN_LEFT, TURN_RIGHT
 
 HEADING_WORDS = dict(zip(HEADINGS, ("north (up)", "east (right)", "south (down)", "west (left)")))
@@ -75,6 +75,13 @@ class GridNavPlugin(DomainPlugin):
     )
     Options = GridNavOptions
     default_user = "bayes"
+    analysis = AnalysisSpec(
+        measures=("time_to_goal", "success", "distance", "belief_true"),
+        labels={"time_to_goal": "time to goal (steps)", "distance": "final distance (normalised)",
+                "belief_true": "log-belief in the true pose (simulated users)"},
+        curves={"distance": "distance to the goal (normalised)"},
+        paper=(PaperResult("time_to_goal", ("unassisted", "ase"), 18.02, (1, 11), "2D navigation, 12 people"),),
+    )
 
     def make_env(self, options: GridNavOptions):
         from domains.gridnav.env import GridNavEnv
@@ -100,6 +107,12 @@ class GridNavPlugin(DomainPlugin):
 
     def make_screen(self, options: GridNavOptions, practice: bool) -> Screen:
         return GridNavScreen(options, practice)
+
+    def draw_beliefs(self, options: GridNavOptions, assistant: Any, user: Any, info: dict):
+        from domains.gridnav.belief_view import draw_gridnav_beliefs
+        from domains.gridnav.user_model import models_of
+
+        return draw_gridnav_beliefs(models_of(options).world, assistant, user, int(info["state"]))
 
     def task_question(self, task: Any, rng: np.random.Generator, options: GridNavOptions) -> TaskQuestion:
         from domains.gridnav.user_model import models_of

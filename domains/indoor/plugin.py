@@ -37,7 +37,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import Controls, DomainOptions, DomainPlugin, Screen, Simulation, TaskQuestion
+from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, Screen, Simulation, TaskQuestion
 
 # = domains.indoor.world's actions, repeated so that --help needs no numpy tables
 TURN_LEFT, TURN_RIGHT, FORWARD, STAY = range(4)
@@ -100,6 +100,12 @@ class IndoorPlugin(DomainPlugin):
     )
     Options = IndoorOptions
     default_user = "bandwidth"
+    analysis = AnalysisSpec(
+        measures=("success", "time_to_goal", "distance", "belief_true"),
+        labels={"time_to_goal": "time to goal (steps)", "distance": "final distance (normalised)",
+                "belief_true": "log-belief in the true pose"},
+        curves={"distance": "distance to the goal (normalised)"},
+    )
 
     def make_env(self, options: IndoorOptions):
         from domains.indoor.env import IndoorNavEnv
