@@ -173,3 +173,17 @@ def test_export_has_readable_columns_and_a_codebook_of_every_column(dry_run, tmp
     with (out / "steps.csv").open() as fh:
         step = next(csv.DictReader(fh))
     assert step["logged_iso"] and "shown_name" in step
+
+
+@pytest.mark.slow
+def test_a_dry_run_of_the_shipped_gridnav_study_shows_the_papers_effect(tmp_path):
+    """12 simulated participants through protocols/gridnav.yaml (about 2.5 minutes): ASE's
+    time to goal is below unassisted's, significantly, as the paper found (F(1, 11) = 18.02)."""
+    db = tmp_path / "gridnav12.sqlite"
+    simulate_study(ROOT / "protocols" / "gridnav.yaml", 12, db, progress=False)
+    report = build_report(StudyAnalysis.open(db))
+    ttg = report["measures"]["time_to_goal"]
+    assert report["participants"] == 12 and ttg["means"]["ase"] < ttg["means"]["unassisted"]
+    ours = report["paper"][0]["ours"]["anova"]
+    assert report["paper"][0]["paper"]["F"] == 18.02 and ours["df"] == [1, 11] and ours["p"] < 0.05
+    print(json.dumps({"means": ttg["means"], "anova": ttg["anova"], "ase_vs_unassisted": ours}))
