@@ -16,7 +16,7 @@ from scipy import stats
 from sessions.analysis import StudyAnalysis
 from sessions.codebook import CODEBOOK
 from sessions.export import export_store
-from sessions.report import anova_rm, build_report, measure_table, paired_posthoc
+from sessions.report import anova_rm, build_report, paired_posthoc
 from sessions.simulate import simulate_study
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -87,3 +87,25 @@ def pool():
 def artifacts() -> Path:
     ARTIFACTS.mkdir(exist_ok=True)
     return ARTIFACTS
+
+
+SMALL_PROTOCOL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
+
+
+@pytest.fixture
+def make_app(tmp_path):
+    """``make_app(protocol=gridnav_small, db=tmp/study.sqlite, **StudyApp kwargs)``: a study
+    server on a free port, closed after the test."""
+    from study_app.app import StudyApp
+
+    apps = []
+
+    def make(protocol=SMALL_PROTOCOL, db=None, **kwargs):
+        kwargs.setdefault("participant_options", {"min_dwell_s": 0.0})
+        app = StudyApp(protocol, db or tmp_path / "study.sqlite", port=0, **kwargs)
+        apps.append(app)
+        return app
+
+    yield make
+    for app in apps:
+        app.close()

@@ -7,28 +7,10 @@ import shutil
 import time
 from pathlib import Path
 
-import pytest
 
 from browser_helpers import wait_page
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
-
-
-@pytest.fixture
-def make_app(tmp_path):
-    from study_app.app import StudyApp
-
-    apps = []
-
-    def make(protocol=SMALL, db=None, **kwargs):
-        kwargs.setdefault("participant_options", {"min_dwell_s": 0.0})
-        app = StudyApp(protocol, db or tmp_path / "study.sqlite", port=0, **kwargs)
-        apps.append(app)
-        return app
-
-    yield make
-    for app in apps:
-        app.close()
 
 
 def test_links_opened_and_closed_take_no_slot(make_app, browser):

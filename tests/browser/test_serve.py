@@ -7,8 +7,6 @@ a free port; the last test starts the real command line.
 from __future__ import annotations
 
 import io
-import json
-import os
 import re
 import signal
 import subprocess
@@ -17,28 +15,10 @@ import time
 import zipfile
 from pathlib import Path
 
-import pytest
 
 from browser_helpers import current_page, play_session, play_step, wait_page
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
-
-
-@pytest.fixture
-def make_app(tmp_path):
-    from study_app.app import StudyApp
-
-    apps = []
-
-    def make(**kwargs):
-        kwargs.setdefault("participant_options", {"min_dwell_s": 0.0})
-        app = StudyApp(SMALL, tmp_path / "study.sqlite", port=0, **kwargs)
-        apps.append(app)
-        return app
-
-    yield make
-    for app in apps:
-        app.close()
 
 
 def stored(app, pid):
