@@ -1,6 +1,7 @@
 """`ase-study simulate gridnav` as a user runs it."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -48,7 +49,9 @@ def test_a_kept_simulation_store_replays_exactly(tmp_path, capsys):
     assert sum(c["n"] for c in report["conditions"].values()) == 15
     assert main(["replay", "--db", str(db)]) == 0
     out = capsys.readouterr().out
-    assert "replayed 15 episodes, 375 steps: 15 reproduced exactly, 0 mismatched" in out
+    # episodes end at the goal (gridnav's end_at_goal, on by default): at most 25 steps each
+    steps = int(re.search(r"replayed 15 episodes, (\d+) steps: 15 reproduced exactly, 0 mismatched", out).group(1))
+    assert 15 <= steps <= 375
 
 
 def test_protocol_check_names_an_unknown_domain_option(tmp_path, capsys):

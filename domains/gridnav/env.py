@@ -19,16 +19,18 @@ class GridNavEnv(gym.Env):
     The task is a goal pose, given in ``info["task"]`` at reset (or chosen with
     ``options={"goal": s, "start": s}``). Start and goal are at different positions so the
     normalised distance is defined. Reward 10 on reaching the goal pose. With
-    ``end_at_goal`` (the default, as the original code did) the episode terminates there;
-    without it, it goes on (reward 10 on every step spent at the goal) until it is
-    truncated after 25 steps.
+    ``end_at_goal`` the episode terminates there, as the original code did; without it, it
+    goes on (reward 10 on every step spent at the goal) until it is truncated after 25
+    steps. The domain's option ``end_at_goal`` (default on) is what studies and simulations
+    use (`GridNavPlugin.make_env`); the bare env keeps the old behaviour by default, for
+    callers that drive it with a fixed number of steps.
     ``info["visible"]`` lists everything in front: what the assistant sees.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(self, render_mode: str | None = None, world: GridWorld | None = None, max_steps: int = EPISODE_STEPS,
-                 end_at_goal: bool = True):
+                 end_at_goal: bool = False):
         self.world = world or GridWorld()
         self.max_steps = max_steps
         self.end_at_goal = bool(end_at_goal)
