@@ -42,10 +42,11 @@ import numpy as np
 
 from domains.base import ModelVersion
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 """1: the first release; 2: user-model artifacts (artifact, artifact_sha256, fit_seconds;
 written with user_version 0 by the release before versions); 3: schema versions, every
-step timing field, simulated participants, leases."""
+step timing field, simulated participants, leases; 4: participant events (consent, its
+refusal, screening figures, crowdsourcing ids) and the per-study key of signed links."""
 
 STEP_TIMING_FIELDS = ("frame", "frame_sent", "action_at", "lag_steps", "encode_ms", "frame_bytes",
                       "key_events", "stale_presses", "wait_ms", "paused_s")
@@ -154,8 +155,30 @@ CREATE TABLE IF NOT EXISTS leases (
 );
 """
 
-TABLES = ("studies", "participants", "model_versions", "episodes", "steps", "questionnaire_answers")
-"""The study data (what export writes); ``leases`` is bookkeeping, not data."""
+SCHEMA_V4 = """
+CREATE TABLE IF NOT EXISTS participant_events (
+    id INTEGER PRIMARY KEY,
+    study_id INTEGER NOT NULL REFERENCES studies(id),
+    pid TEXT NOT NULL,
+    kind TEXT NOT NULL,
+    data TEXT NOT NULL,
+    at REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS link_keys (
+    study_id INTEGER NOT NULL REFERENCES studies(id),
+    link_key TEXT NOT NULL,
+    created REAL NOT NULL,
+    UNIQUE (study_id)
+);
+"""
+"""Version 4's tables. ``participant_events`` is keyed by (study, pid), not by a participants
+row: consent, screening and a refusal happen before the first episode writes that row (and
+a refusal must never write it). ``link_keys``: the HMAC key of a study's signed links."""
+SCHEMA += SCHEMA_V4
+
+TABLES = ("studies", "participants", "model_versions", "episodes", "steps", "questionnaire_answers", "participant_events")
+"""The study data (what export writes); ``leases`` and ``link_keys`` are bookkeeping (and a
+secret), not data."""
 
 
 def _migrate_1_to_2(db: sqlite3.Connection) -> None:
@@ -181,7 +204,13 @@ def _migrate_2_to_3(db: sqlite3.Connection) -> None:
     db.execute("ALTER TABLE participants_v3 RENAME TO participants")
 
 
-MIGRATIONS = {1: _migrate_1_to_2, 2: _migrate_2_to_3}
+def _migrate_3_to_4(db: sqlite3.Connection) -> None:
+    for stmt in SCHEMA_V4.split(";"):
+        if stmt.strip():
+            db.execute(stmt)
+
+
+MIGRATIONS = {1: _migrate_1_to_2, 2: _migrate_2_to_3, 3: _migrate_3_to_4}
 """version -> the step to version + 1, run in one transaction with the new user_version."""
 
 _INSERT_STEP = (f"INSERT INTO steps (episode_id, t, ambient, shown, action, reward, measures, logged, "
@@ -721,3 +750,42 @@ class Store:
 
     def model_versions(self, study_id: int) -> list[dict]:
         return self.query("SELECT * FROM model_versions WHERE study_id = ? ORDER BY id", (study_id,))
+
+    # -- participant events and link keys (schema 4) -------------------------------
+    def add_participant_event(self, study_id: int, pid: str, kind: str, data: dict | None = None) -> int:
+        """Record what happened to ``pid`` outside episodes (consent, consent_declined,
+        screening, crowdsourcing, ...), with its figures as JSON; one committed row."""
+        cur = self._exec("INSERT INTO participant_events (study_id, pid, kind, data, at) VALUES (?, ?, ?, ?, ?)",
+                         (study_id, pid, kind, dumps(data or {}), time.time()))
+        return int(cur.lastrowid)
+
+    def participant_events(self, study_id: int, pid: str | None = None, kind: str | None = None) -> list[dict]:
+        """Events of a study, oldest first (``data`` decoded); [] for a store older than schema 4."""
+        if not self.has_column("participant_events", "kind"):
+            return []
+        sql, args = "SELECT * FROM participant_events WHERE study_id = ?", [study_id]
+        if pid is not None:
+            sql += " AND pid = ?"
+            args.append(pid)
+        if kind is not None:
+            sql += " AND kind = ?"
+            args.append(kind)
+        rows = self.query(sql + " ORDER BY id", args)
+        for r in rows:
+            r["data"] = json.loads(r["data"])
+        return rows
+
+    def link_key(self, study_id: int) -> bytes:
+        """The study's secret for signed participant links, made on first use (32 random bytes)."""
+        import secrets
+
+        with self._lock:
+            row = self._one("SELECT link_key FROM link_keys WHERE study_id = ?", (study_id,))
+            if row is None:
+                try:
+                    self._exec("INSERT INTO link_keys (study_id, link_key, created) VALUES (?, ?, ?)",
+                               (study_id, secrets.token_hex(32), time.time()))
+                except sqlite3.IntegrityError:  # another process made it first: use theirs
+                    pass
+                row = self._one("SELECT link_key FROM link_keys WHERE study_id = ?", (study_id,))
+        return bytes.fromhex(row["link_key"])

@@ -10,7 +10,7 @@ from sessions.protocol import load_protocol
 from sessions.replay import replay
 from sessions.runner import SessionRunner, Study
 from sessions.simulate import SimulatedParticipant, simulate_study
-from sessions.store import ParticipantIdInUse, Store
+from sessions.store import SCHEMA_VERSION, ParticipantIdInUse, Store
 
 DATA = Path(__file__).resolve().parent / "data"
 SMALL = DATA / "gridnav_small.yaml"
@@ -180,7 +180,7 @@ def test_export_of_an_empty_store_writes_headers(tmp_path):
                       "action_at,action_at_iso,lag_steps,logged,logged_iso,frame,encode_ms,frame_bytes,key_events,"
                       "stale_presses,wait_ms,paused_s"]
     manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
-    assert manifest["rows"]["steps"] == 0 and manifest["schema_version"] == 3
+    assert manifest["rows"]["steps"] == 0 and manifest["schema_version"] == SCHEMA_VERSION
     store.close()
 
 
