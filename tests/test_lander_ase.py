@@ -24,9 +24,11 @@ IDENTITY = [0.0, 2 / math.pi]
 
 
 def simulate(seed, *extra):
+    """The in-family set-up: no display dead zone unless ``extra`` names one (--dead-zone)."""
     from sessions.simulate import run_simulation
 
-    return run_simulation("lander", ["--episodes", "10", "--seed", str(seed), *extra])
+    zone = [] if "--dead-zone" in extra else ["--dead-zone", "0"]
+    return run_simulation("lander", ["--episodes", "10", "--seed", str(seed), *zone, *extra])
 
 
 @pytest.fixture(scope="module")

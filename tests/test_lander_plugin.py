@@ -30,7 +30,7 @@ from domains.lander.users import LAPSE, NOISE_SD, OFFSET, TiltUser, simulated_us
 from domains.registry import get_plugin
 
 ROOT = Path(__file__).resolve().parent.parent
-OPTIONS = PLUGIN.options({})
+OPTIONS = PLUGIN.options({"dead_zone": 0.0})  # no display dead zone: the half/offset/unbiased users stay in ASE's family
 
 
 def _ctx(model=None, seed=0):
@@ -77,7 +77,7 @@ def test_registered_plugin_and_light_import():
 def test_options_refuse_unknown_keys_and_loose_types():
     o = PLUGIN.options({"scale": 0.5, "fit": {"iterations": 300}})
     assert isinstance(o, LanderOptions) and o.scale == 0.5 and o.fit.iterations == 300 and o.fit.lr == 5e-2
-    assert PLUGIN.options(o) is o and OPTIONS.max_steps == 150 and OPTIONS.dead_zone == 0.0
+    assert PLUGIN.options(o) is o and OPTIONS.max_steps == 150 and PLUGIN.options({}).dead_zone == 0.1  # the original's
     for bad in ({"scael": 1.0}, {"fit": {"lr": 0.1, "momentum": 0.9}}, {"fit": {"iterations": 2.0}},
                 {"max_steps": "150"}, {"scale": 0}, {"dead_zone": -0.1}):
         with pytest.raises(ValidationError):
@@ -119,7 +119,7 @@ def test_measures_and_episode_measures():
 
 def test_simulated_users_have_their_own_options_and_report_what_they_perceived():
     users = PLUGIN.simulated_users()
-    assert set(users) == {"half", "offset", "unbiased"}
+    assert set(users) == {"half", "offset", "unbiased", "late", "deadzone", "noisy"}
     assert users["half"].Options().model_dump() == {"noise_sd": NOISE_SD, "lapse": LAPSE}
     assert users["offset"].Options().offset == OFFSET
     with pytest.raises(ValidationError):

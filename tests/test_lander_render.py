@@ -72,7 +72,7 @@ def test_env_render_and_domain_renderer_agree(env):
     plugin = get_plugin("lander")
     screen = plugin.make_screen(plugin.options({}), True)
     screen.bind(env)
-    np.testing.assert_array_equal(screen.frame(0.2), render_screen(env, 0.2, practice=True))
+    np.testing.assert_array_equal(screen.frame(0.2), render_screen(env, 0.2, practice=True, dead_zone=0.1))  # the default's dead zone
     half = render_screen(env, 0.2, scale=0.5)
     assert half.shape == (round(FRAME_H * 0.5), round(FRAME_W * 0.5), 3)
 

@@ -39,7 +39,7 @@ class FitOptions(DomainOptions):
 
 class LanderOptions(DomainOptions):
     scale: float = Field(1.0, gt=0, le=4, description="the participant's frame size, relative to gym's 600x400 viewport (plus sky)")
-    dead_zone: float = Field(0.0, ge=0, le=1, description="rad: the indicator shrunk toward level by this much (the original code's; the study: 0)")
+    dead_zone: float = Field(0.1, ge=0, le=1, description="rad: the indicator drawn shrunk toward level by this much (0.1 as in the original study; simulated users see it too)")
     max_steps: int = Field(150, ge=1, strict=True, description="steps before an episode is cut off (10 s at 15 steps/s)")
     fit: FitOptions = FitOptions()
 
@@ -136,7 +136,11 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episodes", type=int, default=10, help="unassisted and ASE evaluation episodes each (default 10, as in the study)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--user", choices=USERS, default="half",
-                   help="simulated user: perceives half the angle (the original's), a constant offset, or the truth (default half)")
+                   help="simulated user: inside ASE's family, half (the original's), offset or unbiased; outside it, late "
+                        "(fires late), deadzone (a perceptual dead zone) or noisy (lapses that hold a key); default half")
+    p.add_argument("--dead-zone", type=float, default=None,
+                   help="rad: the display's indicator dead zone, which simulated users see too (default 0.1, the original's; "
+                        "0 keeps half/offset/unbiased inside ASE's model family)")
     p.add_argument("--train-episodes", type=int, default=5, help="ASE training episodes, refit after each (default 5)")
     p.add_argument("--user-noise-sd", type=float, default=None, help="rad: the simulated user's perception noise per step (default 0.02)")
     p.add_argument("--user-lapse", type=float, default=None, help="probability of a random key press each step (default 0.02)")
@@ -156,6 +160,8 @@ def _configure(data: dict, args: argparse.Namespace) -> dict:
         raise ValueError("--user-offset is for --user offset")
     user_options = {k: v for k, v in (("noise_sd", args.user_noise_sd), ("lapse", args.user_lapse), ("offset", args.user_offset)) if v is not None}
     data["simulated_user"] = {"name": args.user, "options": user_options}
+    if args.dead_zone is not None:
+        data["options"] = {**dict(data.get("options") or {}), "dead_zone": args.dead_zone}
     blocks = []
     for block in data["blocks"]:
         name = block["name"]

@@ -6,9 +6,10 @@ indicator, a needle of 2 world units from the lander's centre drawn at the angle
 assistant chose (0 points straight up; positive is counter-clockwise, like the lander's
 angle). The lander starts at the top of gym's viewport, so the frame adds a band of sky
 above it (``TOP_MARGIN``) where the needle stays in view. Practice screens draw the body in its full colours, so participants can learn how
-the indicator relates to the lander. ``dead_zone`` optionally reproduces the original
-code's indicator dead zone (the needle's angle shrunk toward 0 by that many radians); the
-study shows the chosen angle as it is (0).
+the indicator relates to the lander. ``dead_zone`` reproduces the original
+code's indicator dead zone (the needle's angle shrunk toward 0 by that many radians, in
+every condition); the domain's option defaults to the original's 0.1 rad, this function
+to none (0), so the env's own ``render()`` draws the true angle.
 """
 
 from __future__ import annotations
