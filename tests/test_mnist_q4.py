@@ -91,7 +91,7 @@ def test_fit_gives_a_version_whose_artifact_loads_to_identical_predictions(weigh
         with torch.no_grad():
             ref = torch.softmax(net(torch.as_tensor(x[None], dtype=torch.float32))[0, -1], -1).numpy()
         assert np.allclose(pa[0], ref, atol=1e-5)
-    hidden = family.load(ModelVersion({**version.params, "readout": "hidden"}, version.artifact), options)
+    hidden = family.load(version, _rnn_options(weights, readout="hidden"))  # one fit, read out either way
     assert hidden.mean(hidden.run(x)).shape == (1, 32)
     with pytest.raises(ValueError, match="sha256"):
         MNISTFamily.load_network(again, expected_sha256="0" * 64)
@@ -170,6 +170,8 @@ def test_small_q4_simulation_through_the_store(weights, tmp_path):
     assert all(isinstance(auc, float) for _, auc in out["learning_curve"]) and len(out["fit_losses"]) == 2
     assert out["learning_curve"][-1][1] == pytest.approx(out["conditions"]["ase"]["auc_1_10"])
     assert set(out["comparisons"]) == {"ase_vs_naive_ase", "ase_vs_random", "naive_ase_vs_random"}
+    assert set(out["readouts"]) == {"policy", "hidden"} and out["readouts"]["hidden"]["block"] == "readout_hidden"
+    assert out["readouts"]["policy"]["auc_1_10"] == pytest.approx(out["conditions"]["ase"]["auc_1_10"])
     for c in out["conditions"].values():
         assert c["n"] == 4 and len(c["accuracy"]) == 28
     store = Store(db)
@@ -189,7 +191,9 @@ def test_small_q4_simulation_through_the_store(weights, tmp_path):
         assert digits("eval_0") == digits("eval_2") == digits("final", "naive_ase") == digits("final", "unassisted")
         assert {e.steps()[0]["digit"] for e in analysis.episodes(block="initial")} != set(digits("eval_0"))
         results = replay(store)
-        assert len(results) == 3 * 4 + 20 + 4 * 3 + 10 and all(r.ok for r in results), [r for r in results if not r.ok][:3]
+        assert len(results) == 3 * 4 + 20 + 4 * 3 + 4 + 10 and all(r.ok for r in results), [r for r in results if not r.ok][:3]
+        # the last fit read out the other way: the same version, its own block
+        assert {e.model_version_id for e in analysis.episodes(block="readout_hidden")} == {v2}
     finally:
         store.close()
 

@@ -393,3 +393,121 @@ def networks_for(weights: str | None = None, cache_dir: str | None = None, data_
 def networks_of(options) -> MNISTModels:
     """The networks a domain's options (`domains.mnist.plugin.MNISTOptions`) name."""
     return networks_for(options.weights, options.cache_dir, options.data_dir)
+
+
+# -- an independently trained user (out of every family the assistant uses) -------------
+INDEPENDENT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class IndependentConfig:
+    """A labeller trained apart from the assistant: its own seed, a wider LSTM and an MLP
+    head, and a different data stream (rollouts that reveal rows in random order, like the
+    Q4 user's, but from its own generator). ``tiny`` is the preset for tests."""
+
+    hidden: int = 64
+    head_hidden: int = 64
+    iterations: int = 3000
+    batch_size: int = 32
+    lr: float = 5e-3
+    seed: int = 20190
+
+    def key(self) -> str:
+        return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:10]
+
+    @classmethod
+    def preset(cls, name: str) -> "IndependentConfig":
+        if name == "full":
+            return cls()
+        if name == "tiny":
+            return cls(iterations=500)
+        raise ValueError(f"unknown preset {name!r}; expected 'full' or 'tiny'")
+
+
+class IndependentClassifier(nn.Module):
+    """LSTM(64) over row observations, then a ReLU MLP to the 10 labels, at every step."""
+
+    def __init__(self, hidden: int = 64, head_hidden: int = 64):
+        super().__init__()
+        self.rnn = nn.LSTM(OBS_DIM, hidden, batch_first=True)
+        self.head = nn.Sequential(nn.Linear(hidden, head_hidden), nn.ReLU(), nn.Linear(head_hidden, N_CLASSES))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        h, _ = self.rnn(obs)
+        return self.head(h)
+
+
+@dataclass
+class IndependentUser:
+    """The trained labeller with its numpy copies for the step loop."""
+
+    net: IndependentClassifier
+    config: IndependentConfig
+    metrics: dict
+    path: Path | None = None
+
+    def __post_init__(self):
+        self.net.eval()
+        self.np_rnn = NumpyLSTM(self.net.rnn)
+        self.np_head = NumpyMLP(self.net.head)
+
+
+def train_independent(digits: Digits, config: IndependentConfig, show_bar: bool | None = None) -> IndependentUser:
+    with torch_threads(1):
+        torch.manual_seed(config.seed)
+        net = IndependentClassifier(config.hidden, config.head_hidden)
+        rng = np.random.default_rng(config.seed)
+        opt = torch.optim.Adam(net.parameters(), lr=config.lr)
+        ce = nn.CrossEntropyLoss()
+        t0 = time.perf_counter()
+        xtr, ytr = digits.train_images, digits.train_labels
+        for obs, _, y in tqdm(_batches(xtr, ytr, config.iterations, config.batch_size, rng), total=config.iterations,
+                              desc="train independent mnist user", disable=None if show_bar is None else not show_bar, leave=False):
+            loss = ce(net(obs).reshape(-1, N_CLASSES), y.repeat_interleave(obs.shape[1]))
+            opt.zero_grad()
+            loss.backward()
+            nn.utils.clip_grad_norm_(net.parameters(), 1.0)
+            opt.step()
+        net.eval()
+        with torch.no_grad():
+            x, y = digits.test_images, digits.test_labels
+            obs, _ = batch_rollouts(x, np.random.default_rng(config.seed + 7))
+            acc = _accuracy_by_step(net(torch.from_numpy(obs)), torch.from_numpy(y))
+            full = torch.from_numpy(np.stack([all_rows(im) for im in x]))
+            full_acc = float((net(full)[:, -1].argmax(-1) == torch.from_numpy(y)).float().mean())
+        metrics = {"accuracy_random_order": [round(float(a), 4) for a in acc], "accuracy_full": full_acc,
+                   "train_s": round(time.perf_counter() - t0, 3)}
+    return IndependentUser(net, config, metrics)
+
+
+def independent_cache_path(digits: Digits, config: IndependentConfig, cache_dir: Path | str | None = None) -> Path:
+    d = Path(cache_dir) if cache_dir is not None else DEFAULT_CACHE
+    return d / f"mnist-independent-v{INDEPENDENT_VERSION}-{digits.fingerprint}-{config.key()}.pt"
+
+
+_independent: dict[tuple, IndependentUser] = {}
+
+
+def independent_user_for(preset: str = "full", cache_dir: str | None = None, data_dir: str | None = None) -> IndependentUser:
+    """The independent labeller of ``preset``, loaded from the cache or trained (and cached) on first use, once per process."""
+    config = IndependentConfig.preset(preset)
+    key = (preset, networks_key(None, cache_dir, data_dir))
+    with _lock:
+        if key not in _independent:
+            digits = load_digits(data_dir)
+            path = independent_cache_path(digits, config, cache_dir)
+            sd = torch.load(path, map_location="cpu", weights_only=True) if path.is_file() else None
+            if sd is not None and sd.get("version") == INDEPENDENT_VERSION and sd.get("config") == asdict(config):
+                net = IndependentClassifier(config.hidden, config.head_hidden)
+                net.load_state_dict(sd["net"])
+                user = IndependentUser(net, config, dict(sd["metrics"]), path)
+            else:
+                user = train_independent(digits, config)
+                path.parent.mkdir(parents=True, exist_ok=True)
+                tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+                torch.save({"version": INDEPENDENT_VERSION, "config": asdict(config), "metrics": user.metrics,
+                            "net": user.net.state_dict()}, tmp)
+                tmp.replace(path)
+                user.path = path
+            _independent[key] = user
+        return _independent[key]

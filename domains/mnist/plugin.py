@@ -169,8 +169,14 @@ class MNISTPlugin(DomainPlugin):
 def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episodes", type=int, default=200, help="evaluation episodes per condition (default 200)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--user", choices=("bandwidth", "q4"), default="bandwidth",
-                   help="bandwidth: the assistant's own encoder, one row per step (Q1); q4: a separate LSTM classifier")
+    p.add_argument("--user", choices=("bandwidth", "q4", "independent"), default="bandwidth",
+                   help="bandwidth: the assistant's own encoder, one row per step (Q1); q4: a separate LSTM classifier (Q4); "
+                        "independent: a labeller trained apart, outside both families (Q1 unless --design q4)")
+    p.add_argument("--design", choices=("q1", "q4"), default=None,
+                   help="q1: unassisted, random and ASE with the encoder as the user model; q4: Algorithm 1 with a learned "
+                        "f_theta (default: q4 for --user q4, q1 otherwise)")
+    p.add_argument("--user-preset", choices=("full", "tiny"), default=None,
+                   help="--user independent: its cached network (full, default) or a small one trained in seconds (tiny, tests)")
     g = p.add_argument_group("Q4 (--user q4): Algorithm 1 schedule")
     g.add_argument("--initial-episodes", type=int, default=500,
                    help="random and naive-ASE episodes each that start D (default 500, as the paper)")
@@ -181,7 +187,8 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--fit-schedule", choices=("cosine", "constant"), default="cosine",
                    help="the fit's step size: annealed to 0 (cosine, default) or constant")
     g.add_argument("--readout", choices=("policy", "hidden"), default="policy",
-                   help="distance between f_theta's predicted answers (policy, default) or its hidden states (hidden)")
+                   help="distance between f_theta's predicted answers (policy, default) or its hidden states (hidden, the "
+                        "paper's); the last fit is also evaluated with the other readout (block readout_<other>)")
     _add_data_arguments(p)
     p.add_argument("--weights", default=None, help="a weights file to use instead of the cache (trained by `train mnist`)")
 
@@ -195,13 +202,14 @@ def _add_data_arguments(p: argparse.ArgumentParser) -> None:
 EVAL_TASKS = "mnist-eval"  # every evaluation block plays the same test digits, episode k the k-th
 
 
-def q4_blocks(episodes: int, initial: int, rounds: int, round_episodes: int) -> list[dict]:
+def q4_blocks(episodes: int, initial: int, rounds: int, round_episodes: int, other_readout: str | None = None) -> list[dict]:
     """Algorithm 1 as blocks. ``eval_0``: ASE with the initial f_theta on the evaluation
     digits; ``initial``: random and naive-ASE episodes on the train split (D's start); then
     each fit is the ``retrain`` before an ``eval_k`` block (on everything collected so
     far, once) followed by a ``round_k`` of ASE episodes on the train split using that fit;
-    a last ``eval_k`` measures the final fit; ``final``: unassisted, random and naive ASE
-    on the same evaluation digits. Each eval block is one learning-curve point."""
+    a last ``eval_k`` measures the final fit (and ``readout_<other>`` the same fit read out
+    the other way, when ``other_readout`` is given); ``final``: unassisted, random and naive
+    ASE on the same evaluation digits. Each eval block is one learning-curve point."""
     test, train = {"split": "test"}, {"split": "train"}
 
     def evaluation(k: int, data: list[str]) -> dict:
@@ -226,6 +234,9 @@ def q4_blocks(episodes: int, initial: int, rounds: int, round_episodes: int) -> 
         data.append(f"round_{r}")
     if data:
         blocks.append(evaluation(k, data))
+    if other_readout:  # the same last fit, its distance taken the other way (no refit: the fit ignores the readout)
+        blocks.append({"name": f"readout_{other_readout}", "conditions": ["ase"], "episodes": episodes, "tasks": EVAL_TASKS,
+                       "options": {**test, "readout": other_readout}})
     blocks.append({"name": "final", "conditions": ["unassisted", "random", "naive_ase"], "ordering": "fixed",
                    "episodes": 3 * episodes, "tasks": EVAL_TASKS, "options": test})
     return blocks
@@ -252,7 +263,10 @@ def _configure(data: dict, args: argparse.Namespace) -> dict:
     for key in ("weights", "cache_dir", "data_dir"):
         if getattr(args, key):
             options[key] = getattr(args, key)
-    if args.user == "bandwidth":
+    design = args.design or ("q4" if args.user == "q4" else "q1")
+    if args.user_preset is not None and args.user != "independent":
+        raise ValueError("--user-preset is for --user independent")
+    if design == "q1":
         options["user_model"] = "encoder"
         for block in data["blocks"]:
             block["episodes"] = args.episodes * len(block["conditions"])
@@ -260,9 +274,13 @@ def _configure(data: dict, args: argparse.Namespace) -> dict:
         options.update(user_model="rnn", readout=args.readout,
                        fit={**dict(options.get("fit") or {}), "iterations": args.fit_iterations, "lr_schedule": args.fit_schedule})
         data["name"] = f"{data.get('name', 'mnist-simulation')}-q4"
-        data["blocks"] = q4_blocks(args.episodes, args.initial_episodes, args.rounds, args.round_episodes)
+        other = "hidden" if args.readout == "policy" else "policy"
+        data["blocks"] = q4_blocks(args.episodes, args.initial_episodes, args.rounds, args.round_episodes, other_readout=other)
     data["options"] = options
-    data["simulated_user"] = {"name": args.user, "options": dict((data.get("simulated_user") or {}).get("options") or {})}
+    user_options = {} if args.user != "bandwidth" else dict((data.get("simulated_user") or {}).get("options") or {})
+    if args.user_preset is not None:
+        user_options["preset"] = args.user_preset
+    data["simulated_user"] = {"name": args.user, "options": user_options}
     return data
 
 
@@ -307,22 +325,38 @@ def _eval_blocks(analysis) -> list[str]:
     return names
 
 
+def _readout_blocks(analysis) -> list[str]:
+    return [b for b in ("readout_hidden", "readout_policy") if analysis.episodes(block=b)]
+
+
 def _report(analysis) -> dict:
     evals = _eval_blocks(analysis)
+    user = analysis.simulated_user
     if not evals:  # Q1: one block per condition on the same digits
         conds = [c for c in ("unassisted", "random", "ase") if analysis.episodes(c)]
-        result = {"user": "bandwidth", "conditions": {c: summarize_episodes(analysis.episodes(c)) for c in conds}}
+        result = {"user": user, "design": "q1", "conditions": {c: summarize_episodes(analysis.episodes(c)) for c in conds}}
         result["comparisons"] = {f"ase_vs_{base}": analysis.paired("auc_1_10", "ase", base)
                                  for base in ("random", "unassisted") if "ase" in conds and base in conds}
     else:  # Q4: the final fit's evaluation against the baselines on the same digits
         episodes = {c: analysis.episodes(c, block="final") for c in ("unassisted", "random", "naive_ase")}
         episodes["ase"] = analysis.episodes("ase", block=evals[-1])
-        result = {"user": "q4", "conditions": {c: summarize_episodes(eps) for c, eps in episodes.items() if eps}}
+        result = {"user": user, "design": "q4", "conditions": {c: summarize_episodes(eps) for c, eps in episodes.items() if eps}}
         block = {c: "final" for c in episodes} | {"ase": evals[-1]}
         result["comparisons"] = {
             f"{a}_vs_{b}": analysis.paired("auc_1_10", a, b, block[a], block[b])
             for a, b in (("ase", "naive_ase"), ("ase", "random"), ("naive_ase", "random")) if episodes[a] and episodes[b]
         }
+        # the last fit read out both ways: the paper's hidden-state distance and the policy readout
+        main = analysis.protocol_options.get("readout", "policy")
+        readouts = {}
+        for name, blk in ((main, evals[-1]), *(((b[len("readout_"):], b),) for b in _readout_blocks(analysis))):
+            eps = analysis.episodes("ase", block=blk)
+            if not eps:
+                continue
+            row = summarize_episodes(eps)
+            readouts[name] = {"block": blk, "auc_1_10": row["auc_1_10"], "auc_1_10_se": row["auc_1_10_se"],
+                              "vs_naive_ase": analysis.paired("auc_1_10", "ase", "naive_ase", blk, "final") if episodes["naive_ase"] else None}
+        result["readouts"] = readouts
         versions = {v["id"]: v for v in analysis.model_versions()}
         curve, curve_se, losses = [], [], []
         for name in evals:
@@ -364,6 +398,10 @@ def _format(result: dict) -> str:
         se = f" ± {d['se']:.3f}" if d["se"] is not None else ""
         test = f" (paired t = {d['t']:.2f}, p = {d['p']:.2g})" if d["t"] is not None else ""
         lines.append(f"{name}: area difference {d['diff']:+.3f}{se}{test}")
+    for name, r in result.get("readouts", {}).items():
+        d = r["vs_naive_ase"]
+        vs = "" if not d or d.get("t") is None else f"; vs naive ASE {d['diff']:+.3f} ± {d['se']:.3f} (p = {d['p']:.2g})"
+        lines.append(f"readout {name} (block {r['block']}): ASE area 1-10 {_fmt(r['auc_1_10'], r['auc_1_10_se'], 5)}{vs}")
     if "learning_curve" in result:
         lines.append("learning curve (episodes in D -> ASE area 1-10):")
         for (n, auc), se in zip(result["learning_curve"], result["learning_curve_se"]):

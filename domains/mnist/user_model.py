@@ -122,7 +122,7 @@ class MNISTFamily(UserModelFamily):
             raise ValueError(f"unknown mnist user-model kind {kind!r}; expected 'encoder' or 'rnn'")
         if version.artifact is None:
             raise ValueError("an f_theta version needs its weights (the artifact) to load")
-        readout = version.params.get("readout", options.readout)
+        readout = options.readout  # the fit ignores the readout: one version can be read out either way (Q4 reports both)
         key = (version.sha256, readout)
         with self._lock:
             if key in self._cache:

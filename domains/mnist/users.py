@@ -3,6 +3,11 @@
 - The paper's bandwidth-limited user (Q1): the assistant's own encoder f, fed one row per
   step, labelling with the classifier trained on f's latent state.
 - The Q4 user: its own LSTM classifier, whose state ASE does not know.
+- ``independent``: a labeller trained apart from everything the assistant has (its own
+  seed, an LSTM(64) with an MLP head, `domains.mnist.networks.IndependentConfig`): outside
+  the Q1 model (the user is not f) and outside Q4's family (f_theta is an LSTM(32) with a
+  linear head). Trained on first use and cached under ``.cache/mnist/``; ``preset: tiny``
+  trains a small one in seconds, for tests.
 
 Both answer the most probable label. (A user maximising expected score never needs "not
 sure": the top label of ten has probability >= 0.1, so guessing it scores at least the
@@ -17,6 +22,8 @@ by default it uses the study's (the domain options' ``weights``, or the cached o
 """
 
 from __future__ import annotations
+
+from typing import Literal
 
 import numpy as np
 from pydantic import Field
@@ -117,9 +124,26 @@ def _make(kind):
     return make
 
 
+class IndependentUserOptions(DomainOptions):
+    """Options of the independently trained labeller (no ``weights``: it has networks of its own)."""
+
+    not_sure_below: float = Field(0.0, ge=0.0, le=1.0, description='answer "not sure" when the top label probability is below this')
+    temperature: float = Field(0.0, ge=0.0, description="0: the most probable label; > 0: sample softmax(logits / temperature)")
+    preset: Literal["full", "tiny"] = Field("full", description="full: the cached network; tiny: a small one trained in seconds (tests)")
+
+
+def make_independent_user(options, user: IndependentUserOptions, rng: np.random.Generator) -> LatentLabelUser:
+    from domains.mnist.networks import independent_user_for
+
+    net = independent_user_for(user.preset, options.cache_dir, options.data_dir)
+    return LatentLabelUser(net.np_rnn, net.np_head, rng, not_sure_below=user.not_sure_below, temperature=user.temperature)
+
+
 SIMULATED_USERS = {
     "bandwidth": SimulatedUser(BandwidthUserOptions, _make(bandwidth_user),
                                "the paper's Q1 user: the assistant's encoder f fed one row per step, labelling from f's latent"),
     "q4": SimulatedUser(Q4UserOptions, _make(q4_user),
                         "the Q4 user: a separately trained LSTM classifier whose state ASE does not know"),
+    "independent": SimulatedUser(IndependentUserOptions, make_independent_user,
+                                 "outside every family: a labeller trained apart (own seed, LSTM(64) with an MLP head)"),
 }
