@@ -9,6 +9,11 @@ name: lander-simulation
 domain: lander
 description: Lunar Lander with a tilt indicator, simulated user who perceives half the angle
 seed: 0
+# The needle is drawn with the original's 0.1 rad dead zone, and simulated users see it as
+# drawn, which takes even the half user outside ASE's model family; --dead-zone 0 keeps
+# half/offset/unbiased inside it. --user late|deadzone|noisy: users outside it by design.
+options:
+  dead_zone: 0.1
 simulated_user:
   name: half
   options: {}
