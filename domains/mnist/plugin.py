@@ -349,7 +349,7 @@ def _report(analysis) -> dict:
         # the last fit read out both ways: the paper's hidden-state distance and the policy readout
         main = analysis.protocol_options.get("readout", "policy")
         readouts = {}
-        for name, blk in ((main, evals[-1]), *(((b[len("readout_"):], b),) for b in _readout_blocks(analysis))):
+        for name, blk in [(main, evals[-1])] + [(b[len("readout_"):], b) for b in _readout_blocks(analysis)]:
             eps = analysis.episodes("ase", block=blk)
             if not eps:
                 continue
