@@ -38,9 +38,17 @@ Progress = Callable[[float, str], None]  # (fraction done in [0, 1], what is hap
 
 
 class DomainOptions(BaseModel):
-    """Base of every options model: immutable, and unknown keys are an error."""
+    """Base of every options model: immutable, and unknown keys are an error.
+
+    ``absent_means``: for options added after data were first stored, what an episode
+    stored without them ran with (its behaviour then), when that differs from today's
+    default. The store keeps every episode's complete options, so only episodes written
+    before an option existed lack it; replay and analysis read them through
+    `DomainPlugin.stored_options` and reproduce exactly what ran.
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+    absent_means: ClassVar[dict[str, Any]] = {}
 
 
 class NoOptions(DomainOptions):
@@ -297,6 +305,10 @@ class DomainPlugin(ABC):
         if isinstance(raw, self.Options):
             return raw
         return self.Options.model_validate(dict(raw or {}))
+
+    def stored_options(self, stored: dict) -> DomainOptions:
+        """The options an episode ran with, from what the store kept (`DomainOptions.absent_means`)."""
+        return self.Options.model_validate({**self.Options.absent_means, **stored})
 
     # -- the world --------------------------------------------------------------
     @abstractmethod

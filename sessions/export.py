@@ -82,10 +82,14 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
     parquet = importlib.util.find_spec("pyarrow") is not None
     counts: dict[str, int] = {}
     with store.snapshot():
+        present = store.tables()
         for table in TABLES:
-            columns = [r["name"] for r in store.query(f"PRAGMA table_info({table})")]
-            rows = [{k: (base64.b64encode(v).decode("ascii") if isinstance(v, bytes) else v) for k, v in r.items()}
-                    for r in store.query(f"SELECT * FROM {table}")]  # artifacts (state dicts) as base64 text
+            if table in present:
+                columns = store.columns(table)
+                rows = [{k: (base64.b64encode(v).decode("ascii") if isinstance(v, (bytes, memoryview)) else v) for k, v in r.items()}
+                        for r in store.query(f"SELECT * FROM {table}")]  # artifacts (state dicts) as base64 text
+            else:  # an older schema, read as it is: the table's columns, no rows
+                columns, rows = [c for c in CODEBOOK[table] if not c.endswith("_iso")], []
             columns = _readable(store, table, rows, columns)
             with (folder / f"{table}.csv").open("w", newline="", encoding="utf-8") as fh:
                 writer = csv.DictWriter(fh, fieldnames=columns)

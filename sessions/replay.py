@@ -57,7 +57,7 @@ def replay_episode(store: Store, plugin, user_models: UserModels, episode: dict)
     replayed: list = []
     env = None
     try:
-        options = plugin.options(json.loads(episode["options"]))
+        options = plugin.stored_options(json.loads(episode["options"]))
         assistant = episode_assistant(plugin, user_models, episode["condition"], episode["assistant_seed"], episode["model_version_id"], options)
         env = plugin.make_env(options)
         run_episode(env, assistant, LoggedActions([json.loads(s["action"]) for s in stored]), seed=episode["env_seed"],

@@ -256,7 +256,8 @@ class SessionRunner:
         state: dict[str, Any] = {}
 
         def on_start(episode: Episode, info: dict) -> None:
-            state["id"] = store.begin_episode(self.row["id"], item, attempt, seeds, version_id, episode.task)
+            state["id"] = store.begin_episode(self.row["id"], item, attempt, seeds, version_id, episode.task,
+                                              options.model_dump(mode="json"))
             self._status(block=item.block, condition=item.condition, episode=number, step=0, state="playing")
 
         encode = plugin.codec.encode

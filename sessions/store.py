@@ -41,6 +41,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from domains.base import ModelVersion
+from sessions.store_pg import PgConnection, is_postgres_url, redact
 
 SCHEMA_VERSION = 4
 """1: the first release; 2: user-model artifacts (artifact, artifact_sha256, fit_seconds;
@@ -296,7 +297,9 @@ class Store:
 
     def __init__(self, path: str | Path, durable: bool = False, batch_steps: bool = False, *,
                  read_only: bool = False, owner: str | None = None):
-        self.path = Path(path)
+        self.postgres = is_postgres_url(path)
+        self.url = str(path)
+        self.path = redact(self.url) if self.postgres else Path(path)  # what messages name
         self.read_only = read_only
         self.memory = str(path) == ":memory:"
         self.created = False  # this open created the file (a failed start removes it: `discard`)
@@ -311,7 +314,9 @@ class Store:
         self._pending_steps: dict[int, list[tuple]] = {}
 
     # -- opening ------------------------------------------------------------------
-    def _connect(self, durable: bool, batch_steps: bool) -> sqlite3.Connection:
+    def _connect(self, durable: bool, batch_steps: bool):
+        if self.postgres:
+            return self._connect_postgres()
         if self.memory:
             if self.read_only:
                 raise StoreError("an in-memory database cannot be read back")
@@ -350,6 +355,36 @@ class Store:
             db.close()
             self.discard()
             raise
+        return db
+
+    def _connect_postgres(self) -> PgConnection:
+        """A PostgreSQL database: created tables on first use (writers), its version checked."""
+        try:
+            db = PgConnection(self.url, read_only=self.read_only)
+        except ImportError:
+            raise StoreError("a postgresql:// database needs psycopg 3 (pip install 'psycopg[binary]')") from None
+        except Exception as exc:  # psycopg.OperationalError: no server, no such database, refused
+            raise StoreError(f"cannot connect to {self.path}: {' '.join(str(exc).split())}") from None
+        tables = db.tables()
+        if not tables:
+            if self.read_only:
+                db.close()
+                raise NotAStudyDatabase(f"{self.path} is not an ase-study database (it is empty)")
+            db.create(SCHEMA, SCHEMA_VERSION)
+        elif "studies" not in tables or "participants" not in tables:
+            db.close()
+            raise NotAStudyDatabase(f"{self.path} is not an ase-study database (it has tables {', '.join(sorted(tables))})")
+        elif "ase_schema" not in tables and not self.read_only:
+            db.create(SCHEMA, SCHEMA_VERSION)
+        version = db.version() if "ase_schema" in db.tables() else SCHEMA_VERSION
+        if version > SCHEMA_VERSION:
+            db.close()
+            raise StoreError(f"{self.path} was written by a newer ase-study (schema {version}); this one reads schemas up to {SCHEMA_VERSION}")
+        if version < SCHEMA_VERSION:
+            db.close()
+            raise StoreError(f"{self.path} has schema {version}; PostgreSQL databases have no migrations yet (they start at {SCHEMA_VERSION})")
+        self.schema_version = version
+        self._identity = None
         return db
 
     def _sqlite(self, target: str, uri: bool = False) -> sqlite3.Connection:
@@ -437,7 +472,7 @@ class Store:
         return text
 
     def _stat_identity(self) -> tuple[int, int] | None:
-        if self.memory:
+        if self.memory or self.postgres:
             return None
         st = os.stat(self.path)
         return st.st_dev, st.st_ino
@@ -445,8 +480,8 @@ class Store:
     def check_file(self) -> None:
         """Raise `StoreVanished` when the path no longer names the file this store opened
         (its folder removed, the file deleted or replaced): everything written from then
-        on would be lost."""
-        if self.memory:
+        on would be lost. (A PostgreSQL database is not a file: its server reports errors.)"""
+        if self.memory or self.postgres:
             return
         try:
             now = self._stat_identity()
@@ -459,7 +494,7 @@ class Store:
 
     def discard(self) -> None:
         """Remove the file this store created (and its WAL files), after a failed start."""
-        if self.created and not self.memory:
+        if self.created and not self.memory and not self.postgres:
             for suffix in ("", "-wal", "-shm", "-journal"):
                 with contextlib.suppress(OSError):
                     os.remove(f"{self.path}{suffix}")
@@ -479,13 +514,31 @@ class Store:
             self._leases.clear()
             self._db.close()
 
+    def tables(self) -> set[str]:
+        with self._lock:
+            if self.postgres:
+                return self._db.tables()
+            return {r["name"] for r in self._db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+
+    def columns(self, table: str) -> list[str]:
+        """The table's columns, in order."""
+        with self._lock:
+            if self.postgres:
+                return self._db.columns(table)
+            return [r["name"] for r in self._db.execute(f"PRAGMA table_info({table})")]
+
     def has_column(self, table: str, column: str) -> bool:
-        return any(r["name"] == column for r in self.query(f"PRAGMA table_info({table})"))
+        return column in self.columns(table)
 
     # -- plumbing ---------------------------------------------------------------
     def _exec(self, sql: str, args: Iterable = ()) -> sqlite3.Cursor:
         with self._lock:
             return self._db.execute(sql, tuple(args))
+
+    def _insert(self, sql: str, args: Iterable = ()) -> int:
+        """Run an INSERT; the new row's id."""
+        with self._lock:
+            return int(self._db.execute(sql + " RETURNING id", tuple(args)).fetchall()[0]["id"])
 
     def query(self, sql: str, args: Iterable = ()) -> list[dict]:
         with self._lock:
@@ -499,7 +552,7 @@ class Store:
     def snapshot(self):
         """Reads inside see one consistent state of the database (a read transaction)."""
         with self._lock:
-            self._db.execute("BEGIN")
+            self._db.execute("BEGIN ISOLATION LEVEL REPEATABLE READ" if self.postgres else "BEGIN")
             try:
                 yield self
             finally:
@@ -515,11 +568,10 @@ class Store:
                     f"this protocol says {domain!r} and {seed}. Use another --db or study name."
                 )
             return int(row["id"])
-        cur = self._exec(
+        return self._insert(
             "INSERT INTO studies (name, domain, seed, protocol_yaml, created) VALUES (?, ?, ?, ?, ?)",
             (name, domain, seed, protocol_yaml, time.time()),
         )
-        return int(cur.lastrowid)
 
     def study(self, name: str) -> dict | None:
         return self._one("SELECT * FROM studies WHERE name = ?", (name,))
@@ -569,8 +621,11 @@ class Store:
                                     f"(last heartbeat {now - row['heartbeat']:.0f} s ago); "
                                     f"wait for it to end, stop it, or use another participant id")
             self._db.execute(
-                """INSERT OR REPLACE INTO leases (study_id, pid, owner, host, process, acquired, heartbeat, expires)
-                   VALUES (?, ?, ?, ?, ?, ?, ?, ?)""",
+                """INSERT INTO leases (study_id, pid, owner, host, process, acquired, heartbeat, expires)
+                   VALUES (?, ?, ?, ?, ?, ?, ?, ?)
+                   ON CONFLICT (study_id, pid) DO UPDATE SET owner = excluded.owner, host = excluded.host,
+                       process = excluded.process, acquired = excluded.acquired, heartbeat = excluded.heartbeat,
+                       expires = excluded.expires""",
                 (study_id, pid, self.owner, self.host, os.getpid(), now, now, now + ttl_s))
             self._leases.add((study_id, pid))
         self._start_heartbeat(ttl_s)
@@ -615,15 +670,18 @@ class Store:
         self._exec("UPDATE participants SET status = ?, finished = ? WHERE id = ?", (status, finished, participant_id))
 
     # -- episodes and steps -----------------------------------------------------
-    def begin_episode(self, participant_id: int, item, attempt: int, seeds: dict, model_version_id: int | None, task: Any) -> int:
-        cur = self._exec(
+    def begin_episode(self, participant_id: int, item, attempt: int, seeds: dict, model_version_id: int | None, task: Any,
+                      options: dict | None = None) -> int:
+        """``options``: the episode's complete domain options (defaults filled in), so that
+        a later release's defaults never change what a replay runs (default: the item's)."""
+        return self._insert(
             """INSERT INTO episodes (participant_id, schedule_index, attempt, block, condition, practice, options,
                    env_seed, assistant_seed, user_seed, model_version_id, task, started)
                VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)""",
-            (participant_id, item.index, attempt, item.block, item.condition, int(item.practice), dumps(item.options),
+            (participant_id, item.index, attempt, item.block, item.condition, int(item.practice),
+             dumps(item.options if options is None else options),
              seeds["env"], seeds["assistant"], seeds["user"], model_version_id, dumps(task), time.time()),
         )
-        return int(cur.lastrowid)
 
     def append_step(self, episode_id: int, step, timing: dict | None = None) -> None:
         """Commit one step (its own transaction): durable before the next frame is shown.
@@ -708,9 +766,12 @@ class Store:
                 if not 1 <= int(a) <= q.scale:
                     raise ValueError(f"answer {a!r} to item {k} is outside 1..{q.scale}")
                 self._db.execute(
-                    """INSERT OR REPLACE INTO questionnaire_answers
+                    """INSERT INTO questionnaire_answers
                        (participant_id, schedule_index, block, condition, item_index, item, answer, answered)
-                       VALUES (?, ?, ?, ?, ?, ?, ?, ?)""",
+                       VALUES (?, ?, ?, ?, ?, ?, ?, ?)
+                       ON CONFLICT (participant_id, schedule_index, item_index) DO UPDATE SET block = excluded.block,
+                           condition = excluded.condition, item = excluded.item, answer = excluded.answer,
+                           answered = excluded.answered""",
                     (participant_id, item.index, item.block, item.condition, k, text, int(a), now),
                 )
 
@@ -720,14 +781,13 @@ class Store:
         """Store a fitted user model: its params, artifact (with its hash), losses, the
         episodes it was trained on and how long the fit took."""
         finished = time.time()
-        cur = self._exec(
+        return self._insert(
             """INSERT INTO model_versions (study_id, for_participant, params, trained_on, losses, artifact,
                    artifact_sha256, fit_seconds, started, finished)
                VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)""",
             (study_id, for_participant, dumps(version.params), dumps(trained_on), dumps(list(version.losses)),
              version.artifact, version.sha256, finished - started, started, finished),
         )
-        return int(cur.lastrowid)
 
     def load_model_version(self, version_id: int) -> ModelVersion:
         """A stored version as the domain's family loads it; its artifact must match its hash."""

@@ -165,10 +165,10 @@ def test_export_has_readable_columns_and_a_codebook_of_every_column(dry_run, tmp
             continue
         with (out / f"{table}.csv").open() as fh:
             reader = csv.DictReader(fh)
-            first = next(reader)
+            first = next(reader, {})
         for col in reader.fieldnames:
             assert (f"{table}.csv", col) in documented, f"{table}.{col} is not in the codebook"
-        if "created" in first and first["created"]:
+        if first.get("created"):
             assert first["created_iso"].startswith("20") and first["created_iso"].endswith("+00:00")
     with (out / "steps.csv").open() as fh:
         step = next(csv.DictReader(fh))

@@ -8,7 +8,7 @@ much of set (a) they know (`domains.gridnav.user_model`).
 from __future__ import annotations
 
 import argparse
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
@@ -35,6 +35,7 @@ class GridNavOptions(DomainOptions):
     layout: Literal["paper", "sparse"] = Field(
         "paper", description="paper: every cell has a unique known landmark (set (c)); sparse: only some do, so learning theta matters")
     layout_seed: int = Field(0, ge=0, strict=True, description="where set (b)'s extra copies (and, sparse, set (c)'s landmarks) stand")
+    absent_means: ClassVar[dict] = {"end_at_goal": False}  # episodes stored before the option ran all 25 steps
     end_at_goal: bool = Field(True, description="the episode ends on reaching the goal pose (the original's); false: it runs all 25 steps")
     fixed_theta: float = Field(0.5, ge=0.0, le=1.0, description="theta of the ase_fixed condition (an ablation: ASE that never learns)")
     fit: FitOptions = FitOptions()

@@ -4,6 +4,7 @@ domain: gridnav
 seed: 7
 options:
   dyn_smoothing: 0.1
+  end_at_goal: false    # every episode runs its 25 steps: the tests count steps and key presses
 simulated_user:
   name: bayes
   options: {theta: 0.0}
