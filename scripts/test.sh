@@ -9,4 +9,11 @@ if [ ! -x /usr/bin/chromium ] && [ "$(id -u)" = "0" ] && command -v apt-get >/de
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null || \
     echo "warning: could not install chromium; browser tests will be skipped" >&2
 fi
+# The PostgreSQL tests start a throwaway server from Debian's postgresql binaries.
+if ! ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 && ! command -v initdb >/dev/null \
+   && [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null; then
+    DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql >/dev/null || \
+    echo "warning: could not install postgresql; its tests will fail" >&2
+fi
 exec .venv/bin/python -m pytest "$@"

@@ -558,6 +558,30 @@ class Store:
             finally:
                 self._db.execute("COMMIT")
 
+    @contextlib.contextmanager
+    def exclusive(self, *key: int):
+        """Hold a lock named by ``key`` across every process on this database (PostgreSQL:
+        an advisory lock on its own connection; SQLite: within this process, the one
+        writer of its participants)."""
+        if not self.postgres:
+            with self._named_lock(key):
+                yield
+            return
+        import zlib
+
+        lock_id = zlib.crc32(repr(key).encode()) & 0x7FFFFFFF
+        conn = PgConnection(self.url)  # its own session: the store's connection stays free meanwhile
+        try:
+            conn.execute("SELECT pg_advisory_lock(?)", (lock_id,))
+            yield
+        finally:
+            conn.close()  # closing the session releases the lock
+
+    def _named_lock(self, key: tuple) -> threading.Lock:
+        with self._lock:
+            locks = self.__dict__.setdefault("_named_locks", {})
+            return locks.setdefault(key, threading.Lock())
+
     # -- studies and participants -------------------------------------------------
     def ensure_study(self, name: str, domain: str, seed: int, protocol_yaml: str) -> int:
         row = self._one("SELECT id, domain, seed FROM studies WHERE name = ?", (name,))

@@ -101,12 +101,18 @@ class Retrainer:
         def progress(fraction: float, stage: str) -> None:
             self._notify(state="progress", pid=pid, fraction=float(fraction), stage=stage)
 
-        try:
-            version = study.plugin.user_model.fit(self.demos(episodes), options, seed, progress)
-        except Exception as exc:
-            self._notify(state="failed", pid=pid, error=f"{type(exc).__name__}: {exc}")
-            raise
-        version_id = study.store.add_model_version(study.study_id, participant_row["id"], version, ids, started)
+        # one fit per participant and data at a time across every server on this database;
+        # one that finished meanwhile elsewhere is used, not fitted again
+        with study.store.exclusive(study.study_id, int(participant_row["id"])):
+            latest = study.store.latest_model(study.study_id, participant_row["id"])
+            if latest is not None and json.loads(latest["trained_on"]) == ids:
+                return int(latest["id"])
+            try:
+                version = study.plugin.user_model.fit(self.demos(episodes), options, seed, progress)
+            except Exception as exc:
+                self._notify(state="failed", pid=pid, error=f"{type(exc).__name__}: {exc}")
+                raise
+            version_id = study.store.add_model_version(study.study_id, participant_row["id"], version, ids, started)
         self._notify(state="finished", pid=pid, version=version_id, params=version.params, seconds=time.time() - started)
         return version_id
 
