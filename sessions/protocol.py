@@ -122,10 +122,94 @@ class SimulatedUserSpec(_Strict):
     options: dict = Field(default_factory=dict)
 
 
+LINK_PLACEHOLDERS = ("pid", "PROLIFIC_PID", "STUDY_ID", "SESSION_ID", "workerId", "assignmentId", "hitId")
+"""What a completion URL may name in braces (``{assignmentId}``): the participant's ids."""
+
+
+def _check_url(url: str) -> str:
+    """An http(s) URL with a host, no spaces or control characters; placeholders only from
+    `LINK_PLACEHOLDERS` (so a typo is refused by ``protocol check``, not met by a participant)."""
+    from string import Formatter
+    from urllib.parse import urlsplit
+
+    if any(c.isspace() or ord(c) < 32 for c in url):
+        raise ValueError("expected a URL without spaces or control characters")
+    try:
+        names = [f for _, f, _, _ in Formatter().parse(url) if f is not None]
+    except ValueError as exc:
+        raise ValueError(f"unbalanced braces ({exc}); expected {{name}} placeholders only") from None
+    bad = [n for n in names if n not in LINK_PLACEHOLDERS]
+    if bad:
+        raise ValueError(f"unknown placeholder {{{bad[0]}}}; expected one of {', '.join('{' + n + '}' for n in LINK_PLACEHOLDERS)}")
+    parts = urlsplit(url.replace("{", "").replace("}", ""))
+    if parts.scheme not in ("http", "https") or not parts.netloc:
+        raise ValueError("expected an http:// or https:// URL with a host")
+    return url
+
+
+Url = Annotated[str, Field(min_length=1, max_length=2000), AfterValidator(_check_url)]
+Seconds = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+
+
+class Consent(_Strict):
+    """The consent page, shown first. Declining ends the session; only the refusal is stored."""
+
+    text: str = Field(min_length=1)
+    title: str = Field("Consent to take part", min_length=1)
+    agree: str = Field("I agree to take part", min_length=1)
+    decline: str = Field("I do not agree", min_length=1)
+    declined_url: Url | None = Field(default=None, description="where a participant who declines is sent (e.g. the platform's no-consent return)")
+
+
+class Completion(_Strict):
+    """The end of a crowdsourced session: a completion code shown on the closing page and a
+    URL the browser is sent to (e.g. Prolific's ``.../submissions/complete?cc=CODE``)."""
+
+    code: str | None = Field(default=None, min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.\-]+$")
+    url: Url | None = None
+    redirect_after_s: Seconds = Field(5.0, ge=0, le=600, description="seconds before the browser follows url (0: at once)")
+
+    @model_validator(mode="after")
+    def _something(self):
+        if self.code is None and self.url is None:
+            raise ValueError("expected a code, a url or both")
+        return self
+
+
+class Screening(_Strict):
+    """Checks before the instructions: the device (a keyboard, no touch-only screen, a window
+    of at least min_width x min_height) and the connection (round-trip time and frames
+    delivered, measured for ``seconds`` with frames sent at ``rate_hz``)."""
+
+    max_rtt_ms: Seconds | None = Field(default=None, gt=0, le=60_000)
+    min_fps: Seconds | None = Field(default=None, gt=0, le=240)
+    seconds: Seconds = Field(3.0, ge=0.5, le=30)
+    rate_hz: Seconds = Field(30.0, gt=0, le=120)
+    on_fail: Literal["refuse", "warn"] = "refuse"
+    keyboard: StrictBool = True
+    min_width: int = Field(0, ge=0, le=10_000, strict=True)
+    min_height: int = Field(0, ge=0, le=10_000, strict=True)
+
+    @model_validator(mode="after")
+    def _reachable(self):
+        if self.min_fps is not None and self.min_fps > self.rate_hz:
+            raise ValueError(f"min_fps ({self.min_fps:g}) is above rate_hz ({self.rate_hz:g}), so nobody could pass; "
+                             "expected min_fps <= rate_hz")
+        return self
+
+
 class Protocol(_Strict):
     name: str = Field(min_length=1)
     domain: str
-    description: str = ""
+    description: str = Field("", description="for the experimenter only (it may name the manipulation)")
+    title: str = Field("A study", min_length=1, max_length=120, description="what participants see as the study's title")
+    links: Literal["signed", "typed", "prolific", "mturk"] = Field(
+        default="signed", description="how participants are identified: signed links (ase-study links), typed ids, "
+        "Prolific's PROLIFIC_PID or MTurk's workerId")
+    consent: Consent | None = None
+    screening: Screening | None = None
+    debrief: str | None = Field(default=None, min_length=1, description="shown after the last item, before the closing page")
+    completion: Completion | None = None
     instructions: str = Field(min_length=1)
     closing: str = "Thank you for taking part. You may close this window now."
     seed: int = Field(default=0, ge=0, le=MAX_SEED, strict=True)

@@ -10,6 +10,7 @@ unfinished episode of their schedule, as the protocol says (same seed or a fresh
 from __future__ import annotations
 
 import base64
+import contextlib
 import errno
 import io
 import json
@@ -30,7 +31,8 @@ from sessions.export import MANIFEST, write_tables
 from sessions.protocol import parse_protocol, read_protocol_text
 from sessions.runner import SessionAborted, SessionControl, SessionRunner, Study
 from sessions.store import LeaseHeld, ParticipantIdInUse, Store, StoreVanished
-from study_app.participant import ParticipantDisconnected
+from study_app.links import LinkSigner, completion_url
+from study_app.participant import ParticipantAborted, ParticipantDisconnected
 from study_app.server import StudyServer
 
 
@@ -41,18 +43,23 @@ class StudyApp:
 
     def __init__(self, protocol_path: str | Path, db: str | Path, *, host: str = "127.0.0.1", port: int = 0,
                  token: str | None = None, require_start: bool = False, reconnect_grace_s: float = 60.0,
-                 participant_options: dict | None = None, watch_s: float = 2.0):
+                 participant_options: dict | None = None, watch_s: float = 2.0, public_url: str | None = None):
         path = Path(protocol_path)
         text = read_protocol_text(path)
         self.protocol = parse_protocol(text, path)
         check_can_listen(host, port)  # before the store: a failed start leaves no database behind
+        self.host = host
         self.store = Store(db)
         try:
             self.study = Study(self.protocol, self.store, text)
             self.require_start = require_start
             options = {"reconnect_grace_s": reconnect_grace_s, **(participant_options or {})}
-            self.server = StudyServer(host, port, title=self.protocol.description or self.protocol.name,
-                                      token=token, participant_options=options, pid_allowed=self.protocol.allows)
+            signer = LinkSigner(self.store.link_key(self.study.study_id), self.protocol.name)
+            exp_title = f"{self.protocol.name}: experimenter" + (f" ({self.protocol.description})" if self.protocol.description else "")
+            self.server = StudyServer(host, port, title=self.protocol.title, token=token, participant_options=options,
+                                      pid_allowed=self.protocol.allows, links=self.protocol.links, signer=signer,
+                                      experimenter_title=exp_title, show_start=require_start)
+            self.server.public_url = public_url
         except BaseException:
             self.store.close()
             self.store.discard()
@@ -77,6 +84,8 @@ class StudyApp:
             self.registry.add_params(v["id"], json.loads(v["params"]), note=f"{len(json.loads(v['trained_on']))} episodes")
         for p in self.store.participants(self.study.study_id, simulated=False):
             self.registry.update(p["pid"], state=p["status"], connection="offline")
+        self._fit: dict | None = None  # the fit in progress: started, expected seconds, whether it reports progress
+        threading.Thread(target=self._training_ticker, name="ase-training-ticker", daemon=True).start()
         self._ready = threading.Event()
         threading.Thread(target=self._prepare, name="ase-prepare", daemon=True).start()
         threading.Thread(target=self._watch_store, args=(watch_s,), name="ase-store-watch", daemon=True).start()
@@ -140,29 +149,58 @@ class StudyApp:
         if self.fatal is not None:
             participant.show_message("The study has stopped. Please tell the experimenter.", title="Sorry")
             return
+        self._configure(participant)
+        position = {"episodes": 0}
+
+        def on_status(status: dict) -> None:
+            status = dict(status)
+            n = position["episodes"]
+            if isinstance(status.get("episode"), int):
+                status["position"] = f"episode {status['episode']} of {n}"
+                status["episode"] = f"{status['episode']}/{n}"
+            if status.get("state") == "questionnaire":
+                status["position"] = "questionnaire"
+            if status.get("state") == "finished":
+                status["position"], status["ended"] = "done", time.time()
+            self.registry.on_status(status)
+
         try:
-            runner = SessionRunner(self.study, pid, participant, realtime=True, control=control,
-                                   on_status=self.registry.on_status)
+            runner = SessionRunner(self.study, pid, participant, realtime=True, control=control, on_status=on_status)
         except ParticipantIdInUse as exc:
-            participant.show_closing(f"{exc}. If you think this is a mistake, please tell the experimenter.",
-                                     title="Already finished")
+            row = self.store.participant(self.study.study_id, pid)
+            if row is not None and row["status"] == "finished" and (participant.completion_code or participant.redirect_url):
+                participant.show_done("You have already finished this study. Thank you.", title="Already finished")
+            else:
+                participant.show_done(f"{exc}. If you think this is a mistake, please tell the experimenter.",
+                                      title="Already finished")
             return
         except LeaseHeld as exc:
             self.registry.update(pid, state="refused", note=str(exc))
             participant.show_message("This participant ID is in use in another session right now. "
                                      "Please close this tab, or tell the experimenter.", title="Already open")
             return
-        if runner.recovered:
-            self.registry.update(pid, note=f"{runner.recovered} interrupted episode(s) kept as aborted")
-        runner.watch = lambda assistant, t, info, options: self._on_show(runner, assistant, t, info, options)
+        position["episodes"] = sum(1 for it in runner.schedule if it.kind == "episode")
         try:
+            if participant.aborted or (runner.row is not None and runner.row["status"] == "aborted"):
+                self.registry.update(pid, state="aborted")
+                participant.show_refusal("Session ended", "The experimenter has ended this session. If you think this "
+                                         "is a mistake, please tell the experimenter.", page_id="aborted")
+                return
+            if runner.recovered:
+                self.registry.update(pid, note=f"{runner.recovered} interrupted episode(s) kept as aborted")
+            runner.watch = lambda assistant, t, info, options: self._on_show(runner, assistant, t, info, options)
             if not self._ready.is_set():
                 participant.show_message("The study is being prepared and will start in a moment.", title="Please wait")
                 self._ready.wait()
+            if not self._admit(participant):
+                return
             if self.require_start:
                 participant.show_message("Please wait: the experimenter will start the session.", title="Welcome")
                 participant.wait_for_start()
+            self.registry.update(pid, started=time.time(), ended=None)
             runner.run()
+        except ParticipantAborted:
+            self._aborted(participant)
         except ParticipantDisconnected as exc:
             self.registry.update(pid, state="disconnected", note=str(exc))
         except StoreVanished as exc:
@@ -174,31 +212,162 @@ class StudyApp:
                 self.registry.update(pid, state="stopped", note=str(self.fatal))
                 participant.show_message("The study has stopped. Please tell the experimenter.", title="Sorry")
                 return
-            self.registry.update(pid, state="aborted")
-            participant.show_closing("The experimenter has ended this session. Thank you.", title="Session ended")
+            self._aborted(participant)
         except Exception as exc:  # keep serving everyone else; the data up to here are stored
             self.errors.append(exc)
             traceback.print_exc()
             self.registry.update(pid, state="error", note=f"{type(exc).__name__}: {exc}")
             participant.show_message("Something went wrong. Please tell the experimenter.", title="Sorry")
+        finally:
+            with contextlib.suppress(Exception):  # run() releases it too; not every path gets there
+                self.store.release_lease(self.study.study_id, pid)
+
+    def _configure(self, participant) -> None:
+        """The protocol's end of session: debrief, completion code, redirect URL."""
+        proto = self.protocol
+        participant.debrief = proto.debrief
+        if proto.completion is not None:
+            participant.completion_code = proto.completion.code
+            participant.redirect_url = (completion_url(proto.completion.url, participant.pid, participant.ids)
+                                        if proto.completion.url else None)
+            participant.redirect_after_s = proto.completion.redirect_after_s
+
+    def _admit(self, participant) -> bool:
+        """Consent (declining stores only the refusal), crowdsourcing ids, then screening
+        (device and connection, figures stored); False when the session ends here."""
+        proto, sid, pid = self.protocol, self.study.study_id, participant.pid
+        events = self.store.participant_events(sid, pid)
+        kinds = {e["kind"] for e in events}
+        consent = proto.consent
+        if consent is not None:
+            declined_url = completion_url(consent.declined_url, pid, participant.ids) if consent.declined_url else None
+            if "consent_declined" in kinds:
+                participant.show_refusal("Not taking part", "You chose not to take part in this study. Thank you.",
+                                         page_id="declined", url=declined_url)
+                return False
+            if "consent" not in kinds:
+                self.registry.update(pid, state="consent")
+                if not participant.ask_consent(consent.text, title=consent.title, agree=consent.agree, decline=consent.decline):
+                    self.store.add_participant_event(sid, pid, "consent_declined")
+                    self.registry.update(pid, state="declined consent", ended=time.time())
+                    participant.show_refusal("Thank you", "You chose not to take part. Nothing about you was kept except "
+                                             "that you declined. You may close this window.", page_id="declined",
+                                             url=declined_url)
+                    return False
+                self.store.add_participant_event(sid, pid, "consent", {"text": consent.text})
+        if participant.ids and not any(e["kind"] == "crowdsourcing" and e["data"] == participant.ids for e in events):
+            self.store.add_participant_event(sid, pid, "crowdsourcing", participant.ids)
+        sc = proto.screening
+        if sc is None or "screening" in kinds:  # passed (or warned and went on) before: not again
+            return True
+        self.registry.update(pid, state="screening")
+        figures = participant.check_device(keyboard=sc.keyboard, min_width=sc.min_width, min_height=sc.min_height)
+        problems = [figures["problem"]] if not figures["ok"] else []
+        if figures["ok"]:
+            figures.update(participant.check_connection(seconds=sc.seconds, rate_hz=sc.rate_hz))
+            rtt, fps = figures["rtt_ms"], figures["fps"]
+            if sc.max_rtt_ms is not None and (rtt is None or rtt > sc.max_rtt_ms):
+                problems.append("Messages between your browser and the study took "
+                                + ("too long to arrive" if rtt is None else f"{rtt:.0f} ms to go and come back")
+                                + f"; this study needs at most {sc.max_rtt_ms:g} ms.")
+            if sc.min_fps is not None and fps < sc.min_fps:
+                problems.append(f"Your browser showed {fps:.0f} pictures per second; this study needs at least {sc.min_fps:g}.")
+        refused = bool(problems) and (not figures["ok"] or sc.on_fail == "refuse")
+        figures.update(passed=not problems, problems=problems, on_fail=sc.on_fail)
+        figures.pop("problem", None)
+        figures.pop("ok", None)
+        self.store.add_participant_event(sid, pid, "screening_refused" if refused else "screening", figures)
+        rtt_note = "-" if figures.get("rtt_ms") is None else f"{figures['rtt_ms']:.0f} ms"
+        self.registry.update(pid, note=f"screening: round trip {rtt_note}, {figures.get('fps', '-')} frames/s"
+                             + ("" if not problems else f" ({'refused' if refused else 'warned'})"))
+        if refused:
+            self.registry.update(pid, state="screened out", ended=time.time())
+            participant.show_refusal("Sorry, this study cannot run here",
+                                     "\n\n".join(problems) + "\n\nPlease try again later on a faster connection or "
+                                     "another computer, or tell the experimenter.", page_id="screening_refused")
+            return False
+        if problems:
+            participant.show_instructions("\n\n".join(problems) + "\n\nYou may go on, but the study may respond "
+                                          "slowly. If you can, close other programs and downloads first.",
+                                          title="Your connection is slow", button="Continue anyway",
+                                          page_id="screening_warning")
+        return True
+
+    def _aborted(self, participant) -> None:
+        """The experimenter aborted: kept as aborted in the store (so a reload is told so)
+        until the experimenter resumes the session."""
+        pid = participant.pid
+        row = self.store.participant(self.study.study_id, pid)
+        if row is not None and row["status"] != "finished":
+            self.store.set_participant_status(row["id"], "aborted")
+        self.registry.update(pid, state="aborted", ended=time.time())
+        participant.show_refusal("Session ended", "The experimenter has ended this session. Thank you.", page_id="aborted")
 
     def _command(self, pid: str, command: str) -> None:
+        if command == "unabort":
+            self._unabort(pid)
+            return
         control = self._controls.get(pid)
+        running = self._sessions.get(pid)
+        if command == "abort" and (running is None or not running.is_alive()):
+            row = self.store.participant(self.study.study_id, pid)  # nobody playing: keep them out until resumed
+            if row is not None and row["status"] != "finished":
+                self.store.set_participant_status(row["id"], "aborted")
+                self.registry.update(pid, state="aborted")
         if control is None:
             return
         {"pause": control.pause, "resume": control.resume, "abort": control.abort, "start": lambda: None}[command]()
 
+    def _unabort(self, pid: str) -> None:
+        """The experimenter's "Resume session": an aborted participant may go on (at the first
+        unfinished episode, as after any interruption); a tab that is open starts at once."""
+        row = self.store.participant(self.study.study_id, pid)
+        if row is not None and row["status"] == "finished":
+            return
+        if row is not None:
+            self.store.set_participant_status(row["id"], "active")
+        self.store.add_participant_event(self.study.study_id, pid, "resumed")
+        self.registry.update(pid, state="resumed", ended=None, note="resumed by the experimenter")
+        p = self.server.participant(pid)
+        if p is not None:
+            p.unabort()
+            if p.connected:
+                self._on_participant(p, True)
+
     # -- experimenter -------------------------------------------------------------
     def _on_training(self, event: dict) -> None:
+        """Retraining in the experimenter view: the fit's own progress where the domain reports
+        it; otherwise an estimate from the earlier fits' durations (labelled so), or, for the
+        first fit, how long it has run."""
         if event["state"] == "started":
-            self.registry.set_training(0.0, f"fitting the user model for {event['pid']} on {event['episodes']} episodes")
+            label = f"fitting the user model for {event['pid']} on {event['episodes']} episodes"
+            earlier = [v["fit_seconds"] for v in self.store.model_versions(self.study.study_id) if v.get("fit_seconds")]
+            expected = float(np.median(earlier)) if earlier else None
+            self._fit = {"started": time.time(), "expected": expected, "reported": False, "label": label}
+            if expected is None:
+                self.registry.set_training(None, label, since=time.time())
+            else:
+                self.registry.set_training(0.0, f"{label} (estimated from {len(earlier)} earlier fits, about {expected:.1f} s)")
         elif event["state"] == "progress":
+            if self._fit is not None:
+                self._fit["reported"] = True
             self.registry.set_training(event["fraction"], f"fitting the user model for {event['pid']}: {event['stage']}")
         elif event["state"] == "finished":
+            self._fit = None
             self.registry.set_training(None)
             self.registry.add_params(event["version"], event["params"], note=f"{event['pid']}, {event['seconds']:.1f} s")
         else:
+            self._fit = None
             self.registry.set_training(None, f"fit for {event['pid']} failed (tried again on the next request): {event.get('error')}")
+
+    def _training_ticker(self, every_s: float = 0.5) -> None:
+        while not self._closed.wait(every_s):
+            fit = self._fit
+            if fit is None or fit["reported"] or not fit["expected"]:
+                continue
+            elapsed = time.time() - fit["started"]
+            self.registry.set_training(min(0.95, elapsed / fit["expected"]),
+                                       f"{fit['label']} (estimated from earlier fits: {elapsed:.1f} of about {fit['expected']:.1f} s)")
 
     def _download(self) -> tuple[str, bytes]:
         """Every table as CSV from one snapshot, zipped in memory, its manifest last."""
@@ -250,9 +419,22 @@ class StudyApp:
                 zf.write(f, arcname=f"report/{f.name}")
         return f"{self.protocol.name}-report-{time.strftime('%Y%m%d-%H%M%S')}.zip", buf.getvalue()
 
+    def _sync_others(self) -> None:
+        """Participants that other servers on this database run (or ran) are listed too,
+        with the server that holds them."""
+        holders = {r["pid"]: r["owner"] for r in self.store.leases(self.study.study_id) if r["expires"] > time.time()}
+        with self._lock:
+            local = set(self._sessions)
+        for p in self.store.participants(self.study.study_id, simulated=False):
+            if p["pid"] in local:
+                continue
+            holder = holders.get(p["pid"])
+            self.registry.update(p["pid"], state=p["status"], connection=f"on {holder}" if holder else "offline")
+
     def _summarise_loop(self, every_s: float = 3.0) -> None:
         while not self._closed.wait(every_s):
             try:
+                self._sync_others()
                 self.registry.set_summary(self.summary())
             except Exception as exc:  # the summary is a convenience: never stop the study for it
                 self.registry.set_summary(None)
@@ -290,6 +472,11 @@ class StudyApp:
         file = file or sys.stdout
         print(f"study {self.protocol.name!r} ({self.protocol.domain}), data in {self.store.path}", file=file)
         self.server.print_urls(file=file)
+        if not is_loopback(self.host):
+            print(f"ase-study serve: warning: --host {self.host} serves plain HTTP to other machines: links, the "
+                  "experimenter token and every answer cross the network unencrypted. Serve behind TLS (a reverse "
+                  "proxy such as Caddy or nginx on this machine, --host 127.0.0.1; see the README, \"Serving beyond "
+                  "this machine\").", file=sys.stderr, flush=True)
 
     def close(self) -> None:
         self._closed.set()
@@ -304,6 +491,17 @@ class StudyApp:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def is_loopback(host: str) -> bool:
+    """Whether ``host`` names only this machine (127.0.0.0/8, ::1, localhost)."""
+    import ipaddress
+
+    try:
+        addrs = {info[4][0] for info in socket.getaddrinfo(host, None)}
+        return bool(addrs) and all(ipaddress.ip_address(a.split("%")[0]).is_loopback for a in addrs)
+    except (socket.gaierror, ValueError):
+        return False
 
 
 def check_can_listen(host: str, port: int) -> None:

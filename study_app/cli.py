@@ -129,8 +129,49 @@ def _cmd_serve(args: argparse.Namespace) -> int:
     path = args.protocol or str(shipped_protocol("gridnav"))
     _runnable_protocol(path)
     app = StudyApp(path, args.db, host=args.host, port=args.port, token=args.token,
-                   require_start=args.require_start, reconnect_grace_s=args.reconnect_grace)
+                   require_start=args.require_start, reconnect_grace_s=args.reconnect_grace,
+                   public_url=args.public_url)
     serve_forever(app)  # raises when the database vanished while serving
+    return 0
+
+
+def _base_url(text: str) -> str:
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(text)
+    if parts.scheme not in ("http", "https") or not parts.netloc or parts.query or parts.fragment or any(c.isspace() for c in text):
+        raise argparse.ArgumentTypeError(f"expected the study's address, http(s)://HOST[:PORT]/[PATH/] without ? or #, got {text!r}")
+    return text if text.endswith("/") else text + "/"
+
+
+def _cmd_links(args: argparse.Namespace) -> int:
+    """One signed link per participant, from the study's key in the store (made on first use)."""
+    from sessions.protocol import read_protocol_text
+    from sessions.store import Store
+    from study_app.links import LinkSigner
+
+    protocol = _runnable_protocol(args.protocol)
+    if protocol.links != "signed":
+        raise ValueError(f"{args.protocol}: links: {protocol.links} gives no links to hand out; "
+                         "signed links need 'links: signed' (the default)")
+    ids = list(protocol.participants or [])[: args.participants]
+    if len(ids) < args.participants:
+        if protocol.participants:
+            raise ValueError(f"{args.protocol}: participants lists {len(protocol.participants)} ids; "
+                             f"--participants {args.participants} asks for more")
+        width = max(2, len(str(args.participants)))
+        ids = [f"P{i:0{width}d}" for i in range(1, args.participants + 1)]
+    store = Store(args.db)
+    try:
+        study_id = store.ensure_study(protocol.name, protocol.domain, protocol.seed, read_protocol_text(args.protocol))
+        signer = LinkSigner(store.link_key(study_id), protocol.name)
+    except BaseException:
+        store.close()
+        store.discard()
+        raise
+    store.close()
+    for pid in ids:
+        print(f"{pid}\t{signer.url(args.base_url, pid)}")
     return 0
 
 
@@ -269,7 +310,18 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--require-start", action="store_true", help="participants wait until the experimenter starts them")
     serve.add_argument("--reconnect-grace", type=_seconds, default=60.0,
                        help="seconds a closed tab may take to come back and continue the same step (default 60)")
+    serve.add_argument("--public-url", type=_base_url, default=None,
+                       help="the address participants use (e.g. https://study.example.org/ behind a TLS proxy), for the printed links")
     serve.set_defaults(func=_cmd_serve)
+
+    links = sub.add_parser("links", help="print one signed participant link per participant (protocols with links: signed)")
+    links.add_argument("protocol")
+    links.add_argument("--participants", type=_count, default=12)
+    links.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store whose study key signs the links (default {DEFAULT_DB}); "
+                       "serve the study with the same --db")
+    links.add_argument("--base-url", type=_base_url, default="http://localhost:8080/",
+                       help="the address participants open (default http://localhost:8080/)")
+    links.set_defaults(func=_cmd_links)
 
     sim_study = sub.add_parser("simulate-study", help="run a whole protocol with simulated participants (a dry run)")
     sim_study.add_argument("protocol")

@@ -84,3 +84,15 @@ class StepTiming:
         d.pop("action")
         d.pop("t")
         return {f"browser_{k}": v for k, v in d.items()}
+
+
+def probe_frame(i: int, size: tuple[int, int] = (360, 480)) -> str:
+    """A screening frame (JPEG data URL) about as heavy as a task frame: a moving gradient
+    with texture, different every time (so nothing is cached or deduplicated)."""
+    h, w = size
+    y, x = np.mgrid[0:h, 0:w]
+    rng = np.random.default_rng(i)
+    base = ((x + 7 * i) % 256).astype(np.uint8)
+    img = np.stack([base, ((y + 3 * i) % 256).astype(np.uint8), rng.integers(0, 256, (h, w), dtype=np.uint8)], axis=2)
+    url, _, _ = encode_frame(img, "jpeg", quality=70)
+    return url

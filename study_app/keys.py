@@ -122,13 +122,36 @@ if(!A){
       A.said=fid;A.spoken=A.spoken||[];A.spoken.push(speech);if(A.spoken.length>100)A.spoken.shift();
       try{var S=window.speechSynthesis;if(S){S.cancel();S.speak(new SpeechSynthesisUtterance(speech));}}catch(err){}
     }
-    A.f=fid;A.nf++;var now=performance.now();A.ft.push(now);if(A.ft.length>600)A.ft.shift();
-    A.fl.push([fid,performance.timeOrigin+now]);if(A.fl.length>2000)A.fl.shift();
+    var now=performance.now();
+    if(fid!==A.f){  /* a new frame; the same id again is a redraw (a banner, a reconnect): not counted */
+      A.nf++;A.ft.push(now);if(A.ft.length>600)A.ft.shift();
+      A.fl.push([fid,performance.timeOrigin+now]);if(A.fl.length>2000)A.fl.shift();
+    }
+    A.f=fid;
     var s=document.getElementById('ase-screen');if(s&&s.src!==img.src)s.src=img.src;
     A.nw=img.naturalWidth;A.nh=img.naturalHeight;A.fit();
     var st=document.getElementById('ase-status');if(st&&status!==null)st.textContent=status;
     A.ack(ack);
   };
+  A.probe=function(img,i,ack){  /* a screening frame: answer it as soon as it is shown */
+    A.np=(A.np||0)+1;A.send({e:'pong',i:i});
+    var s=document.getElementById('ase-probe');if(s)s.src=img.src;A.ack(ack);
+  };
+  A.info=function(){
+    var fine=!!(window.matchMedia&&matchMedia('(any-pointer: fine)').matches);
+    var touch=(navigator.maxTouchPoints>0||'ontouchstart' in window)&&!fine;
+    return {w:window.innerWidth,h:window.innerHeight,touch:touch,fine:fine};
+  };
+  window.addEventListener('resize',function(){
+    clearTimeout(A.rs);A.rs=setTimeout(function(){if(A.nonce){var i=A.info();A.send({e:'size',w:i.w,h:i.h});}},150);
+  });
+  setInterval(function(){  /* the experimenter's elapsed times tick without a re-render */
+    var t=document.querySelector('[data-ase-now]');if(!t)return;var n=t.getAttribute('data-ase-now');
+    if(A.nowKey!==n){A.nowKey=n;A.nowAt=performance.now();}
+    var now=parseFloat(n)+(performance.now()-A.nowAt)/1000,els=document.querySelectorAll('[data-since]');
+    for(var j=0;j<els.length;j++){var d=Math.max(0,now-parseFloat(els[j].getAttribute('data-since')));
+      var m=Math.floor(d/60),sec=Math.floor(d%%60);els[j].textContent=m+':'+(sec<10?'0':'')+sec;}
+  },1000);
   A.fit=function(){
     var s=document.getElementById('ase-screen');if(!s||!A.nw)return;
     var k=Math.min(s.clientWidth/A.nw,s.clientHeight/A.nh);
@@ -161,8 +184,11 @@ if(!A){
 }
 if(A.nonce!==cfg.n){
   A.nonce=cfg.n;A.seq=0;A.out=[];A.el=null;A.held={};A.f=-1;
-  A.send({e:'hello',q:location.search,vis:!document.hidden,foc:document.hasFocus()});
+  var inf=A.info();
+  A.send({e:'hello',q:location.search,vis:!document.hidden,foc:document.hasFocus(),w:inf.w,h:inf.h,touch:inf.touch,fine:inf.fine});
 }
+clearTimeout(A.goT);
+if(cfg.go){A.goT=setTimeout(function(){window.location.href=cfg.go;},cfg.goMs||0);}
 A.cfg=cfg;A.ack(cfg.a||0);
 setTimeout(function(){var b=document.querySelectorAll('button[data-dwell]');for(var i=0;i<b.length;i++)b[i].disabled=false;},cfg.dwell||0);
 if(cfg.url){history.replaceState(null,'',cfg.url);}
@@ -172,10 +198,16 @@ if(cfg.title){document.title=cfg.title;}
 
 
 def boot_html(nonce: str, keys: list[str] | tuple[str, ...] = (), ack: int = 0, *,
-              url: str | None = None, title: str | None = None, dwell_ms: int = 0) -> str:
-    """Hidden ``<img>`` whose onload (re)boots the channel with this page's config."""
+              url: str | None = None, title: str | None = None, dwell_ms: int = 0,
+              go: tuple[str, float] | None = None) -> str:
+    """Hidden ``<img>`` whose onload (re)boots the channel with this page's config. ``go``:
+    (URL, seconds) to send the browser on (an http(s) URL from the protocol)."""
     cfg: dict[str, Any] = {"n": nonce, "keys": [normalize_key(k) for k in keys], "a": int(ack),
                            "dwell": int(dwell_ms)}
+    if go and go[0]:
+        if not go[0].startswith(("http://", "https://")):
+            raise ValueError(f"a redirect must be an http(s) URL, got {go[0]!r}")
+        cfg["go"], cfg["goMs"] = go[0], int(max(0.0, float(go[1])) * 1000)
     if url:
         cfg["url"] = url
     if title:
@@ -190,6 +222,12 @@ def frame_html(data_url: str, frame_id: int, ack: int, status: str | None, speec
     and, with ``speech``, says it with the browser's speech synthesis (once per frame id;
     ``window.__ase.spoken`` keeps what was said)."""
     call = f"window.__ase&&__ase.frame(this,{int(frame_id)},{int(ack)},{json.dumps(status)},{json.dumps(speech)})"
+    return f'<img src="{data_url}" alt="" style="display:none" onload="{html.escape(call, quote=True)}">'
+
+
+def probe_html(data_url: str, probe_id: int, ack: int) -> str:
+    """Hidden ``<img>`` carrying one screening frame; its onload answers it (``pong``)."""
+    call = f"window.__ase&&__ase.probe(this,{int(probe_id)},{int(ack)})"
     return f'<img src="{data_url}" alt="" style="display:none" onload="{html.escape(call, quote=True)}">'
 
 

@@ -81,6 +81,9 @@ table.ase-grid th,table.ase-grid td{{border-bottom:1px solid #e4e6ea;padding:6px
 .ase-state-hidden{{color:#b36b00;font-weight:600;}}
 .ase-wide{{max-width:1240px;width:calc(100% - 40px);margin:22px auto;padding:22px 26px;}}
 .ase-scroll{{overflow-x:auto;}}
+.ase-code{{font-family:ui-monospace,monospace;font-size:26px;font-weight:700;letter-spacing:2px;background:#f1f4fa;
+  padding:10px 16px;border-radius:8px;display:inline-block;user-select:all;}}
+.ase-btn.small:disabled{{opacity:.35;}}
 """
 
 
@@ -116,11 +119,59 @@ def header_html(title: str, done: int | None = None, total: int | None = None, l
 
 
 def page(nonce: str, ack: int, body: str, *, keys: Sequence[str] = (), url: str | None = None,
-         page_id: str = "", dwell_ms: int = 0) -> str:
+         page_id: str = "", dwell_ms: int = 0, go: tuple[str, float] | None = None) -> str:
     """The page layer: ``body`` plus a boot that tells the channel this page's task keys and
-    enables its buttons (rendered disabled, ``data-dwell``) after ``dwell_ms``."""
+    enables its buttons (rendered disabled, ``data-dwell``) after ``dwell_ms``; ``go``:
+    (URL, seconds) sends the browser on."""
     return (f'<div class="ase-layer ase-page" data-ase-page="{esc(page_id)}">{body}'
-            f'{boot_html(nonce, keys, ack, url=url, dwell_ms=dwell_ms)}</div>')
+            f'{boot_html(nonce, keys, ack, url=url, dwell_ms=dwell_ms, go=go)}</div>')
+
+
+def closing_body(title: str, text: str, code: str | None = None, url: str | None = None, after_s: float = 5.0) -> str:
+    """A last page: the text, a completion code to copy, and a link the browser follows by itself."""
+    code_html = (f'<p>Your completion code:</p><p class="ase-code" id="ase-code">{esc(code)}</p>' if code else "")
+    go = ""
+    if url:
+        when = "now" if after_s <= 0 else f"in {after_s:g} seconds"
+        go = (f'<p id="ase-redirect">You will be taken back {esc(when)}. If nothing happens, '
+              f'<a id="ase-redirect-link" href="{esc(url)}">continue here</a>.</p>')
+    return f'<div class="ase-card"><h2>{esc(title)}</h2>{text_to_html(text)}{code_html}{go}</div>'
+
+
+def consent_body(rid: str, title: str, text: str, agree: str, decline: str) -> str:
+    return (f'<div class="ase-card ase-consent"><h2>{esc(title)}</h2>{text_to_html(text)}'
+            f'<div class="ase-actions">'
+            f'<button class="ase-btn secondary" id="ase-decline" type="button" disabled data-dwell '
+            f'{_js_call({"r": rid, "a": "decline"})}>{esc(decline)}</button>'
+            f'<button class="ase-btn" id="ase-agree" type="button" disabled data-dwell '
+            f'{_js_call({"r": rid, "a": "agree"})}>{esc(agree)}</button></div></div>')
+
+
+def decline_body(rid: str) -> str:
+    return ('<div class="ase-card"><h2>Not taking part?</h2>'
+            '<p>If you do not agree, the study ends here. Nothing about you is kept except that you declined.</p>'
+            f'<div class="ase-actions"><button class="ase-btn secondary" id="ase-back" type="button" disabled data-dwell '
+            f'{_js_call({"r": rid, "a": "back"})}>Go back</button>'
+            f'<button class="ase-btn" id="ase-confirm" type="button" disabled data-dwell '
+            f'{_js_call({"r": rid, "a": "confirm"})}>I do not take part</button></div></div>')
+
+
+def probe_body() -> str:
+    return ('<div class="ase-card"><h2>Checking your connection</h2>'
+            '<p>This takes a few seconds. Please keep this window open and in front.</p>'
+            '<img id="ase-probe" alt="" src="data:image/gif;base64,R0lGODlhAQABAIAAAAAAAP///yH5BAEAAAAALAAAAAABAAEAAAIBRAA7" '
+            'style="width:240px;height:180px;display:block;margin:12px auto;background:#eee"></div>')
+
+
+def screening_result_body(title: str, text: str, rid: str | None = None) -> str:
+    button = (f'<div class="ase-actions"><button class="ase-btn" id="ase-continue" type="button" disabled data-dwell '
+              f'{_js_call({"r": rid, "a": "continue"})}>Continue anyway</button></div>') if rid else ""
+    return f'<div class="ase-card"><h2>{esc(title)}</h2>{text_to_html(text)}{button}</div>'
+
+
+def _elapsed(seconds: float) -> str:
+    s = max(0, int(seconds))
+    return f"{s // 60}:{s % 60:02d}"
 
 
 def message_body(title: str, text: str) -> str:
@@ -207,37 +258,59 @@ def pid_body(error: str = "") -> str:
 
 def experimenter_body(statuses, training, params, *, download: bool, message: str = "", alert: str = "",
                       summary: dict | None = None, report: bool = False, belief: dict | None = None,
-                      watched: str | None = None) -> str:
+                      watched: str | None = None, show_start: bool = True, now: float | None = None) -> str:
     """The experimenter's page: live participant list with commands, retraining, parameters;
-    ``alert``: something that stopped the study (shown first, in red)."""
+    ``alert``: something that stopped the study (shown first, in red). A finished
+    participant's controls are disabled; an aborted one's offer "Resume session" (un-abort);
+    Start only with ``show_start`` (``--require-start``). Elapsed times tick in the browser."""
+    import time as _time
+
+    now = _time.time() if now is None else now
     rows = []
     for s in statuses:
         pid = s.pid
+        done = s.state == "finished"
 
         def btn(cmd: str, label: str, cls: str = "secondary", confirm: str | None = None) -> str:
             call = "window.__ase&&__ase.ui(" + json.dumps({"r": "exp", "a": cmd, "pid": pid}) + ")"
             if confirm:
                 call = f"if(confirm({json.dumps(confirm)})){{{call}}}"
+            off = " disabled" if done and cmd != "watch" else ""
             return (f'<button class="ase-btn small {cls}" data-cmd="{esc(cmd)}" data-pid="{esc(pid)}" '
-                    f'type="button" onclick="{esc(call)}">{esc(label)}</button>')
+                    f'type="button"{off} onclick="{esc(call)}">{esc(label)}</button>')
 
-        pause = btn("resume", "Resume") if s.paused else btn("pause", "Pause")
-        pause += " " + btn("watch", "Beliefs", "secondary")
+        if s.state == "aborted":
+            controls = btn("unabort", "Resume session", "secondary", f"Let participant {pid} continue where they stopped?")
+        else:
+            controls = (btn("start", "Start") + " " if show_start else "")
+            controls += btn("resume", "Resume") if s.paused else btn("pause", "Pause")
+            controls += " " + btn("abort", "Abort", "danger", f"Abort participant {pid}?")
+        controls += " " + btn("watch", "Beliefs", "secondary")
         lag = "" if s.lag_steps is None else f"{s.lag_steps:g}"
         behind = "" if s.frames_behind is None else str(s.frames_behind)
         fps = "" if s.browser_fps is None else str(s.browser_fps)
         state = s.connection + (" (paused)" if s.paused else "")
+        if s.started is None:
+            elapsed = "<td></td>"
+        elif s.ended is not None:
+            elapsed = f'<td class="ase-elapsed">{_elapsed(s.ended - s.started)}</td>'
+        else:
+            elapsed = f'<td class="ase-elapsed" data-since="{s.started:.3f}">{_elapsed(now - s.started)}</td>'
         rows.append(
-            f'<tr data-pid="{esc(pid)}"><td>{esc(pid)}</td><td>{btn("start", "Start")} {pause} '
-            f'{btn("abort", "Abort", "danger", f"Abort participant {pid}?")}</td><td>{esc(s.block)}</td><td>{esc(s.condition)}</td>'
+            f'<tr data-pid="{esc(pid)}"><td>{esc(pid)}</td><td>{controls}</td>{elapsed}<td>{esc(s.position)}</td>'
+            f'<td>{esc(s.block)}</td><td>{esc(s.condition)}</td>'
             f'<td>{esc(s.episode)}</td><td>{esc(s.step)}</td><td>{esc(s.state)}</td><td>{esc(s.page)}</td>'
             f'<td class="ase-state-{esc(s.connection)}">{esc(state)}</td><td>{esc(lag)}</td>'
             f'<td>{esc(behind)}</td><td>{esc(fps)}</td><td>{esc(s.note)}</td></tr>')
-    table = ('<div class="ase-scroll"><table class="ase-grid" id="ase-participants"><thead><tr><th>pid</th><th></th><th>block</th>'
+    table = (f'<div class="ase-scroll"><table class="ase-grid" id="ase-participants" data-ase-now="{now:.3f}"><thead><tr>'
+             '<th>pid</th><th></th><th>elapsed</th><th>position</th><th>block</th>'
              '<th>condition</th><th>episode</th><th>step</th><th>state</th><th>page</th><th>connection</th>'
              '<th>lag (steps)</th><th>frames behind</th><th>fps</th><th>note</th></tr></thead>'
-             f'<tbody>{"".join(rows) or "<tr><td colspan=13>No participants yet.</td></tr>"}</tbody></table></div>')
-    if training.fraction is None:
+             f'<tbody>{"".join(rows) or "<tr><td colspan=15>No participants yet.</td></tr>"}</tbody></table></div>')
+    if training.fraction is None and training.since is not None:
+        train = (f'<p id="ase-training">{esc(training.label or "Retraining the user model")}: running for '
+                 f'{_elapsed(now - training.since)} (this domain reports no progress)</p>')
+    elif training.fraction is None:
         train = f'<p id="ase-training">Not training. {esc(training.label)}</p>'
     else:
         train = (f'<div id="ase-training"><p>{esc(training.label or "Retraining the user model")}: '

@@ -105,6 +105,17 @@ class BrowserParticipant:
         self.pid = pid
         self.registry = registry
         self.title = title
+        self.secret: str | None = None  # what a second tab needs to take over a live session (see StudyServer)
+        self.ids: dict = {}  # crowdsourcing ids from the link (platform, PROLIFIC_PID, ...)
+        self.client: dict = {}  # what the tab reported: w, h (window), touch (touch-only), fine (a fine pointer)
+        self.debrief: str | None = None
+        self.completion_code: str | None = None
+        self.redirect_url: str | None = None
+        self.redirect_after_s = 5.0
+        self._probe_sent: dict[int, float] = {}
+        self._probe_got: dict[int, float] = {}
+        self._probe_keys: deque[KeyEvent] = deque(maxlen=16)
+        self._dropped_in_pause = 0
         self.reconnect_grace_s = float(reconnect_grace_s)
         self.min_dwell_s = float(min_dwell_s)
         self.start_on_key = start_on_key
@@ -121,7 +132,7 @@ class BrowserParticipant:
         self._key_log: list[KeyEvent] = []
         self._ui: deque[BrowserEvent] = deque(maxlen=64)
         self._rid = 0
-        self._page: tuple[str, Callable[[], str], tuple[str, ...]] | None = None
+        self._page: tuple | None = None  # (page id, render, keys, redirect)
         self._progress: tuple[int | None, int | None, str] = (None, None, "")
         self._fid = 0  # frame ids grow over the whole session
         self._fid_step: dict[int, int] = {}
@@ -173,6 +184,17 @@ class BrowserParticipant:
     def connected(self) -> bool:
         with self._cv:
             return self._view is not None
+
+    @property
+    def view(self):
+        """The attached tab's view (None: no tab)."""
+        with self._cv:
+            return self._view
+
+    @property
+    def aborted(self) -> bool:
+        with self._cv:
+            return self._aborted
 
     @property
     def visible(self) -> bool:
@@ -303,11 +325,12 @@ class BrowserParticipant:
         d = t.measures()
         return {k.removeprefix("browser_"): v for k, v in d.items()}
 
-    def show_instructions(self, text: str, *, title: str = "Instructions", button: str = "Continue") -> None:
+    def show_instructions(self, text: str, *, title: str = "Instructions", button: str = "Continue",
+                          page_id: str = "instructions") -> None:
         """Show the instructions; block until the participant clicks ``button``."""
         with self._cv:
             rid = self._new_rid("i")
-            shown_at = self._show("instructions", lambda: pages.instructions_body(rid, title, text, button))
+            shown_at = self._show(page_id, lambda: pages.instructions_body(rid, title, text, button))
             self._await_ui({rid}, "show_instructions", shown_at)
 
     def answer_questionnaire(self, title: str, items: Sequence[str], scale: int = 7, *,
@@ -337,9 +360,117 @@ class BrowserParticipant:
             self._show("message", lambda: pages.message_body(title, text))
 
     def show_closing(self, text: str, *, title: str = "Thank you") -> None:
-        """The closing page; does not block."""
+        """The closing page; with a ``debrief`` it is shown first (blocking until Continue),
+        and with a completion code or redirect URL (crowdsourcing) the closing page shows the
+        code and sends the browser on after ``redirect_after_s``."""
+        if self.debrief:
+            self.show_instructions(self.debrief, title="About this study", button="Continue", page_id="debrief")
+        self.show_done(text, title=title)
+
+    def show_done(self, text: str, *, title: str = "Thank you") -> None:
+        """The closing page (with the completion code and redirect, if any); does not block."""
+        code, url, after = self.completion_code, self.redirect_url, self.redirect_after_s
         with self._cv:
-            self._show("closing", lambda: pages.message_body(title, text))
+            self._show("closing", lambda: pages.closing_body(title, text, code, url, after), redirect=(url, after))
+
+    # -- before the instructions: consent and screening -------------------------------------------
+    def ask_consent(self, text: str, *, title: str = "Consent to take part", agree: str = "I agree to take part",
+                    decline: str = "I do not agree") -> bool:
+        """The consent page: True when the participant agrees; False after they decline and
+        confirm it (a "go back" returns to the consent page)."""
+        with self._cv:
+            while True:
+                rid = self._new_rid("consent")
+                shown_at = self._show("consent", lambda: pages.consent_body(rid, title, text, agree, decline))
+                ev = self._await_ui({rid}, "ask_consent", shown_at)
+                if ev.data.get("a") == "agree":
+                    return True
+                if ev.data.get("a") != "decline":
+                    continue
+                rid2 = self._new_rid("decline")
+                shown_at = self._show("consent_confirm", lambda: pages.decline_body(rid2))
+                ev = self._await_ui({rid2}, "ask_consent", shown_at)
+                if ev.data.get("a") == "confirm":
+                    return False
+
+    def show_refusal(self, title: str, text: str, *, page_id: str = "refused", url: str | None = None,
+                     after_s: float = 5.0) -> None:
+        """A page that ends the session (declined, screened out); optionally sends the browser on."""
+        with self._cv:
+            self._show(page_id, lambda: pages.closing_body(title, text, None, url, after_s),
+                       redirect=(url, after_s) if url else None)
+
+    def check_device(self, *, keyboard: bool = True, min_width: int = 0, min_height: int = 0) -> dict:
+        """Device checks before the study: refuses a touch-only device when a keyboard is
+        needed (``{"ok": False, "problem": ...}``), waits for a large enough window, and asks
+        for one key press (a physical keyboard). The figures are returned for the store."""
+        with self._cv:
+            self._require_view("check_device")
+            info = {"touch": bool(self.client.get("touch")), "keyboard": None}
+            if keyboard and self.client.get("touch"):
+                return {**info, **self._size(), "ok": False,
+                        "problem": "This study needs a computer with a physical keyboard; it cannot be done on a "
+                                   "phone or tablet. Please open your link on a computer."}
+            if self._too_small(min_width, min_height):
+                self._show("screening_window", lambda: pages.message_body(
+                    "Please make the window larger",
+                    f"This study needs a browser window of at least {min_width} x {min_height} pixels; yours is "
+                    f"{self.client.get('w')} x {self.client.get('h')}. Please enlarge the window (or leave full-screen "
+                    "zoom); the study continues by itself."))
+                while self._too_small(min_width, min_height):
+                    self._require_view("check_device")
+                    self._cv.wait(0.25)
+            if keyboard:
+                self._probe_keys.clear()
+                self._show("screening_key", lambda: pages.message_body(
+                    "Keyboard check", "This study is played with the keyboard. Please press the space bar now."),
+                    keys=("space",))
+                while not any(k.key == "space" for k in self._probe_keys):
+                    self._require_view("check_device")
+                    self._cv.wait(0.25)
+                info["keyboard"] = True
+            return {**info, **self._size(), "ok": True, "problem": ""}
+
+    def check_connection(self, *, seconds: float = 3.0, rate_hz: float = 30.0, size: tuple[int, int] = (360, 480)) -> dict:
+        """Measure the link for ``seconds``: frames of ``size`` (H, W) sent at ``rate_hz``;
+        each frame the browser shows is answered through the channel. Returns the median and
+        90th-percentile round trip (frame sent -> its answer received, including the
+        channel's 50 ms send window: what a key press meets) and the frames shown per second."""
+        from study_app.frames import probe_frame
+
+        with self._cv:
+            self._require_view("check_connection")
+            self._probe_sent, self._probe_got = {}, {}
+            self._show("screening_connection", lambda: pages.probe_body())
+        n = max(1, int(round(seconds * rate_hz)))
+        t0 = time.monotonic()
+        for i in range(n):
+            url = probe_frame(i, size)
+            with self._cv:
+                self._require_view("check_connection")
+                self._probe_sent[i] = time.monotonic()
+                if self._view is not None:
+                    self._view.push_probe(url, i)
+            wait = t0 + (i + 1) / rate_hz - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+        with self._cv:  # answers still on their way: one more second
+            end = time.monotonic() + 1.0
+            while len(self._probe_got) < n and time.monotonic() < end:
+                self._cv.wait(0.05)
+            rtts = sorted((self._probe_got[i] - self._probe_sent[i]) * 1000.0 for i in self._probe_got)
+        shown = len(rtts)
+        return {"frames_sent": n, "frames_shown": shown, "seconds": round(seconds, 3), "rate_hz": rate_hz,
+                "fps": round(shown / seconds, 2),
+                "rtt_ms": round(rtts[len(rtts) // 2], 1) if rtts else None,
+                "rtt_p90_ms": round(rtts[min(len(rtts) - 1, int(0.9 * len(rtts)))], 1) if rtts else None}
+
+    def _size(self) -> dict:
+        return {"width": self.client.get("w"), "height": self.client.get("h")}
+
+    def _too_small(self, min_w: int, min_h: int) -> bool:
+        w, h = self.client.get("w"), self.client.get("h")
+        return isinstance(w, int) and isinstance(h, int) and (w < min_w or h < min_h)
 
     def wait_for_start(self, timeout: float | None = None) -> bool:
         """Block until the experimenter presses Start for this participant (True) or timeout."""
@@ -367,6 +498,13 @@ class BrowserParticipant:
             self._status(note="aborted")
             self._cv.notify_all()
 
+    def unabort(self) -> None:
+        """Undo `abort` (the experimenter's Resume session): the next session for this pid may run."""
+        with self._cv:
+            self._aborted = False
+            self._status(note="")
+            self._cv.notify_all()
+
     def start(self) -> None:
         self._started.set()
 
@@ -377,6 +515,7 @@ class BrowserParticipant:
             self._view = view
             self._lost_at = None
             self._visible = True
+            self.client.update({k: v for k, v in (getattr(view, "info", None) or {}).items() if v is not None})
             self._held.release_all()
             done, total, label = self._progress
             view.set_header(done, total, label, title=self.title)
@@ -408,6 +547,9 @@ class BrowserParticipant:
             if view is not self._view:
                 return
             for ev in events:
+                if isinstance(ev, KeyEvent) and ev.down and self._page and self._page[0] == "screening_key":
+                    self._probe_keys.append(ev)
+                    continue
                 if isinstance(ev, KeyEvent):
                     if ev.key not in self._capture:
                         continue
@@ -435,6 +577,14 @@ class BrowserParticipant:
                     self._status(frames_behind=behind, browser_fps=int(fps) if isinstance(fps, int) else None)
                 elif ev.kind == "ui":
                     self._ui.append(ev)
+                elif ev.kind == "pong":
+                    i = ev.data.get("i")
+                    if isinstance(i, int) and i in self._probe_sent and i not in self._probe_got:
+                        self._probe_got[i] = ev.received
+                elif ev.kind == "size":
+                    for k in ("w", "h"):
+                        if isinstance(ev.data.get(k), int):
+                            self.client[k] = ev.data[k]
             self._cv.notify_all()
 
     # -- internals (called with self._cv held) ------------------------------------------------
@@ -453,8 +603,9 @@ class BrowserParticipant:
         self._rid += 1
         return f"{kind}{self._rid}"
 
-    def _show(self, page_id: str, render: Callable[[], str], keys: Sequence[str] = ()) -> float:
-        self._page = (page_id, render, tuple(keys))
+    def _show(self, page_id: str, render: Callable[[], str], keys: Sequence[str] = (),
+              redirect: tuple[str | None, float] | None = None) -> float:
+        self._page = (page_id, render, tuple(keys), redirect)
         self._ui.clear()
         self._render_page()
         self._status(page=page_id)
@@ -462,8 +613,9 @@ class BrowserParticipant:
 
     def _render_page(self) -> None:
         if self._view is not None and self._page is not None:
-            page_id, render, keys = self._page
-            self._view.set_page(render(), keys=keys, page_id=page_id, dwell_ms=int(self.min_dwell_s * 1000))
+            page_id, render, keys, redirect = self._page
+            go = redirect if redirect and redirect[0] else None
+            self._view.set_page(render(), keys=keys, page_id=page_id, dwell_ms=int(self.min_dwell_s * 1000), go=go)
 
     def _step_text(self, t: int) -> str:
         if self.realtime and self.max_steps and self.controls.rate_hz:
@@ -564,8 +716,14 @@ class BrowserParticipant:
                 p0 = time.monotonic()
                 self._set_banner("Paused by the experimenter")
                 while self._exp_paused and not self._aborted and self._view is not None:
+                    if any(p.key in self._keymap for p in self._presses):  # said at once, not only after
+                        self._set_banner("Paused by the experimenter. That key press was not used: "
+                                         "press it again when the game continues.")
                     self._cv.wait(0.25)
-                self._set_banner(None)
+                dropped = sum(p.key in self._keymap for p in self._presses)
+                self._dropped_in_pause += dropped
+                self._set_banner("Resumed. Your key press during the pause was not used: please press again."
+                                 if dropped else None)
                 self._presses.clear()
                 paused += time.monotonic() - p0
                 continue
@@ -574,6 +732,8 @@ class BrowserParticipant:
                 if p.key not in self._keymap:
                     continue
                 if p.frame == fid or self.accept_stale_presses:
+                    if self._banner is not None:
+                        self._set_banner(None)
                     return p, stale, paused
                 stale += 1
             self._cv.wait(0.5)

@@ -5,10 +5,17 @@ carries the page's query string and decides what the tab becomes:
 
 - ``?token=<experimenter token>`` (compared in constant time): the experimenter view; any
   other token: a page that says only that the link is not valid;
-- ``?pid=<id>``: that participant's view (the same `BrowserParticipant` on every
-  reconnect, so a new tab with the same pid resumes what was waiting);
-- nothing: a form asking for the participant id (the id is then written into the URL, so a
-  reload resumes too).
+- a participant's link (`study_app.links`: a signed ``?pid=&k=``, a typed ``?pid=``,
+  Prolific's or MTurk's parameters, as the protocol's ``links`` says): that participant's
+  view (the same `BrowserParticipant` on every reconnect, so a new tab with the same link
+  resumes what was waiting). Taking over a session that is live in another tab needs the
+  link's secret (the signature, the typed session's ``k``, Prolific's SESSION_ID, MTurk's
+  assignmentId); without it the new tab is told the session is open elsewhere;
+- nothing (typed ids only): a form asking for the participant id (the id and the session's
+  secret are then written into the URL, so a reload resumes too).
+
+A tab that says hello again for another participant leaves the first one first. The page
+itself is viser's client with a guard (`study_app.client`): it connects only to this server.
 
 Nothing is ever created on ``server.gui`` or ``server.scene`` (both are shared by every
 tab), so participants see nothing of one another or of the experimenter.
@@ -16,20 +23,18 @@ tab), so participants see nothing of one another or of the experimenter.
 
 from __future__ import annotations
 
-import contextlib
 import hmac
-import io
 import secrets
 import threading
 import time
 import traceback
 from typing import Callable
-from urllib.parse import parse_qs, quote
-
-import viser
+from urllib.parse import quote
 
 from sessions.protocol import valid_pid
 from study_app import pages
+from study_app.client import viser_server
+from study_app.links import MAX_QUERY, Arrival, LinkSigner, arrival, link_query, query_of
 from study_app.keys import BrowserEvent
 from study_app.participant import BrowserParticipant
 from study_app.status import StatusRegistry
@@ -37,6 +42,9 @@ from study_app.view import ClientView
 
 
 ParticipantCallback = Callable[[BrowserParticipant, bool], None]
+
+MIN_TOKEN_LENGTH = 16
+"""An experimenter token shorter than this is refused (the default is 24 random characters)."""
 
 
 class StudyServer:
@@ -54,9 +62,27 @@ class StudyServer:
                  token: str | None = None, registry: StatusRegistry | None = None,
                  on_participant: ParticipantCallback | None = None,
                  participant_options: dict | None = None, refresh_s: float = 0.5,
-                 pid_allowed: Callable[[str], bool] | None = None):
-        """``pid_allowed``: the ids this study accepts (default: any well-formed id)."""
+                 pid_allowed: Callable[[str], bool] | None = None, links: str = "typed",
+                 signer: LinkSigner | None = None, experimenter_title: str | None = None,
+                 show_start: bool = True):
+        """``pid_allowed``: the ids this study accepts (default: any well-formed id).
+        ``links``: signed, typed, prolific or mturk (`study_app.links`); ``signer`` signs
+        and checks signed links. ``title`` is what participants see; ``experimenter_title``
+        heads the experimenter's page. ``show_start``: the experimenter's Start buttons
+        (only useful when sessions wait for them, ``--require-start``)."""
+        if links not in ("signed", "typed", "prolific", "mturk"):
+            raise ValueError(f"links: expected signed, typed, prolific or mturk, got {links!r}")
+        if links == "signed" and signer is None:
+            raise ValueError("signed links need a LinkSigner (the study's key)")
+        if token is not None and len(token) < MIN_TOKEN_LENGTH:
+            raise ValueError(f"--token: at least {MIN_TOKEN_LENGTH} characters (got {len(token)}); "
+                             "leave it out for a random one")
         self.title = title
+        self.public_url: str | None = None  # the address participants use (a TLS proxy's), for printed links
+        self.experimenter_title = experimenter_title or f"{title}: experimenter"
+        self.links = links
+        self.signer = signer
+        self.show_start = show_start
         self.pid_allowed = pid_allowed
         self.token = token or secrets.token_urlsafe(18)
         self.registry = registry or StatusRegistry()
@@ -69,8 +95,7 @@ class StudyServer:
         self._exp_message: dict[int, str] = {}
         self._stop = threading.Event()
         self.registry.on_command(self._apply_command)
-        with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own banner; we print ours
-            self._server = viser.ViserServer(host=host, port=port, verbose=False)
+        self._server = viser_server(host, port)
         self._server.gui.configure_theme(show_logo=False, show_share_button=False, dark_mode=False)
         self._server.on_client_connect(self._on_connect)
         self._server.on_client_disconnect(self._on_disconnect)
@@ -94,16 +119,36 @@ class StudyServer:
             host = "localhost"
         return f"http://{host}:{self.port}/"
 
-    def participant_url(self, pid: str | None = None) -> str:
-        return self.url + (f"?pid={quote(pid)}" if pid else "")
+    def participant_url(self, pid: str | None = None, base: str | None = None) -> str:
+        """A participant's link (signed when the study's links are); no pid: the bare address."""
+        base = base or self.url
+        if not pid:
+            return base
+        if self.links == "signed":
+            return self.signer.url(base, pid)
+        if self.links == "prolific":
+            return f"{base}?PROLIFIC_PID={quote(pid, safe='')}&STUDY_ID=study&SESSION_ID={secrets.token_hex(8)}"
+        if self.links == "mturk":
+            return f"{base}?workerId={quote(pid, safe='')}&assignmentId={secrets.token_hex(8)}&hitId=hit"
+        return f"{base}?pid={quote(pid, safe='')}"
 
     @property
     def experimenter_url(self) -> str:
         return self.url + f"?token={quote(self.token)}"
 
     def print_urls(self, file=None) -> None:
-        print(f"participants: {self.participant_url()}  (or {self.participant_url('P01')})", file=file)
-        print(f"experimenter: {self.experimenter_url}", file=file, flush=True)
+        base = self.public_url or self.url
+        if self.links == "signed":
+            print(f"participants: {self.participant_url('P01', base)}  (P01's signed link; every participant's: "
+                  f"ase-study links PROTOCOL --participants N --db DB --base-url {base})", file=file)
+        elif self.links == "prolific":
+            print(f"participants (Prolific study URL): {base}?PROLIFIC_PID={{{{%PROLIFIC_PID%}}}}"
+                  f"&STUDY_ID={{{{%STUDY_ID%}}}}&SESSION_ID={{{{%SESSION_ID%}}}}", file=file)
+        elif self.links == "mturk":
+            print(f"participants (MTurk external URL): {base}", file=file)
+        else:
+            print(f"participants: {base}  (or {self.participant_url('P01', base)})", file=file)
+        print(f"experimenter: {base}?token={quote(self.token)}", file=file, flush=True)
 
     # -- participants ---------------------------------------------------------------------
     def on_participant(self, callback: ParticipantCallback) -> ParticipantCallback:
@@ -133,6 +178,9 @@ class StudyServer:
             return ready()
 
     def stop(self) -> None:
+        import contextlib
+        import io
+
         self._stop.set()
         with contextlib.redirect_stdout(io.StringIO()):
             self._server.stop()
@@ -178,24 +226,46 @@ class StudyServer:
                 p.handle_events(view, rest)
 
     def _hello(self, view: ClientView, ev: BrowserEvent) -> None:
-        q = parse_qs(str(ev.data.get("q", "")).lstrip("?"))
-        token = q.get("token", [None])[0]
-        pid = q.get("pid", [None])[0]
+        self._leave(view)  # a tab that says hello again (for another id) leaves the first one
+        view.info = {k: ev.data.get(k) for k in ("w", "h", "touch", "fine", "vis", "foc")}
+        raw = str(ev.data.get("q", ""))
+        if len(raw) > MAX_QUERY:
+            view.role = "invalid"
+            view.set_page(pages.message_body("This link is not valid",
+                                             f"The link is {len(raw):,} characters long, far longer than a study link. "
+                                             "Please check that you opened the link you were given."), page_id="invalid")
+            return
+        q = query_of(raw)
+        token = q.get("token")
         if token is not None:
             if hmac.compare_digest(token.encode("utf-8"), self.token.encode("utf-8")):
                 view.role = "experimenter"
-                view.set_header(title=f"{self.title}: experimenter")
+                view.set_header(title=self.experimenter_title)
                 self._render_experimenter(view)
             else:
                 view.role = "invalid"
                 view.set_page(pages.message_body("Not found", "This link is not valid."), page_id="invalid")
             return
-        problem = self._pid_problem(pid) if pid is not None else ""
-        if pid is not None and not problem:
-            self._attach(view, pid)
-        else:
+        who = arrival(q, self.links, self.signer)
+        problem = who.problem or (self._pid_problem(who.pid) if who.pid is not None else "")
+        if who.ask_id:
+            view.role = "pending"
+            view.set_page(pages.pid_body(), page_id="pid")
+        elif problem and self.links == "typed":
             view.role = "pending"
             view.set_page(pages.pid_body(problem), page_id="pid")
+        elif problem:
+            view.role = "invalid"
+            view.set_page(pages.message_body("Cannot start", problem), page_id="invalid")
+        else:
+            self._attach(view, who)
+
+    def _leave(self, view: ClientView) -> None:
+        if view.role == "participant" and view.pid is not None:
+            p = self.participant(view.pid)
+            if p is not None:
+                p.detach(view, "disconnected")
+        view.role, view.pid = "unknown", None
 
     def _pid_problem(self, pid: str) -> str:
         """Why ``pid`` cannot be used ("" when it can)."""
@@ -208,10 +278,10 @@ class StudyServer:
     def _ui(self, view: ClientView, ev: BrowserEvent) -> None:
         d = ev.data
         if view.role == "pending" and d.get("r") == "pid":
-            pid = str(d.get("v", "")).strip()
+            pid = str(d.get("v", ""))[:MAX_QUERY].strip()
             problem = self._pid_problem(pid)
             if not problem:
-                self._attach(view, pid, url=f"?pid={quote(pid)}")
+                self._attach(view, Arrival(pid=pid))
             else:
                 view.set_page(pages.pid_body(problem), page_id="pid")
         elif view.role == "experimenter" and d.get("r") == "exp":
@@ -231,16 +301,39 @@ class StudyServer:
             elif action == "watch":
                 pid = d.get("pid")
                 self.registry.set_watched(pid if isinstance(pid, str) and pid else None)
-            elif action in ("start", "pause", "resume", "abort") and isinstance(d.get("pid"), str):
+            elif action in ("start", "pause", "resume", "abort", "unabort") and isinstance(d.get("pid"), str):
+                status = self.registry.get(d["pid"])
+                if status is not None and status.state == "finished":
+                    return  # a finished participant has nothing left to control
+                if action == "start" and not self.show_start:
+                    return
                 self.registry.command(d["pid"], action)
 
-    def _attach(self, view: ClientView, pid: str, url: str | None = None) -> None:
+    def _attach(self, view: ClientView, who: Arrival) -> None:
+        pid = who.pid
+        url = None
         with self._lock:
             p = self._participants.get(pid)
             resumed = p is not None
+            live = p is not None and p.connected and p.view is not view
+            if live and p.secret is not None and not hmac.compare_digest((who.secret or "").encode(), p.secret.encode()):
+                view.role = "refused"
+                self.registry.update(pid, note="a second tab without this session's secret was refused")
+                view.set_page(pages.message_body(
+                    "Already open", "This session is open in another window right now. Please go back to that window. "
+                    "If you opened the study from your own link or your platform, use that same link."), page_id="refused")
+                return
             if p is None:
                 p = BrowserParticipant(pid, registry=self.registry, title=self.title, **self.participant_options)
                 self._participants[pid] = p
+            if self.links == "typed":
+                if p.secret is None:
+                    p.secret = secrets.token_urlsafe(16)  # the typed session's secret, kept in the tab's URL
+                url = link_query(pid, p.secret)
+            elif who.secret and (p.secret is None or not live):
+                p.secret = who.secret
+            if who.ids:
+                p.ids = dict(who.ids)
             old = next((v for v in self._views.values()
                         if v is not view and v.role == "participant" and v.pid == pid), None)
             view.role, view.pid = "participant", pid
@@ -272,11 +365,12 @@ class StudyServer:
         p = self.participant(pid)
         if p is None:
             return
-        {"start": p.start, "pause": p.pause, "resume": p.resume, "abort": p.abort}[command]()
+        {"start": p.start, "pause": p.pause, "resume": p.resume, "abort": p.abort, "unabort": p.unabort}[command]()
 
     def _render_experimenter(self, view: ClientView) -> None:
         body = pages.experimenter_body(self.registry.snapshot(), self.registry.training,
                                        self.registry.param_history, download=self.registry.download is not None,
+                                       show_start=self.show_start,
                                        message=self._exp_message.get(view.client_id, ""), alert=self.registry.alert,
                                        summary=self.registry.summary, report=self.registry.report is not None,
                                        belief=self.registry.belief, watched=self.registry.watched)

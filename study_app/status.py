@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Callable
 
-COMMANDS = ("start", "pause", "resume", "abort")
+COMMANDS = ("start", "pause", "resume", "abort", "unabort")
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,9 @@ class ParticipantStatus:
     frames_behind: int | None = None  # server's newest frame minus the one on screen (heartbeat)
     browser_fps: int | None = None  # frames the browser showed in its last second
     note: str = ""
+    started: float | None = None  # time.time() the session started (the experimenter's elapsed time)
+    ended: float | None = None  # time.time() it ended (finished, aborted): elapsed stops there
+    position: str = ""  # where in the schedule: "episode 3 of 7", "questionnaire after episode 4", ...
     updated: float = 0.0  # time.time() of the last update
 
 
@@ -45,8 +48,9 @@ class ParamVersion:
 
 @dataclass
 class Training:
-    fraction: float | None = None  # None: not training
+    fraction: float | None = None  # None: no progress known (not training, unless ``since``)
     label: str = ""
+    since: float | None = None  # time.time() a fit without progress reports started
 
 
 class StatusRegistry:
@@ -103,11 +107,12 @@ class StatusRegistry:
             return [self._status[k] for k in sorted(self._status)]
 
     # -- retraining and user-model versions -------------------------------------------
-    def set_training(self, fraction: float | None, label: str = "") -> None:
-        """Retraining progress in [0, 1]; None when not training."""
+    def set_training(self, fraction: float | None, label: str = "", since: float | None = None) -> None:
+        """Retraining progress in [0, 1]; None when not training, or (with ``since``) while a
+        fit that reports no progress runs."""
         with self._lock:
             f = None if fraction is None else min(1.0, max(0.0, float(fraction)))
-            self._training = Training(f, label)
+            self._training = Training(f, label, since)
             self._bump()
 
     def set_alert(self, text: str) -> None:
@@ -124,7 +129,7 @@ class StatusRegistry:
     @property
     def training(self) -> Training:
         with self._lock:
-            return Training(self._training.fraction, self._training.label)
+            return Training(self._training.fraction, self._training.label, self._training.since)
 
     def add_params(self, version: int, params: dict, note: str = "") -> None:
         with self._lock:

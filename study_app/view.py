@@ -11,7 +11,7 @@ import threading
 from typing import Callable, Sequence
 
 from study_app import pages
-from study_app.keys import Channel, Event, frame_html
+from study_app.keys import Channel, Event, frame_html, probe_html
 
 
 class ClientView:
@@ -23,6 +23,7 @@ class ClientView:
         self.pid: str | None = None
         self.connected = True
         self.url: str | None = None  # replaceState'd into every page (a typed-in pid survives a reload)
+        self.info: dict = {}  # what the tab said in its hello: window size, touch-only, pointer
         self._lock = threading.RLock()
         self._frame_count = 0
         gui = client.gui
@@ -44,11 +45,19 @@ class ClientView:
                 self._header.content = pages.header_html(title or self.title, done, total, label)
 
     def set_page(self, body: str, *, keys: Sequence[str] = (), url: str | None = None, page_id: str = "",
-                 dwell_ms: int = 0) -> None:
+                 dwell_ms: int = 0, go: tuple[str, float] | None = None) -> None:
+        """``go``: (URL, seconds): the browser is sent to URL after that long (crowdsourcing)."""
         with self._lock:
             if self.connected:
                 self._page.content = pages.page(self.nonce, self.ack, body, keys=keys, url=url or self.url,
-                                                page_id=page_id, dwell_ms=dwell_ms)
+                                                page_id=page_id, dwell_ms=dwell_ms, go=go)
+                self.client.flush()
+
+    def push_probe(self, data_url: str, probe_id: int) -> None:
+        """A screening frame: the browser answers it (``pong``) as soon as it is shown."""
+        with self._lock:
+            if self.connected:
+                self._frame.content = probe_html(data_url, probe_id, self.ack)
                 self.client.flush()
 
     def push_frame(self, data_url: str, frame_id: int, status: str | None, speech: str | None = None) -> None:

@@ -40,7 +40,7 @@ def test_an_id_with_a_trailing_newline_is_not_a_second_participant(make_app, ope
     app = make_app()
     page = open_url(app.server.participant_url("P01"))
     wait_page(page, "instructions")
-    again = open_url(app.server.url + "?pid=P01%0A")
+    again = open_url(app.server.participant_url("P01").replace("pid=P01", "pid=P01%0A"))  # the same signed link
     wait_page(again, "instructions")
     assert sorted(p.pid for p in app.server.participants()) == ["P01"]
     assert "not a valid participant ID" in app.server._pid_problem("P01\n")
@@ -48,7 +48,7 @@ def test_an_id_with_a_trailing_newline_is_not_a_second_participant(make_app, ope
 
 def test_a_protocol_list_of_ids_is_obeyed(make_app, open_url, tmp_path):
     listed = tmp_path / "listed.yaml"
-    listed.write_text(SMALL.read_text() + "participants: [P01, P02]\n")
+    listed.write_text(SMALL.read_text() + "participants: [P01, P02]\nlinks: typed\n")
     app = make_app(protocol=listed)
     page = open_url(app.server.participant_url("X99"))
     wait_page(page, "pid")

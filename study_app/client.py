@@ -1,0 +1,93 @@
+"""viser's browser client, served so that a page connects only to its own server.
+
+viser's client reads ``?websocket=`` (and connects there instead of to the server that
+served the page) and ``?playbackPath=`` (and plays a recording fetched from there):
+``http://HOST:PORT/?pid=P07&websocket=ws://elsewhere`` would run another server's page
+on the study's address. Two guards, in a copy of viser's ``index.html`` served instead of
+the installed one:
+
+1. ``static/url_guard.js`` at the top of ``<head>``: every query parameter but ours
+   (`study_app.links.KEPT_PARAMS`) is removed before the client boots;
+2. a Content-Security-Policy ``connect-src 'self'``: the browser itself refuses any
+   websocket or fetch to another origin, whatever the client was told.
+
+viser 1.1.1 gives no option for its HTTP root, so `viser_server` builds the server with
+`WebsockServer` swapped for a subclass that serves from the patched copy (under a lock,
+for the few lines that construct it). viser is pinned; ``tests/browser/test_links_security``
+checks that a second server sees no client.
+
+Also raised here: websockets' request-line limit (8 KiB), past which it drops the
+connection without a response (Chromium's error page for a long ``?pid=``); at 64 KiB
+the page loads and says the link is not valid.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import shutil
+import tempfile
+import threading
+from pathlib import Path
+
+import viser
+import viser.infra
+import websockets.http11
+
+from study_app.links import KEPT_PARAMS
+
+STATIC = Path(__file__).resolve().parent / "static"
+CSP = "connect-src 'self'; base-uri 'none'; form-action 'self'; object-src 'none'"
+MAX_REQUEST_LINE = 64 << 10
+
+_build_lock = threading.Lock()
+_build_dir: Path | None = None
+
+
+def guarded_index(original: str) -> str:
+    """viser's index.html with the CSP and the URL guard first in ``<head>``."""
+    guard = (STATIC / "url_guard.js").read_text(encoding="utf-8").replace("__KEEP__", json.dumps(list(KEPT_PARAMS)))
+    head = (f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
+            f"<script>{guard}</script>")
+    if "<head>" not in original:
+        raise RuntimeError("viser's index.html has no <head>; the URL guard cannot be installed (viser changed?)")
+    return original.replace("<head>", "<head>" + head, 1)
+
+
+def build_dir() -> Path:
+    """A copy of viser's client build with the guarded index.html (made once per process)."""
+    global _build_dir
+    with _build_lock:
+        if _build_dir is None or not (_build_dir / "index.html").is_file():
+            src = Path(viser.__file__).resolve().parent / "client" / "build"
+            out = Path(tempfile.mkdtemp(prefix="ase-viser-client-"))
+            for f in src.iterdir():
+                if f.name != "index.html":
+                    (shutil.copytree if f.is_dir() else shutil.copy2)(f, out / f.name)
+            (out / "index.html").write_text(guarded_index((src / "index.html").read_text(encoding="utf-8")), encoding="utf-8")
+            _build_dir = out
+        return _build_dir
+
+
+class _GuardedWebsockServer(viser.infra.WebsockServer):
+    def __init__(self, *args, http_server_root=None, **kwargs):
+        super().__init__(*args, http_server_root=build_dir(), **kwargs)
+
+
+_construct_lock = threading.Lock()
+
+
+def viser_server(host: str, port: int) -> viser.ViserServer:
+    """A `viser.ViserServer` whose pages connect only to itself (see the module doc)."""
+    if websockets.http11.MAX_LINE_LENGTH < MAX_REQUEST_LINE:
+        websockets.http11.MAX_LINE_LENGTH = MAX_REQUEST_LINE
+    build_dir()
+    with _construct_lock:
+        original = viser.infra.WebsockServer
+        viser.infra.WebsockServer = _GuardedWebsockServer
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own banner; we print ours
+                return viser.ViserServer(host=host, port=port, verbose=False)
+        finally:
+            viser.infra.WebsockServer = original
