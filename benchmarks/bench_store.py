@@ -27,10 +27,10 @@ from sessions.store import Store
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def bench_appends(tmp: Path, durable: bool, n: int = 5000, batch: bool = False) -> float:
-    store = Store(tmp / f"appends-{durable}-{batch}.sqlite", durable=durable, batch_steps=batch)
+def bench_appends(tmp: Path, durable: bool, n: int = 5000, batch: bool = False, db: str | None = None, pid: str = "p") -> float:
+    store = Store(db or tmp / f"appends-{durable}-{batch}.sqlite", durable=durable, batch_steps=batch)
     study = store.ensure_study("bench", "gridnav", 0, "")
-    p = store.add_or_resume_participant(study, "p")
+    p = store.add_or_resume_participant(study, pid)
     item = build_schedule(load_protocol(ROOT / "protocols/gridnav.yaml"), 0)[0]
     ep = store.begin_episode(p["id"], item, 0, {"env": 1, "assistant": 2, "user": 3}, None, 5)
     t0 = time.perf_counter()
@@ -42,12 +42,49 @@ def bench_appends(tmp: Path, durable: bool, n: int = 5000, batch: bool = False) 
     return rate
 
 
+def bench_postgres(tmp: Path, writers: int = 4, n: int = 2000) -> None:
+    """The same appends to PostgreSQL (a throwaway server from Debian's binaries, as the
+    tests start one; fsync off there, so this is the protocol's cost, not the disk's), by
+    one writer and by ``writers`` at once (servers sharing the database)."""
+    import sys
+    import threading
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    try:
+        from postgres_server import PostgresServer
+    except ImportError:
+        return
+    try:
+        server = PostgresServer().start()
+    except RuntimeError as exc:
+        print(f"postgresql: not measured ({exc})")
+        return
+    try:
+        print(f"step appends, PostgreSQL, one writer: {bench_appends(tmp, False, n=n, db=server.new_database()):,.0f} committed steps/s")
+        url = server.new_database()
+        Store(url).close()
+        rates: list[float] = []
+        t0 = time.perf_counter()
+        threads = [threading.Thread(target=lambda k=k: rates.append(bench_appends(tmp, False, n=n, db=url, pid=f"w{k}")))
+                   for k in range(writers)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert len(rates) == writers, "a writer failed"
+        total = writers * n / (time.perf_counter() - t0)
+        print(f"step appends, PostgreSQL, {writers} writers at once: {total:,.0f} committed steps/s in all")
+    finally:
+        server.stop()
+
+
 def main() -> None:
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         for durable in (False, True):
             print(f"step appends, synchronous={'FULL' if durable else 'NORMAL'}: {bench_appends(tmp, durable):,.0f} committed steps/s")
         print(f"step appends, batched per episode (simulations): {bench_appends(tmp, False, batch=True):,.0f} steps/s")
+        bench_postgres(tmp)
 
         # 12 participants' baseline data: a dry run of the gridnav protocol without its ASE block
         protocol = load_protocol(ROOT / "protocols/gridnav.yaml")
