@@ -247,6 +247,7 @@ class PaperResult:
     F: float
     df: tuple[int, int]
     note: str = ""
+    participants: int | None = None  # people in the within-subject test: d_z = sqrt(F / n) for a 1-df F
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import warnings
 from typing import Any, Sequence
 
 import numpy as np
@@ -143,7 +144,8 @@ def likert_tables(analysis: StudyAnalysis, conditions: Sequence[str]) -> dict[st
 
 
 def step_curves(analysis: StudyAnalysis, blocks: dict[str, str | None]) -> dict[str, dict]:
-    """Per curve measure and condition: mean and SE over episodes at each step."""
+    """Per curve measure and condition: mean and SE over episodes at each step (up to the
+    last step that a quarter of the episodes reached: the tail of a few is noise)."""
     out: dict[str, dict] = {}
     for name in analysis.plugin.analysis.curves:
         per_cond = {}
@@ -157,10 +159,12 @@ def step_curves(analysis: StudyAnalysis, blocks: dict[str, str | None]) -> dict[
             for i, s in enumerate(series):
                 grid[i, :len(s)] = s
             n = np.isfinite(grid).sum(axis=0)
-            with np.errstate(invalid="ignore", divide="ignore"):
+            with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # steps only one episode reached: no SE
                 mean = np.nanmean(grid, axis=0)
                 se = np.nanstd(grid, axis=0, ddof=1) / np.sqrt(n)
-            per_cond[c] = finite_or_none({"mean": mean.tolist(), "se": se.tolist(), "n": n.tolist()})
+            keep = int(np.max(np.nonzero(n >= max(2, len(series) / 4))[0], initial=0)) + 1  # steps a quarter of episodes reached
+            per_cond[c] = finite_or_none({"mean": mean[:keep].tolist(), "se": se[:keep].tolist(), "n": n[:keep].tolist()})
         if per_cond:
             out[name] = per_cond
     return out
@@ -217,7 +221,8 @@ def paper_comparison(analysis: StudyAnalysis, measures: dict[str, dict]) -> list
     for ref in analysis.plugin.analysis.paper:
         ours = measures.get(ref.measure)
         entry = {"measure": ref.measure, "conditions": list(ref.conditions), "note": ref.note,
-                 "paper": {"F": ref.F, "df": list(ref.df), "d_z": math.sqrt(ref.F / (ref.df[1] + 1)) if ref.df[0] == 1 else None},
+                 "paper": {"F": ref.F, "df": list(ref.df),
+                           "d_z": math.sqrt(ref.F / ref.participants) if ref.df[0] == 1 and ref.participants else None},
                  "ours": None}
         if ours is not None:
             table = {pid: {c: row[c] for c in ref.conditions if c in row} for pid, row in ours["per_participant"].items()}

@@ -81,7 +81,7 @@ class GridNavPlugin(DomainPlugin):
         labels={"time_to_goal": "time to goal (steps)", "distance": "final distance (normalised)",
                 "belief_true": "log-belief in the true pose (simulated users)"},
         curves={"distance": "distance to the goal (normalised)"},
-        paper=(PaperResult("time_to_goal", ("unassisted", "ase"), 18.02, (1, 11), "2D navigation, 12 people"),),
+        paper=(PaperResult("time_to_goal", ("unassisted", "ase"), 18.02, (1, 11), "2D navigation, 12 people", participants=12),),
     )
 
     def make_env(self, options: GridNavOptions):

@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import Any
+from typing import Any, ClassVar
 
 from pydantic import Field
 
-from domains.base import Controls, DomainOptions, DomainPlugin, Screen, Simulation
+from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, PaperResult, Screen, Simulation
 from domains.lander.actions import LEFT, NOOP, RIGHT
 
 TILT_STEP = 80  # the paper plots tilt at step 80, where assistance shows
@@ -39,6 +39,7 @@ class FitOptions(DomainOptions):
 
 class LanderOptions(DomainOptions):
     scale: float = Field(1.0, gt=0, le=4, description="the participant's frame size, relative to gym's 600x400 viewport (plus sky)")
+    absent_means: ClassVar[dict] = {"dead_zone": 0.0}  # episodes stored before the option had none
     dead_zone: float = Field(0.1, ge=0, le=1, description="rad: the indicator drawn shrunk toward level by this much (0.1 as in the original study; simulated users see it too)")
     max_steps: int = Field(150, ge=1, strict=True, description="steps before an episode is cut off (10 s at 15 steps/s)")
     fit: FitOptions = FitOptions()
@@ -78,6 +79,14 @@ class LanderPlugin(DomainPlugin):
     )
     Options = LanderOptions
     default_user = "half"
+    analysis = AnalysisSpec(
+        measures=("tilt_mean", "tilt_at_80", "landed", "steps"),
+        labels={"tilt_mean": "mean |tilt| while airborne (rad)", "tilt_at_80": "|tilt| at step 80 (rad)",
+                "landed": "landed", "steps": "episode length (steps)"},
+        curves={"tilt": "|tilt| (rad)"},
+        last_block=True,  # ASE trains in one block and is evaluated in the next
+        paper=(PaperResult("tilt_mean", ("unassisted", "ase"), 6.30, (1, 11), "Lunar Lander, 12 people", participants=12),),
+    )
 
     def make_env(self, options: LanderOptions):
         from domains.lander.env import TiltLanderEnv

@@ -52,7 +52,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import Controls, DomainOptions, DomainPlugin, Screen, Simulation, TrainCommand
+from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, PaperResult, Screen, Simulation, TrainCommand
 from domains.mnist.data import RowCodec, decode_row
 
 NOT_SURE = 10  # = domains.mnist.env.NOT_SURE, repeated here so --help needs no gymnasium
@@ -98,6 +98,15 @@ class MNISTPlugin(DomainPlugin):
     )
     Options = MNISTOptions
     default_user = "bandwidth"
+    analysis = AnalysisSpec(
+        measures=("auc_1_10", "auc_all", "correct_first", "correct_last", "not_sure", "p_true"),
+        labels={"auc_1_10": "accuracy area, steps 1-10", "auc_all": "accuracy area, all 28 steps",
+                "correct_first": "accuracy at step 1", "correct_last": "accuracy at step 28",
+                "not_sure": "share of 'not sure'", "p_true": "p(true digit) (simulated users)"},
+        curves={"correct": "accuracy (1 right, 0.1 not sure)"},
+        paper=(PaperResult("auc_1_10", ("random", "ase"), 7.97, (1, 5452),
+                           "MNIST, 12 people; the paper's df count digits x steps with covariates, so no d_z"),),
+    )
     codec = RowCodec()
 
     def __init__(self):
