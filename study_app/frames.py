@@ -87,12 +87,13 @@ class StepTiming:
 
 
 def probe_frame(i: int, size: tuple[int, int] = (360, 480)) -> str:
-    """A screening frame (JPEG data URL) about as heavy as a task frame: a moving gradient
-    with texture, different every time (so nothing is cached or deduplicated)."""
+    """A screening frame (JPEG data URL) about as heavy as a task frame (~15 KB at 360 x 480):
+    a moving gradient with grain, different every time (nothing is cached or deduplicated)."""
     h, w = size
     y, x = np.mgrid[0:h, 0:w]
     rng = np.random.default_rng(i)
     base = ((x + 7 * i) % 256).astype(np.uint8)
-    img = np.stack([base, ((y + 3 * i) % 256).astype(np.uint8), rng.integers(0, 256, (h, w), dtype=np.uint8)], axis=2)
+    grain = rng.integers(0, 24, (h, w), dtype=np.uint8)
+    img = np.stack([base, ((y + 3 * i) % 256).astype(np.uint8), (base // 2 + grain).astype(np.uint8)], axis=2)
     url, _, _ = encode_frame(img, "jpeg", quality=70)
     return url
