@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import sqlite3
+import time
 import subprocess
 import sys
 from pathlib import Path
@@ -98,3 +99,55 @@ def test_links_for_a_typed_id_protocol_are_refused(tmp_path):
     typed.write_text(SMALL.read_text() + "links: typed\n")
     out = _cli("links", str(typed), "--db", str(tmp_path / "x.sqlite"))
     assert out.returncode == 2 and "links: typed" in out.stderr
+
+
+def test_a_short_experimenter_token_is_refused_in_one_line(tmp_path):
+    db = tmp_path / "t.sqlite"
+    out = _cli("serve", str(SMALL), "--db", str(db), "--port", "0", "--token", "secret")
+    assert out.returncode == 2 and "--token: at least 16 characters" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and not db.exists()
+
+
+def test_serving_beyond_the_loopback_warns_about_plain_http(tmp_path, capsys):
+    from study_app.app import StudyApp, is_loopback
+
+    assert is_loopback("127.0.0.1") and is_loopback("localhost") and not is_loopback("0.0.0.0")
+    with StudyApp(SMALL, tmp_path / "a.sqlite", host="0.0.0.0", port=0) as app:
+        app.print_urls()
+    err = capsys.readouterr().err
+    assert "warning: --host 0.0.0.0 serves plain HTTP" in err and "TLS" in err
+    with StudyApp(SMALL, tmp_path / "b.sqlite", host="127.0.0.1", port=0) as app:
+        app.print_urls()
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_retraining_progress_is_estimated_from_earlier_fits_when_the_domain_reports_none(tmp_path):
+    from study_app.app import StudyApp
+
+    with StudyApp(SMALL, tmp_path / "r.sqlite", port=0) as app:
+        app._on_training({"state": "started", "pid": "P01", "episodes": 4})
+        t = app.registry.training
+        assert t.fraction is None and t.since is not None  # first fit: how long it has run, no fake 0%
+        app.store.add_model_version(app.study.study_id, None, __import__("domains.base", fromlist=["ModelVersion"]).ModelVersion({"theta": 0.1}), [], time.time() - 2.0)
+        app._on_training({"state": "started", "pid": "P02", "episodes": 4})
+        time.sleep(1.2)
+        t = app.registry.training
+        assert t.fraction is not None and 0.2 < t.fraction <= 0.95 and "estimated" in t.label
+        app._on_training({"state": "progress", "pid": "P02", "fraction": 0.5, "stage": "iteration 500"})
+        assert app.registry.training.fraction == 0.5  # a domain's own progress wins
+
+
+@pytest.mark.parametrize("extra, key", [
+    ("screening: {min_fps: 40, rate_hz: 30}\n", "screening"),
+    ("completion: {redirect_after_s: 3}\n", "completion"),
+    ("completion: {url: 'https://x.org/{nope}'}\n", "completion.url"),
+    ("consent: {text: ''}\n", "consent.text"),
+    ("links: open\n", "links"),
+    ("screening: {seconds: true}\n", "screening.seconds"),
+])
+def test_new_protocol_keys_refused_in_one_line_naming_the_key(tmp_path, extra, key):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(SMALL.read_text() + extra)
+    out = _cli("protocol", "check", str(bad))
+    lines = out.stderr.strip().splitlines()
+    assert out.returncode == 1 and len(lines) == 1 and f": {key}" in lines[0], lines

@@ -152,9 +152,9 @@ def test_serve_command_prints_urls_and_stops_cleanly(tmp_path, open_url):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         lines = [proc.stdout.readline() for _ in range(3)]
-        url = re.search(r"participants: (\S+)", "".join(lines)).group(1)
-        assert re.search(r"experimenter: \S+\?token=\S+", "".join(lines))
-        page = open_url(url + "?pid=F6")
+        url = re.search(r"participants: (\S+)", "".join(lines)).group(1)  # P01's signed link
+        assert re.search(r"experimenter: \S+\?token=\S+", "".join(lines)) and "?pid=P01&k=" in url
+        page = open_url(url)
         wait_page(page, "instructions")
     finally:
         proc.send_signal(signal.SIGINT)
