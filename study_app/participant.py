@@ -614,8 +614,8 @@ class BrowserParticipant:
     def _render_page(self) -> None:
         if self._view is not None and self._page is not None:
             page_id, render, keys, redirect = self._page
-            go = redirect if redirect and redirect[0] else None
-            self._view.set_page(render(), keys=keys, page_id=page_id, dwell_ms=int(self.min_dwell_s * 1000), go=go)
+            extra = {"go": redirect} if redirect and redirect[0] else {}  # views without redirects need not know it
+            self._view.set_page(render(), keys=keys, page_id=page_id, dwell_ms=int(self.min_dwell_s * 1000), **extra)
 
     def _step_text(self, t: int) -> str:
         if self.realtime and self.max_steps and self.controls.rate_hz:

@@ -90,7 +90,7 @@ def test_a_prolific_session_from_its_url_to_the_redirect_with_the_code(make_app,
             _, presses = play_step(page, presses)
         assert code == "C0DE42", app.errors
         page.wait_for_url("**/done?**", timeout=15000)  # followed by itself after redirect_after_s
-        assert landing.seen == ["/done?cc=C0DE42&who=5f0c1a2b3c4d5e6f7a8b9c0d"]
+        assert [p for p in landing.seen if "favicon" not in p] == ["/done?cc=C0DE42&who=5f0c1a2b3c4d5e6f7a8b9c0d"]
         sid = app.study.study_id
         row = app.store.participant(sid, "5f0c1a2b3c4d5e6f7a8b9c0d")
         assert row["status"] == "finished"

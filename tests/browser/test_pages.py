@@ -25,7 +25,7 @@ def test_pid_typed_in_then_instructions_and_closing(server, open_tab, pool):
     page.click("#ase-continue")
     assert fut.result(timeout=10) is None
     # the typed id went into the URL, so a reload comes back as the same participant
-    page.wait_for_function("location.search === '?pid=typed-7'")
+    page.wait_for_function("location.search.startsWith('?pid=typed-7&k=')")  # with the session's secret
     p.show_closing("All done. Thank you!")
     wait_page(page, "closing")
     assert "All done" in page.locator(".ase-card").inner_text()

@@ -26,8 +26,10 @@ def stored(app, pid):
     return row, app.store.episodes(row["id"])
 
 
-def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts):
-    app = make_app()
+def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts, tmp_path):
+    typed = tmp_path / "typed.yaml"
+    typed.write_text(SMALL.read_text() + "links: typed\n")  # typed ids (the default is signed links: no form)
+    app = make_app(protocol=typed)
     page = open_url(app.server.participant_url())
     wait_page(page, "pid")
     page.fill("#ase-pid", "P01")
