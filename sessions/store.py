@@ -381,8 +381,15 @@ class Store:
             db.close()
             raise StoreError(f"{self.path} was written by a newer ase-study (schema {version}); this one reads schemas up to {SCHEMA_VERSION}")
         if version < SCHEMA_VERSION:
-            db.close()
-            raise StoreError(f"{self.path} has schema {version}; PostgreSQL databases have no migrations yet (they start at {SCHEMA_VERSION})")
+            if version < 3:
+                db.close()
+                raise StoreError(f"{self.path} has schema {version}; PostgreSQL databases start at schema 3")
+            if self.read_only:  # read as it is: its newer tables are missing
+                self.schema_version = version
+                self._identity = None
+                return db
+            db.migrate(SCHEMA, SCHEMA_VERSION)  # every step since 3 only adds tables
+            version = SCHEMA_VERSION
         self.schema_version = version
         self._identity = None
         return db
@@ -866,10 +873,8 @@ class Store:
         with self._lock:
             row = self._one("SELECT link_key FROM link_keys WHERE study_id = ?", (study_id,))
             if row is None:
-                try:
-                    self._exec("INSERT INTO link_keys (study_id, link_key, created) VALUES (?, ?, ?)",
-                               (study_id, secrets.token_hex(32), time.time()))
-                except sqlite3.IntegrityError:  # another process made it first: use theirs
-                    pass
+                # another process may make it at the same moment: the first one stays, both use it
+                self._exec("INSERT INTO link_keys (study_id, link_key, created) VALUES (?, ?, ?) ON CONFLICT (study_id) DO NOTHING",
+                           (study_id, secrets.token_hex(32), time.time()))
                 row = self._one("SELECT link_key FROM link_keys WHERE study_id = ?", (study_id,))
         return bytes.fromhex(row["link_key"])

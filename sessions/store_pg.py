@@ -97,6 +97,16 @@ class PgConnection:
         row = self._conn.execute("SELECT MAX(version) AS v FROM ase_schema").fetchone()
         return int(row["v"] or 0)
 
+    def migrate(self, schema: str, version: int) -> None:
+        """Bring the database to ``version``: the tables it lacks (every step since schema 3
+        only added tables), and the new version, under the schema lock."""
+        self._conn.execute("SELECT pg_advisory_lock(%s)", (SCHEMA_LOCK,))
+        try:
+            self.script(pg_schema(schema))
+            self._conn.execute("UPDATE ase_schema SET version = %s", (version,))
+        finally:
+            self._conn.execute("SELECT pg_advisory_unlock(%s)", (SCHEMA_LOCK,))
+
     def create(self, schema: str, version: int) -> None:
         """The tables and their version, under a lock: two servers may start at once."""
         self._conn.execute("SELECT pg_advisory_lock(%s)", (SCHEMA_LOCK,))

@@ -149,3 +149,20 @@ def test_two_servers_and_a_dry_run_share_one_postgres_database(postgres_url):
 def test_two_servers_and_a_dry_run_with_ten_participants_each(postgres_url):
     _servers_and_a_dry_run(postgres_url, 10)
     print(json.dumps(_check_shared_database(postgres_url, 10)))
+
+
+def test_a_postgres_database_of_schema_3_gains_the_newer_tables(postgres_url):
+    import psycopg
+
+    Store(postgres_url).close()
+    with psycopg.connect(postgres_url, autocommit=True) as con:  # as a schema-3 database was
+        con.execute("DROP TABLE participant_events")
+        con.execute("DROP TABLE link_keys")
+        con.execute("UPDATE ase_schema SET version = 3")
+    reader = Store(postgres_url, read_only=True)
+    assert reader.schema_version == 3 and "participant_events" not in reader.tables()
+    reader.close()
+    store = Store(postgres_url)
+    assert store.schema_version == 4 and {"participant_events", "link_keys"} <= store.tables()
+    assert len(store.link_key(store.ensure_study("s", "gridnav", 0, ""))) == 32
+    store.close()

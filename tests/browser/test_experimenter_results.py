@@ -25,11 +25,11 @@ def test_the_experimenter_sees_results_so_far_and_downloads_the_report(tmp_path,
         exp = open_url(app.server.experimenter_url)
         exp.wait_for_function("(document.querySelector('#ase-summary') || {}).innerText?.includes('naive_ase')", timeout=20000)
         text = exp.inner_text("#ase-summary")
-        assert "time to goal" in text and "unassisted" in text
+        assert "time to goal (steps)" in text and "unassisted" in text
         assert "belief true" not in text  # a person's belief is not known: no empty row
         assert "0 of 1 participants done; 4 episodes analysed" in exp.inner_text("#ase-done")
         summary = app.summary()
-        assert summary["episodes"] == 4 and set(summary["measures"]["time to goal"]) == {"unassisted", "naive_ase"}
+        assert summary["episodes"] == 4 and set(summary["measures"]["time to goal (steps)"]) == {"unassisted", "naive_ase"}
         exp.screenshot(path=str(artifacts / "experimenter_results.png"), full_page=True)
         with exp.expect_download(timeout=60000) as dl:
             exp.click("#ase-report")
