@@ -242,7 +242,7 @@ def test_registry_entry_controls_and_light_import():
     assert not plugin.controls.realtime and plugin.default_user == "bandwidth"
     assert {plugin.controls.keys[str(k)] for k in range(10)} == set(range(10)) and plugin.controls.keys["n"] == NOT_SURE
     assert set(plugin.condition_names()) == {"unassisted", "random", "naive_ase", "ase"}
-    assert plugin.learning_conditions() == ("ase",) and set(plugin.simulated_users()) == {"bandwidth", "q4"}
+    assert plugin.learning_conditions() == ("ase",) and set(plugin.simulated_users()) == {"bandwidth", "q4", "independent"}
     assert plugin.task_question(None, np.random.default_rng(0), plugin.options({})) is None
     code = ("import sys, domains.mnist.plugin as p; p.PLUGIN.options({}); p.PLUGIN.codec.encode([0.0] * 56); "
             "sys.exit(int(any(m in sys.modules for m in ('torch', 'mlxtend', 'PIL', 'scipy'))))")
