@@ -102,11 +102,12 @@ class Study:
 
 
 class UserModels:
-    """Stored user-model versions as the domain's family loads them, once per version."""
+    """Stored user-model versions as the domain's family loads them, once per version and
+    options (a block's options may change how a version loads, e.g. mnist's ``readout``)."""
 
     def __init__(self, plugin: DomainPlugin, store: Store):
         self.plugin, self.store = plugin, store
-        self._loaded: dict[int, Any] = {}
+        self._loaded: dict[tuple[int, str], Any] = {}
         self._lock = threading.Lock()
 
     def get(self, version_id: int | None, options: DomainOptions):
@@ -114,10 +115,11 @@ class UserModels:
         family = self.plugin.user_model
         if version_id is None:
             return family.load(family.initial(options), options)
+        key = (version_id, options.model_dump_json())
         with self._lock:
-            if version_id not in self._loaded:
-                self._loaded[version_id] = family.load(self.store.load_model_version(version_id), options)
-            return self._loaded[version_id]
+            if key not in self._loaded:
+                self._loaded[key] = family.load(self.store.load_model_version(version_id), options)
+            return self._loaded[key]
 
 
 class SessionRunner:

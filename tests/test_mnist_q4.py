@@ -192,8 +192,15 @@ def test_small_q4_simulation_through_the_store(weights, tmp_path):
         assert {e.steps()[0]["digit"] for e in analysis.episodes(block="initial")} != set(digits("eval_0"))
         results = replay(store)
         assert len(results) == 3 * 4 + 20 + 4 * 3 + 4 + 10 and all(r.ok for r in results), [r for r in results if not r.ok][:3]
-        # the last fit read out the other way: the same version, its own block
-        assert {e.model_version_id for e in analysis.episodes(block="readout_hidden")} == {v2}
+        # the last fit read out the other way: the same version, its own block, its own choices
+        hidden = analysis.episodes(block="readout_hidden")
+        assert {e.model_version_id for e in hidden} == {v2}
+        from domains.mnist.plugin import _rows_shown
+
+        assert [_rows_shown(e) for e in hidden] != [_rows_shown(e) for e in analysis.episodes(block="eval_2")]
+        # and an episode of that block replays alone (the version loads with the block's readout)
+        alone = replay(store, schedule_index=hidden[0].row["schedule_index"])
+        assert len(alone) == 1 and alone[0].ok
     finally:
         store.close()
 
