@@ -40,7 +40,10 @@ the budget that the earlier warm-started refits (1000 iterations per round, cont
 accumulated: with 1000 constant-step iterations per fit the final fit was a matter of
 luck (seed 0 +0.39, seed 1 -0.21), as it was with 3000 cosine ones (+1.00 / -0.16 /
 +0.15). With ``readout: hidden`` (the paper's distance between hidden states) learned ASE
-did not beat naive ASE (seed 0: +0.18 +- 0.14, p = 0.21). A default run (200 evaluation
+did not beat naive ASE (seed 0: +0.18 +- 0.14, p = 0.21). A Q4 run now evaluates its last
+fit both ways (block ``readout_<other>``; 200 digits, seed 0): policy +0.43 (p = 0.034)
+and hidden +0.32 (p = 0.10) for the q4 user, policy +0.57 (p = 0.011) and hidden -0.03
+(p = 0.89) for the independent user (README: "In the model family and outside it"). A default run (200 evaluation
 digits, 8,000 episodes, six fits of ~15 s) takes about 4.5 minutes on one CPU core.
 """
 
