@@ -23,7 +23,9 @@ def test_the_experimenter_sees_results_so_far_and_downloads_the_report(tmp_path,
         while time.monotonic() < deadline and len(app.store.episodes(status="finished")) < 5:
             _, presses = play_step(page, presses)
         exp = open_url(app.server.experimenter_url)
-        exp.wait_for_function("(document.querySelector('#ase-summary') || {}).innerText?.includes('naive_ase')", timeout=20000)
+        # the summary refreshes every 3 s: wait until it has all four episodes
+        exp.wait_for_function("(document.querySelector('#ase-done') || {}).innerText?.includes('4 episodes analysed')",
+                              timeout=20000)
         text = exp.inner_text("#ase-summary")
         assert "time to goal (steps)" in text and "unassisted" in text
         assert "belief true" not in text  # a person's belief is not known: no empty row
