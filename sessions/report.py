@@ -196,14 +196,11 @@ def learning(analysis: StudyAnalysis, measure: str, blocks: dict[str, str | None
 def episode_counts(analysis: StudyAnalysis) -> dict:
     """What the store holds for this study, by kind and status (what was left out, too)."""
     study_id = analysis.study["id"]
+    kind = "p.simulated" if analysis.store.has_column("participants", "simulated") else "0"  # older schemas: all real
     rows = analysis.store.query(
-        """SELECT p.simulated AS simulated, e.status AS status, e.practice AS practice, COUNT(*) AS n
-           FROM episodes e JOIN participants p ON p.id = e.participant_id WHERE p.study_id = ?
-           GROUP BY p.simulated, e.status, e.practice""", (study_id,)) if analysis.store.has_column("participants", "simulated") else \
-        analysis.store.query(
-        """SELECT 0 AS simulated, e.status AS status, e.practice AS practice, COUNT(*) AS n
-           FROM episodes e JOIN participants p ON p.id = e.participant_id WHERE p.study_id = ?
-           GROUP BY e.status, e.practice""", (study_id,))
+        f"""SELECT {kind} AS simulated, e.status AS status, e.practice AS practice, COUNT(*) AS n
+            FROM episodes e JOIN participants p ON p.id = e.participant_id WHERE p.study_id = ?
+            GROUP BY simulated, e.status, e.practice""", (study_id,))
     people = analysis.store.participants(study_id)
     return {
         "participants": {"real": sum(not p["simulated"] for p in people), "simulated": sum(bool(p["simulated"]) for p in people),
