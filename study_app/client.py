@@ -11,6 +11,9 @@ the installed one:
 2. a Content-Security-Policy ``connect-src 'self'``: the browser itself refuses any
    websocket or fetch to another origin, whatever the client was told.
 
+The study's own browser side goes into the same ``<head>``: ``static/study.js`` (the
+channel, keys, frames; `study_app.keys`) and ``static/study.css``.
+
 viser 1.1.1 gives no option for its HTTP root, so `viser_server` builds the server with
 `WebsockServer` swapped for a subclass that serves from the patched copy (under a lock,
 for the few lines that construct it). viser is pinned; ``tests/browser/test_links_security``
@@ -35,9 +38,10 @@ import viser
 import viser.infra
 import websockets.http11
 
+from study_app.assets import static_text
+from study_app.keys import study_js
 from study_app.links import KEPT_PARAMS
 
-STATIC = Path(__file__).resolve().parent / "static"
 CSP = "connect-src 'self'; base-uri 'none'; form-action 'self'; object-src 'none'"
 MAX_REQUEST_LINE = 64 << 10
 
@@ -47,9 +51,9 @@ _build_dir: Path | None = None
 
 def guarded_index(original: str) -> str:
     """viser's index.html with the CSP and the URL guard first in ``<head>``."""
-    guard = (STATIC / "url_guard.js").read_text(encoding="utf-8").replace("__KEEP__", json.dumps(list(KEPT_PARAMS)))
+    guard = static_text("url_guard.js").replace("__KEEP__", json.dumps(list(KEPT_PARAMS)))
     head = (f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
-            f"<script>{guard}</script>")
+            f"<script>{guard}</script><script>{study_js()}</script><style>{static_text('study.css')}</style>")
     if "<head>" not in original:
         raise RuntimeError("viser's index.html has no <head>; the URL guard cannot be installed (viser changed?)")
     return original.replace("<head>", "<head>" + head, 1)

@@ -8,12 +8,13 @@ need held keys (press starts, release stops, auto-repeat ignored, everything rel
 the window loses focus), and the study pages need answers back from plain HTML forms. So we
 build a small channel of our own, from two things viser does render:
 
-1. ``gui.add_html`` sets its content with ``dangerouslySetInnerHTML``: ``<script>`` never
-   runs, but inline event handlers do. A hidden 1x1 ``<img onload=...>`` in our HTML runs
-   :data:`BOOT_JS` once per page, which installs capture-phase ``keydown``/``keyup``/
-   ``blur``/``visibilitychange`` listeners on ``window`` (capture on ``window`` runs before
-   viser's camera listeners on ``document``; we stop propagation of task keys there, so they
-   move nothing else on the page).
+1. ``static/study.js`` is put into viser's ``index.html`` (`study_app.client`) and installs,
+   once per page load, capture-phase ``keydown``/``keyup``/``blur``/``visibilitychange``
+   listeners on ``window`` (capture on ``window`` runs before viser's camera listeners on
+   ``document``; we stop propagation of task keys there, so they move nothing else on the
+   page). ``gui.add_html`` sets its content with ``dangerouslySetInnerHTML``: ``<script>``
+   never runs there, but inline event handlers do, so each page the server draws carries a
+   hidden 1x1 ``<img onload="__ase.boot(cfg)">`` with that page's config.
 2. ``gui.add_text`` renders a React-controlled ``<input>``. The JS writes into it with the
    native value setter and dispatches an ``input`` event, React's ``onChange`` sends a
    ``GuiUpdateMessage`` and viser calls our ``on_update`` on the server.
@@ -55,11 +56,6 @@ GIF_1PX = "data:image/gif;base64,R0lGODlhAQABAIAAAAAAAP///yH5BAEAAAAALAAAAAABAAE
 CAMERA_CODES = ("KeyW", "KeyA", "KeyS", "KeyD", "KeyQ", "KeyE",
                 "ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "Space")
 
-# Frames shown at least this many times their size are drawn with `image-rendering: pixelated`
-# (crisp blocks); below it a pixelated non-integer scale makes uneven pixels and jagged text,
-# so the browser's smooth scaling is used.
-PIXELATED_FROM = 1.75
-
 _KEY_ALIASES = {" ": "space", "spacebar": "space", "up": "arrowup", "down": "arrowdown",
                 "left": "arrowleft", "right": "arrowright", "esc": "escape", "return": "enter"}
 
@@ -75,133 +71,25 @@ def normalize_key(name: str) -> str:
     return _KEY_ALIASES.get(k, k)
 
 
-# The browser side. Runs from an inline onload handler; idempotent (listeners installed once
-# per page, the rest re-run with each page's config). `cfg`: n nonce, keys task keys to
-# capture (lower-case), a ack (last seq the server processed), url optional replaceState,
-# dwell ms before the page's buttons (rendered disabled) can be clicked.
-BOOT_JS = r"""
-(function(cfg){
-var A=window.__ase;
-if(!A){
-  A=window.__ase={seq:0,out:[],held:{},f:-1,nf:0,ft:[],fl:[],cfg:{keys:[]},el:null,nonce:null,timer:null};
-  var CAM=%(camera)s;
-  var tk=function(e){var k=e.key;if(k===' '||k==='Spacebar')return 'space';return (k||'').toLowerCase();};
-  var isForm=function(t){return !!t&&t!==A.el&&(t.tagName==='INPUT'||t.tagName==='TEXTAREA'||t.tagName==='SELECT'||t.isContentEditable);};
-  A.find=function(){
-    if(A.el&&document.contains(A.el))return A.el;
-    A.el=null;var p='%(prefix)s'+A.nonce+':';var ins=document.getElementsByTagName('input');
-    for(var i=0;i<ins.length;i++){if(ins[i].value.indexOf(p)===0){A.el=ins[i];A.el.tabIndex=-1;A.el.setAttribute('aria-hidden','true');break;}}
-    return A.el;
-  };
-  A.flush=function(){
-    var el=A.find();
-    if(!el){if(!A.timer)A.timer=setTimeout(function(){A.timer=null;A.flush();},100);return;}
-    var set=Object.getOwnPropertyDescriptor(HTMLInputElement.prototype,'value').set;
-    set.call(el,'%(prefix)s'+A.nonce+':'+JSON.stringify(A.out));
-    el.dispatchEvent(new Event('input',{bubbles:true}));
-  };
-  A.send=function(ev){
-    if(ev.e==='hb')A.out=A.out.filter(function(o){return o.e!=='hb';});
-    ev.s=++A.seq;ev.t=Math.round(performance.now());A.out.push(ev);
-    if(A.out.length>256)A.out.splice(0,A.out.length-256);
-    A.flush();
-  };
-  A.ack=function(a){if(a>0)A.out=A.out.filter(function(o){return o.s>a;});};
-  var IGNORE=['shift','control','alt','meta','tab','capslock','escape','f5','f11','f12'];
-  A.wrongKey=function(){  /* a key that is not a task key: point at the legend instead of doing nothing */
-    var L=document.getElementById('ase-legend');if(!L)return;
-    L.classList.add('ase-flash');clearTimeout(A.wk);A.wk=setTimeout(function(){L.classList.remove('ase-flash');},1800);
-  };
-  A.ui=function(ev){ev.e='ui';A.send(ev);};
-  A.releaseAll=function(why){
-    for(var k in A.held){A.send({k:k,d:0,f:A.f});}
-    A.held={};A.send({e:why});
-  };
-  A.frame=function(img,fid,ack,status,speech){
-    if(speech&&fid>(A.said||0)){  /* a frame's caption to say aloud, once per frame */
-      A.said=fid;A.spoken=A.spoken||[];A.spoken.push(speech);if(A.spoken.length>100)A.spoken.shift();
-      try{var S=window.speechSynthesis;if(S){S.cancel();S.speak(new SpeechSynthesisUtterance(speech));}}catch(err){}
-    }
-    var now=performance.now();
-    if(fid!==A.f){  /* a new frame; the same id again is a redraw (a banner, a reconnect): not counted */
-      A.nf++;A.ft.push(now);if(A.ft.length>600)A.ft.shift();
-      A.fl.push([fid,performance.timeOrigin+now]);if(A.fl.length>2000)A.fl.shift();
-    }
-    A.f=fid;
-    var s=document.getElementById('ase-screen');if(s&&s.src!==img.src)s.src=img.src;
-    A.nw=img.naturalWidth;A.nh=img.naturalHeight;A.fit();
-    var st=document.getElementById('ase-status');if(st&&status!==null)st.textContent=status;
-    A.ack(ack);
-  };
-  A.probe=function(img,i,ack){  /* a screening frame: answer it as soon as it is shown */
-    A.np=(A.np||0)+1;A.send({e:'pong',i:i});
-    var s=document.getElementById('ase-probe');if(s)s.src=img.src;A.ack(ack);
-  };
-  A.info=function(){
-    var fine=!!(window.matchMedia&&matchMedia('(any-pointer: fine)').matches);
-    var touch=(navigator.maxTouchPoints>0||'ontouchstart' in window)&&!fine;
-    return {w:window.innerWidth,h:window.innerHeight,touch:touch,fine:fine};
-  };
-  window.addEventListener('resize',function(){
-    clearTimeout(A.rs);A.rs=setTimeout(function(){if(A.nonce){var i=A.info();A.send({e:'size',w:i.w,h:i.h});}},150);
-  });
-  setInterval(function(){  /* the experimenter's elapsed times tick without a re-render */
-    var t=document.querySelector('[data-ase-now]');if(!t)return;var n=t.getAttribute('data-ase-now');
-    if(A.nowKey!==n){A.nowKey=n;A.nowAt=performance.now();}
-    var now=parseFloat(n)+(performance.now()-A.nowAt)/1000,els=document.querySelectorAll('[data-since]');
-    for(var j=0;j<els.length;j++){var d=Math.max(0,now-parseFloat(els[j].getAttribute('data-since')));
-      var m=Math.floor(d/60),sec=Math.floor(d%%60);els[j].textContent=m+':'+(sec<10?'0':'')+sec;}
-  },1000);
-  A.fit=function(){
-    var s=document.getElementById('ase-screen');if(!s||!A.nw)return;
-    var k=Math.min(s.clientWidth/A.nw,s.clientHeight/A.nh);
-    s.style.imageRendering=k>=%(pixelated_from)s?'pixelated':'auto';
-  };
-  window.addEventListener('resize',function(){A.fit();});
-  A.fps=function(){var now=performance.now(),n=0;for(var i=A.ft.length-1;i>=0&&now-A.ft[i]<1000;i--)n++;return n;};
-  A.submitForm=function(rid,n){
-    var v=[];for(var i=0;i<n;i++){var c=document.querySelector('input[name="ase-q'+i+'"]:checked');v.push(c?parseInt(c.value,10):null);}
-    A.ui({r:rid,a:'submit',v:v});
-  };
-  window.addEventListener('keydown',function(e){
-    if(isForm(e.target)||e.ctrlKey||e.metaKey||e.altKey)return;
-    var k=tk(e),task=A.cfg.keys.indexOf(k)>=0;
-    if(task||(A.cfg.keys.length>0&&CAM.indexOf(e.code)>=0)){e.preventDefault();e.stopImmediatePropagation();}
-    if(!task&&A.cfg.keys.length>0&&!e.repeat&&IGNORE.indexOf(k)<0)A.wrongKey();
-    if(!task||e.repeat||A.held[k])return;
-    A.held[k]=1;A.send({k:k,d:1,f:A.f});
-  },true);
-  window.addEventListener('keyup',function(e){
-    var k=tk(e);
-    if(A.held[k]){delete A.held[k];A.send({k:k,d:0,f:A.f});}
-    if(A.cfg.keys.indexOf(k)>=0){e.preventDefault();e.stopImmediatePropagation();}
-  },true);
-  window.addEventListener('blur',function(){A.releaseAll('blur');});
-  window.addEventListener('focus',function(){A.send({e:'focus'});});
-  document.addEventListener('visibilitychange',function(){if(document.hidden)A.releaseAll('hidden');else A.send({e:'visible'});});
-  window.addEventListener('pagehide',function(){A.releaseAll('hidden');});
-  setInterval(function(){if(A.nonce)A.send({e:'hb',f:A.f,fps:A.fps()});},1000);
-}
-if(A.nonce!==cfg.n){
-  A.nonce=cfg.n;A.seq=0;A.out=[];A.el=null;A.held={};A.f=-1;
-  var inf=A.info();
-  A.send({e:'hello',q:location.search,vis:!document.hidden,foc:document.hasFocus(),w:inf.w,h:inf.h,touch:inf.touch,fine:inf.fine});
-}
-clearTimeout(A.goT);
-if(cfg.go){A.goT=setTimeout(function(){window.location.href=cfg.go;},cfg.goMs||0);}
-A.cfg=cfg;A.ack(cfg.a||0);
-setTimeout(function(){var b=document.querySelectorAll('button[data-dwell]');for(var i=0;i<b.length;i++)b[i].disabled=false;},cfg.dwell||0);
-if(cfg.url){history.replaceState(null,'',cfg.url);}
-if(cfg.title){document.title=cfg.title;}
-})(%(cfg)s);
-"""
+def script_constants() -> dict:
+    """What ``static/study.js`` is told when it is put into the page (``__CONST__``)."""
+    return {"camera": list(CAMERA_CODES), "prefix": PREFIX}
+
+
+def study_js() -> str:
+    """The browser side of the channel (``static/study.js``), ready for a ``<script>``."""
+    from study_app.assets import static_text
+
+    return static_text("study.js").replace("__CONST__", json.dumps(script_constants()))
 
 
 def boot_html(nonce: str, keys: list[str] | tuple[str, ...] = (), ack: int = 0, *,
               url: str | None = None, title: str | None = None, dwell_ms: int = 0,
               go: tuple[str, float] | None = None) -> str:
-    """Hidden ``<img>`` whose onload (re)boots the channel with this page's config. ``go``:
-    (URL, seconds) to send the browser on (an http(s) URL from the protocol)."""
+    """Hidden ``<img>`` whose onload (re)boots the channel with this page's config
+    (``__ase.boot``). ``go``: (URL, seconds) to send the browser on (an http(s) URL from the protocol)."""
+    from study_app.assets import render
+
     cfg: dict[str, Any] = {"n": nonce, "keys": [normalize_key(k) for k in keys], "a": int(ack),
                            "dwell": int(dwell_ms)}
     if go and go[0]:
@@ -212,9 +100,7 @@ def boot_html(nonce: str, keys: list[str] | tuple[str, ...] = (), ack: int = 0, 
         cfg["url"] = url
     if title:
         cfg["title"] = title
-    js = BOOT_JS % {"camera": json.dumps(list(CAMERA_CODES)), "prefix": PREFIX, "cfg": json.dumps(cfg),
-                    "pixelated_from": PIXELATED_FROM}
-    return f'<img src="{GIF_1PX}" alt="" style="display:none" onload="{html.escape(js, quote=True)}">'
+    return render("boot.html", gif=GIF_1PX, cfg=cfg)
 
 
 def frame_html(data_url: str, frame_id: int, ack: int, status: str | None, speech: str | None = None) -> str:
