@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from assistant.scalar_fit import UNIT_GRID, minimise_scalar
 from assistant.torch_threads import torch_threads
 
 
@@ -31,6 +32,13 @@ class TabularBeliefModel(nn.Module):
 
     def parameters_dict(self) -> dict:
         """Plain (JSON-friendly) values of the interpretable parameters."""
+        raise NotImplementedError
+
+    #: (low, high) where the hypothesis space is one bounded scalar (`set_scalar` sets it):
+    #: such a family is fitted by a bounded one-dimensional search instead of Adam
+    scalar_bounds: tuple[float, float] | None = None
+
+    def set_scalar(self, value: float) -> None:
         raise NotImplementedError
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -103,6 +111,9 @@ class ObservationWeighting(TabularBeliefModel):
         with torch.no_grad():
             self.logit.fill_(np.log(theta / (1 - theta)))
 
+    scalar_bounds = (0.0, 1.0)
+    set_scalar = set_theta
+
 
 @dataclass
 class Demonstration:
@@ -133,6 +144,47 @@ def _pad(demos: list[Demonstration]) -> tuple[torch.Tensor, torch.Tensor, torch.
         mask[i, :t] = 1.0
     pol = torch.as_tensor(np.stack([d.log_policy for d in demos]), dtype=torch.float64)
     return obs, act, mask, pol
+
+
+@dataclass
+class PaddedDemos:
+    """D as arrays for the likelihood without gradients: observations and actions [B, T]
+    (zero past an episode's end), the mask of real steps, and pi(a_t | s) [B, T, S]."""
+
+    obs: np.ndarray
+    actions: np.ndarray
+    mask: np.ndarray
+    action_prob: np.ndarray
+
+    @classmethod
+    def of(cls, demos: list[Demonstration]) -> "PaddedDemos":
+        obs, act, mask, pol = (x.numpy() for x in _pad(demos))
+        pol_a = np.take_along_axis(pol, np.broadcast_to(act[:, None, :], (pol.shape[0], pol.shape[1], act.shape[1])), axis=2)
+        return cls(obs, act, mask.astype(bool), np.exp(pol_a.transpose(0, 2, 1)))
+
+
+def sequence_log_likelihood(matrices: tuple[np.ndarray, np.ndarray, np.ndarray], demos: PaddedDemos) -> np.ndarray:
+    """Eq. 4 summed over each sequence's steps [B], by the scaled forward filter in numpy:
+    the same quantity as `action_log_likelihood` without building a graph (the bounded
+    fit evaluates it a few dozen times). ``matrices``: `TabularBeliefModel.matrices`."""
+    log_init, log_trans, log_obs = matrices
+    trans, obs_p = np.exp(log_trans), np.exp(log_obs)  # [A, S, S'], [S, O]
+    n, horizon = demos.obs.shape
+    b = np.broadcast_to(np.exp(log_init - log_init.max()), (n, log_init.size)).copy()
+    total = np.zeros(n)
+    by_action = [[np.flatnonzero(demos.actions[:, t] == a) for a in range(trans.shape[0])] for t in range(horizon - 1)]
+    for t in range(horizon):
+        if t > 0:
+            pred = np.empty_like(b)
+            for a, rows in enumerate(by_action[t - 1]):
+                if rows.size:
+                    pred[rows] = b[rows] @ trans[a]
+            b = pred
+        b *= obs_p[:, demos.obs[:, t]].T
+        b /= b.sum(axis=1, keepdims=True)
+        step = np.log(np.einsum("bs,bs->b", b, demos.action_prob[:, t]))
+        total += np.where(demos.mask[:, t], step, 0.0)
+    return total
 
 
 def unroll_log_beliefs(model: TabularBeliefModel, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
@@ -178,8 +230,12 @@ def fit_user_model(
     param_tol: float = 1e-4,
     seed: int = 0,
     num_threads: int | None = 1,
+    method: str = "auto",
 ) -> FitResult:
-    """Maximum-likelihood theta (Eq. 5) by Adam through the unrolled filter.
+    """Maximum-likelihood theta (Eq. 5), by a bounded one-dimensional search where the
+    hypothesis space is one scalar (``method`` "bounded", or "auto" for such a model
+    without ``batch_size``: `assistant.scalar_fit`, the likelihood by
+    `sequence_log_likelihood`), otherwise ("adam") by Adam through the unrolled filter.
 
     Minimises the mean negative log-likelihood per action over all of D (full batch, so
     the early stop below applies), or over random mini-batches of ``batch_size`` episodes
@@ -193,8 +249,33 @@ def fit_user_model(
     test ends the fit. Torch runs on ``num_threads`` threads meanwhile (see
     `assistant.torch_threads`).
     """
+    if method not in ("auto", "adam", "bounded"):
+        raise ValueError(f"unknown fit method {method!r}; expected auto, adam or bounded")
+    bounded = method == "bounded" or (method == "auto" and model.scalar_bounds is not None and batch_size is None)
+    if bounded and model.scalar_bounds is None:
+        raise ValueError(f"{type(model).__name__} is not one bounded scalar; use method adam")
     with torch_threads(num_threads):
+        if bounded:
+            return _fit_bounded(model, demos)
         return _fit(model, demos, lr, iterations, batch_size, rel_tol, param_tol, seed)
+
+
+def _fit_bounded(model: TabularBeliefModel, demos: list[Demonstration]) -> FitResult:
+    """`minimise_scalar` of the mean negative log-likelihood per action over
+    ``model.scalar_bounds``; the losses kept are the values tried, in order."""
+    if not demos:
+        return FitResult(params=model.parameters_dict())
+    padded = PaddedDemos.of(demos)
+    n_steps = float(padded.mask.sum())
+    lo, hi = model.scalar_bounds
+
+    def nll(x: float) -> float:
+        model.set_scalar(x)
+        return float(-sequence_log_likelihood(model.matrices(), padded).sum() / n_steps)
+
+    best, losses = minimise_scalar(nll, [lo + g * (hi - lo) for g in UNIT_GRID])
+    model.set_scalar(best)
+    return FitResult(params=model.parameters_dict(), losses=losses, iterations=len(losses))
 
 
 def _flat_params(model: TabularBeliefModel) -> np.ndarray:

@@ -7,7 +7,8 @@ from scipy.special import logsumexp
 
 from assistant.bayes import filter_step
 from assistant.soft_q import log_policy, soft_q_iteration
-from assistant.user_model import ObservationWeighting, action_log_likelihood, unroll_log_beliefs
+from assistant.user_model import (Demonstration, ObservationWeighting, PaddedDemos, _pad, action_log_likelihood,
+                                   fit_user_model, sequence_log_likelihood, unroll_log_beliefs)
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -74,3 +75,50 @@ def test_likelihood_gradient_flows_to_theta():
     ll = action_log_likelihood(model, obs, act, torch.ones(2, 4, dtype=torch.float64), pol).sum()
     ll.backward()
     assert model.logit.grad is not None and torch.isfinite(model.logit.grad)
+
+
+def test_numpy_likelihood_matches_the_torch_one():
+    rng = np.random.default_rng(3)
+    model = small_model(rng, theta=0.3)
+    demos = [Demonstration(rng.integers(0, 5, size=t), rng.integers(0, 2, size=t), np.log(rng.dirichlet(np.ones(2), size=6)))
+             for t in (7, 3, 5)]  # ragged: padding must not count
+    torch_ll = action_log_likelihood(model, *_pad(demos)).detach().numpy()
+    np.testing.assert_allclose(sequence_log_likelihood(model.matrices(), PaddedDemos.of(demos)), torch_ll, rtol=1e-10)
+
+
+@pytest.mark.parametrize("user_theta", [0.0, 0.35, 0.8])
+def test_the_bounded_fit_finds_the_optimum_adam_approaches(user_theta):
+    """Both fits of Eq. 5 on gridnav data from users of three thetas (one at the
+    boundary): the bounded search is at least as likely as Adam's answer and close to it."""
+    from assistant.loop import run_episode
+    from domains.base import AssistantContext
+    from domains.gridnav.user_model import models_of
+    from domains.registry import get_plugin
+
+    plugin = get_plugin("gridnav")
+    options = plugin.options({"dyn_smoothing": 0.2})
+    models, conds, users = models_of(options), plugin.conditions(), plugin.simulated_users()["bayes"]
+    initial = plugin.user_model.load(plugin.user_model.initial(options), options)
+    env = plugin.make_env(options)
+    data = []
+    for i in range(30):
+        user = users.make(options, users.Options(theta=user_theta), np.random.default_rng(100 + i))
+        cond = conds["unassisted" if i % 2 else "naive_ase"]
+        ep = run_episode(env, cond.make(AssistantContext(options, np.random.default_rng(i), initial if cond.learns else None)), user, seed=i)
+        data.append(Demonstration(np.asarray(ep.shown), np.asarray(ep.actions), models.log_policies[int(ep.task)]))
+    padded = PaddedDemos.of(data)
+
+    def nll(theta):
+        return -sequence_log_likelihood(models.user_model(theta).matrices(), padded).sum()
+
+    adam = fit_user_model(models.user_model(0.5), data, method="adam").params["theta"]
+    fast = fit_user_model(models.user_model(0.5), data).params["theta"]
+    assert nll(fast) <= nll(adam) + 1e-6
+    assert abs(fast - adam) < 0.03
+    assert abs(fast - user_theta) < 0.3  # and it is about the user's
+
+
+def test_fit_method_is_checked():
+    model = small_model(np.random.default_rng(0))
+    with pytest.raises(ValueError, match="unknown fit method"):
+        fit_user_model(model, [], method="newton")

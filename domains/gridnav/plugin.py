@@ -22,8 +22,11 @@ SUMMARY = ("success", "time_to_goal", "distance", "belief_true")
 
 
 class FitOptions(DomainOptions):
-    """Adam on Eq. 5 (see `assistant.user_model.fit_user_model`)."""
+    """Eq. 5 (see `assistant.user_model.fit_user_model`): theta is one bounded scalar, so
+    ``auto`` searches [0, 1] directly; ``adam`` (the earlier fit) steps through the
+    unrolled filter with ``lr``, ``iterations`` and the two tolerances."""
 
+    method: Literal["auto", "adam", "bounded"] = Field("auto", description="auto: a bounded 1-D search for one scalar; adam: gradient steps")
     lr: float = Field(5e-2, gt=0)
     iterations: int = Field(1000, ge=1, strict=True)
     rel_tol: float = Field(1e-6, ge=0)

@@ -31,8 +31,8 @@ from collections import OrderedDict
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
+from assistant.scalar_fit import UNIT_GRID, minimise_scalar
 from assistant.sparse import SparseBeliefModel, SparseProblem, log_policy, policy_logits, soft_q_deterministic
 from domains.base import Demo, ModelVersion, Progress, UserModelFamily
 from domains.indoor.env import NOTHING
@@ -42,7 +42,7 @@ from domains.indoor.world import IndoorWorld
 FLOOR = 1e-9  # likelihood floor, and the true env's dynamics smoothing
 BANDWIDTH_THETA = 0.0  # b_H: ignores any observation of more than one object
 OWN_THETA = 1.0  # b: the assistant's own belief update
-FIT_GRID = (0.0, 1e-4, 1e-3, 1e-2, 0.05, 0.2, 0.5, 0.8, 1.0)
+FIT_GRID = UNIT_GRID
 ALL_SINGLETONS = tuple(1 << k for k in range(N_CATEGORIES))
 
 
@@ -151,19 +151,11 @@ def models_of(options) -> IndoorModels:
 
 
 def fit_theta(models: IndoorModels, demos: list[Demo]) -> tuple[float, list[float]]:
-    """Maximum-likelihood theta (Eq. 5) in [0, 1]: the best of ``FIT_GRID``, refined by
-    bounded Brent between its neighbours; returns (theta, negative log-likelihoods tried)."""
+    """Maximum-likelihood theta (Eq. 5) in [0, 1] (`assistant.scalar_fit`); returns
+    (theta, negative log-likelihoods tried)."""
     if not demos:
         return OWN_THETA, []
-    nll = {t: -models.action_log_likelihood(t, demos) for t in FIT_GRID}
-    best = min(FIT_GRID, key=lambda t: (nll[t], t))
-    i = FIT_GRID.index(best)
-    lo, hi = FIT_GRID[max(0, i - 1)], FIT_GRID[min(len(FIT_GRID) - 1, i + 1)]
-    res = minimize_scalar(lambda t: -models.action_log_likelihood(float(t), demos), bounds=(lo, hi),
-                          method="bounded", options={"xatol": 1e-5})
-    if float(res.fun) < nll[best]:
-        best, nll[float(res.x)] = float(res.x), float(res.fun)
-    return float(best), [float(v) for v in nll.values()]
+    return minimise_scalar(lambda t: -models.action_log_likelihood(t, demos), FIT_GRID)
 
 
 class IndoorFamily(UserModelFamily):
