@@ -10,9 +10,11 @@ import re
 import stat
 import types
 import typing
+import zlib
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
+import numpy as np
 import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 from yaml.nodes import MappingNode, ScalarNode, SequenceNode
@@ -114,12 +116,95 @@ class Block(_Strict):
         return self
 
 
+Number = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+DISTRIBUTIONS = ("beta", "uniform", "normal", "choice")
+
+
+class Distribution(_Strict):
+    """How one option of the simulated user varies between simulated participants: exactly
+    one of ``beta: [a, b]``, ``uniform: [lo, hi]``, ``normal: [mean, sd]`` (with an optional
+    ``clip: [lo, hi]``) or ``choice: [values...]`` (equally likely)."""
+
+    beta: tuple[Annotated[Number, Field(gt=0)], Annotated[Number, Field(gt=0)]] | None = None
+    uniform: tuple[Number, Number] | None = None
+    normal: tuple[Number, Annotated[Number, Field(ge=0)]] | None = None
+    clip: tuple[Number, Number] | None = None
+    choice: list[Any] | None = Field(default=None, min_length=1, max_length=MAX_ITEMS)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _one_known(cls, data):
+        if not isinstance(data, dict):
+            raise ValueError(f"expected a distribution such as {{beta: [2, 5]}} or {{uniform: [0, 1]}}")
+        unknown = [k for k in data if k not in (*DISTRIBUTIONS, "clip")]
+        if unknown:
+            raise ValueError(f"unknown distribution {unknown[0]!r}; expected one of {', '.join(DISTRIBUTIONS)} "
+                             "(normal may add clip: [lo, hi])")
+        given = [k for k in DISTRIBUTIONS if k in data]
+        if len(given) != 1:
+            raise ValueError(f"expected exactly one distribution ({', '.join(DISTRIBUTIONS)}), got "
+                             f"{', '.join(given) if given else 'none'}")
+        if "clip" in data and given[0] != "normal":
+            raise ValueError(f"clip goes with normal only, not {given[0]}")
+        return data
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        for key in ("uniform", "clip"):
+            pair = getattr(self, key)
+            if pair is not None and not pair[0] <= pair[1]:
+                raise ValueError(f"{key}: expected [lo, hi] with lo <= hi, got {list(pair)}")
+        return self
+
+    @property
+    def kind(self) -> str:
+        return next(k for k in DISTRIBUTIONS if getattr(self, k) is not None)
+
+    def describe(self) -> str:
+        extra = f" clipped to {list(self.clip)}" if self.clip else ""
+        return f"{self.kind} {list(getattr(self, self.kind))}{extra}"
+
+    def extremes(self) -> list:
+        """The values a draw can come closest to (what the user's options must allow)."""
+        if self.beta is not None:
+            return [0.0, 1.0]
+        if self.uniform is not None:
+            return [float(v) for v in self.uniform]
+        if self.normal is not None:
+            return [float(v) for v in self.clip] if self.clip else [float("-inf"), float("inf")]
+        return list(self.choice)
+
+    def draw(self, rng: np.random.Generator):
+        if self.beta is not None:
+            return float(rng.beta(*self.beta))
+        if self.uniform is not None:
+            return float(rng.uniform(*self.uniform))
+        if self.normal is not None:
+            value = float(rng.normal(*self.normal))
+            return float(np.clip(value, *self.clip)) if self.clip else value
+        return self.choice[int(rng.integers(len(self.choice)))]
+
+
 class SimulatedUserSpec(_Strict):
     """The simulated participants of dry runs and simulations: one of the domain's
-    simulated users by name (default: the domain's own default) and its options."""
+    simulated users by name (default: the domain's own default), its options, and which
+    options ``vary`` between participants (option -> `Distribution`; a drawn value replaces
+    the option's value in ``options``)."""
 
     name: str | None = None
     options: dict = Field(default_factory=dict)
+    vary: dict[str, Distribution] = Field(default_factory=dict)
+
+    def draw(self, study_seed: int, participant_index: int) -> dict:
+        """The varied options of one simulated participant: each drawn from its own rng,
+        seeded by (study, participant, option name), so a participant's draws are the same
+        alone or in any study size, and adding a varied option leaves the others' draws."""
+        return {key: dist.draw(np.random.default_rng([study_seed, participant_index, 11, zlib.crc32(key.encode())]))
+                for key, dist in self.vary.items()}
+
+    def user_options(self, study_seed: int, participant_index: int) -> dict:
+        """The options of one simulated participant: ``options`` with its drawn values."""
+        return {**self.options, **self.draw(study_seed, participant_index)}
 
 
 LINK_PLACEHOLDERS = ("pid", "PROLIFIC_PID", "STUDY_ID", "SESSION_ID", "workerId", "assignmentId", "hitId")
@@ -366,7 +451,24 @@ def _simulated_user_problems(plugin, spec: SimulatedUserSpec) -> list[str]:
         return []
     if name not in users:
         return [f"simulated_user.name: unknown simulated user {name!r} for domain {plugin.name!r}; expected one of {', '.join(users)}"]
-    return _option_problems(users[name].Options, spec.options, "simulated_user.options")
+    model = users[name].Options
+    out = _option_problems(model, spec.options, "simulated_user.options")
+    known = {f.alias or k for k, f in model.model_fields.items()}
+    for key, dist in spec.vary.items():
+        where = f"simulated_user.vary.{key}"
+        if key not in known:
+            out.append(f"{where}: simulated user {name!r} has no option {key!r} to vary; expected one of {', '.join(sorted(known))}")
+            continue
+        for value in dist.extremes():
+            bad = _option_problems(model, {**spec.options, key: value}, where, only={key})
+            if bad:
+                why = bad[0].split(": ", 1)[1].removesuffix(f" (got {_short(value)})")
+                if dist.normal is not None and not dist.clip:
+                    out.append(f"{where}: {dist.describe()} is unbounded and the option is not ({why}); add clip: [lo, hi]")
+                else:
+                    out.append(f"{where}: {dist.describe()} can draw {_short(value)}, which the option refuses ({why})")
+                break
+    return out
 
 
 def _short(value, limit: int = 80) -> str:

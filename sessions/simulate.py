@@ -40,7 +40,7 @@ class SimulatedParticipant:
         if name not in users:
             raise ValueError(f"domain {study.plugin.name!r} has no simulated user {name!r}; expected one of {', '.join(users) or '(none)'}")
         self.user = users[name]
-        self.user_options = self.user.Options.model_validate(spec.options)
+        self.user_options = self.user.Options.model_validate(spec.user_options(study.protocol.seed, index))  # vary: drawn
         self._likert = np.random.default_rng([study.protocol.seed, index, 7])
 
     def begin_episode(self, context) -> None:
