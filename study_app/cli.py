@@ -268,6 +268,75 @@ def format_report(report: dict) -> str:
     return "\n".join(lines)
 
 
+def _sizes(text: str) -> list[int]:
+    try:
+        sizes = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected participant counts separated by commas (4,8,12,16), got {text!r}") from None
+    if any(n < 2 for n in sizes) or len(set(sizes)) != len(sizes):
+        raise argparse.ArgumentTypeError(f"expected different participant counts of at least 2 each, got {text!r}")
+    return sizes
+
+
+def _names(text: str) -> list[str]:
+    names = [v.strip() for v in text.split(",")]
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"expected names separated by commas, got {text!r}")
+    return names
+
+
+def _alpha(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a significance level between 0 and 1, got {text!r}") from None
+    if not 0 < value < 1:
+        raise argparse.ArgumentTypeError(f"expected a significance level between 0 and 1, got {text}")
+    return value
+
+
+def _seed(text: str) -> int:
+    from sessions.protocol import MAX_SEED
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a seed 0-{MAX_SEED}, got {text!r}") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"expected a seed 0-{MAX_SEED}, got {value}")
+    return value
+
+
+def _png(text: str) -> Path:
+    path = Path(text)
+    if path.suffix.lower() != ".png":
+        raise argparse.ArgumentTypeError(f"expected a .png file name, got {text!r}")
+    if not path.parent.is_dir():
+        raise argparse.ArgumentTypeError(f"no folder {str(path.parent)!r} to write {path.name} into")
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a folder; expected a .png file name")
+    return path
+
+
+def _cmd_power(args: argparse.Namespace) -> int:
+    from sessions.parallel import TaskFailed
+    from sessions.power import format_power, plot_power, power_analysis
+
+    protocol = _runnable_protocol(args.protocol)
+    if args.pilot is not None and not Path(args.pilot).is_file():
+        raise ValueError(f"--pilot: no database at {args.pilot}")
+    try:
+        result = power_analysis(protocol, args.participants, args.studies, args.seed, alpha=args.alpha,
+                                measures=args.measure, conditions=args.conditions, workers=args.workers,
+                                ray_address=args.ray_address, pilot=args.pilot)
+    except TaskFailed as exc:
+        raise ValueError(str(exc)) from exc
+    if args.plot:
+        plot_power(result, args.plot)
+    print(json.dumps(result) if args.json else format_power(result))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="ase-study", description="Assisted-perception user studies (ASE).")
     parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
@@ -353,6 +422,35 @@ def build_parser() -> argparse.ArgumentParser:
     ana.add_argument("--include-practice", action="store_true", help="analyse practice episodes too")
     ana.add_argument("--include-aborted", action="store_true", help="analyse aborted episodes too (their steps so far)")
     ana.set_defaults(func=_cmd_analyze)
+
+    pw = sub.add_parser(
+        "power", help="power of a protocol per sample size, from simulated studies or a pilot study",
+        description="Simulate whole studies of PROTOCOL (a fresh seed per study) with its simulated participants, "
+        "their options drawn per participant as simulated_user.vary says, analyse each as analyze does "
+        "(repeated-measures ANOVA of the measure over the compared conditions) and report the fraction with "
+        "p < alpha per sample size, with a 95%% Wilson interval. Sample sizes must be whole counterbalancing "
+        "cycles (a multiple of the protocol's number of orders, see protocol plan): an incomplete cycle is not "
+        "the design a careful experimenter runs, so such counts are refused rather than warned about.")
+    pw.add_argument("protocol")
+    pw.add_argument("--participants", type=_sizes, required=True, metavar="N,N,...",
+                    help="sample sizes, e.g. 4,8,12,16 (each a multiple of the counterbalancing cycle)")
+    pw.add_argument("--studies", type=_count, default=200, help="studies per sample size (default 200)")
+    pw.add_argument("--seed", type=_seed, default=0, help="seed of the whole analysis; study k of size n gets its own (default 0)")
+    pw.add_argument("--measure", type=_names, default=None, metavar="M[,M...]",
+                    help="measures to test (default: the domain's paper measure, e.g. gridnav time_to_goal)")
+    pw.add_argument("--conditions", type=_names, default=None, metavar="A,B[,...]",
+                    help="conditions compared (default: the paper's for its measure, otherwise every condition run)")
+    pw.add_argument("--alpha", type=_alpha, default=0.05, help="significance level (default 0.05)")
+    where = pw.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_count, default=1, help="local Ray workers (default 1: no Ray, this process)")
+    where.add_argument("--ray-address", default=None, metavar="ADDR",
+                       help="run on an existing Ray cluster (ray://HOST:10001, HOST:6379 or auto)")
+    pw.add_argument("--pilot", default=None, metavar="DB",
+                    help="instead of simulating, bootstrap from a pilot study's store (read-only): participants drawn "
+                    "from a normal with the pilot's per-condition means and covariance")
+    pw.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    pw.add_argument("--plot", type=_png, default=None, metavar="FILE.png", help="draw the power curve into this PNG")
+    pw.set_defaults(func=_cmd_power)
 
     exp = sub.add_parser("export", help="write every table as CSV (and Parquet with pyarrow)")
     exp.add_argument("--db", default=DEFAULT_DB)
