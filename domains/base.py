@@ -217,6 +217,31 @@ def _plain(value: Any) -> Any:
     return value
 
 
+@dataclass
+class EpisodeJob:
+    """One simulated episode for `DomainPlugin.run_batch`: everything the one-at-a-time
+    path (`sessions.runner.SessionRunner.run_episode`) would build it from. ``seeds``:
+    `sessions.schedule.episode_seeds`; ``user_model``: the loaded version of a learning
+    condition (None otherwise); ``user``/``user_options``: the simulated participant."""
+
+    condition: str
+    options: DomainOptions
+    seeds: dict
+    reset_options: dict | None
+    user: SimulatedUser
+    user_options: DomainOptions
+    user_model: Any = None
+
+
+@dataclass
+class BatchedEpisode:
+    """What `DomainPlugin.run_batch` gives back per job: the episode as the step loop
+    would have produced it, and the simulated user's ``answer_task(question)``."""
+
+    episode: Any  # assistant.loop.Episode
+    answer_task: Callable[[Any], Any]
+
+
 @dataclass(frozen=True)
 class Simulation:
     """``ase-study simulate <domain>``: a simulation is a study with simulated participants.
@@ -315,6 +340,13 @@ class DomainPlugin(ABC):
     @abstractmethod
     def make_env(self, options: DomainOptions):
         """A fresh gymnasium env for one episode."""
+
+    def run_batch(self, jobs: list[EpisodeJob]) -> list[BatchedEpisode] | None:
+        """Simulated episodes stepped together (their filters in one array operation), each
+        exactly as `assistant.loop.run_episode` would have run it alone with the same seeds
+        (replay checks that). None: this domain (or one of these jobs' users) runs one
+        episode at a time, which is the default."""
+        return None
 
     def reset_options(self, options: DomainOptions, practice: bool) -> dict | None:
         """What ``env.reset(options=...)`` gets for an episode (None: nothing)."""

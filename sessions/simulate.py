@@ -71,14 +71,37 @@ class SimulatedParticipant:
 
 
 def run_participants(study: Study, participants: int, *, pace: float = 0.0, progress: bool | None = None,
-                     prefix: str = "sim") -> dict:
+                     prefix: str = "sim", batched: bool = True) -> dict:
     """Run (or resume) ``participants`` simulated participants ``<prefix>-000``, ``-001``, ...
 
     They are flagged as simulated in the store. Participants already finished are skipped;
     an unfinished one resumes at its first unfinished episode; one that another run holds
     (its lease is live) is refused with `LeaseHeld`. Background fits are waited for before
     each episode (`SessionRunner` ``wait_for_retraining``). Returns counts for a summary line.
+
+    Where the domain steps episodes together (`DomainPlugin.run_batch`) and no ``pace``
+    slows the run down to watch it, the participants run together (`sessions.batch`),
+    to the same store; ``batched=False`` runs them one by one anyway.
     """
+    from sessions.batch import batches, run_batched
+
+    store = study.store
+    if batched and not pace and batches(study):
+        counts = run_batched(study, participants, prefix=prefix, progress=progress)
+    else:
+        counts = _run_one_by_one(study, participants, pace=pace, progress=progress, prefix=prefix)
+    study.retrainer.wait_idle()
+    store.check_file()
+    prefixed = [p["id"] for p in store.participants(study.study_id, simulated=True) if p["pid"].startswith(f"{prefix}-")]
+    episodes: dict[str, int] = {}
+    for ep in store.episodes():
+        if ep["participant_id"] in prefixed:
+            episodes[ep["status"]] = episodes.get(ep["status"], 0) + 1
+    return {**counts, "episodes": episodes}
+
+
+def _run_one_by_one(study: Study, participants: int, *, pace: float, progress: bool | None, prefix: str) -> dict:
+    """Each participant through its own `SessionRunner`, one after the other."""
     store = study.store
     ran = resumed = skipped = 0
     name = study.protocol.name
@@ -93,14 +116,7 @@ def run_participants(study: Study, participants: int, *, pace: float = 0.0, prog
         resumed += bool(existing)
         runner.run()
         ran += 1
-    study.retrainer.wait_idle()
-    store.check_file()
-    prefixed = [p["id"] for p in store.participants(study.study_id, simulated=True) if p["pid"].startswith(f"{prefix}-")]
-    counts: dict[str, int] = {}
-    for ep in store.episodes():
-        if ep["participant_id"] in prefixed:
-            counts[ep["status"]] = counts.get(ep["status"], 0) + 1
-    return {"ran": ran, "resumed": resumed, "skipped": skipped, "episodes": counts}
+    return {"ran": ran, "resumed": resumed, "skipped": skipped}
 
 
 @contextlib.contextmanager

@@ -93,6 +93,11 @@ class GridNavPlugin(DomainPlugin):
 
         return GridNavEnv(world=models_of(options).world, end_at_goal=options.end_at_goal)
 
+    def run_batch(self, jobs):
+        from domains.gridnav import batch
+
+        return batch.run_batch(jobs) if batch.supports(jobs) else None
+
     def conditions(self):
         from domains.gridnav.conditions import CONDITIONS
 

@@ -70,9 +70,13 @@ class BayesFilterUser:
         return {} if self.log_belief is None else {"belief_true": float(self.log_belief[info["state"]])}
 
     def answer_task(self, question=None):
-        """A simulated user answers truthfully: the index of its goal among the options
-        (the goal itself when asked without a multiple choice)."""
-        return self.goal if question is None else question.index_of(self.goal)
+        return truthful_answer(self.goal, question)
+
+
+def truthful_answer(goal: int, question=None):
+    """A simulated user answers truthfully: the index of its goal among the options (the
+    goal itself when asked without a multiple choice)."""
+    return goal if question is None else question.index_of(goal)
 
 
 class BayesUserOptions(DomainOptions):
