@@ -105,6 +105,9 @@ class Block(_Strict):
         default=None, min_length=1,
         description="blocks with the same tasks name see the same tasks: the k-th episode of each condition gets the k-th task",
     )
+    intro: str | None = Field(default=None, min_length=1, max_length=5000,
+                              description="shown before the block's first episode (a transition: 'practice is over, ...')")
+    feedback: StrictBool = Field(False, description="after each episode of the block, show how it went (the outcome, the right answer)")
 
     @model_validator(mode="after")
     def _episodes_split_evenly(self):
@@ -283,6 +286,20 @@ class Screening(_Strict):
         return self
 
 
+class Breaks(_Strict):
+    """A pause page every ``every`` episodes (not at a block's start: its intro is the pause)."""
+
+    every: int = Field(gt=0, le=MAX_BLOCK_EPISODES, strict=True)
+    text: str = Field("Take a short break if you like. Continue when you are ready.", min_length=1, max_length=2000)
+
+
+class Confirm(_Strict):
+    """Which answers get a "check your answers" page before they are stored."""
+
+    task: StrictBool = False
+    questionnaire: StrictBool = True
+
+
 class Protocol(_Strict):
     name: str = Field(min_length=1)
     domain: str
@@ -297,6 +314,8 @@ class Protocol(_Strict):
     completion: Completion | None = None
     instructions: str = Field(min_length=1)
     closing: str = "Thank you for taking part. You may close this window now."
+    breaks: Breaks | None = None
+    confirm: Confirm = Field(default_factory=Confirm)
     seed: int = Field(default=0, ge=0, le=MAX_SEED, strict=True)
     resume: Literal["replay", "replace"] = Field(
         default="replay", description="an episode cut short is re-run with its seed (replay) or a fresh one (replace)"

@@ -31,9 +31,15 @@ from sessions.export import MANIFEST, write_tables
 from sessions.protocol import parse_protocol, read_protocol_text
 from sessions.runner import SessionAborted, SessionControl, SessionRunner, Study
 from sessions.store import LeaseHeld, ParticipantIdInUse, Store, StoreVanished
+from study_app.feedback import episode_feedback
 from study_app.links import LinkSigner, completion_url
 from study_app.participant import ParticipantAborted, ParticipantDisconnected
 from study_app.server import StudyServer
+
+
+def log(message: str) -> None:
+    """One line for the operator's terminal: who joined, finished or dropped, what is being prepared."""
+    print(f"{time.strftime('%H:%M:%S')} {message}", file=sys.stderr, flush=True)
 
 
 class StudyApp:
@@ -117,10 +123,25 @@ class StudyApp:
         progress in the experimenter view; participants wait on a "please wait" page."""
         name = self.protocol.domain
         self.registry.set_training(0.0, f"preparing {name}")
+        t0, said = time.monotonic(), {"stage": None, "tenth": -1}
+
+        def progress(fraction, stage) -> None:
+            self.registry.set_training(fraction, f"preparing {name}: {stage}")
+            tenth = int((fraction or 0.0) * 10)
+            if stage != said["stage"] or tenth > said["tenth"]:
+                said.update(stage=stage, tenth=tenth)
+                log(f"preparing {name}: {stage} ({(fraction or 0.0) * 100:.0f}%, {time.monotonic() - t0:.0f} s)")
+            self._preparing = (fraction, stage)
+            for p in self.server.participants():
+                if p.page_id == "busy" and p.connected:
+                    p.show_busy("The study is being prepared and will start by itself.", fraction=fraction,
+                                estimate=f"{stage}: {(fraction or 0.0) * 100:.0f}% done")
+
         try:
-            self.study.plugin.prepare(self.study.options(self.protocol.options),
-                                      lambda fraction, stage: self.registry.set_training(fraction, f"preparing {name}: {stage}"))
+            self.study.plugin.prepare(self.study.options(self.protocol.options), progress)
             self.registry.set_training(None)
+            if said["stage"] is not None:
+                log(f"{name} is prepared ({time.monotonic() - t0:.0f} s)")
         except Exception as exc:  # the sessions will report it too; the server stays up
             self.errors.append(exc)
             traceback.print_exc()
@@ -137,7 +158,9 @@ class StudyApp:
         with self._lock:
             running = self._sessions.get(pid)
             if running is not None and running.is_alive():
+                log(f"participant {pid} is back")
                 return  # the tab came back: the waiting call carries on
+            log(f"participant {pid} joined" + (" (again)" if resumed else ""))
             control = SessionControl()
             self._controls[pid] = control
             thread = threading.Thread(target=self._run, args=(participant, control), name=f"ase-session-{pid}", daemon=True)
@@ -149,7 +172,7 @@ class StudyApp:
         if self.fatal is not None:
             participant.show_message("The study has stopped. Please tell the experimenter.", title="Sorry")
             return
-        self._configure(participant)
+        self._configure(participant, control)
         position = {"episodes": 0}
 
         def on_status(status: dict) -> None:
@@ -168,11 +191,15 @@ class StudyApp:
             runner = SessionRunner(self.study, pid, participant, realtime=True, control=control, on_status=on_status)
         except ParticipantIdInUse as exc:
             row = self.store.participant(self.study.study_id, pid)
-            if row is not None and row["status"] == "finished" and (participant.completion_code or participant.redirect_url):
-                participant.show_done("You have already finished this study. Thank you.", title="Already finished")
+            log(f"participant {pid} came back after finishing: {exc}")
+            if row is not None and row["status"] == "finished":
+                participant.show_done("You have already taken part in this study, and your answers are saved. "
+                                      "Thank you! There is nothing more to do; you may close this window.",
+                                      title="You have finished")
             else:
-                participant.show_done(f"{exc}. If you think this is a mistake, please tell the experimenter.",
-                                      title="Already finished")
+                participant.show_done("This link cannot be used for this study any more. If you think this is a "
+                                      "mistake, please tell the experimenter (and give them your link).",
+                                      title="This link has been used")
             return
         except LeaseHeld as exc:
             self.registry.update(pid, state="refused", note=str(exc))
@@ -190,7 +217,9 @@ class StudyApp:
                 self.registry.update(pid, note=f"{runner.recovered} interrupted episode(s) kept as aborted")
             runner.watch = lambda assistant, t, info, options: self._on_show(runner, assistant, t, info, options)
             if not self._ready.is_set():
-                participant.show_message("The study is being prepared and will start in a moment.", title="Please wait")
+                fraction, stage = getattr(self, "_preparing", (None, ""))
+                participant.show_busy("The study is being prepared and will start by itself.", fraction=fraction,
+                                      estimate=f"{stage}: {(fraction or 0.0) * 100:.0f}% done" if stage else "")
                 self._ready.wait()
             if not self._admit(participant):
                 return
@@ -199,9 +228,12 @@ class StudyApp:
                 participant.wait_for_start()
             self.registry.update(pid, started=time.time(), ended=None)
             runner.run()
+            log(f"participant {pid} finished")
         except ParticipantAborted:
+            log(f"participant {pid} was aborted")
             self._aborted(participant)
         except ParticipantDisconnected as exc:
+            log(f"participant {pid} disconnected (during {exc.during}); the data up to there are kept")
             self.registry.update(pid, state="disconnected", note=str(exc))
         except StoreVanished as exc:
             self._stop_study(exc)
@@ -222,9 +254,20 @@ class StudyApp:
             with contextlib.suppress(Exception):  # run() releases it too; not every path gets there
                 self.store.release_lease(self.study.study_id, pid)
 
-    def _configure(self, participant) -> None:
-        """The protocol's end of session: debrief, completion code, redirect URL."""
+    def _configure(self, participant, control: SessionControl) -> None:
+        """The protocol's pages around the episodes (block intros, breaks, per-episode feedback,
+        which answers are confirmed), its end of session (debrief, completion code, redirect
+        URL), and where the experimenter's pause and abort go on to (the session's control)."""
         proto = self.protocol
+        participant.control = lambda command: getattr(control, command)()
+        participant.confirm_task = proto.confirm.task
+        participant.confirm_questionnaire = proto.confirm.questionnaire
+        participant.block_intros = {b.name: b.intro for b in proto.blocks if b.intro}
+        if proto.breaks is not None:
+            participant.break_every, participant.break_text = proto.breaks.every, proto.breaks.text
+        feedback_blocks = {b.name for b in proto.blocks if b.feedback}
+        if feedback_blocks:
+            participant.feedback = lambda: self._feedback(participant.pid, feedback_blocks)
         participant.debrief = proto.debrief
         if proto.completion is not None:
             participant.completion_code = proto.completion.code
@@ -293,6 +336,24 @@ class StudyApp:
                                           page_id="screening_warning")
         return True
 
+    def _feedback(self, pid: str, blocks: set[str]) -> str | None:
+        """How this participant's last episode went, when its block asks for feedback."""
+        row = self.store.participant(self.study.study_id, pid)
+        if row is None:
+            return None
+        eps = [e for e in self.store.episodes(row["id"]) if e["status"] == "finished"]
+        if not eps or eps[-1]["block"] not in blocks:
+            return None
+        last = eps[-1]
+        steps = self.store.steps(last["id"])
+        return episode_feedback(last, json.loads(steps[-1]["measures"]) if steps else {})
+
+    def _busy_participant(self, pid: str, estimate: str, fraction: float | None = None) -> None:
+        """A participant waiting for their user model sees what is being waited for."""
+        p = self.server.participant(pid)
+        if p is not None and p.page_id in ("saved", "busy"):
+            p.show_busy("The next part is being prepared for you.", estimate=estimate, fraction=fraction)
+
     def _aborted(self, participant) -> None:
         """The experimenter aborted: kept as aborted in the store (so a reload is told so)
         until the experimenter resumes the session."""
@@ -307,16 +368,14 @@ class StudyApp:
         if command == "unabort":
             self._unabort(pid)
             return
-        control = self._controls.get(pid)
+        # pause, resume and abort of a running session reach its SessionControl through the
+        # participant (`TabController.control`): one path. Here only what needs the store.
         running = self._sessions.get(pid)
         if command == "abort" and (running is None or not running.is_alive()):
             row = self.store.participant(self.study.study_id, pid)  # nobody playing: keep them out until resumed
             if row is not None and row["status"] != "finished":
                 self.store.set_participant_status(row["id"], "aborted")
                 self.registry.update(pid, state="aborted")
-        if control is None:
-            return
-        {"pause": control.pause, "resume": control.resume, "abort": control.abort, "start": lambda: None}[command]()
 
     def _unabort(self, pid: str) -> None:
         """The experimenter's "Resume session": an aborted participant may go on (at the first
@@ -343,15 +402,19 @@ class StudyApp:
             label = f"fitting the user model for {event['pid']} on {event['episodes']} episodes"
             earlier = [v["fit_seconds"] for v in self.store.model_versions(self.study.study_id) if v.get("fit_seconds")]
             expected = float(np.median(earlier)) if earlier else None
-            self._fit = {"started": time.time(), "expected": expected, "reported": False, "label": label}
+            self._fit = {"started": time.time(), "expected": expected, "reported": False, "label": label,
+                         "pid": event["pid"]}
             if expected is None:
                 self.registry.set_training(None, label, since=time.time())
+                self._busy_participant(event["pid"], "This usually takes less than a minute.")
             else:
                 self.registry.set_training(0.0, f"{label} (estimated from {len(earlier)} earlier fits, about {expected:.1f} s)")
+                self._busy_participant(event["pid"], f"About {max(1.0, expected):.0f} seconds.", 0.0)
         elif event["state"] == "progress":
             if self._fit is not None:
                 self._fit["reported"] = True
             self.registry.set_training(event["fraction"], f"fitting the user model for {event['pid']}: {event['stage']}")
+            self._busy_participant(event["pid"], f"{event['fraction'] * 100:.0f}% done", event["fraction"])
         elif event["state"] == "finished":
             self._fit = None
             self.registry.set_training(None)
@@ -368,6 +431,8 @@ class StudyApp:
             elapsed = time.time() - fit["started"]
             self.registry.set_training(min(0.95, elapsed / fit["expected"]),
                                        f"{fit['label']} (estimated from earlier fits: {elapsed:.1f} of about {fit['expected']:.1f} s)")
+            left = max(1.0, fit["expected"] - elapsed)
+            self._busy_participant(fit["pid"], f"About {left:.0f} more seconds.", min(0.95, elapsed / fit["expected"]))
 
     def _download(self) -> tuple[str, bytes]:
         """Every table as CSV from one snapshot, zipped in memory, its manifest last."""

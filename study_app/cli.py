@@ -78,6 +78,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    command = get_plugin(args.domain).sweep_command
+    result = command.run(args)
+    print(json.dumps(result) if args.json else command.format(result))
+    return 0
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
     result = get_plugin(args.domain).train_command.run(args)
     print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
@@ -348,6 +355,8 @@ def build_parser() -> argparse.ArgumentParser:
     dom_sub = sim.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
     train = sub.add_parser("train", help="train a domain's networks and cache the weights")
     train_sub = train.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
+    sweep = sub.add_parser("sweep", help="run a domain's simulation over a grid of settings and seeds (e.g. carracing's delays, Q5)")
+    sweep_sub = sweep.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
     for name in available_domains():
         plugin = get_plugin(name)
         if plugin.simulation is not None:
@@ -360,6 +369,11 @@ def build_parser() -> argparse.ArgumentParser:
             plugin.train_command.add_arguments(p)
             p.add_argument("--json", action="store_true", help="print one JSON object")
             p.set_defaults(func=_cmd_train)
+        if getattr(plugin, "sweep_command", None) is not None:
+            p = sweep_sub.add_parser(name, help=plugin.description)
+            plugin.sweep_command.add_arguments(p)
+            p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+            p.set_defaults(func=_cmd_sweep)
     proto = sub.add_parser("protocol", help="check a protocol file or print its schedules")
     proto_sub = proto.add_subparsers(dest="protocol_command", required=True, metavar="ACTION")
     check = proto_sub.add_parser("check", help="validate protocol files (exit 0 only when all are valid)")

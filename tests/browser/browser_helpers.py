@@ -60,21 +60,22 @@ def play_step(page, presses: int, keys: str = "wasd") -> tuple[str | None, int]:
         page.evaluate(f"window.__asePressedOn = {f}")
         presses += 1
         page.wait_for_function(f"window.__ase.f > {f} || {CURRENT} !== 'task'")
-    elif now == "answer_task":
-        page.locator('input[name="ase-q0"]').first.check()
+    elif now in ("answer_task", "answer_questionnaire"):
+        if now == "answer_task":
+            page.locator('input[name="ase-q0"]').first.check()
+        else:
+            for i in range(page.locator("table.ase-likert tbody tr").count()):
+                page.locator(f'input[name="ase-q{i}"][value="2"]').check()
         page.click("#ase-submit")
-        page.wait_for_selector('[data-ase-page="answer_task_confirm"]')
-        page.click("#ase-confirm")
-        page.wait_for_function(f"{CURRENT} !== 'answer_task_confirm'")
-    elif now == "answer_questionnaire":
-        for i in range(page.locator("table.ase-likert tbody tr").count()):
-            page.locator(f'input[name="ase-q{i}"][value="2"]').check()
-        page.click("#ase-submit")
-        page.wait_for_selector('[data-ase-page="answer_questionnaire_confirm"]')
-        page.click("#ase-confirm")
-        page.wait_for_function(f"{CURRENT} !== 'answer_questionnaire_confirm'")
-    else:
-        time.sleep(0.05)
+        page.wait_for_function(f"{CURRENT} !== {now!r}")
+        if current_page(page) == now + "_confirm":  # where the protocol asks for a confirm step
+            page.click("#ase-confirm")
+            page.wait_for_function(f"{CURRENT} !== {now + '_confirm'!r}")
+    elif now in ("transition", "break", "feedback"):
+        page.click("#ase-continue")
+        page.wait_for_function(f"{CURRENT} !== {now!r}")
+    elif now != "closing":  # a page with nothing to do (a busy page): until it changes
+        page.wait_for_function(f"{CURRENT} !== {now!r}" if now else f"{CURRENT} !== null", timeout=60000)
     return now, presses
 
 

@@ -43,7 +43,7 @@ def test_held_keys_down_up_repeat_and_blur(server, open_tab, pool, artifacts):
     _real_focus(page)
     env = _setup(p, max_steps=70)
     fut = pool.submit(run_episode, env, Unassisted(), p, clock=RealTimeClock(RATE), measure=p.timing_measure)
-    page.wait_for_selector("#ase-banner:has-text('Press a key to start')")
+    page.wait_for_selector("#ase-banner:has-text('Press the space bar to start')")
     page.keyboard.down("ArrowRight")
     _wait(lambda: p.held_keys == ("arrowright",))
     time.sleep(0.4)
@@ -83,7 +83,7 @@ def test_hidden_tab_pauses_and_resumes(server, open_tab, pool):
     p = server.wait_for_participant("rt2")
     env = _setup(p, max_steps=30)
     fut = pool.submit(run_episode, env, Unassisted(), p, clock=RealTimeClock(RATE), measure=p.timing_measure)
-    page.wait_for_selector("#ase-banner:has-text('Press a key to start')")
+    page.wait_for_selector("#ase-banner:has-text('Press the space bar to start')")
     page.keyboard.down("d")
     _wait(lambda: len(p.timings) >= 8)
     # Headless Chromium never hides a tab; fake the page's visibility the way a browser would report it.
@@ -98,7 +98,7 @@ def test_hidden_tab_pauses_and_resumes(server, open_tab, pool):
     page.keyboard.up("d")
     page.evaluate("Object.defineProperty(document,'hidden',{configurable:true,get:()=>false});"
                   "document.dispatchEvent(new Event('visibilitychange'))")
-    page.wait_for_selector("#ase-banner:has-text('Press a key to continue')")
+    page.wait_for_selector("#ase-banner:has-text('Press the space bar to continue')")
     page.keyboard.press("a")
     ep = fut.result(timeout=20)
     assert len(ep.steps) == 30

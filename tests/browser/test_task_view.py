@@ -78,7 +78,7 @@ def test_two_participants_each_get_their_own_frames(server, open_tab, pool):
     srcs = {pid: tabs[pid].locator("#ase-screen").get_attribute("src") for pid in tabs}
     assert srcs["alice"] != srcs["bob"]
     for pid in tabs:
-        assert srcs[pid] == ps[pid]._frame_url
+        assert srcs[pid] == ps[pid].tab.frame_url
     assert "bob" not in tabs["alice"].locator("body").inner_text()
     assert "alice" not in tabs["bob"].locator("body").inner_text()
 

@@ -1,4 +1,4 @@
-"""The browser path without a browser: channel decoding, held keys, registry, participant logic."""
+"""The browser path without a browser (moved out of tests/browser: it needs none): channel decoding, held keys, registry, participant logic."""
 
 from __future__ import annotations
 
@@ -218,7 +218,7 @@ def test_sessions_hooks_screen_objects_task_questions_and_step_timing():
             self.acts.append(action)
 
     c = Controls(keys={"a": 0, "d": 1}, legend={}, realtime=True, rate_hz=20, idle_action=-1)
-    p = BrowserParticipant("u", start_on_key=False)
+    p = BrowserParticipant("u", start_on_key=False, confirm_task=True)
     v = _View()
     p.attach(v)
     scr = Recorder()
@@ -236,10 +236,10 @@ def test_sessions_hooks_screen_objects_task_questions_and_step_timing():
     th = threading.Thread(target=lambda: box.append(p.answer_task(q)))
     th.start()
     _until(lambda: v.pages and v.pages[-1] == "answer_task")
-    rid = re.search(r"submitForm\(&quot;(f\d+)&quot;", p._page[1]()).group(1)
+    rid = p.request
     p.handle_events(v, [BrowserEvent("ui", {"r": rid, "a": "submit", "v": [1]}, time.monotonic() + 1)])
-    _until(lambda: v.pages[-1] == "answer_task_confirm")
-    rid2 = re.search(r"&quot;r&quot;: &quot;(c\d+)&quot;", p._page[1]()).group(1)
+    _until(lambda: v.pages[-1] == "answer_task_confirm")  # a confirm step only where asked for
+    rid2 = p.request
     p.handle_events(v, [BrowserEvent("ui", {"r": rid2, "a": "confirm"}, time.monotonic() + 1)])
     th.join(2)
     assert box == [1] and q.task_for(box[0]) == 20  # the index, as sessions expects
