@@ -102,19 +102,45 @@ def run_batch(jobs: list[EpisodeJob]) -> list[BatchedEpisode]:
     return out
 
 
+@dataclass(frozen=True)
+class _Tables:
+    """A world's lookups as arrays, made once per world: what is in front of each state
+    (as lists, as the env draws from them, and padded to [S, K]), the next state [S, A],
+    cell distances [S, S] and the assistant's evidence by true state [S, S]."""
+
+    visible: list
+    cand_pad: np.ndarray
+    cand_len: np.ndarray
+    next_state: np.ndarray
+    cell_dist: np.ndarray
+    evidence: np.ndarray
+
+    @classmethod
+    def of(cls, models) -> "_Tables":
+        if getattr(models, "_batch_tables", None) is None:
+            world = models.world
+            visible = [world.visible(s) for s in range(world.n_states)]
+            k_max = max(len(v) for v in visible)
+            models._batch_tables = cls(
+                visible,
+                np.array([v + [v[0]] * (k_max - len(v)) for v in visible]),  # padded with a real candidate
+                np.array([len(v) for v in visible]),
+                np.array([[world.next_state(s, a) for a in range(world.n_actions)] for s in range(world.n_states)]),
+                np.array([[world.cell_distance(s, g) for g in range(world.n_states)] for s in range(world.n_states)], dtype=float),
+                np.array([models._evidence(None, {"visible": v}) for v in visible]),
+            )
+        return models._batch_tables
+
+
 def _run_group(jobs: list[EpisodeJob]) -> list[BatchedEpisode]:
     options = jobs[0].options
     models = models_of(options)
     world = models.world
     n = len(jobs)
-    visible = [world.visible(s) for s in range(world.n_states)]
-    visible_arr = [np.asarray(v) for v in visible]
-    k_max = max(len(v) for v in visible)
-    cand_pad = np.array([v + [v[0]] * (k_max - len(v)) for v in visible])  # [S, K]: padded with a real one
-    cand_len = np.array([len(v) for v in visible])
-    next_state = np.array([[world.next_state(s, a) for a in range(world.n_actions)] for s in range(world.n_states)])
-    cell_dist = np.array([[world.cell_distance(s, g) for g in range(world.n_states)] for s in range(world.n_states)], dtype=float)
-    evidence = np.array([models._evidence(None, {"visible": visible[s]}) for s in range(world.n_states)])  # by true state
+    tables = _Tables.of(models)
+    visible, cand_pad, cand_len = tables.visible, tables.cand_pad, tables.cand_len
+    next_state, cell_dist, evidence = tables.next_state, tables.cell_dist, tables.evidence
+    k_max = cand_pad.shape[1]
     problem = models.problem
 
     # -- the envs (gymnasium seeds its generator the same way) -------------------------------
@@ -123,7 +149,7 @@ def _run_group(jobs: list[EpisodeJob]) -> list[BatchedEpisode]:
     for i, job in enumerate(jobs):
         while True:
             s0, g0 = (int(v) for v in env_rng[i].integers(0, world.n_states, size=2))
-            if world.cell_distance(s0, g0) > 0:
+            if cell_dist[s0, g0] > 0:
                 break
         ro = job.reset_options or {}
         start[i], goal[i] = int(ro.get("start", s0)), int(ro.get("goal", g0))
@@ -146,7 +172,7 @@ def _run_group(jobs: list[EpisodeJob]) -> list[BatchedEpisode]:
             theta = job.options.fixed_theta
         else:  # ase: the loaded version
             return um.index(("loaded", id(job.user_model)), job.user_model.matrices)
-        return um.index(("theta", float(theta)), models.user_model(theta).matrices)
+        return um.index(("theta", float(theta)), partial(models.user_matrices, float(theta)))
 
     a_model = np.array([assistant_model(j) if f else 0 for j, f in zip(jobs, filt)], dtype=int)
     a_log_trans_true = np.exp(problem.log_trans)
@@ -181,7 +207,7 @@ def _run_group(jobs: list[EpisodeJob]) -> list[BatchedEpisode]:
     u_rng = [np.random.default_rng(j.seeds["user"]) for j in jobs]
     uu = _Models()
     u_model = np.array([uu.index(("user", j.user_options.theta, j.user_options.dyn_smoothing),
-                                 partial(lambda o: models.user_model(o.theta, o.dyn_smoothing).matrices(), j.user_options))
+                                 partial(models.user_matrices, j.user_options.theta, j.user_options.dyn_smoothing))
                         for j in jobs], dtype=int)
     lapse = np.array([j.user_options.lapse for j in jobs])
     forget = np.array([getattr(j.user_options, "forget", 0.0) for j in jobs])

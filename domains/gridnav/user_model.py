@@ -68,6 +68,12 @@ class GridNavModels:
             obs_floor=ENV_SMOOTHING,
         )
 
+    @lru_cache(maxsize=64)
+    def user_matrices(self, theta: float, dyn_smoothing: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`user_model(theta, dyn_smoothing).matrices()`, once per value (simulated users and
+        ASE's assistants are made per episode; the torch module costs milliseconds)."""
+        return self.user_model(theta, dyn_smoothing).matrices()
+
     def consistent_states(self, shown: list[int], actions: list[int]) -> np.ndarray:
         """Poses consistent with the reports so far under the participant's mental map (practice shading).
 

@@ -102,7 +102,7 @@ def make_bayes_user(options, user: BayesUserOptions, rng: np.random.Generator) -
     from domains.gridnav.user_model import models_of
 
     models = models_of(options)
-    log_init, log_trans, log_obs = models.user_model(user.theta, user.dyn_smoothing).matrices()
+    log_init, log_trans, log_obs = models.user_matrices(user.theta, user.dyn_smoothing)
     return BayesFilterUser(log_init, log_trans, log_obs, models.log_policies, rng, lapse=user.lapse,
                            forget=getattr(user, "forget", 0.0), temperature=getattr(user, "temperature", 1.0))
 
