@@ -62,6 +62,9 @@ class StudyTask:
     seed: int
     tests: tuple[PowerTest, ...]
 
+    def __repr__(self) -> str:  # what a failing task's message names
+        return f"study {self.study} of {self.participants} participants, protocol seed {self.seed}"
+
 
 @dataclass(frozen=True)
 class PilotTask:
@@ -73,6 +76,9 @@ class PilotTask:
     tests: tuple[PowerTest, ...]
     means: tuple[tuple[float, ...], ...]
     covs: tuple[tuple[tuple[float, ...], ...], ...]
+
+    def __repr__(self) -> str:
+        return f"bootstrap study {self.study} of {self.participants} participants, seed {self.seed}"
 
 
 def study_seed(seed: int, participants: int, study: int) -> int:
@@ -143,10 +149,16 @@ def analyse_study(analysis, tests: Sequence[PowerTest]) -> dict[str, dict]:
 
 
 def table_test(table: dict, conditions: Sequence[str]) -> dict:
-    from sessions.report import anova_rm, paired_posthoc
+    """The ANOVA's p; for two conditions also d_z, signed (first minus second), from its F
+    as `sessions.report.paper_comparison` reads the paper's: sqrt(F / n)."""
+    from sessions.report import anova_rm, complete_cases
 
     anova = anova_rm(table, conditions)
-    d_z = paired_posthoc(table, conditions)[0]["d_z"] if len(conditions) == 2 else None
+    d_z = None
+    if anova and anova.get("F") is not None and len(conditions) == 2:
+        a, b = conditions
+        diff = np.mean([row[a] - row[b] for row in complete_cases(table, conditions).values()])
+        d_z = float(np.sign(diff) * np.sqrt(anova["F"] / anova["n"]))
     return {"p": anova["p"] if anova else None, "d_z": d_z, "n": anova["n"] if anova else 0}
 
 
