@@ -99,3 +99,34 @@ def test_a_batched_store_replays_exactly(tmp_path: Path):
     store.close()
     results = replay(Store(tmp_path / "batched.sqlite", read_only=True))
     assert len(results) == 4 * 18 and all(r.ok for r in results)
+
+
+def test_an_interrupted_batched_run_resumes_to_the_same_store(monkeypatch):
+    """A batched dry run that dies after its first wave (a full disk, a kill) and is run
+    again ends with the store one uninterrupted run writes."""
+    import sessions.batch as batch
+
+    protocol, text = _protocol("gridnav")
+    whole, _ = _run(protocol, text, True, 3)
+    store = Store(":memory:", batch_steps=True)
+    study = Study(protocol, store, text)
+    play, waves = batch._play, []
+
+    def dies_on_the_second_wave(study_, wave):
+        waves.append(len(wave))
+        if len(waves) == 2:
+            raise OSError("the disk is full")
+        play(study_, wave)
+
+    monkeypatch.setattr(batch, "_play", dies_on_the_second_wave)
+    with pytest.raises(OSError):
+        run_participants(study, 3, progress=False)
+    monkeypatch.setattr(batch, "_play", play)
+    counts = run_participants(study, 3, progress=False)
+    study.retrainer.shutdown()
+    assert counts["resumed"] == 3 and counts["episodes"] == {"finished": 3 * 18}
+    a, b = _dump(whole, protocol.name), _dump(store, protocol.name)
+    for pid in a:
+        assert a[pid][2].keys() == b[pid][2].keys()
+        for index in a[pid][2]:  # batched both times: bit for bit
+            assert a[pid][2][index] == b[pid][2][index], (pid, index)
