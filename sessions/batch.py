@@ -125,12 +125,14 @@ def _data_complete(person: _Participant, people: list[_Participant], spec) -> bo
 def _play(study: Study, wave: list[tuple[_Participant, EpisodeItem]]) -> None:
     plugin, store, protocol = study.plugin, study.store, study.protocol
     jobs, meta = [], []
+    conditions, validated = plugin.conditions(), {}
     for person, item in wave:
         attempt = store.attempts(person.row["id"], item.index)
         seeds = episode_seeds(protocol.seed, int(person.row["idx"]), item.index,
                               attempt if protocol.resume == "replace" else 0, task=item.task)
-        options = study.options(item.options)
-        cond = plugin.conditions()[item.condition]
+        key = repr(item.options)
+        options = validated[key] if key in validated else validated.setdefault(key, study.options(item.options))
+        cond = conditions[item.condition]
         version_id = None
         if cond.learns:
             latest = store.latest_model(study.study_id, person.row["id"])

@@ -233,6 +233,8 @@ def _default(o: Any):
 
 def dumps(value: Any) -> str:
     """Canonical JSON for stored values (numpy arrays become lists; floats round-trip exactly)."""
+    if type(value) is int:  # most observations and actions: json.dumps gives the same, 10x slower
+        return str(value)
     return json.dumps(value, default=_default, separators=(",", ":"), sort_keys=True)
 
 
