@@ -202,8 +202,11 @@ def pilot_moments(db: str | Path, protocol: Protocol, tests: Sequence[PowerTest]
 
     store = Store(db, read_only=True)
     try:
-        names = {s["name"] for s in store.query("SELECT name FROM studies")}
-        analysis = StudyAnalysis(store, protocol.name if protocol.name in names else None)
+        names = [s["name"] for s in store.query("SELECT name FROM studies ORDER BY id")]
+        if protocol.name not in names and len(names) != 1:
+            raise ValueError(f"{db}: no pilot study named {protocol.name!r} (the protocol's name) and not one study to "
+                             f"take instead; studies here: {', '.join(names) or '(none)'}")
+        analysis = StudyAnalysis(store, protocol.name if protocol.name in names else names[0])
         if analysis.study["domain"] != protocol.domain:
             raise ValueError(f"{db}: the pilot study {analysis.study['name']!r} is of domain {analysis.study['domain']!r}, "
                              f"the protocol's is {protocol.domain!r}")

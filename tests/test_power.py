@@ -200,3 +200,11 @@ def test_pilot_bootstrap_from_a_stored_dry_run(capsys, tmp_path):
     assert main(["power", str(POWER), "--participants", "4", "--pilot", str(one)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "has 1 participant(s) with time_to_goal in every condition of unassisted, ase; expected at least 2" in err[0]
+    # a store of other studies only: which one is the pilot?
+    other = tmp_path / "other.sqlite"
+    for name in ("pilot-a", "pilot-b"):
+        assert main(["simulate-study", str(POWER), "--participants", "1", "--db", str(other), "--study", name]) == 0
+    capsys.readouterr()
+    assert main(["power", str(POWER), "--participants", "4", "--pilot", str(other)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no pilot study named 'gridnav-power' (the protocol's name)" in err[0] and "pilot-a, pilot-b" in err[0]
