@@ -13,19 +13,30 @@ simulated_user:             # dry runs (simulate-study): a user who knows nothin
   options: {theta: 0.0, dyn_smoothing: 0.2}
 instructions: |
   You are somewhere in a 5 x 5 building, facing north, east, south or west, but you
-  cannot see where. Each step you are told about one thing directly in front of you.
-  Your map shows where the things you know are (orange circles); some things are not on
-  your map at all. The green triangle is your goal: stand in that cell, facing that way.
+  cannot see where. The map shows the building from above, north up, with rows numbered
+  from the top and columns from the left. Each cell has four triangles, one for each way
+  you could face.
+
+  Each step you are told about one thing directly in front of you. The orange circles
+  mark where that thing could be, as far as your map knows: you are facing one of them.
+  Some things are not on your map at all (then there are no circles). When the whole
+  border of the map lights up orange, you are facing the outside wall.
+
+  The green triangle is your goal: stand in that cell, facing that way.
 
   Keys: W moves forward one cell, A turns left, D turns right, S stays put and looks again.
-  Each episode lasts 25 steps. After each episode you will be asked which goal you had.
-  The first 3 episodes are practice: the blue shading shows every place you could be.
+  Each episode lasts 25 steps. After each episode you will be asked which goal you had
+  (by its row, column and direction). The first 3 episodes are practice: the blue
+  shading shows every place you could be.
 blocks:
   - name: practice
     practice: true
     conditions: [unassisted]
     episodes: 3
   - name: baseline
+    intro: |
+      Practice is over. From now on the blue shading is gone: you find your way with the
+      map and what you are told. There are 10 episodes in this part, then a few questions.
     conditions: [unassisted, naive_ase]
     ordering: counterbalanced
     episodes: 10
@@ -37,6 +48,8 @@ blocks:
         - I often found the guidance helpful
         - I often forgot which position and orientation I believed I was in
   - name: assisted
+    intro: |
+      The last part: 5 more episodes, played the same way, then the same questions again.
     conditions: [ase]
     episodes: 5
     retrain:

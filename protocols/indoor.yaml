@@ -22,6 +22,7 @@ instructions: |
   almost everywhere. The green arrow is your goal: stand in that cell, facing that way.
 
   Keys: W moves forward one cell, A turns left, D turns right, S stays put.
+
   An episode ends at the goal, or after 100 steps. After each episode you will be asked
   which goal you had. The first episode is practice.
 blocks:
@@ -30,6 +31,8 @@ blocks:
     conditions: [ase]
     episodes: 1
   - name: main
+    intro: |
+      Practice is over. 6 more episodes, played the same way, then a few questions.
     conditions: [unassisted, ase]
     ordering: counterbalanced
     episodes: 6

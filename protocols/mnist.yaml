@@ -17,8 +17,15 @@ instructions: |
   A handwritten digit is revealed one row of pixels at a time. At every step, choose the
   digit you think it is (keys 0-9), or N for "not sure". You may change your answer at
   every step; answer as early and as accurately as you can.
+
+  There are 25 digits, with a short break after every 8. After each digit you are told
+  what it was.
+breaks:
+  every: 8
+  text: Time for a short break. Rest your eyes for a moment, then continue when you are ready.
 blocks:
   - name: digits
+    feedback: true
     conditions: [unassisted, random, ase]
     ordering: interleaved
     episodes: 25

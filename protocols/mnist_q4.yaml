@@ -24,13 +24,19 @@ instructions: |
   A handwritten digit is revealed one row of pixels at a time. At every step, choose the
   digit you think it is (keys 0-9), or N for "not sure". You may change your answer at
   every step; answer as early and as accurately as you can. Between digits the assistant
-  learns from your answers which rows help you most.
+  learns from your answers which rows help you most; after each digit you are told what
+  it was. There are 12 digits in two parts of 6.
 blocks:
   - name: baseline
+    feedback: true
     conditions: [random, naive_ase]
     ordering: interleaved
     episodes: 6
   - name: assisted
+    intro: |
+      The second part: 6 more digits. Between digits the study may take a few seconds to
+      get ready.
+    feedback: true
     conditions: [ase]
     episodes: 6
     retrain:

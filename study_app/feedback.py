@@ -2,7 +2,9 @@
 
 From what the store keeps of the episode: with a task question, whether the answer was
 right (and what was right, when the task is a plain value among the options, e.g. MNIST's
-digit); otherwise the outcome its last step recorded (the lander's landed, crashed, ...).
+digit); otherwise what its last step recorded: a ``label`` and the answer's ``correct``
+score (MNIST: the digit, and whether the last answer was right), or an outcome (the
+lander's landed, crashed, ...).
 """
 
 from __future__ import annotations
@@ -38,6 +40,11 @@ def episode_feedback(episode: dict, last_measures: dict) -> str | None:
         if right:
             return f"Right: your answer, {options[answer]}, was correct."
         return f"Not this time: you answered {options[answer]}" + (f"; it was {truth}." if truth else ".")
+    if "label" in last_measures and "correct" in last_measures:
+        score = float(last_measures["correct"])
+        verdict = ("Your last answer was right." if score >= 1.0 else
+                   "Your last answer was \"not sure\"." if score > 0 else "Your last answer was not right.")
+        return f"It was a {last_measures['label']}. {verdict}"
     for key, text in OUTCOMES.items():
         if last_measures.get(key):
             return text

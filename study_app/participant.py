@@ -73,7 +73,7 @@ class BrowserParticipant:
     - ``controls``: the domain's ``Controls`` (keys, legend, realtime, rate_hz, idle_action).
     - ``screen(shown) -> RGB uint8``: draws a shown observation; or ``screen_for_task(task)``
       returning such a function at each ``reset`` (gridnav's screen depends on the goal).
-    - ``max_steps``: for "step 5 of 25" / "12 s left" (None: the count alone).
+    - ``max_steps``: for "step 5 of 25" / "3 s of at most 10 s" (None: the count alone).
     - ``label``: shown above the frame (e.g. "Episode 2 of 6").
     - ``start_on_key``: real-time episodes wait for the space bar (or a task key) at the
       start and again after any pause.
@@ -485,7 +485,7 @@ class BrowserParticipant:
 
     def _step_text(self, t: int) -> str:
         if self.realtime and self.max_steps and self.controls.rate_hz:
-            return f"{max(0.0, (self.max_steps - t) / self.controls.rate_hz):.0f} s left"
+            return f"{t / self.controls.rate_hz:.0f} s of at most {self.max_steps / self.controls.rate_hz:.0f} s"
         if self.max_steps:
             return f"step {t + 1} of {self.max_steps}"
         return f"step {t + 1}"

@@ -2,8 +2,10 @@
 
 The participant never sees where they are: only their mental map (5x5 cells split into
 four heading triangles), the goal pose in green, and the reported object: orange circles
-where their map puts it, the border lit when it is the wall, and its name. Practice
-screens also shade every pose consistent with what was observed so far.
+where their map puts it, the border lit when it is the wall, and its name. Rows and
+columns are numbered (the task question names the goal as "row 5, column 4"; rows from
+the top, columns from the left) and north is marked up. Practice screens also shade every
+pose consistent with what was observed so far.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from domains.gridnav.world import UNKNOWN, GridWorld
 
 CELL = 96
 MARGIN = 28
+LABELS = 26  # the band of row numbers (left) and column numbers (top), outside the lit border
 TEXT_BAND = 76
 BACKGROUND = (250, 250, 247)
 TRIANGLE = (226, 228, 233)
@@ -37,7 +40,7 @@ def _font(size: int):
 
 
 def _triangle(x: int, y: int, heading: int) -> list[tuple[float, float]]:
-    x0, y0 = MARGIN + x * CELL, MARGIN + y * CELL
+    x0, y0 = LABELS + MARGIN + x * CELL, LABELS + MARGIN + y * CELL
     tl, tr, br, bl = (x0, y0), (x0 + CELL, y0), (x0 + CELL, y0 + CELL), (x0, y0 + CELL)
     c = (x0 + CELL / 2, y0 + CELL / 2)
     return [(tl, tr, c), (tr, br, c), (br, bl, c), (bl, tl, c)][heading]
@@ -65,11 +68,19 @@ def render_screen(
 
     ``consistent``: optional boolean [S] mask of poses to shade (practice mode).
     """
-    side = 2 * MARGIN + world.size * CELL
+    side = LABELS + 2 * MARGIN + world.size * CELL
     img = Image.new("RGB", (side, side + TEXT_BAND), BACKGROUND)
     draw = ImageDraw.Draw(img)
     if obs is not None and world.is_wall(obs):
-        draw.rectangle([4, 4, side - 5, side - 5], outline=BORDER_LIT, width=MARGIN - 8)
+        draw.rectangle([LABELS + 4, LABELS + 4, side - 5, side - 5], outline=BORDER_LIT, width=MARGIN - 8)
+    font = _font(17)
+    for i in range(world.size):
+        mid = LABELS + MARGIN + (i + 0.5) * CELL
+        draw.text((mid, LABELS / 2 + 1), str(i + 1), fill=INK, font=font, anchor="mm")  # column
+        draw.text((LABELS / 2 + 1, mid), str(i + 1), fill=INK, font=font, anchor="mm")  # row
+    c = LABELS / 2 + 1  # north is up: a small arrow over an N in the corner
+    draw.polygon([(c, 2), (c - 5, 9), (c + 5, 9)], fill=OUTLINE)
+    draw.text((c, 17), "N", fill=OUTLINE, font=_font(12), anchor="mm")
     for s in range(world.n_states):
         x, y, h = world.pose(s)
         fill = TRIANGLE
@@ -80,9 +91,9 @@ def render_screen(
         draw.polygon(_triangle(x, y, h), fill=fill, outline=OUTLINE)
     for cell in world.known_cells(obs) if obs is not None else []:
         y, x = divmod(cell, world.size)
-        cx, cy, r = MARGIN + (x + 0.5) * CELL, MARGIN + (y + 0.5) * CELL, CELL * 0.2
+        cx, cy, r = LABELS + MARGIN + (x + 0.5) * CELL, LABELS + MARGIN + (y + 0.5) * CELL, CELL * 0.2
         draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=MARKER, outline=INK, width=2)
     headline, note = report_text(world, obs)
-    draw.text((MARGIN, side + 6), headline, fill=INK, font=_font(24))
-    draw.text((MARGIN, side + 40), note, fill=INK, font=_font(18))
+    draw.text((LABELS + MARGIN, side + 6), headline, fill=INK, font=_font(24))
+    draw.text((LABELS + MARGIN, side + 40), note, fill=INK, font=_font(18))
     return np.asarray(img, dtype=np.uint8)

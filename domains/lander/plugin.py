@@ -62,7 +62,17 @@ class LanderScreen(Screen):
             raise RuntimeError("LanderScreen draws the lander's world: bind(env) to the episode's env first")
         from domains.lander.render import render_screen
 
-        return render_screen(self.env, float(shown), practice=self.practice, scale=self.scale, dead_zone=self.dead_zone)
+        return render_screen(self.env, float(shown), practice=self.practice, scale=self.scale, dead_zone=self.dead_zone,
+                             thrust=self.thrust)
+
+    thrust = NOOP  # the action being applied: its side thruster's flame is drawn
+
+    def reset(self, task) -> None:
+        super().reset(task)
+        self.thrust = NOOP
+
+    def observe_action(self, action) -> None:
+        self.thrust = int(action)
 
 
 class LanderPlugin(DomainPlugin):
