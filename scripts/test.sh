@@ -7,7 +7,7 @@ bash scripts/setup.sh
 if [ ! -x /usr/bin/chromium ] && [ "$(id -u)" = "0" ] && command -v apt-get >/dev/null; then
     DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null || \
-    echo "warning: could not install chromium; browser tests will be skipped" >&2
+    echo "warning: could not install chromium; browser tests will be skipped (fail under ASE_STUDY_REQUIRE_BROWSER=1, as in CI)" >&2
 fi
 # The PostgreSQL tests start a throwaway server from Debian's postgresql binaries.
 if ! ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 && ! command -v initdb >/dev/null \

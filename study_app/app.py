@@ -588,15 +588,22 @@ def check_can_listen(host: str, port: int) -> None:
                           f"use an address of this machine, e.g. 127.0.0.1 or 0.0.0.0") from None
 
 
-def serve_forever(app: StudyApp) -> None:
-    """Serve until Ctrl-C or SIGTERM; every step is already stored, so stopping loses nothing."""
+def serve_forever(app: StudyApp, *, prepare_first: bool = True) -> None:
+    """Serve until Ctrl-C or SIGTERM; every step is already stored, so stopping loses nothing.
+    ``prepare_first``: the participant links are printed only once the domain is prepared
+    (e.g. MNIST's networks trained), so nobody is admitted to a long wait; progress goes to
+    the terminal meanwhile."""
 
     def _terminate(signum, frame):
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, _terminate)
-    app.print_urls()
     try:
+        if prepare_first and not app.wait_ready(0.5):
+            log(f"preparing {app.protocol.domain} before admitting participants; the links follow when it is done")
+            while not app.wait_ready(0.5) and app.fatal is None:
+                pass
+        app.print_urls()
         while app.fatal is None:
             time.sleep(0.5)
     except KeyboardInterrupt:

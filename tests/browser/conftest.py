@@ -2,7 +2,9 @@
 
 Chromium is looked for at /usr/bin/chromium (Debian's package; ``scripts/test.sh`` installs
 it when run as root; ``ASE_CHROMIUM`` names another binary). Without it every browser test
-here is skipped with a message saying so; the unit tests here need no browser.
+here is skipped with a message saying so, or fails where ``ASE_STUDY_REQUIRE_BROWSER=1``
+(``.ci/run`` sets it: in CI a missing browser must not pass as a skip). Tests that need no
+browser live outside this folder (``tests/test_study_app_*.py``).
 """
 
 from __future__ import annotations
@@ -25,14 +27,24 @@ def pytest_collection_modifyitems(items):
             item.add_marker(pytest.mark.browser)
 
 
+REQUIRE_BROWSER = os.environ.get("ASE_STUDY_REQUIRE_BROWSER", "") not in ("", "0")
+
+
+def missing(why: str):
+    """Skip, or fail where a browser is required (CI)."""
+    if REQUIRE_BROWSER:
+        pytest.fail(f"{why} (ASE_STUDY_REQUIRE_BROWSER=1: a browser test may not be skipped)", pytrace=False)
+    pytest.skip(f"{why}; browser tests skipped")
+
+
 @pytest.fixture(scope="session")
 def browser():
     if not os.access(CHROMIUM, os.X_OK):
-        pytest.skip(f"Debian Chromium not found at {CHROMIUM} (apt-get install chromium); browser tests skipped")
+        missing(f"Debian Chromium not found at {CHROMIUM} (apt-get install chromium)")
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        pytest.skip("playwright for Python is not installed; browser tests skipped")
+        missing("playwright for Python is not installed")
     with sync_playwright() as pw:
         b = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
         yield b
