@@ -76,12 +76,31 @@ def start_local_ray(workers: int) -> None:
              logging_level="ERROR", log_to_driver=False, runtime_env={"env_vars": {"PYTHONPATH": path}})
 
 
+def check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    """A ValueError in one line when a cluster address is malformed or nothing answers
+    there (Ray itself retries an unreachable address for minutes); ``auto`` is Ray's to find."""
+    import socket
+
+    if address == "auto":
+        return
+    hostport = address.removeprefix("ray://")
+    host, _, port = hostport.rpartition(":")
+    if not host or not port.isdigit() or not 0 < int(port) < 65536 or "/" in hostport:
+        raise ValueError(f"ray address {address!r}: expected HOST:PORT, ray://HOST:PORT or auto")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise ValueError(f"ray address {address!r}: nothing answers at {host}:{port} ({exc.strerror or exc}); "
+                         "expected a running Ray cluster (ray start --head)") from None
+
+
 def _run_ray(fn, tasks: Sequence, workers: int, address: str | None, desc: str, disable: bool | None) -> list:
     import ray
 
     started = not ray.is_initialized()
     if started:
         if address is not None:
+            check_reachable(address)
             ray.init(address=address, logging_level="ERROR", log_to_driver=False)
         else:
             start_local_ray(workers)

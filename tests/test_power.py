@@ -110,6 +110,8 @@ BAD_ARGS = [
     ([str(SMALL), "--participants", "4", "--plot", "/no/such/dir/curve.png"], "argument --plot: no folder '/no/such/dir'"),
     ([str(SMALL), "--participants", "4", "--pilot", "/no/such/pilot.sqlite"], "--pilot: no database at /no/such/pilot.sqlite"),
     (["/no/such/protocol.yaml", "--participants", "4"], "/no/such/protocol.yaml: no such protocol file"),
+    ([str(POWER), "--participants", "2", "--ray-address", "127.0.0.1:1"], "ray address '127.0.0.1:1': nothing answers at 127.0.0.1:1"),
+    ([str(POWER), "--participants", "2", "--ray-address", "cluster"], "ray address 'cluster': expected HOST:PORT, ray://HOST:PORT or auto"),
 ]
 
 
