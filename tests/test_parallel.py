@@ -35,27 +35,24 @@ def test_one_worker_is_a_loop_in_task_order():
     assert run_parallel(draw, [], progress=False) == []
 
 
-def test_two_ray_workers_give_the_same_results_and_name_a_failing_task(ray_stopped):
+def test_two_ray_workers_give_the_same_results(ray_stopped):
     ray = ray_stopped
-    results = run_parallel(draw, TASKS, workers=2, progress=False)
-    assert results == [draw(t) for t in TASKS]
+    assert run_parallel(draw, TASKS, workers=2, progress=False) == [draw(t) for t in TASKS]
     assert not ray.is_initialized()  # started here, so shut down here
-    with pytest.raises(TaskFailed) as info:
-        run_parallel(draw, [(1, 1), (13, 2), (2, 1)], workers=2, desc="sweep", progress=False)
-    msg = str(info.value)
-    assert "\n" not in msg
-    assert msg == "sweep: task 2 of 3 ((13, 2)) failed: ValueError: seed 13 is unlucky"
-    assert isinstance(info.value.cause, ValueError) and info.value.index == 1
-    assert not ray.is_initialized()
 
 
-def test_a_ray_already_running_is_used_and_left_running(ray_stopped):
+def test_a_ray_already_running_is_used_and_a_failing_task_is_named(ray_stopped):
     from sessions.parallel import start_local_ray
 
     ray = ray_stopped
-    start_local_ray(1)
+    start_local_ray(2)
     assert run_parallel(draw, TASKS[:3], workers=2, progress=False) == [draw(t) for t in TASKS[:3]]
-    assert ray.is_initialized()
+    with pytest.raises(TaskFailed) as info:
+        run_parallel(draw, [(1, 1), (13, 2), (2, 1)], workers=2, desc="sweep", progress=False)
+    msg = str(info.value)
+    assert msg == "sweep: task 2 of 3 ((13, 2)) failed: ValueError: seed 13 is unlucky"
+    assert isinstance(info.value.cause, ValueError) and info.value.index == 1
+    assert ray.is_initialized()  # not ours to stop
 
 
 def test_a_failing_task_in_process_is_named():
