@@ -312,7 +312,7 @@ def plot_power(result: dict, path: str | Path) -> Path:
         ax.plot(xs, result["power"][m], marker="o", color=f"C{k % 10}", label=spec.label(m))
         ax.fill_between(xs, lo, hi, color=f"C{k % 10}", alpha=0.2, lw=0)
     ax.axhline(result["alpha"], color="#7f7f7f", ls=":", lw=1, label=f"alpha {result['alpha']:g}")
-    ax.axhline(0.8, color="#7f7f7f", ls="--", lw=0.8)
+    ax.axhline(0.8, color="#7f7f7f", ls="--", lw=0.8, label="power 0.8")
     ax.set_xticks(xs)
     ax.set_ylim(0, 1.02)
     ax.set_xlabel("participants")
