@@ -37,6 +37,14 @@ from study_app.participant import ParticipantAborted, ParticipantDisconnected
 from study_app.server import StudyServer
 
 
+FINISHED_TITLE = "You have finished"
+FINISHED_TEXT = ("You have already taken part in this study, and your answers are saved. Thank you! There is "
+                 "nothing more to do; you may close this window.")
+USED_TITLE = "This link has been used"
+USED_TEXT = ("This link cannot be used for this study any more. If you think this is a mistake, please tell the "
+             "experimenter (and give them your link).")
+
+
 def log(message: str) -> None:
     """One line for the operator's terminal: who joined, finished or dropped, what is being prepared."""
     print(f"{time.strftime('%H:%M:%S')} {message}", file=sys.stderr, flush=True)
@@ -193,13 +201,9 @@ class StudyApp:
             row = self.store.participant(self.study.study_id, pid)
             log(f"participant {pid} came back after finishing: {exc}")
             if row is not None and row["status"] == "finished":
-                participant.show_done("You have already taken part in this study, and your answers are saved. "
-                                      "Thank you! There is nothing more to do; you may close this window.",
-                                      title="You have finished")
+                participant.show_done(FINISHED_TEXT, title=FINISHED_TITLE)
             else:
-                participant.show_done("This link cannot be used for this study any more. If you think this is a "
-                                      "mistake, please tell the experimenter (and give them your link).",
-                                      title="This link has been used")
+                participant.show_done(USED_TEXT, title=USED_TITLE)
             return
         except LeaseHeld as exc:
             self.registry.update(pid, state="refused", note=str(exc))
@@ -246,6 +250,8 @@ class StudyApp:
                 return
             self._aborted(participant)
         except Exception as exc:  # keep serving everyone else; the data up to here are stored
+            if self._closed.is_set():  # the server is shutting down under this session: nothing to report
+                return
             self.errors.append(exc)
             traceback.print_exc()
             self.registry.update(pid, state="error", note=f"{type(exc).__name__}: {exc}")

@@ -17,10 +17,10 @@ from PIL import Image, ImageDraw, ImageFont
 
 from domains.gridnav.world import UNKNOWN, GridWorld
 
-CELL = 96
-MARGIN = 28
-LABELS = 26  # the band of row numbers (left) and column numbers (top), outside the lit border
-TEXT_BAND = 76
+CELL = 128  # drawn large: shown at 1:1 on a 1080p screen, scaled down (smoothly) below that
+MARGIN = 32
+LABELS = 34  # the band of row numbers (left) and column numbers (top), outside the lit border
+TEXT_BAND = 100
 BACKGROUND = (250, 250, 247)
 TRIANGLE = (226, 228, 233)
 OUTLINE = (150, 154, 165)
@@ -72,15 +72,15 @@ def render_screen(
     img = Image.new("RGB", (side, side + TEXT_BAND), BACKGROUND)
     draw = ImageDraw.Draw(img)
     if obs is not None and world.is_wall(obs):
-        draw.rectangle([LABELS + 4, LABELS + 4, side - 5, side - 5], outline=BORDER_LIT, width=MARGIN - 8)
-    font = _font(17)
+        draw.rectangle([LABELS + 4, LABELS + 4, side - 5, side - 5], outline=BORDER_LIT, width=MARGIN - 10)
+    font = _font(22)
     for i in range(world.size):
         mid = LABELS + MARGIN + (i + 0.5) * CELL
         draw.text((mid, LABELS / 2 + 1), str(i + 1), fill=INK, font=font, anchor="mm")  # column
         draw.text((LABELS / 2 + 1, mid), str(i + 1), fill=INK, font=font, anchor="mm")  # row
     c = LABELS / 2 + 1  # north is up: a small arrow over an N in the corner
-    draw.polygon([(c, 2), (c - 5, 9), (c + 5, 9)], fill=OUTLINE)
-    draw.text((c, 17), "N", fill=OUTLINE, font=_font(12), anchor="mm")
+    draw.polygon([(c, 3), (c - 6, 12), (c + 6, 12)], fill=OUTLINE)
+    draw.text((c, 23), "N", fill=OUTLINE, font=_font(15), anchor="mm")
     for s in range(world.n_states):
         x, y, h = world.pose(s)
         fill = TRIANGLE
@@ -94,6 +94,6 @@ def render_screen(
         cx, cy, r = LABELS + MARGIN + (x + 0.5) * CELL, LABELS + MARGIN + (y + 0.5) * CELL, CELL * 0.2
         draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=MARKER, outline=INK, width=2)
     headline, note = report_text(world, obs)
-    draw.text((LABELS + MARGIN, side + 6), headline, fill=INK, font=_font(24))
-    draw.text((LABELS + MARGIN, side + 40), note, fill=INK, font=_font(18))
+    draw.text((LABELS + MARGIN, side + 8), headline, fill=INK, font=_font(32))
+    draw.text((LABELS + MARGIN, side + 54), note, fill=INK, font=_font(24))
     return np.asarray(img, dtype=np.uint8)

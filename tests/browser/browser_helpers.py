@@ -87,3 +87,26 @@ def play_session(page, errors=(), timeout: float = 120.0) -> int:
         if now == "closing":
             return presses
     raise AssertionError(f"session did not reach the closing page: {list(errors) or 'timeout'}")
+
+
+def channel_barrier(page, participant) -> None:
+    """Until the server has handled every event this tab sent before now (the tab's events
+    are handled in order): a waited-for condition instead of a sleep "to let it arrive"."""
+    import secrets
+
+    w = 100000 + secrets.randbelow(800000)
+    page.evaluate(f"window.__ase.send({{e: 'size', w: {w}, h: 1}})")
+    deadline = time.monotonic() + 15
+    while participant.client.get("w") != w:
+        assert time.monotonic() < deadline, "the tab's events did not reach the server"
+        time.sleep(0.01)
+
+
+def server_barrier(page, participant) -> None:
+    """Until this tab has received everything the server sent it before now (one websocket,
+    in order): the participant's header shows a marker the tab then displays."""
+    import secrets
+
+    mark = f"barrier {secrets.token_hex(4)}"
+    participant.show_progress(0, 1, mark)
+    page.wait_for_function(f"document.body.innerText.includes({mark!r})")

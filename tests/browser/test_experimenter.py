@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from browser_helpers import wait_page
+from browser_helpers import channel_barrier, wait_page
 from study_app.participant import ParticipantAborted
 
 
@@ -80,6 +80,6 @@ def test_participants_and_wrong_tokens_see_nothing_of_it(server, open_tab):
     assert "not valid" in bad.locator("body").inner_text()
     # a participant tab's buttons cannot drive experimenter commands
     b.evaluate("window.__ase.ui({r:'exp', a:'abort', pid:'alice'})")
-    time.sleep(0.5)
+    channel_barrier(b, server.participant("bob"))  # the forged click has been handled (and ignored)
     assert server.registry.get("alice").note != "aborted"
     assert server.participant("alice").connected

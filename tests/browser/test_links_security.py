@@ -9,7 +9,7 @@ import threading
 import time
 from pathlib import Path
 
-from browser_helpers import wait_page
+from browser_helpers import server_barrier, wait_page
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
 
@@ -55,7 +55,8 @@ def test_a_crafted_websocket_or_playback_link_makes_no_connection_elsewhere(make
         wait_page(page, "instructions")  # connected to its own server: our page
         exp = open_url(app.server.experimenter_url + f"&websocket=ws://127.0.0.1:{other.port}")
         wait_page(exp, "experimenter")
-        time.sleep(1.5)  # time for any stray connection attempt
+        for tab in (page, exp):  # every request the pages make has been made (and answered)
+            tab.wait_for_load_state("networkidle")
         assert other.seen == [], other.seen[:1]
         assert "websocket" not in page.url and "playbackPath" not in page.url and "pid=P07" in page.url
         assert sorted(page.evaluate("window.__aseDropped")) == ["darkMode", "dummyWindowTitle", "playbackPath", "websocket"]
@@ -63,7 +64,6 @@ def test_a_crafted_websocket_or_playback_link_makes_no_connection_elsewhere(make
         blocked = page.evaluate(f"""() => new Promise(done => {{
             try {{ const w = new WebSocket('ws://127.0.0.1:{other.port}/'); w.onerror = () => done('blocked');
                    w.onopen = () => done('open'); }} catch (e) {{ done('blocked'); }} }})""")
-        time.sleep(0.5)
         assert blocked == "blocked" and other.seen == []
     finally:
         other.close()
@@ -127,7 +127,7 @@ def test_a_second_hello_for_another_id_leaves_the_first(server, open_tab):
     tab.wait_for_function("document.body.innerText.includes(\"U2's page\")")
     u1.pause()  # the experimenter pauses U1: nothing of U1 reaches U2's tab
     u1.show_message("U1 again", title="U1")
-    time.sleep(0.8)
+    server_barrier(tab, u2)  # everything sent to this tab so far has arrived
     assert "U1 again" not in tab.inner_text("body") and "U2's page" in tab.inner_text("body")
 
 

@@ -21,7 +21,10 @@ def test_links_opened_and_closed_take_no_slot(make_app, browser):
         page.goto(app.server.participant_url(f"T{k}"))
         wait_page(page, "instructions")
         ctx.close()
-    time.sleep(0.5)
+    deadline = time.monotonic() + 15
+    while any(app.server.participant(f"T{k}").connected for k in range(5)):  # the server saw them go
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
     assert app.store.participants(app.study.study_id) == []
     ctx = browser.new_context()
     page = ctx.new_page()

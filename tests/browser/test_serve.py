@@ -97,7 +97,10 @@ def test_closing_the_tab_mid_episode_and_reopening_loses_no_step(make_app, open_
         if now == "task" and presses > 25 + 10:
             break
     first.context.close()
-    time.sleep(1.0)
+    deadline = time.monotonic() + 15
+    while app.server.participant("C3").connected:  # the server saw the tab go
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
     again = open_url(app.server.participant_url("C3"))  # same id, new tab
     presses = play_session(again, app.errors)
     row, eps = stored(app, "C3")

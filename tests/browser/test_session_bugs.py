@@ -10,7 +10,8 @@ import time
 
 from assistant.base import Unassisted
 from assistant.loop import run_episode
-from browser_helpers import current_page, frame_base, gridnav_setup, play_step, wait_frame, wait_page
+from browser_helpers import (channel_barrier, current_page, frame_base, gridnav_setup, play_step, server_barrier,
+                             wait_frame, wait_page)
 
 
 def _wait(cond, timeout=15.0):
@@ -44,7 +45,8 @@ def test_an_aborted_participant_who_reloads_is_told_so_until_resumed(make_app, o
     page.reload()
     page.wait_for_function("window.__ase && window.__ase.el !== null", timeout=20000)
     wait_page(page, "aborted")  # not the instructions with a Continue that does nothing
-    time.sleep(0.5)
+    channel_barrier(page, app.server.participant("A1"))  # the reload's hello is handled: nothing redraws it
+    server_barrier(page, app.server.participant("A1"))
     assert current_page(page) == "aborted"
     exp.locator('button[data-cmd="unabort"][data-pid="A1"]').wait_for()
     exp.click('button[data-cmd="unabort"][data-pid="A1"]')
@@ -97,7 +99,7 @@ def test_banner_redraws_are_not_counted_as_frames(server, open_tab, pool):
         page.wait_for_selector("#ase-banner")
         p.resume()
         page.wait_for_function("!document.getElementById('ase-banner')")
-    time.sleep(0.3)
+    server_barrier(page, p)  # whatever the server sent has arrived
     assert page.evaluate("window.__ase.nf") == n0  # the same frame drawn again is no new frame
     page.keyboard.press("w")
     wait_frame(page, base + 2)
@@ -123,7 +125,8 @@ def test_experimenter_controls_follow_the_participants_state(make_app, open_url,
     exp.wait_for_function("document.querySelector('button[data-cmd=\"pause\"][data-pid=\"C1\"]').disabled")
     assert exp.locator('button[data-cmd="abort"][data-pid="C1"]').is_disabled()
     exp.evaluate("window.__ase.ui({r:'exp', a:'abort', pid:'C1'})")  # a forged click does nothing either
-    time.sleep(0.5)
+    exp.evaluate("window.__ase.ui({r:'exp', a:'watch', pid:'C1'})")  # handled after it, in order
+    _wait(lambda: app.registry.watched == "C1")
     assert not app.server.participant("C1").aborted
 
 
