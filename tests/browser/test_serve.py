@@ -26,7 +26,7 @@ def stored(app, pid):
     return row, app.store.episodes(row["id"])
 
 
-def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts, tmp_path):
+def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts, tmp_path, capfd):
     typed = tmp_path / "typed.yaml"
     typed.write_text(SMALL.read_text() + "links: typed\n")  # typed ids (the default is signed links: no form)
     app = make_app(protocol=typed)
@@ -57,6 +57,13 @@ def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts,
     assert all(e["model_version_id"] for e in ase)  # trained on the baseline before the ASE block
     answers = app.store.query("SELECT * FROM questionnaire_answers WHERE participant_id = ?", (row["id"],))
     assert len(answers) == 5 and {a["answer"] for a in answers} == {3}  # the third radio of 1..7
+    # the operator's terminal said who came and went
+    err = capfd.readouterr().err
+    assert re.search(r"^\d\d:\d\d:\d\d participant P01 joined$", err, re.M) and "participant P01 finished" in err
+    # coming back after the end: a friendly page, not a raw message inviting a new id
+    again = open_url(page.url)
+    wait_page(again, "closing")
+    assert "You have finished" in again.inner_text("body") and "already finished" not in again.inner_text("body")
 
 
 def test_two_participants_at_once_each_with_their_own_schedule(make_app, open_url):
