@@ -3,10 +3,14 @@
 - `server.StudyServer`: the viser server; one private view per tab; participants by pid;
   the experimenter view behind a token.
 - `participant.BrowserParticipant`: a person in a tab as a `Participant` of the one step
-  loop, plus the session hooks (instructions, questionnaires, progress, closing);
-  `ParticipantDisconnected` / `ParticipantAborted`.
+  loop, plus the session hooks (instructions, questionnaires, progress, closing): a thin
+  adapter over `tab.TabController` (the attached tab, its events, pause and abort),
+  `input_policy` (turn-based, real-time), `step_timer` (timing on an injected clock),
+  `forms` and `screening`; `ParticipantDisconnected` / `ParticipantAborted`.
 - `status.StatusRegistry`: what the experimenter view shows (runner and app write it).
 - `keys`: the browser -> server channel (key-down/up, blur, clicks) and why it exists.
-- `frames`: frame encoding and the per-step timing records; `pages`: every page's HTML.
+- `frames`: frame encoding and the per-step timing records; `pages`: every page's HTML,
+  from the Jinja2 templates in ``templates/``; ``static/``: the page's JS and CSS
+  (`assets` reads both with importlib.resources); `feedback`: per-episode feedback.
 - `demo`: ``python -m study_app.demo``; `synthetic`: a tiny real-time domain for tests.
 """

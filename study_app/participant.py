@@ -11,6 +11,7 @@ composes:
 - an input policy (`study_app.input_policy`): `TurnBased` or `RealTime`, per the domain's
   controls;
 - `study_app.step_timer.StepTimer` on an injected clock: every step's `StepTiming`;
+- `study_app.forms`: pages that wait for an answer (continue, consent, forms);
 - `study_app.screening`: the device and connection checks.
 
 Its methods are called from the runner's thread and block there; the browser's events
@@ -27,7 +28,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from study_app import pages, screening
+from study_app import forms, pages, screening
 from study_app.frames import StepTiming, encode_frame
 from study_app.input_policy import RealTime, TurnBased
 from study_app.keys import capture_keys, keymap_of
@@ -296,7 +297,7 @@ class BrowserParticipant:
             return self.task
         title, prompt, opts = _question_parts(question)
         labels = [lbl for _, lbl in opts]
-        idx = self._form("answer_task", title, "", [prompt], labels, kind="choice", confirm=self.confirm_task)[0]
+        idx = forms.form(self.tab, "answer_task", title, "", [prompt], labels, kind="choice", confirm=self.confirm_task)[0]
         return idx if callable(getattr(question, "task_for", None)) else opts[idx][0]
 
     # -- session hooks ------------------------------------------------------------------------
@@ -351,11 +352,7 @@ class BrowserParticipant:
     def show_instructions(self, text: str, *, title: str = "Instructions", button: str = "Continue",
                           page_id: str = "instructions") -> None:
         """Show the instructions; block until the participant clicks ``button`` (or presses Enter)."""
-        tab = self.tab
-        with tab.cv:
-            rid = tab.new_rid("i")
-            shown_at = tab.show(page_id, lambda: pages.instructions_body(rid, title, text, button))
-            tab.await_ui({rid}, "show_instructions", shown_at)
+        forms.continue_page(self.tab, text, title=title, button=button, page_id=page_id)
 
     def answer_questionnaire(self, title: str, items: Sequence[str], scale: int = 7, *,
                              anchors: tuple[str, str] = ("Strongly disagree", "Strongly agree"),
@@ -367,7 +364,7 @@ class BrowserParticipant:
         if not items:
             return []
         intro = intro or f"For each statement, choose from 1 ({anchors[0]}) to {scale} ({anchors[1]})."
-        idx = self._form("answer_questionnaire", title, intro, list(items), [str(i + 1) for i in range(scale)],
+        idx = forms.form(self.tab, "answer_questionnaire", title, intro, list(items), [str(i + 1) for i in range(scale)],
                          kind="likert", anchors=anchors, confirm=self.confirm_questionnaire)
         return [i + 1 for i in idx]
 
@@ -411,21 +408,7 @@ class BrowserParticipant:
                     decline: str = "I do not agree") -> bool:
         """The consent page: True when the participant agrees; False after they decline and
         confirm it (a "go back" returns to the consent page)."""
-        tab = self.tab
-        with tab.cv:
-            while True:
-                rid = tab.new_rid("consent")
-                shown_at = tab.show("consent", lambda: pages.consent_body(rid, title, text, agree, decline))
-                ev = tab.await_ui({rid}, "ask_consent", shown_at)
-                if ev.data.get("a") == "agree":
-                    return True
-                if ev.data.get("a") != "decline":
-                    continue
-                rid2 = tab.new_rid("decline")
-                shown_at = tab.show("consent_confirm", lambda: pages.decline_body(rid2))
-                ev = tab.await_ui({rid2}, "ask_consent", shown_at)
-                if ev.data.get("a") == "confirm":
-                    return False
+        return forms.consent(self.tab, text, title=title, agree=agree, decline=decline)
 
     def show_refusal(self, title: str, text: str, *, page_id: str = "refused", url: str | None = None,
                      after_s: float = 5.0) -> None:
@@ -508,41 +491,3 @@ class BrowserParticipant:
                      keys=tab.capture)
         tab.push_frame(url, fid, speech)
         return fid
-
-    def _form(self, during: str, title: str, intro: str, items: list[str], options: list[str], *,
-              kind: str, anchors: tuple[str, str] | None = None, confirm: bool = True) -> list[int]:
-        """Run a form until every item has an answer (and, with ``confirm``, the participant
-        confirms). Option indices."""
-        n, k = len(items), len(options)
-        values: list[int | None] = [None] * n
-        missing: list[int] = []
-        tab = self.tab
-        with tab.cv:
-            while True:
-                rid = tab.new_rid("f")
-                vals, miss = list(values), list(missing)
-                shown_at = tab.show(during, lambda: pages.form_body(
-                    rid, title, intro, items, options, vals, miss, kind=kind, anchors=anchors))
-                ev = tab.await_ui({rid}, during, shown_at)
-                if ev.data.get("a") != "submit":
-                    continue
-                raw = ev.data.get("v")
-                raw = raw if isinstance(raw, list) else []
-                values = [int(v) if isinstance(v, int) and 0 <= v < k else None
-                          for v in (raw + [None] * n)[:n]]
-                missing = [i for i, v in enumerate(values) if v is None]
-                if missing:
-                    continue
-                if confirm:
-                    rid2 = tab.new_rid("c")
-                    rows = [(items[i], options[v] + (f" ({anchors[0]})" if anchors and v == 0 else "")
-                             + (f" ({anchors[1]})" if anchors and v == k - 1 else ""))
-                            for i, v in enumerate(values)]
-                    shown_at = tab.show(during + "_confirm", lambda: pages.confirm_body(rid2, title, rows))
-                    ev = tab.await_ui({rid2}, during, shown_at)
-                    if ev.data.get("a") != "confirm":
-                        continue
-                # what follows may take a moment (the next episode, or a refit of the user model)
-                tab.show("saved", lambda: pages.message_body("Thank you", "Your answers were saved. The next part "
-                                                             "is being prepared.", busy=True))
-                return [int(v) for v in values]
