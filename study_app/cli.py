@@ -442,7 +442,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Simulate whole studies of PROTOCOL (a fresh seed per study) with its simulated participants, "
         "their options drawn per participant as simulated_user.vary says, analyse each as analyze does "
         "(repeated-measures ANOVA of the measure over the compared conditions) and report the fraction with "
-        "p < alpha per sample size, with a 95%% Wilson interval. Sample sizes must be whole counterbalancing "
+        "p < alpha per sample size, with a 95% Wilson interval. Sample sizes must be whole counterbalancing "
         "cycles (a multiple of the protocol's number of orders, see protocol plan): an incomplete cycle is not "
         "the design a careful experimenter runs, so such counts are refused rather than warned about.")
     pw.add_argument("protocol")
