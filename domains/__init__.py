@@ -13,6 +13,7 @@ _GYM_IDS = {
     "ase/MNISTBandwidth-v0": "domains.mnist.env:MNISTBandwidthEnv",
     "ase/TiltLander-v0": "domains.lander.env:TiltLanderEnv",
     "ase/IndoorNav-v0": "domains.indoor.env:IndoorNavEnv",
+    "ase/CarRacingDelay-v0": "domains.carracing.env:make_delay_env",
 }
 
 for _env_id, _entry in _GYM_IDS.items():

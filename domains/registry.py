@@ -15,7 +15,7 @@ KNOWN_DOMAINS: dict[str, str | None] = {
     "gridnav": "domains.gridnav.plugin",
     "mnist": "domains.mnist.plugin",
     "lander": "domains.lander.plugin",
-    "carracing": None,
+    "carracing": "domains.carracing.plugin",
     "indoor": "domains.indoor.plugin",
 }
 

@@ -29,12 +29,19 @@ def _mnist_options(tmp_path) -> dict:
     return {"weights": tiny_weights(tmp_path, micro=True), "user_model": "rnn", "fit": {"iterations": 5}}
 
 
+def _carracing_options(tmp_path) -> dict:
+    from domains.carracing.testing import tiny_weights
+
+    return {"weights": tiny_weights(), "max_steps": 12, "delay": 2}
+
+
 # domain -> small options for tests (tiny networks, short fits)
 CASES = {
     "gridnav": lambda tmp_path: {"fit": {"iterations": 20}},
     "lander": lambda tmp_path: {"fit": {"iterations": 20}, "max_steps": 40},
     "mnist": _mnist_options,
     "indoor": lambda tmp_path: {"max_steps": 30, "user_model": "fit"},
+    "carracing": _carracing_options,
 }
 DOMAINS = available_domains()
 
