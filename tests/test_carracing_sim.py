@@ -154,3 +154,23 @@ class _nothing:
 
     def __exit__(self, *exc):
         return False
+
+
+@pytest.mark.slow
+def test_q5_sweep_with_the_default_world_model(tmp_path):
+    """Paper Q5 with the default world model (trained on first use; a sweep of ~15 minutes
+    on two cores): over 5 seeds, ASE's return above unassisted at d = 5 and 10, its state
+    error below unassisted for every d >= 2; oracle and random as bounds."""
+    p = argparse.ArgumentParser()
+    add_sweep_arguments(p)
+    args = p.parse_args(["--delays", "0,2,5,10,20", "--seeds", "5", "--episodes", "1", "--max-steps", "150",
+                         "--preset", "default", "--plot", str(tmp_path / "q5.png")])
+    r = sweep(args)
+    c, delays = r["conditions"], r["delays"]
+    for k, d in enumerate(delays):
+        if d >= 2:
+            assert c["ase"]["state_error"][k] < c["unassisted"]["state_error"][k], d
+            assert c["oracle"]["state_error"][k] == 0.0 and c["random"]["state_error"][k] > c["ase"]["state_error"][k], d
+        if d in (5, 10):
+            assert c["ase"]["return"][k] > c["unassisted"]["return"][k], d
+    assert (tmp_path / "q5.png").stat().st_size > 10_000

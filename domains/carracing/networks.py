@@ -147,6 +147,12 @@ class WorldModel:
         self.lstm = NumpyLSTM(rnn.rnn)
         sd = {k: v.detach().double().numpy() for k, v in rnn.head.state_dict().items()}
         self._head_w, self._head_b = sd["weight"].T.copy(), sd["bias"].copy()
+        # the decoder's first layer sees a 1x1 input: it is a matrix product, which torch's
+        # transposed convolution computes ~10x slower on a CPU (measured: 8 ms of a 13 ms decode)
+        first = vae.dec[0]
+        self._dec0_w = first.weight.detach().reshape(first.in_channels, -1).contiguous()
+        self._dec0_b = first.bias.detach().repeat_interleave(first.kernel_size[0] * first.kernel_size[1])
+        self._dec0_shape = (1, first.out_channels, *first.kernel_size)
         layers = [m for m in controller.net if isinstance(m, nn.Linear)]
         self._pol = [(m.weight.detach().double().numpy().T.copy(), m.bias.detach().double().numpy().copy()) for m in layers]
 
@@ -183,7 +189,9 @@ class WorldModel:
         """z -> the VAE's 64x64 frame, float32 [3, 64, 64] in [0, 1]."""
         _one_thread()
         with torch.no_grad():
-            x = self.vae.decode(torch.from_numpy(np.asarray(z, dtype=np.float32))[None])
+            h = self.vae.fc(torch.from_numpy(np.asarray(z, dtype=np.float32))[None])
+            x = torch.relu(h @ self._dec0_w + self._dec0_b).view(self._dec0_shape)
+            x = self.vae.dec[2:](x)
         return x[0].numpy()
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
