@@ -1,4 +1,4 @@
-"""Every participant page at 390, 1280 and 1920 px wide: nothing runs off the window, the
+"""Every participant page at 390, 1100, 1280 and 1920 px wide: nothing runs off the window, the
 frame is drawn at a whole number of device pixels per pixel (crisp), Enter presses the
 page's main button, Likert columns are equal. Screenshots go to artifacts/pages/."""
 
@@ -9,7 +9,7 @@ import pytest
 from browser_helpers import gridnav_setup, wait_frame, wait_page
 from domains.registry import get_plugin
 
-WIDTHS = {390: 844, 1280: 800, 1920: 1080}
+WIDTHS = {390: 844, 1100: 760, 1280: 800, 1920: 1080}
 
 # every element of our layers must lie inside the window (a table that scrolls inside its
 # own box, the experimenter's, is measured by that box)
