@@ -594,6 +594,15 @@ def check_can_listen(host: str, port: int) -> None:
                           f"use an address of this machine, e.g. 127.0.0.1 or 0.0.0.0") from None
 
 
+def wait_prepared(app: StudyApp, poll_s: float = 0.5) -> None:
+    """Until the domain is prepared (its progress is logged meanwhile) or the study stopped."""
+    if app.wait_ready(poll_s):
+        return
+    log(f"preparing {app.protocol.domain} before admitting participants; the links follow when it is done")
+    while not app.wait_ready(poll_s) and app.fatal is None:
+        pass
+
+
 def serve_forever(app: StudyApp, *, prepare_first: bool = True) -> None:
     """Serve until Ctrl-C or SIGTERM; every step is already stored, so stopping loses nothing.
     ``prepare_first``: the participant links are printed only once the domain is prepared
@@ -605,10 +614,8 @@ def serve_forever(app: StudyApp, *, prepare_first: bool = True) -> None:
 
     signal.signal(signal.SIGTERM, _terminate)
     try:
-        if prepare_first and not app.wait_ready(0.5):
-            log(f"preparing {app.protocol.domain} before admitting participants; the links follow when it is done")
-            while not app.wait_ready(0.5) and app.fatal is None:
-                pass
+        if prepare_first:
+            wait_prepared(app)
         app.print_urls()
         while app.fatal is None:
             time.sleep(0.5)

@@ -288,6 +288,32 @@ def test_a_waiting_participant_sees_the_refit_and_the_operator_sees_who_joins(tm
         app.close()
 
 
+def test_links_are_printed_only_once_the_domain_is_prepared(tmp_path, monkeypatch, capsys):
+    from domains.gridnav.plugin import GridNavPlugin
+    from study_app.app import StudyApp, wait_prepared
+
+    release = threading.Event()
+
+    def prepare(self, options, progress):
+        progress(0.5, "training the encoder")
+        release.wait(10)
+
+    monkeypatch.setattr(GridNavPlugin, "prepare", prepare)
+    app = StudyApp(ROOT / "tests" / "data" / "gridnav_small.yaml", tmp_path / "s.sqlite", port=0)
+    try:
+        waiter = threading.Thread(target=wait_prepared, args=(app, 0.05))
+        waiter.start()
+        waiter.join(0.5)
+        assert waiter.is_alive()  # still preparing: no links yet
+        release.set()
+        waiter.join(5)
+        assert not waiter.is_alive()
+        err = capsys.readouterr().err
+        assert "preparing gridnav: training the encoder (50%" in err and "before admitting participants" in err
+    finally:
+        app.close()
+
+
 def test_feedback_says_how_the_episode_went():
     from study_app.feedback import episode_feedback
 
