@@ -25,7 +25,7 @@ instructions: |
   The green triangle is your goal: stand in that cell, facing that way.
 
   Keys: W moves forward one cell, A turns left, D turns right, S stays put and looks again.
-  Each episode lasts 25 steps. After each episode you will be asked which goal you had
+  An episode ends when you reach the goal, or after 25 steps. After each episode you will be asked which goal you had
   (by its row, column and direction). The first 3 episodes are practice: the blue
   shading shows every place you could be.
 blocks:
