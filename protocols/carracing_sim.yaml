@@ -10,7 +10,7 @@ description: Car Racing with observation delay, simulated driver
 seed: 0
 options:
   delay: 5
-  max_steps: 300
+  max_steps: 400
 simulated_user:
   name: driver
   options: {}

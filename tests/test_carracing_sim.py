@@ -158,13 +158,13 @@ class _nothing:
 
 @pytest.mark.slow
 def test_q5_sweep_with_the_default_world_model(tmp_path):
-    """Paper Q5 with the default world model (trained on first use; a sweep of ~15 minutes
-    on two cores): over 5 seeds, ASE's return above unassisted at d = 5 and 10, its state
-    error below unassisted for every d >= 2; oracle and random as bounds."""
+    """Paper Q5 with the default world model (trained on first use, then a sweep of about
+    10 minutes on two cores): over 5 seeds, ASE's return above unassisted at d = 5 and 10,
+    its state error below unassisted for every d >= 2; oracle and random as bounds."""
     p = argparse.ArgumentParser()
     add_sweep_arguments(p)
-    args = p.parse_args(["--delays", "0,2,5,10,20", "--seeds", "5", "--episodes", "1", "--max-steps", "150",
-                         "--preset", "default", "--plot", str(tmp_path / "q5.png")])
+    args = p.parse_args(["--delays", "0,2,5,10,15,20", "--seeds", "5", "--episodes", "1", "--max-steps", "400",
+                         "--preset", "default", "--workers", "2", "--plot", str(tmp_path / "q5.png")])
     r = sweep(args)
     c, delays = r["conditions"], r["delays"]
     for k, d in enumerate(delays):

@@ -160,7 +160,7 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episodes", type=int, default=4, help="episodes per condition, on the same tracks (default 4)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--delay", type=int, default=5, help="steps per live and per delayed phase (default 5, as in the study)")
-    p.add_argument("--max-steps", type=int, default=None, help="steps per episode (default 300, the protocol's)")
+    p.add_argument("--max-steps", type=int, default=None, help="steps per episode (default 400, the protocol's)")
     p.add_argument("--conditions", default=None,
                    help=f"comma-separated conditions to run (default all: {','.join(CONDITIONS)})")
     add_model_arguments(p)
