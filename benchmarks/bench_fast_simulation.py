@@ -107,9 +107,10 @@ def main() -> None:
     _fits(plugin)
     protocol, text = _protocol("gridnav_sim", args.episodes)
     for batched in (True, False):
-        n, dt = _study(protocol, text, 1, batched)
+        fits: list[float] = []
+        n, dt = _study(protocol, text, 1, batched, fits)
         print(f"episodes/s, {'batched' if batched else 'one by one':<10}: {n / dt:7.1f} ({n} episodes of one simulated participant "
-              f"in {dt:.2f} s, one fit included)")
+              f"in {dt:.2f} s, its fit on {2 * args.episodes} episodes included); {n / (dt - sum(fits)):7.1f} without the fit's {sum(fits):.2f} s")
     protocol, text = _protocol("gridnav")
     for batched in (True, False):
         waits: list[float] = []
