@@ -21,6 +21,8 @@ Everything a study needs about a domain goes through the plugin:
 - ``analysis`` (an `AnalysisSpec`): which measures ``ase-study analyze`` reports, their
   names, per-step curves, and the paper's figures to print beside ours.
 - ``codec.describe(value)``: a readable name of a stored observation, for exports.
+- optional: ``train_command`` (``ase-study train <name>``), ``sweep_command``
+  (``ase-study sweep <name>``), ``run_batch(jobs)`` (simulated episodes stepped together).
 """
 
 from __future__ import annotations
@@ -304,6 +306,15 @@ class TrainCommand:
     run: Callable[[argparse.Namespace], dict]
 
 
+@dataclass(frozen=True)
+class SweepCommand(TrainCommand):
+    """``ase-study sweep <domain>``: the domain's simulation over a grid of settings and
+    seeds (its points through `sessions.parallel.run_parallel`); ``format`` prints the
+    result as a table (``--json`` prints the dict)."""
+
+    format: Callable[[dict], str] = json.dumps
+
+
 class DomainPlugin(ABC):
     """One domain, as the platform sees it. Subclasses set the class attributes and
     implement the abstract methods; see the module docstring for what each part is."""
@@ -317,6 +328,7 @@ class DomainPlugin(ABC):
     codec: ClassVar[ObservationCodec] = ObservationCodec()
     simulation: ClassVar[Simulation | None] = None
     train_command: ClassVar[TrainCommand | None] = None
+    sweep_command: ClassVar[SweepCommand | None] = None
     analysis: ClassVar[AnalysisSpec] = AnalysisSpec()
 
     def draw_beliefs(self, options: DomainOptions, assistant: Any, user: Any, info: dict) -> Any:

@@ -369,7 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
             plugin.train_command.add_arguments(p)
             p.add_argument("--json", action="store_true", help="print one JSON object")
             p.set_defaults(func=_cmd_train)
-        if getattr(plugin, "sweep_command", None) is not None:
+        if plugin.sweep_command is not None:
             p = sweep_sub.add_parser(name, help=plugin.description)
             plugin.sweep_command.add_arguments(p)
             p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")

@@ -111,7 +111,12 @@ def test_not_a_mapping():
     assert "expected a mapping" in errors_of("- just\n- a list\n")[0]
 
 
-def test_unbuilt_domain_is_valid_but_refused_by_simulate_study(tmp_path, capsys):
+def test_unbuilt_domain_is_valid_but_refused_by_simulate_study(tmp_path, capsys, monkeypatch):
+    """A domain a protocol may name before it is built (every shipped one is built now:
+    carracing is made unbuilt for the test)."""
+    from domains import registry
+
+    monkeypatch.setitem(registry.KNOWN_DOMAINS, "carracing", None)
     path = ROOT / "protocols/carracing.yaml"
     assert main(["protocol", "check", str(path)]) == 0
     assert main(["simulate-study", str(path), "--participants", "1", "--db", str(tmp_path / "x.sqlite")]) == 2

@@ -22,15 +22,14 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import json
 import math
-from dataclasses import dataclass
-from typing import Any, Callable, Literal
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field
 
-from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, ObservationCodec, Screen, Simulation, TrainCommand
+from domains.base import (AnalysisSpec, Controls, DomainOptions, DomainPlugin, ObservationCodec, Screen, Simulation, SweepCommand,
+                          TrainCommand)
 from domains.carracing.actions import LEFT, NOOP, RIGHT
 
 CONDITIONS = ("unassisted", "ase", "random", "oracle")
@@ -251,14 +250,6 @@ CarRacingPlugin.train_command = TrainCommand(add_arguments=_add_train_arguments,
 
 
 # -- ase-study sweep carracing (paper Q5; `domains.carracing.sweep`) -------------------------
-@dataclass(frozen=True)
-class SweepCommand(TrainCommand):
-    """``ase-study sweep <domain>``: the domain's simulation over a grid of settings and
-    seeds; ``format`` prints the result as a table (``--json`` prints the dict)."""
-
-    format: Callable[[dict], str] = json.dumps
-
-
 def _add_sweep_arguments(p: argparse.ArgumentParser) -> None:
     from domains.carracing.sweep import add_sweep_arguments
 
