@@ -307,12 +307,22 @@ class TrainCommand:
 
 
 @dataclass(frozen=True)
-class SweepCommand(TrainCommand):
-    """``ase-study sweep <domain>``: the domain's simulation over a grid of settings and
-    seeds (its points through `sessions.parallel.run_parallel`); ``format`` prints the
-    result as a table (``--json`` prints the dict)."""
+class SweepCommand:
+    """``ase-study sweep <domain>``: ``ase-study simulate <domain>`` at every point of a
+    grid (`sessions.sweep` runs the points, in parallel with ``--workers``/``--ray-address``).
 
+    ``add_arguments`` adds the sweep's own flags; ``prepare(args)`` checks them and does
+    what every point needs done once (training a network) before the points start;
+    ``points(args)`` gives each point's ``simulate`` arguments (each point seeded by its
+    own flags, so results do not depend on the worker count); ``aggregate(args, reports)``
+    turns the points' reports, in order, into the result (``--json`` prints it),
+    ``format`` into a table."""
+
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    points: Callable[[argparse.Namespace], list[list[str]]]
+    aggregate: Callable[[argparse.Namespace, list[dict]], dict]
     format: Callable[[dict], str] = json.dumps
+    prepare: Callable[[argparse.Namespace], None] = lambda args: None
 
 
 class DomainPlugin(ABC):

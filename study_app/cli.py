@@ -79,9 +79,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    command = get_plugin(args.domain).sweep_command
-    result = command.run(args)
-    print(json.dumps(result) if args.json else command.format(result))
+    from sessions.sweep import run_sweep
+
+    plugin = get_plugin(args.domain)
+    result = run_sweep(plugin, args)
+    print(json.dumps(result) if args.json else plugin.sweep_command.format(result))
     return 0
 
 
@@ -350,6 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     from sessions.simulate import add_simulation_arguments
+    from sessions.sweep import add_sweep_arguments
 
     sim = sub.add_parser("simulate", help="run a domain's simulation protocol with simulated participants (Algorithm 1)")
     dom_sub = sim.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
@@ -371,7 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
             p.set_defaults(func=_cmd_train)
         if plugin.sweep_command is not None:
             p = sweep_sub.add_parser(name, help=plugin.description)
-            plugin.sweep_command.add_arguments(p)
+            add_sweep_arguments(p, plugin, _count)
             p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
             p.set_defaults(func=_cmd_sweep)
     proto = sub.add_parser("protocol", help="check a protocol file or print its schedules")

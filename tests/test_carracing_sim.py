@@ -16,11 +16,11 @@ from domains.carracing import conditions as cr_conditions
 from domains.carracing.networks import load_weights
 from domains.carracing.plugin import CarCodec, frame_digest
 from domains.carracing.render import CarRacingScreen
-from domains.carracing.sweep import add_sweep_arguments, sweep
 from domains.carracing.testing import tiny_weights
 from domains.registry import get_plugin
 from sessions.replay import replay
 from sessions.simulate import run_simulation
+from sessions.sweep import add_sweep_arguments, run_sweep
 from sessions.store import Store
 
 PLUGIN = get_plugin("carracing")
@@ -33,8 +33,8 @@ def weights(tmp_path_factory):
 
 def _sweep(weights, argv: list[str]) -> dict:
     p = argparse.ArgumentParser()
-    add_sweep_arguments(p)
-    return sweep(p.parse_args(argv + ["--weights", weights]))
+    add_sweep_arguments(p, PLUGIN)
+    return run_sweep(PLUGIN, p.parse_args(argv + ["--weights", weights]))
 
 
 # one small Q5 point: delay 10, two seeds (tracks), 200 steps each
@@ -162,10 +162,10 @@ def test_q5_sweep_with_the_default_world_model(tmp_path):
     10 minutes on two cores): over 5 seeds, ASE's return above unassisted at d = 5 and 10,
     its state error below unassisted for every d >= 2; oracle and random as bounds."""
     p = argparse.ArgumentParser()
-    add_sweep_arguments(p)
+    add_sweep_arguments(p, PLUGIN)
     args = p.parse_args(["--delays", "0,2,5,10,15,20", "--seeds", "5", "--episodes", "1", "--max-steps", "400",
                          "--preset", "default", "--workers", "2", "--plot", str(tmp_path / "q5.png")])
-    r = sweep(args)
+    r = run_sweep(PLUGIN, args)
     c, delays = r["conditions"], r["delays"]
     for k, d in enumerate(delays):
         if d >= 2:

@@ -250,23 +250,19 @@ CarRacingPlugin.train_command = TrainCommand(add_arguments=_add_train_arguments,
 
 
 # -- ase-study sweep carracing (paper Q5; `domains.carracing.sweep`) -------------------------
-def _add_sweep_arguments(p: argparse.ArgumentParser) -> None:
-    from domains.carracing.sweep import add_sweep_arguments
+def _sweep_part(name: str):
+    """A function of `domains.carracing.sweep`, imported when called (the module is light,
+    but the plugin stays lighter)."""
 
-    add_sweep_arguments(p)
+    def call(*args):
+        from domains.carracing import sweep
 
+        return getattr(sweep, name)(*args)
 
-def _sweep(args: argparse.Namespace) -> dict:
-    from domains.carracing.sweep import run_sweep_command
-
-    return run_sweep_command(args)
-
-
-def _format_sweep(result: dict) -> str:
-    from domains.carracing.sweep import format_sweep
-
-    return format_sweep(result)
+    return call
 
 
-CarRacingPlugin.sweep_command = SweepCommand(add_arguments=_add_sweep_arguments, run=_sweep, format=_format_sweep)
+CarRacingPlugin.sweep_command = SweepCommand(add_arguments=_sweep_part("add_sweep_arguments"), points=_sweep_part("points"),
+                                             aggregate=_sweep_part("result_of"), format=_sweep_part("format_sweep"),
+                                             prepare=_sweep_part("prepare"))
 PLUGIN = CarRacingPlugin()

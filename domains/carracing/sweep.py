@@ -1,17 +1,16 @@
 """``ase-study sweep carracing``: paper Q5, the simulation over observation delays.
 
 Each point (delay, seed) is one independent, seeded ``simulate carracing`` run through the
-same pipeline (protocol, runner, store, analysis); points run one after another or on
-``--workers`` processes (`sessions.parallel.run_parallel` where it exists), and since
-each depends only on its own arguments the results are the same for any worker count.
-Per delay and condition the figures pool every episode of every seed: the mean and its
-standard error. ``--plot`` draws return and state error against the delay.
+same pipeline (protocol, runner, store, analysis), run by `sessions.sweep` (in parallel
+with ``--workers``); since each depends only on its own arguments the results are the
+same for any worker count. Per delay and condition the figures pool every episode of
+every seed: the mean and its standard error. ``--plot`` draws return and state error
+against the delay.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
@@ -48,7 +47,6 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seeds", type=_positive, default=5, help="seeds SEED, SEED+1, ... (default 5)")
     p.add_argument("--max-steps", type=_positive, default=None, help="steps per episode (default: the simulation protocol's)")
     p.add_argument("--conditions", default=None, help=f"comma-separated conditions (default all: {','.join(CONDITIONS)})")
-    p.add_argument("--workers", type=_positive, default=1, help="processes to run points on (default 1)")
     p.add_argument("--plot", default=None, help="write a PNG of return and state error against the delay here")
     add_model_arguments(p)
 
@@ -60,23 +58,6 @@ def point_argv(delay: int, seed: int, args: argparse.Namespace) -> list[str]:
         if value is not None:
             argv += [flag, str(value)]
     return argv
-
-
-def run_point(argv: list[str]) -> dict:
-    """One (delay, seed) point: ``simulate carracing ARGV`` as a function (a worker's task)."""
-    from sessions.simulate import run_simulation
-
-    return run_simulation("carracing", argv)
-
-
-def _map(tasks: list, workers: int) -> list:
-    try:
-        from sessions.parallel import run_parallel
-    except ImportError:  # issue 16's helper is not there yet: one process
-        from tqdm import tqdm
-
-        return [run_point(t) for t in tqdm(tasks, desc="carracing sweep", disable=None)]
-    return run_parallel(run_point, tasks, workers=workers, desc="carracing sweep")
 
 
 def aggregate(delays: list[int], seeds: list[int], points: list[dict]) -> dict:
@@ -98,15 +79,30 @@ def aggregate(delays: list[int], seeds: list[int], points: list[dict]) -> dict:
     return out
 
 
-def sweep(args: argparse.Namespace) -> dict:
-    seeds = [args.seed + k for k in range(args.seeds)]
-    tasks = [point_argv(d, s, args) for d in args.delays for s in seeds]
-    if args.weights is None:  # train (or load) the world model once, before any worker needs it
+def points(args: argparse.Namespace) -> list[list[str]]:
+    """Every (delay, seed) point's ``simulate carracing`` arguments, delays outermost."""
+    return [point_argv(d, s, args) for d in args.delays for s in _seeds(args)]
+
+
+def _seeds(args: argparse.Namespace) -> list[int]:
+    return [args.seed + k for k in range(args.seeds)]
+
+
+def prepare(args: argparse.Namespace) -> None:
+    """Check the flags, and train (or load) the world model once, before any point needs it."""
+    if args.plot and not str(args.plot).lower().endswith(".png"):
+        raise ValueError(f"--plot: expected a .png file name, got {args.plot!r}")
+    if args.weights and not Path(args.weights).expanduser().is_file():
+        raise ValueError(f"--weights: no weights file {args.weights}")
+    if args.weights is None:
         from domains.carracing.networks import world_model_for
 
         world_model_for(args.preset or "default", args.cache_dir)
-    points = _map(tasks, args.workers)
-    result = aggregate(args.delays, seeds, points)
+
+
+def result_of(args: argparse.Namespace, reports: list[dict]) -> dict:
+    """The points' reports (in `points` order) as the sweep's result, and ``--plot``."""
+    result = aggregate(args.delays, _seeds(args), reports)
     result["episodes_per_seed"] = args.episodes
     if args.plot:
         plot(result, args.plot)
@@ -153,12 +149,3 @@ def format_sweep(result: dict) -> str:
                      for v, s in zip(row[m], row[f"{m}_se"])]
             lines.append(f"{c:<11} " + " ".join(f"{x:>16}" for x in cells))
     return "\n".join(lines)
-
-
-def run_sweep_command(args: argparse.Namespace) -> dict:
-    """``ase-study sweep carracing`` (its table, or ``--json``, is printed by the CLI)."""
-    if args.plot and not str(args.plot).lower().endswith(".png"):
-        raise ValueError(f"--plot: expected a .png file name, got {args.plot!r}")
-    if args.weights and not Path(args.weights).expanduser().is_file():
-        raise ValueError(f"--weights: no weights file {args.weights}")
-    return sweep(args)

@@ -1,0 +1,37 @@
+"""``ase-study sweep <domain>``: a domain's simulation at every point of a grid.
+
+The domain's `SweepCommand` says what the points are (each one ``ase-study simulate
+<domain> ARGV``, through the same protocol, runner, store and analysis as any simulation)
+and how their reports add up; the points run through `sessions.parallel.run_parallel`,
+in this process or on Ray (``--workers K``, ``--ray-address ADDR``). A point depends only
+on its own arguments, so the result is the same for any number of workers.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from domains.base import DomainPlugin
+from sessions.parallel import run_parallel
+from sessions.simulate import run_simulation
+
+
+def add_sweep_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin, workers_type=int) -> None:
+    """The domain's sweep flags, then where the points run."""
+    plugin.sweep_command.add_arguments(parser)
+    parser.add_argument("--workers", type=workers_type, default=1, help="run points on K local Ray workers (default 1: this process)")
+    parser.add_argument("--ray-address", default=None, help="run points on an existing Ray cluster instead (its workers need this package)")
+
+
+def run_point(task: tuple[str, list[str]]) -> dict:
+    """One point: ``ase-study simulate DOMAIN ARGV`` as a function (a worker's task)."""
+    domain, argv = task
+    return run_simulation(domain, argv)
+
+
+def run_sweep(plugin: DomainPlugin, args: argparse.Namespace) -> dict:
+    command = plugin.sweep_command
+    command.prepare(args)
+    tasks = [(plugin.name, argv) for argv in command.points(args)]
+    reports = run_parallel(run_point, tasks, workers=args.workers, ray_address=args.ray_address, desc=f"{plugin.name} sweep")
+    return command.aggregate(args, reports)
