@@ -148,7 +148,7 @@ def power_json(capsys, *argv) -> dict:
 
 
 def test_the_power_curve_is_the_same_with_one_and_two_ray_workers(capsys, tmp_path):
-    ray = pytest.importorskip("ray")
+    import ray  # a dependency: missing, the test fails (it must not skip in CI)
     argv = (SMALL, "--participants", "2,4", "--studies", "2", "--seed", "5")
     one = power_json(capsys, *argv)
     two = power_json(capsys, *argv, "--workers", "2", "--plot", tmp_path / "curve.png")
