@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sessions.protocol import ProtocolError, load_protocol, protocol_data, read_protocol_text, validate_protocol
+from sessions.protocol import ProtocolError, load_protocol, protocol_data, read_protocol_text
 from study_app.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
