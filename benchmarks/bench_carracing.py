@@ -90,7 +90,7 @@ def main() -> None:
     delayed, live = assistant_steps(wm, options, args.episodes, args.steps)
     print(f"assistant step during a delay (RNN step + mode + decode to the frame): {stats(delayed)}")
     print(f"assistant step on a live frame (encode + RNN step): {stats(live)}")
-    print(f"  target: p99 < 10 ms of the 50 ms frame at 20 steps/s")
+    print("  target: p99 < 10 ms of the 50 ms frame at 20 steps/s")
 
     ase = PLUGIN.conditions()["ase"]
     from domains.base import AssistantContext

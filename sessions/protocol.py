@@ -138,7 +138,7 @@ class Distribution(_Strict):
     @classmethod
     def _one_known(cls, data):
         if not isinstance(data, dict):
-            raise ValueError(f"expected a distribution such as {{beta: [2, 5]}} or {{uniform: [0, 1]}}")
+            raise ValueError("expected a distribution such as {beta: [2, 5]} or {uniform: [0, 1]}")
         unknown = [k for k in data if k not in (*DISTRIBUTIONS, "clip")]
         if unknown:
             raise ValueError(f"unknown distribution {unknown[0]!r}; expected one of {', '.join(DISTRIBUTIONS)} "
