@@ -91,8 +91,9 @@ CASES = [
      "seed"),
     ("unknown-domain-option", ["simulate-study", lambda t: _protocol(t, GOOD.replace("dyn_smoothing: 0.1", "warp_speed: 9")),
                                "--db", "{db}"], "options.warp_speed: unknown option"),
-    ("domain-not-built", ["simulate-study", lambda t: _protocol(t, GOOD.replace("domain: gridnav", "domain: carracing")),
-                          "--db", "{db}"], "not built yet"),
+    # (every shipped domain is built: tests/test_protocols.py checks "not built yet" with one made unbuilt)
+    ("domain-unknown", ["simulate-study", lambda t: _protocol(t, GOOD.replace("domain: gridnav", "domain: spaceship")),
+                        "--db", "{db}"], "domain: unknown domain 'spaceship'"),
     ("retrain-on-practice-only", ["simulate-study", lambda t: _protocol(t, GOOD.replace("data_blocks: [baseline]", "data_blocks: [practice]")),
                                   "--db", "{db}"], "blocks[2].retrain.data_blocks: only practice blocks"),
     ("study-empty-name", ["simulate-study", "{good}", "--db", "{db}", "--study", " "], "--study: expected a study name"),
