@@ -170,6 +170,11 @@ def test_serve_command_prints_urls_and_stops_cleanly(tmp_path, open_url):
         wait_page(page, "instructions")
     finally:
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=20)
-    assert proc.returncode == 0
+        try:  # communicate drains both pipes: a server blocked writing to a full pipe cannot stop
+            _, err = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+            raise AssertionError(f"serve did not stop within 30 s of Ctrl-C; its stderr:\n{err[-3000:]}") from None
+    assert proc.returncode == 0, err[-3000:]
     assert db.exists()
