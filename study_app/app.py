@@ -612,7 +612,10 @@ def serve_forever(app: StudyApp, *, prepare_first: bool = True) -> None:
     def _terminate(signum, frame):
         raise KeyboardInterrupt
 
+    # both set here: a process started in the background by a non-interactive shell (nohup,
+    # `cmd &`, many CI runners) inherits SIGINT ignored, and Ctrl-C would not stop it
     signal.signal(signal.SIGTERM, _terminate)
+    signal.signal(signal.SIGINT, _terminate)
     try:
         if prepare_first:
             wait_prepared(app)
