@@ -7,7 +7,7 @@ from gymnasium.utils.env_checker import check_env
 
 import domains  # noqa: F401  (registers the ids)
 from domains.carracing.actions import LEFT, NOOP, RIGHT, continuous_action
-from domains.carracing.env import CarRacingTask, ObservationDelay, make_delay_env, model_frame
+from domains.carracing.env import CarRacingTask, ObservationDelay, frame_step, make_delay_env, model_frame
 from domains.carracing.expert import NoisyExpert
 
 
@@ -28,12 +28,12 @@ def test_passes_gymnasium_check():
 
 def test_delay_alternates_live_and_repeated_frames(env):
     obs, info = env.reset(seed=3)
-    flags, frame_ts, live = [int(obs["delayed"])], [int(obs["frame_t"])], [info["frame"]]
+    flags, frame_ts, live = [int(obs["delayed"])], [frame_step(obs)], [info["frame"]]
     shown = [obs["frame"]]
     for _ in range(12):
         obs, _, _, _, info = env.step(NOOP)
         flags.append(int(obs["delayed"]))
-        frame_ts.append(int(obs["frame_t"]))
+        frame_ts.append(frame_step(obs))
         shown.append(obs["frame"])
         live.append(info["frame"])
     assert flags == [(t // 3) % 2 for t in range(13)]
@@ -47,7 +47,7 @@ def test_no_delay_is_always_live():
     obs, info = e.reset(seed=1)
     for t in range(1, 8):
         obs, _, _, _, info = e.step(RIGHT)
-        assert obs["delayed"] == 0 and int(obs["frame_t"]) == t and np.array_equal(obs["frame"], info["frame"])
+        assert obs["delayed"] == 0 and frame_step(obs) == t and np.array_equal(obs["frame"], info["frame"])
     e.close()
 
 

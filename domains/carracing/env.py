@@ -39,26 +39,34 @@ ROAD_HALF_WIDTH = TRACK_WIDTH
 def observation_space() -> spaces.Dict:
     return spaces.Dict({
         "frame": spaces.Box(0, 255, (FRAME, FRAME, 3), dtype=np.uint8),
-        "frame_t": spaces.Box(0, MAX_T, (), dtype=np.int64),
+        "frame_t": spaces.Box(0, MAX_T, (1,), dtype=np.int64),
         "delayed": spaces.Discrete(2),
     })
 
 
 def observation(frame: np.ndarray, frame_t: int, delayed: bool) -> dict:
-    return {"frame": frame, "frame_t": np.int64(frame_t), "delayed": int(bool(delayed))}
+    """Every value an array or a NumPy integer, as gymnasium's and Stable-Baselines3's checkers want."""
+    return {"frame": frame, "frame_t": np.array([frame_t], dtype=np.int64), "delayed": np.int64(bool(delayed))}
+
+
+def frame_step(obs: dict) -> int:
+    """The step a shown frame was rendered at (``frame_t`` as the env gives it, or a plain int)."""
+    return int(np.asarray(obs["frame_t"]).reshape(-1)[0])
 
 
 class CarRacingTask(CarRacing):
     """The true world (see the module docstring); actions are keys: 0 none, 1 left, 2 right."""
 
     # gym renders its own frames through these modes; ours is rgb_array (the 96x96 frame)
+    # (gym's CarRacing draws its observation through "state_pixels"; ours renders that same
+    # 96x96 frame in either mode)
     metadata = {"render_modes": ["rgb_array", "state_pixels"], "render_fps": STEPS_PER_SECOND}
 
     def __init__(self, render_mode: str | None = None, max_steps: int = EPISODE_STEPS):
         super().__init__(render_mode=None, continuous=True)
         EzPickle.__init__(self, render_mode=render_mode, max_steps=max_steps)
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None, 'rgb_array' or 'state_pixels', got {render_mode!r}")
         self.render_mode = render_mode
         self.max_steps = int(max_steps)
         self.action_space = spaces.Discrete(N_ACTIONS)
@@ -92,7 +100,7 @@ class CarRacingTask(CarRacing):
         return observation(self.state, self.steps, False), float(reward), bool(terminated), truncated, self._info(float(reward))
 
     def render(self):
-        if self.render_mode != "rgb_array":
+        if self.render_mode is None:
             return None
         return np.array(self.state, copy=True)
 
@@ -125,9 +133,9 @@ class ObservationDelay(gym.Wrapper):
         return self.delay > 0 and (int(t) // self.delay) % 2 == 1
 
     def _delayed(self, obs: dict) -> dict:
-        t = int(obs["frame_t"])
+        t = frame_step(obs)
         if self.is_delayed(t) and self._last is not None:
-            return observation(self._last["frame"].copy(), int(self._last["frame_t"]), True)
+            return observation(self._last["frame"].copy(), frame_step(self._last), True)
         self._last = obs
         return obs
 

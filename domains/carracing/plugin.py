@@ -64,7 +64,7 @@ class CarCodec(ObservationCodec):
         if "z" in obs:
             return {"z": [float(v) for v in np.asarray(obs["z"], dtype=np.float32)], "delayed": int(obs["delayed"])}
         if "frame" in obs:
-            return {"frame_t": int(obs["frame_t"]), "delayed": int(obs["delayed"]), "sha": frame_digest(obs["frame"])}
+            return {"frame_t": int(np.asarray(obs["frame_t"]).reshape(-1)[0]), "delayed": int(obs["delayed"]), "sha": frame_digest(obs["frame"])}
         return {k: obs[k] for k in sorted(obs)}  # already compact (decoded from the store)
 
     def describe(self, stored: Any) -> str | None:

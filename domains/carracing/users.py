@@ -15,6 +15,7 @@ import numpy as np
 from pydantic import Field
 
 from domains.base import DomainOptions, SimulatedUser
+from domains.carracing.env import frame_step
 
 
 class DriverOptions(DomainOptions):
@@ -42,7 +43,7 @@ class Driver:
             key = int(self.rng.integers(3))
         else:
             key = int(np.argmax(self.wm.policy_logits(z, self.state)))
-        live = "frame" in shown and int(shown["frame_t"]) == self.t
+        live = "frame" in shown and frame_step(shown) == self.t
         self._last = (key, z if live else None, self.t)
         self.state = self.wm.step(self.state, z, key, self.t)
         self.t += 1
