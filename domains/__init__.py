@@ -1,23 +1,23 @@
 """Task domains: each a gymnasium environment plus what a study needs about it (`domains.base`).
 
-Importing this package registers the gymnasium ids (``ase/GridNav-v0``, ...); the
-environments themselves load lazily through their entry points.
+Domains are found through the entry-point group ``ase_study.domains`` (`domains.registry`).
+Importing this package registers each loadable domain's gymnasium id (``ase/GridNav-v0``,
+...) from its plugin's ``env_id`` and ``env_entry_point``; the environments themselves load
+lazily through those entry points.
 """
 
 import gymnasium
 
-from domains.registry import DomainNotAvailable, available_domains, get_plugin
+from domains.registry import DomainNotAvailable, available_domains, get_plugin, loadable_domains
 
-_GYM_IDS = {
-    "ase/GridNav-v0": "domains.gridnav.env:GridNavEnv",
-    "ase/MNISTBandwidth-v0": "domains.mnist.env:MNISTBandwidthEnv",
-    "ase/TiltLander-v0": "domains.lander.env:TiltLanderEnv",
-    "ase/IndoorNav-v0": "domains.indoor.env:IndoorNavEnv",
-    "ase/CarRacingDelay-v0": "domains.carracing.env:make_delay_env",
-}
 
-for _env_id, _entry in _GYM_IDS.items():
-    if _env_id not in gymnasium.registry:
-        gymnasium.register(id=_env_id, entry_point=_entry)
+def register_envs() -> None:
+    """Register every loadable domain's env id with gymnasium (idempotent)."""
+    for plugin in loadable_domains().values():
+        if plugin.env_entry_point and plugin.env_id not in gymnasium.registry:
+            gymnasium.register(id=plugin.env_id, entry_point=plugin.env_entry_point)
 
-__all__ = ["get_plugin", "available_domains", "DomainNotAvailable"]
+
+register_envs()
+
+__all__ = ["get_plugin", "available_domains", "DomainNotAvailable", "register_envs"]

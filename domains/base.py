@@ -332,6 +332,7 @@ class DomainPlugin(ABC):
     name: ClassVar[str]
     description: ClassVar[str]
     env_id: ClassVar[str]
+    env_entry_point: ClassVar[str | None] = None  # "module:callable" that gymnasium.register gets for env_id
     controls: ClassVar[Controls]
     Options: ClassVar[type[DomainOptions]] = NoOptions
     default_user: ClassVar[str | None] = None

@@ -19,7 +19,7 @@ import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
-from domains.registry import KNOWN_DOMAINS, DomainNotAvailable, get_plugin
+from domains.registry import DomainNotAvailable, available_domains, get_plugin
 
 STANDARD_CONDITIONS = ("unassisted", "random", "naive_ase", "ase")
 
@@ -330,8 +330,12 @@ class Protocol(_Strict):
     @field_validator("domain")
     @classmethod
     def _known_domain(cls, v: str) -> str:
-        if v not in KNOWN_DOMAINS:
-            raise ValueError(f"unknown domain {v!r}; expected one of {', '.join(KNOWN_DOMAINS)}")
+        if v not in available_domains():
+            raise ValueError(f"unknown domain {v!r}; installed domains: {', '.join(available_domains())}")
+        try:
+            get_plugin(v)
+        except DomainNotAvailable as exc:  # declared, but it does not load: say why
+            raise ValueError(str(exc)) from None
         return v
 
     @model_validator(mode="after")
@@ -339,7 +343,7 @@ class Protocol(_Strict):
         try:
             plugin = get_plugin(self.domain)
         except DomainNotAvailable:
-            plugin = None  # not built yet: check against the standard conditions
+            plugin = None  # (the domain's own check has named the problem)
         allowed = set(plugin.condition_names()) if plugin else set(STANDARD_CONDITIONS)
         learns = plugin is None or plugin.user_model is not None
         names: list[str] = []

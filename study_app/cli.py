@@ -15,7 +15,7 @@ import sys
 import traceback
 from pathlib import Path
 
-from domains.registry import DomainNotAvailable, available_domains, get_plugin
+from domains.registry import DomainNotAvailable, get_plugin, loadable_domains
 
 
 class _Parser(argparse.ArgumentParser):
@@ -96,6 +96,35 @@ def _cmd_train(args: argparse.Namespace) -> int:
 DEFAULT_DB = "ase-study.sqlite"
 
 
+def _cmd_domains(args: argparse.Namespace) -> int:
+    """Every installed domain (entry-point group ``ase_study.domains``), and those that do not load."""
+    from domains.registry import available_domains, broken_domains, domain_entry
+
+    broken = broken_domains()
+    rows = []
+    for name in available_domains():
+        entry = domain_entry(name)
+        row = {"name": name, "entry_point": entry.value, "distribution": entry.distribution, "version": entry.version}
+        if name in broken:
+            row["error"] = broken[name]
+        else:
+            plugin = get_plugin(name)
+            row.update(description=plugin.description, env_id=plugin.env_id, conditions=list(plugin.condition_names()))
+        rows.append(row)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        for row in rows:
+            source = f"{row['distribution']} {row['version']}" if row["distribution"] else row["entry_point"]
+            if "error" in row:
+                print(f"{row['name']:<12} BROKEN  {row['error']}")
+            else:
+                print(f"{row['name']:<12} {row['env_id']:<24} {source:<22} {row['description']}")
+    for name in broken:
+        print(f"ase-study domains: error: {broken[name]}", file=sys.stderr)
+    return 1 if broken else 0
+
+
 def _cmd_protocol_check(args: argparse.Namespace) -> int:
     from sessions.protocol import ProtocolError, load_protocol
 
@@ -109,8 +138,7 @@ def _cmd_protocol_check(args: argparse.Namespace) -> int:
                 print(line, file=sys.stderr)
             continue
         episodes = sum(b.episodes for b in p.blocks)
-        built = "" if p.domain in available_domains() else f"; domain {p.domain!r} is not built yet, so it cannot run"
-        print(f"{path}: ok ({p.domain}, {len(p.blocks)} blocks, {episodes} episodes per participant{built})")
+        print(f"{path}: ok ({p.domain}, {len(p.blocks)} blocks, {episodes} episodes per participant)")
     return 0 if ok else 1
 
 
@@ -127,7 +155,7 @@ def _runnable_protocol(path: str):
     from sessions.protocol import load_protocol
 
     protocol = load_protocol(path)
-    get_plugin(protocol.domain)  # raises DomainNotAvailable for a domain not built yet
+    get_plugin(protocol.domain)  # raises DomainNotAvailable for a domain that does not load
     return protocol
 
 
@@ -360,8 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
     train_sub = train.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
     sweep = sub.add_parser("sweep", help="run a domain's simulation over a grid of settings and seeds (e.g. carracing's delays, Q5)")
     sweep_sub = sweep.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
-    for name in available_domains():
-        plugin = get_plugin(name)
+    for name, plugin in loadable_domains().items():  # a broken one is named by `ase-study domains`
         if plugin.simulation is not None:
             p = dom_sub.add_parser(name, help=plugin.description)
             add_simulation_arguments(p, plugin)
@@ -377,6 +404,9 @@ def build_parser() -> argparse.ArgumentParser:
             add_sweep_arguments(p, plugin, _count)
             p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
             p.set_defaults(func=_cmd_sweep)
+    doms = sub.add_parser("domains", help="list the installed domains (exit 1 when one of them does not load)")
+    doms.add_argument("--json", action="store_true", help="print one JSON list")
+    doms.set_defaults(func=_cmd_domains)
     proto = sub.add_parser("protocol", help="check a protocol file or print its schedules")
     proto_sub = proto.add_subparsers(dest="protocol_command", required=True, metavar="ACTION")
     check = proto_sub.add_parser("check", help="validate protocol files (exit 0 only when all are valid)")

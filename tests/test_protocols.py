@@ -111,18 +111,20 @@ def test_not_a_mapping():
     assert "expected a mapping" in errors_of("- just\n- a list\n")[0]
 
 
-def test_unbuilt_domain_is_valid_but_refused_by_simulate_study(tmp_path, capsys, monkeypatch):
-    """A domain a protocol may name before it is built (every shipped one is built now:
-    carracing is made unbuilt for the test)."""
+def test_a_domain_that_does_not_load_is_refused_with_its_problem(tmp_path, capsys, monkeypatch):
+    """A declared domain whose plugin fails to load (tests/test_domain_discovery.py makes real
+    ones): every command that needs it says why in one line."""
     from domains import registry
 
-    monkeypatch.setitem(registry.KNOWN_DOMAINS, "carracing", None)
+    monkeypatch.setitem(registry._problems, "carracing", "domain 'carracing' (x:PLUGIN) failed to load: ImportError: no")
     path = ROOT / "protocols/carracing.yaml"
-    assert main(["protocol", "check", str(path)]) == 0
+    assert main(["protocol", "check", str(path)]) == 1
+    assert "domain: domain 'carracing' (x:PLUGIN) failed to load: ImportError: no" in capsys.readouterr().err
     assert main(["simulate-study", str(path), "--participants", "1", "--db", str(tmp_path / "x.sqlite")]) == 2
-    assert "not built yet" in capsys.readouterr().err
+    assert "failed to load: ImportError: no" in capsys.readouterr().err
     assert main(["serve", str(path), "--db", str(tmp_path / "x.sqlite"), "--port", "0"]) == 2
-    assert "domain 'carracing' is not built yet" in capsys.readouterr().err
+    assert "failed to load: ImportError: no" in capsys.readouterr().err
+    assert not (tmp_path / "x.sqlite").exists()
 
 
 def test_check_command_exit_codes(tmp_path, capsys):

@@ -77,6 +77,7 @@ class CarRacingPlugin(DomainPlugin):
     name = "carracing"
     description = "Car Racing with observation delay: keep the car on the road"
     env_id = "ase/CarRacingDelay-v0"
+    env_entry_point = "domains.carracing.env:make_delay_env"
     controls = Controls(
         keys={"ArrowLeft": LEFT, "ArrowRight": RIGHT},
         legend={"← (hold)": "steer left", "→ (hold)": "steer right"},

@@ -73,6 +73,7 @@ class GridNavPlugin(DomainPlugin):
     name = "gridnav"
     description = "2D navigation to a goal pose from reports of nearby objects"
     env_id = "ase/GridNav-v0"
+    env_entry_point = "domains.gridnav.env:GridNavEnv"
     controls = Controls(
         keys={"a": TURN_LEFT, "d": TURN_RIGHT, "w": FORWARD, "s": STAY},
         legend={"W": "move forward", "A": "turn left", "D": "turn right", "S": "stay and look again"},

@@ -94,6 +94,7 @@ class IndoorPlugin(DomainPlugin):
     name = "indoor"
     description = "walk to a goal pose on a floor plan from reports of one thing in view (Q3)"
     env_id = "ase/IndoorNav-v0"
+    env_entry_point = "domains.indoor.env:IndoorNavEnv"
     controls = Controls(
         keys={"a": TURN_LEFT, "d": TURN_RIGHT, "w": FORWARD, "s": STAY},
         legend={"W": "move forward", "A": "turn left", "D": "turn right", "S": "stay"},

@@ -79,6 +79,7 @@ class LanderPlugin(DomainPlugin):
     name = "lander"
     description = "Lunar Lander with a tilt indicator: keep the lander level as it descends"
     env_id = "ase/TiltLander-v0"
+    env_entry_point = "domains.lander.env:TiltLanderEnv"
     controls = Controls(
         keys={"ArrowLeft": LEFT, "ArrowRight": RIGHT},
         legend={"← (hold)": "left thruster: turns the lander counter-clockwise",

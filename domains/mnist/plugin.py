@@ -95,6 +95,7 @@ class MNISTPlugin(DomainPlugin):
     name = "mnist"
     description = "classify a digit shown one row per step (bandwidth limit)"
     env_id = "ase/MNISTBandwidth-v0"
+    env_entry_point = "domains.mnist.env:MNISTBandwidthEnv"
     controls = Controls(
         keys={**{str(d): d for d in range(10)}, "n": NOT_SURE},
         legend={"0-9": "the digit you think it is", "N": "not sure (scores 0.1)"},
