@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from functools import partial
+from pathlib import Path
 
 from domains.registry import get_plugin
 
@@ -110,3 +111,13 @@ def server_barrier(page, participant) -> None:
     mark = f"barrier {secrets.token_hex(4)}"
     participant.show_progress(0, 1, mark)
     page.wait_for_function(f"document.body.innerText.includes({mark!r})")
+
+
+DOCS_SHOTS = Path(__file__).resolve().parents[2] / "artifacts" / "docs"
+
+
+def docs_screenshot(page, name: str, **kwargs) -> None:
+    """Save the page as ``artifacts/docs/NAME.png``: the documentation site's screenshots
+    (docs/gen_pages.py copies them in at build time; a missing one shows a placeholder)."""
+    DOCS_SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(DOCS_SHOTS / f"{name}.png"), **kwargs)

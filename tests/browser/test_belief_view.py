@@ -9,7 +9,7 @@ import io
 import numpy as np
 from PIL import Image
 
-from browser_helpers import play_step, wait_page
+from browser_helpers import docs_screenshot, play_step, wait_page
 
 PROTOCOL = """
 name: belief-view
@@ -50,6 +50,8 @@ def test_the_experimenter_watches_a_participants_beliefs_step_by_step(tmp_path, 
         assert image.ndim == 3 and image.shape[1] > 2 * image.shape[0]  # two maps side by side
         assert exp.locator("#ase-kl polyline").count() == 1
         exp.screenshot(path=str(artifacts / "experimenter_belief_view.png"), full_page=True)
+        docs_screenshot(exp, "beliefs")
+        docs_screenshot(page, "task_indoor")
         exp.click("#ase-unwatch")
         exp.wait_for_selector("#ase-belief-view", state="detached", timeout=15000)
         assert app.registry.watched is None

@@ -8,7 +8,7 @@ import http.server
 import threading
 import time
 
-from browser_helpers import current_page, play_step, wait_page
+from browser_helpers import current_page, docs_screenshot, play_step, wait_page
 
 PROTOCOL = """
 name: crowd
@@ -86,6 +86,7 @@ def test_a_prolific_session_from_its_url_to_the_redirect_with_the_code(make_app,
             if now == "closing":
                 code = page.inner_text("#ase-code")
                 page.screenshot(path=str(artifacts / "crowdsourcing_closing.png"))
+                docs_screenshot(page, "closing_code")
                 break
             _, presses = play_step(page, presses)
         assert code == "C0DE42", app.errors

@@ -7,7 +7,7 @@ import time
 import zipfile
 from pathlib import Path
 
-from browser_helpers import current_page, play_step
+from browser_helpers import current_page, docs_screenshot, play_step
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
 
@@ -21,7 +21,9 @@ def test_the_experimenter_sees_results_so_far_and_downloads_the_report(tmp_path,
         presses, deadline = 0, time.monotonic() + 120
         # practice, then the baseline's four episodes (two per condition)
         while time.monotonic() < deadline and len(app.store.episodes(status="finished")) < 5:
-            _, presses = play_step(page, presses)
+            now, presses = play_step(page, presses)
+            if now == "task" and presses == 4:  # a practice step: the shading of every pose still possible
+                docs_screenshot(page, "task_gridnav")
         exp = open_url(app.server.experimenter_url)
         # the summary refreshes every 3 s: wait until it has all four episodes
         exp.wait_for_function("(document.querySelector('#ase-done') || {}).innerText?.includes('4 episodes analysed')",
@@ -33,6 +35,7 @@ def test_the_experimenter_sees_results_so_far_and_downloads_the_report(tmp_path,
         summary = app.summary()
         assert summary["episodes"] == 4 and set(summary["measures"]["time to goal (steps)"]) == {"unassisted", "naive_ase"}
         exp.screenshot(path=str(artifacts / "experimenter_results.png"), full_page=True)
+        docs_screenshot(exp, "experimenter", full_page=True)
         with exp.expect_download(timeout=60000) as dl:
             exp.click("#ase-report")
         names = set(zipfile.ZipFile(io.BytesIO(Path(dl.value.path()).read_bytes())).namelist())

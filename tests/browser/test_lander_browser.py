@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from browser_helpers import current_page, play_step, wait_page
+from browser_helpers import current_page, docs_screenshot, play_step, wait_page
 
 LANDER = Path(__file__).resolve().parents[1] / "data" / "lander_small.yaml"
 
@@ -38,6 +38,7 @@ def test_lander_session_with_held_keys_logs_rate_and_lag(open_url, tmp_path, art
                 time.sleep(hold)
                 if not shot:
                     page.screenshot(path=str(artifacts / "lander_task_view.png"))
+                    docs_screenshot(page, "task_lander")
                     shot = True
                 page.keyboard.up(key)
             else:

@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import pytest
 
-from browser_helpers import gridnav_setup, wait_frame, wait_page
+from browser_helpers import docs_screenshot, gridnav_setup, wait_frame, wait_page
 from domains.registry import get_plugin
 
 WIDTHS = {390: 844, 1100: 760, 1280: 800, 1920: 1080}
+DOCS_WIDTH = 1280  # the width whose pages the documentation shows
 
 # every element of our layers must lie inside the window (a table that scrolls inside its
 # own box, the experimenter's, is measured by that box)
@@ -27,12 +28,15 @@ OVERFLOW = """() => {
 }"""
 
 
-def _check(page, name, width, artifacts):
+def _check(page, name, width, artifacts, docs: str | None = None):
+    """``docs``: also save the page as the documentation's screenshot of that name (at DOCS_WIDTH)."""
     out = artifacts / "pages"
     out.mkdir(exist_ok=True)
     page.wait_for_timeout(0)  # let the page settle its layout
     bad = page.evaluate(OVERFLOW)
     page.screenshot(path=str(out / f"{name}_{width}.png"))
+    if docs and width == DOCS_WIDTH:
+        docs_screenshot(page, docs)
     assert not bad, f"{name} at {width} px: {bad[:5]}"
 
 
@@ -43,7 +47,7 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     h = WIDTHS[width]
     pid_page = open_tab("", width=width, height=h)
     wait_page(pid_page, "pid")
-    _check(pid_page, "pid", width, artifacts)
+    _check(pid_page, "pid", width, artifacts, docs="pid")
 
     page = open_tab(f"?pid=L{width}", width=width, height=h)
     p = server.wait_for_participant(f"L{width}")
@@ -57,7 +61,7 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
 
     fut = show(p.ask_consent, "consent", "You are invited to take part in a study of how people find their way "
                "with an assistant. It takes about 20 minutes.\n\nYou may stop at any time.")
-    _check(page, "consent", width, artifacts)
+    _check(page, "consent", width, artifacts, docs="consent")
     page.click("#ase-decline")
     wait_page(page, "consent_confirm")
     _check(page, "consent_confirm", width, artifacts)
@@ -67,7 +71,7 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     assert fut.result(10) is True
 
     fut = show(p.check_device, "screening_key", keyboard=True)
-    _check(page, "screening_key", width, artifacts)
+    _check(page, "screening_key", width, artifacts, docs="screening_key")
     page.keyboard.press("Space")
     assert fut.result(10)["keyboard"] is True
 
@@ -77,7 +81,7 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     root = Path(__file__).resolve().parents[2]
     text = load_protocol(root / "protocols" / "gridnav.yaml").instructions
     fut = show(p.show_instructions, "instructions", text)
-    _check(page, "instructions", width, artifacts)
+    _check(page, "instructions", width, artifacts, docs="instructions")
     page.wait_for_function("document.activeElement && document.activeElement.id === 'ase-continue'")
     page.keyboard.press("Enter")  # the main button has the focus: Enter continues
     assert fut.result(10) is None
@@ -109,7 +113,7 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
                                                                  (1, "row 5, column 4, facing west"),
                                                                  (2, "row 3, column 3, facing south")]}
     fut = show(p.answer_task, "answer_task", q)
-    _check(page, "answer_task", width, artifacts)
+    _check(page, "answer_task", width, artifacts, docs="answer_task")
     page.locator('input[name="ase-q0"]').nth(1).check()
     page.click("#ase-submit")
     assert fut.result(10) == 1  # no confirm page unless the protocol asks for one
@@ -123,6 +127,8 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     items = ["I was often able to infer my current position and orientation", "I was often able to move toward the goal",
              "I often found the guidance helpful", "I often forgot which position and orientation I believed I was in"]
     fut = show(p.answer_questionnaire, "answer_questionnaire", "About the last five episodes", items)
+    if width == DOCS_WIDTH:
+        docs_screenshot(page, "questionnaire")
     page.click("#ase-submit")
     page.wait_for_selector("#ase-error")
     _check(page, "questionnaire_missing", width, artifacts)
@@ -170,7 +176,7 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     p.completion_code = "C0DE7F"
     p.show_done("Thank you for taking part. You may close this window now.")
     wait_page(page, "closing")
-    _check(page, "closing", width, artifacts)
+    _check(page, "closing", width, artifacts, docs="closing")
     p.show_done(FINISHED_TEXT, title=FINISHED_TITLE)
     page.wait_for_selector(f"text={FINISHED_TITLE}")
     _check(page, "finished_already", width, artifacts)
