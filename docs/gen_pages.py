@@ -279,14 +279,14 @@ SCREENSHOTS = {
 
 def placeholder(test: str) -> bytes:
     """A PNG that says which test takes the missing screenshot."""
-    from PIL import Image, ImageDraw
+    from PIL import Image, ImageDraw, ImageFont
 
-    img = Image.new("RGB", (640, 200), (236, 239, 241))
+    img = Image.new("RGB", (720, 200), (236, 239, 241))
     draw = ImageDraw.Draw(img)
-    draw.rectangle([0, 0, 639, 199], outline=(144, 164, 174), width=2)
-    draw.text((24, 70), "Screenshot not taken yet: run", fill=(55, 71, 79))
-    draw.text((24, 100), f".venv/bin/pytest {test}", fill=(55, 71, 79))
-    draw.text((24, 130), "then mkdocs build again", fill=(55, 71, 79))
+    font = ImageFont.load_default(size=18)
+    draw.rectangle([0, 0, 719, 199], outline=(144, 164, 174), width=2)
+    for i, line in enumerate(("Screenshot not taken yet: run", f".venv/bin/pytest {test}", "then build the site again")):
+        draw.text((24, 60 + 32 * i), line, fill=(55, 71, 79), font=font)
     buf = io.BytesIO()
     img.save(buf, format="PNG")
     return buf.getvalue()
@@ -305,11 +305,18 @@ def screenshots() -> list[str]:
     return missing
 
 
-with mkdocs_gen_files.open("reference/protocol.md", "w") as f:
-    f.write(protocol_reference())
-with mkdocs_gen_files.open("reference/cli.md", "w") as f:
-    f.write(cli_reference())
-_missing = screenshots()
-if _missing:
-    print(f"docs: {len(_missing)} screenshot(s) not taken yet, placeholders shown: {', '.join(_missing)} "
-          "(run the browser tests: .venv/bin/pytest tests/browser)", file=sys.stderr)
+def main() -> None:
+    with mkdocs_gen_files.open("reference/protocol.md", "w") as f:
+        f.write(protocol_reference())
+    with mkdocs_gen_files.open("reference/cli.md", "w") as f:
+        f.write(cli_reference())
+    missing = screenshots()
+    if missing:
+        print(f"docs: {len(missing)} screenshot(s) not taken yet, placeholders shown: {', '.join(missing)} "
+              "(run the browser tests: .venv/bin/pytest tests/browser)", file=sys.stderr)
+
+
+# mkdocs-gen-files runs this file with runpy.run_path (this name); tests import it to check
+# the generators without writing anything
+if __name__ == "<run_path>":
+    main()
