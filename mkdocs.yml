@@ -2,7 +2,6 @@
 # Install its tools with the docs extra: pip install -e ".[docs]" (scripts/setup.sh does).
 site_name: ase-study
 site_description: A browser-served platform for user studies of assisted perception (ASE).
-repo_name: ase-study
 docs_dir: docs
 site_dir: site
 strict: true
