@@ -34,8 +34,16 @@ from sessions import protocol as P  # noqa: E402
 
 
 # -- types, defaults and constraints of a pydantic field ------------------------------------
+def _owner(model: type) -> str | None:
+    """The domain a model belongs to (``domains.lander.plugin`` -> ``lander``), None for the protocol's own."""
+    parts = model.__module__.split(".")
+    return parts[1] if parts[0] == "domains" and len(parts) > 2 else None
+
+
 def _anchor(model: type) -> str:
-    return model.__name__.lower()
+    """Unique per model: two domains may each have a ``FitOptions``."""
+    owner = _owner(model)
+    return f"{owner}-{model.__name__.lower()}" if owner else model.__name__.lower()
 
 
 def type_text(annotation, models: list) -> str:
@@ -116,7 +124,9 @@ def cell(text: str) -> str:
 
 def model_section(model: type[BaseModel], models: list, title: str | None = None, level: int = 3) -> str:
     doc = " ".join((model.__doc__ or "").split()) if model.__doc__ and model.__doc__ is not BaseModel.__doc__ else ""
-    lines = [f"{'#' * level} {title or model.__name__} {{ #{_anchor(model)} }}", ""]
+    owner = _owner(model)
+    name = title or (f"{owner}: {model.__name__}" if owner else model.__name__)
+    lines = [f"{'#' * level} {name} {{ #{_anchor(model)} }}", ""]
     if doc:
         lines += [doc, ""]
     if not model.model_fields:

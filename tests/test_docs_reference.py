@@ -52,7 +52,7 @@ def test_protocol_reference_lists_every_key_of_every_model(gen):
     roots = [Protocol] + [get_plugin(name).Options for name in available_domains()]
     for root in roots:
         for model in _models(root):
-            assert f"{{ #{model.__name__.lower()} }}" in text, f"no section for {model.__name__}"
+            assert f"{{ #{gen._anchor(model)} }}" in text, f"no section for {model.__module__}.{model.__name__}"
             for name, field in model.model_fields.items():
                 assert f"| `{field.alias or name}` |" in text, f"{model.__name__}.{name} missing"
     for name in available_domains():
@@ -84,6 +84,13 @@ def test_cli_reference_lists_every_command_and_flag(gen):
             for flag in action.option_strings:
                 if flag not in ("-h", "--help"):
                     assert f"`{flag}`" in text, f"{' '.join(path)} {flag} missing"
+
+
+def test_every_section_anchor_is_unique(gen):
+    import re
+
+    anchors = re.findall(r"\{ #([a-z0-9_-]+) \}", gen.protocol_reference())
+    assert len(anchors) == len(set(anchors)), sorted(a for a in anchors if anchors.count(a) > 1)
 
 
 def test_a_missing_screenshot_is_a_png_naming_its_test(gen):
