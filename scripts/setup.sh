@@ -18,11 +18,11 @@ fi
 echo "setup: installing the project and its dependencies into .venv (pyproject.toml changed or first run)" >&2
 .venv/bin/python -m pip install --quiet --upgrade pip
 # one line per package as pip gets to it, instead of minutes of silence
-.venv/bin/python -m pip install --progress-bar off -e ".[test]" 2>&1 \
+.venv/bin/python -m pip install --progress-bar off -e ".[test,dev]" 2>&1 \
     | { grep --line-buffered -E "^(Collecting|Installing collected|Successfully installed|ERROR)" || true; } \
     | sed -u -e 's/^/setup: /' >&2
 if ! .venv/bin/python -c "import study_app, jinja2, pytest_timeout" 2>/dev/null; then
-    echo "setup: error: the install did not complete (run: .venv/bin/python -m pip install -e '.[test]' to see why)" >&2
+    echo "setup: error: the install did not complete (run: .venv/bin/python -m pip install -e '.[test,dev]' to see why)" >&2
     exit 1
 fi
 echo "$want" > "$STAMP"
