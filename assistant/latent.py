@@ -35,8 +35,9 @@ naive ASE while the policy readout did (numbers in `domains.mnist.plugin`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import torch

@@ -14,7 +14,8 @@ log-probabilities) and which part of its observation is the quantity.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import torch
@@ -122,8 +123,9 @@ def fit_perception_model(
     onto the true policy (logit adjustment, as for case-control sampling).
 
     Full batch unless ``batch_size`` is given and smaller than the data; full-batch runs
-    stop early once the loss changes by less than ``rel_tol`` (relative) between iterations. ``model`` (and ``log_policy``'s own parameters, if it
-    has any) are updated in place, continuing from their current values.
+    stop early once the loss changes by less than ``rel_tol`` (relative) between iterations.
+    ``model`` (and ``log_policy``'s own parameters, if it has any) are updated in place,
+    continuing from their current values.
 
     The models are tiny, so torch runs on ``num_threads`` threads (1 by default) during
     the fit: its thread pool costs more than it saves here, and on a busy machine it makes

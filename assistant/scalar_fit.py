@@ -10,7 +10,7 @@ evaluations find the optimum that Adam through the unrolled filter approaches in
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 from scipy.optimize import minimize_scalar
 

@@ -15,8 +15,9 @@ one array operation) and the Eq. 4 policy are the same as in `assistant.tabular`
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 

@@ -7,8 +7,9 @@ shown at a step, and the hindsight log-policy of a task.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 

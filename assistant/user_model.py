@@ -157,7 +157,7 @@ class PaddedDemos:
     action_prob: np.ndarray
 
     @classmethod
-    def of(cls, demos: list[Demonstration]) -> "PaddedDemos":
+    def of(cls, demos: list[Demonstration]) -> PaddedDemos:
         obs, act, mask, pol = (x.numpy() for x in _pad(demos))
         pol_a = np.take_along_axis(pol, np.broadcast_to(act[:, None, :], (pol.shape[0], pol.shape[1], act.shape[1])), axis=2)
         return cls(obs, act, mask.astype(bool), np.exp(pol_a.transpose(0, 2, 1)))
@@ -292,9 +292,8 @@ def _fit(model, demos, lr, iterations, batch_size, rel_tol, param_tol, seed) -> 
     opt = torch.optim.Adam(model.parameters(), lr=lr)
     losses: list[float] = []
     full_batch = batch_size is None or len(demos) <= batch_size
-    it = 0
     before = _flat_params(model)
-    for it in range(1, iterations + 1):
+    for _ in range(iterations):
         if full_batch:
             idx = slice(None)
             denom = n_steps
@@ -314,4 +313,4 @@ def _fit(model, demos, lr, iterations, batch_size, rel_tol, param_tol, seed) -> 
         if after.size and np.max(np.abs(after - before)) < param_tol:
             break
         before = after
-    return FitResult(params=model.parameters_dict(), losses=losses, iterations=it)
+    return FitResult(params=model.parameters_dict(), losses=losses, iterations=len(losses))

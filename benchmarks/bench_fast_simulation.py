@@ -52,7 +52,8 @@ def _demos(plugin, options, n: int) -> list[Demo]:
 
 def _fits(plugin) -> None:
     demos = _demos(plugin, plugin.options({"dyn_smoothing": 0.1}), 480)
-    print(f"{'pooled episodes':>15} {'bounded':>10} {'evaluations':>12} {'adam':>9} {'iterations':>11} {'theta bounded / adam':>22} {'NLL bounded / adam':>22}")
+    print(f"{'pooled episodes':>15} {'bounded':>10} {'evaluations':>12} {'adam':>9} {'iterations':>11} "
+          f"{'theta bounded / adam':>22} {'NLL bounded / adam':>22}")
     for n in (10, 30, 120, 480):
         row = {}
         for method in ("auto", "adam"):
@@ -110,12 +111,14 @@ def main() -> None:
         fits: list[float] = []
         n, dt = _study(protocol, text, 1, batched, fits)
         print(f"episodes/s, {'batched' if batched else 'one by one':<10}: {n / dt:7.1f} ({n} episodes of one simulated participant "
-              f"in {dt:.2f} s, its fit on {2 * args.episodes} episodes included); {n / (dt - sum(fits)):7.1f} without the fit's {sum(fits):.2f} s")
+              f"in {dt:.2f} s, its fit on {2 * args.episodes} episodes included); "
+              f"{n / (dt - sum(fits)):7.1f} without the fit's {sum(fits):.2f} s")
     protocol, text = _protocol("gridnav")
     for batched in (True, False):
         waits: list[float] = []
         n, dt = _study(protocol, text, args.participants, batched, waits)
-        line = f"the shipped study, {args.participants} simulated participants, {'batched' if batched else 'one by one':<10}: {dt:.2f} s ({n} episodes)"
+        line = (f"the shipped study, {args.participants} simulated participants, "
+                f"{'batched' if batched else 'one by one':<10}: {dt:.2f} s ({n} episodes)")
         if not batched:
             line += f"; wait before the ASE block: median {np.median(waits):.3f} s, max {max(waits):.3f} s"
         print(line)

@@ -35,7 +35,7 @@ def main() -> None:
     t0 = time.perf_counter()
     plan = generate(0)
     t1 = time.perf_counter()
-    IndoorWorld(plan).view_share
+    _ = IndoorWorld(plan).view_share
     t2 = time.perf_counter()
     models = models_of(options)
     world = models.world

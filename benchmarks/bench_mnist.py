@@ -77,7 +77,8 @@ def main() -> None:
         eps = args.episodes / (time.perf_counter() - t0)
         label = f"{name} ({'f' if user_name == 'bandwidth' else 'learned f_theta'}, {user_name})" if name == "ase" else name
         print(f"{label:<28} {_ms(timed.first):>24} {_ms(timed.later):>25} {eps:>11.1f}")
-    print(f"fit f_theta on {len(demos)} episodes: {fit_s:.2f} s ({version.params['iterations']} {version.params['lr_schedule']} Adam iterations, batch 32)")
+    print(f"fit f_theta on {len(demos)} episodes: {fit_s:.2f} s "
+          f"({version.params['iterations']} {version.params['lr_schedule']} Adam iterations, batch 32)")
 
     n = args.episodes
     t0 = time.perf_counter()

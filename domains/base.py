@@ -31,8 +31,9 @@ import argparse
 import hashlib
 import json
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar
+from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict
 
@@ -412,6 +413,6 @@ class DomainPlugin(ABC):
         return {}
 
     # -- one-off work -----------------------------------------------------------
-    def prepare(self, options: DomainOptions, progress: Progress | None = None) -> None:
+    def prepare(self, options: DomainOptions, progress: Progress | None = None) -> None:  # noqa: B027 (an optional hook, a no-op by default)
         """Work needed before the first episode (e.g. training networks on first use)."""
 

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 from scipy import stats
@@ -48,7 +49,7 @@ class EpisodeRecord:
     row: dict
     pid: str
     participant_index: int
-    analysis: "StudyAnalysis" = field(repr=False)
+    analysis: StudyAnalysis = field(repr=False)
 
     @property
     def id(self) -> int:
@@ -102,7 +103,7 @@ class StudyAnalysis:
 
     @classmethod
     def open(cls, path: str | Path, study: str | None = None, simulated: bool | None = None,
-             **include: bool) -> "StudyAnalysis":
+             **include: bool) -> StudyAnalysis:
         return cls(Store(path, read_only=True), study, simulated, **include)
 
     def __init__(self, store: Store, study: str | None = None, simulated: bool | None = None, *,

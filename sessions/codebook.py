@@ -106,8 +106,10 @@ CODEBOOK: dict[str, dict[str, str]] = {
         "id": "event row id",
         "study_id": "the study (studies.id)",
         "pid": "the participant id the event belongs to (it may have no participants row: a refusal writes none)",
-        "kind": "consent (given), consent_declined, screening (passed or warned), screening_refused, crowdsourcing (platform ids), resumed (an aborted session un-aborted)",
-        "data": "the event's figures (JSON): screening rtt_ms, fps, frames, width, height, touch, keyboard; crowdsourcing PROLIFIC_PID, STUDY_ID, SESSION_ID or workerId, assignmentId, hitId",
+        "kind": "consent (given), consent_declined, screening (passed or warned), screening_refused, "
+        "crowdsourcing (platform ids), resumed (an aborted session un-aborted)",
+        "data": "the event's figures (JSON): screening rtt_ms, fps, frames, width, height, touch, keyboard; "
+        "crowdsourcing PROLIFIC_PID, STUDY_ID, SESSION_ID or workerId, assignmentId, hitId",
         "at": "when it happened (seconds since 1970, UTC)",
         "at_iso": ISO,
     },

@@ -18,7 +18,7 @@ import os
 import shutil
 import tempfile
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +43,7 @@ def check_export_target(out_dir: str | Path) -> Path:
 def _iso(value: Any) -> str | None:
     if value is None:
         return None
-    return datetime.fromtimestamp(float(value), tz=timezone.utc).isoformat(timespec="milliseconds")
+    return datetime.fromtimestamp(float(value), tz=UTC).isoformat(timespec="milliseconds")
 
 
 def _readable(store: Store, table: str, rows: list[dict], columns: list[str]) -> list[str]:

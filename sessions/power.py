@@ -32,9 +32,9 @@ seeded by its coordinates: the numbers are the same for any number of workers.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 

@@ -358,7 +358,8 @@ class Protocol(_Strict):
         for i, b in enumerate(self.blocks):
             for j, c in enumerate(b.conditions):
                 if c not in allowed:
-                    problems.append(f"blocks[{i}].conditions[{j}]: unknown condition {c!r} for domain {self.domain!r}; expected one of {', '.join(sorted(allowed))}")
+                    problems.append(f"blocks[{i}].conditions[{j}]: unknown condition {c!r} for domain {self.domain!r}; "
+                                    f"expected one of {', '.join(sorted(allowed))}")
             if b.name in names:
                 problems.append(f"blocks[{i}].name: block name {b.name!r} is used twice")
             if b.retrain and not learns:

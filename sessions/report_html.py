@@ -179,9 +179,9 @@ def write_report(report: dict, out: Path, protocol_yaml: str = "") -> Path:
         paper = ("<h2>Beside the paper</h2><table><thead><tr><th>measure</th><th>conditions</th><th>paper (people)</th>"
                  f"<th>this study</th><th></th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
     learning_rows = "".join(
-        f"<tr><td>{html.escape(m['label'])}</td><td>{html.escape(c)}</td><td>{_f(l['slope'])} ± {_f(l['se'], 2)}</td>"
-        f"<td>p {_p(l['p'])}</td><td>{l['n']}</td></tr>"
-        for m in report["measures"].values() for c, l in m.get("learning", {}).items())
+        f"<tr><td>{html.escape(m['label'])}</td><td>{html.escape(c)}</td><td>{_f(fit['slope'])} ± {_f(fit['se'], 2)}</td>"
+        f"<td>p {_p(fit['p'])}</td><td>{fit['n']}</td></tr>"
+        for m in report["measures"].values() for c, fit in m.get("learning", {}).items())
     page = f"""<!doctype html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(report['study'])}: report</title>
 <style>{STYLE}</style></head><body>
 <h1 id="title">{html.escape(report['study'])}</h1>

@@ -6,9 +6,8 @@ always gets the same orders and seeds, so a session can resume or be replayed an
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import zlib
+from dataclasses import dataclass, field
 
 import numpy as np
 

@@ -36,7 +36,6 @@ from study_app.links import LinkSigner, completion_url
 from study_app.participant import ParticipantAborted, ParticipantDisconnected
 from study_app.server import StudyServer
 
-
 FINISHED_TITLE = "You have finished"
 FINISHED_TEXT = ("You have already taken part in this study, and your answers are saved. Thank you! There is "
                  "nothing more to do; you may close this window.")
@@ -557,7 +556,7 @@ class StudyApp:
         self.study.retrainer.shutdown()
         self.store.close()
 
-    def __enter__(self) -> "StudyApp":
+    def __enter__(self) -> StudyApp:
         return self
 
     def __exit__(self, *exc) -> None:

@@ -9,14 +9,14 @@ otherwise). Both are read with `importlib.resources`, so an installed wheel has 
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache, lru_cache
 from importlib import resources
 
 import jinja2
 from markupsafe import Markup, escape
 
 
-@lru_cache(maxsize=None)
+@cache
 def static_text(name: str) -> str:
     """The text of ``study_app/static/<name>``."""
     return resources.files("study_app").joinpath("static", name).read_text(encoding="utf-8")

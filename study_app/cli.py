@@ -263,7 +263,7 @@ def format_report(report: dict) -> str:
     """The report's measures as a short text table."""
     lines = [f"{report['study']} ({report['domain']}): {report['participants']} "
              f"{'simulated ' if report['simulated'] else ''}participants, {report['counts']['analysed']} episodes"]
-    for name, m in report["measures"].items():
+    for m in report["measures"].values():
         cells = ", ".join(f"{c} {m['means'][c]:.3g} ± {m['se'][c] or 0:.2g}" for c in report["conditions"]
                           if m["means"].get(c) is not None)
         a = m.get("anova")

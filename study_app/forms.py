@@ -22,14 +22,14 @@ def consent(tab: TabController, text: str, *, title: str, agree: str, decline: s
     with tab.cv:
         while True:
             rid = tab.new_rid("consent")
-            shown_at = tab.show("consent", lambda: pages.consent_body(rid, title, text, agree, decline))
+            shown_at = tab.show("consent", lambda rid=rid: pages.consent_body(rid, title, text, agree, decline))
             ev = tab.await_ui({rid}, "ask_consent", shown_at)
             if ev.data.get("a") == "agree":
                 return True
             if ev.data.get("a") != "decline":
                 continue
             rid2 = tab.new_rid("decline")
-            shown_at = tab.show("consent_confirm", lambda: pages.decline_body(rid2))
+            shown_at = tab.show("consent_confirm", lambda rid2=rid2: pages.decline_body(rid2))
             ev = tab.await_ui({rid2}, "ask_consent", shown_at)
             if ev.data.get("a") == "confirm":
                 return False
@@ -46,7 +46,7 @@ def form(tab: TabController, during: str, title: str, intro: str, items: list[st
         while True:
             rid = tab.new_rid("f")
             vals, miss = list(values), list(missing)
-            shown_at = tab.show(during, lambda: pages.form_body(
+            shown_at = tab.show(during, lambda rid=rid, vals=vals, miss=miss: pages.form_body(
                 rid, title, intro, items, options, vals, miss, kind=kind, anchors=anchors))
             ev = tab.await_ui({rid}, during, shown_at)
             if ev.data.get("a") != "submit":
@@ -62,7 +62,7 @@ def form(tab: TabController, during: str, title: str, intro: str, items: list[st
                 rows = [(items[i], options[v] + (f" ({anchors[0]})" if anchors and v == 0 else "")
                          + (f" ({anchors[1]})" if anchors and v == k - 1 else ""))
                         for i, v in enumerate(values)]
-                shown_at = tab.show(during + "_confirm", lambda: pages.confirm_body(rid2, title, rows))
+                shown_at = tab.show(during + "_confirm", lambda rid2=rid2, rows=rows: pages.confirm_body(rid2, title, rows))
                 ev = tab.await_ui({rid2}, during, shown_at)
                 if ev.data.get("a") != "confirm":
                     continue

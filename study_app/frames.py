@@ -4,9 +4,9 @@ Frames go as data-URL ``<img>`` inside ``gui.add_html`` (the fastest path measur
 ``../shared/notes/viser-findings.md``) and the browser scales them to fill the window
 (``object-fit: contain``): with ``image-rendering: pixelated`` when scaled up by
 ``keys.PIXELATED_FROM`` or more, so small domain frames stay crisp without upscaling on the
-server, and smoothly below that, where pixelated would give uneven pixels and jagged text. viser sends at most one update per 1/60 s and a newer
-frame replaces an unsent one: frames are dropped, never queued, so a slow link shows
-fewer frames rather than older ones.
+server, and smoothly below that, where pixelated would give uneven pixels and jagged text.
+viser sends at most one update per 1/60 s and a newer frame replaces an unsent one: frames
+are dropped, never queued, so a slow link shows fewer frames rather than older ones.
 """
 
 from __future__ import annotations

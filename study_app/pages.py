@@ -11,7 +11,8 @@ items, pids) is escaped.
 from __future__ import annotations
 
 import html
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from study_app.assets import paragraphs, render
 from study_app.keys import GIF_1PX, boot_html

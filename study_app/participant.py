@@ -24,7 +24,8 @@ very call that was waiting: the page or frame is drawn again and no step is lost
 
 from __future__ import annotations
 
-from typing import Any, Callable, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 

@@ -28,18 +28,17 @@ import secrets
 import threading
 import time
 import traceback
-from typing import Callable
+from collections.abc import Callable
 from urllib.parse import quote
 
 from sessions.protocol import valid_pid
 from study_app import pages
 from study_app.client import viser_server
-from study_app.links import MAX_QUERY, Arrival, LinkSigner, arrival, link_query, query_of
 from study_app.keys import BrowserEvent
+from study_app.links import MAX_QUERY, Arrival, LinkSigner, arrival, link_query, query_of
 from study_app.participant import BrowserParticipant
 from study_app.status import StatusRegistry
 from study_app.view import ClientView
-
 
 ParticipantCallback = Callable[[BrowserParticipant, bool], None]
 
@@ -185,7 +184,7 @@ class StudyServer:
         with contextlib.redirect_stdout(io.StringIO()):
             self._server.stop()
 
-    def __enter__(self) -> "StudyServer":
+    def __enter__(self) -> StudyServer:
         return self
 
     def __exit__(self, *exc) -> None:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import threading
 from collections import deque
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 from study_app import pages
 from study_app.keys import GIF_1PX, BrowserEvent, HeldKeys, KeyEvent

@@ -8,14 +8,14 @@ Writes after a disconnect are skipped (viser would only warn).
 from __future__ import annotations
 
 import threading
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 from study_app import pages
 from study_app.keys import Channel, Event, frame_html, probe_html
 
 
 class ClientView:
-    def __init__(self, client, title: str, handler: Callable[["ClientView", list[Event]], None]):
+    def __init__(self, client, title: str, handler: Callable[[ClientView, list[Event]], None]):
         self.client = client
         self.client_id = client.client_id
         self.title = title

@@ -47,7 +47,7 @@ class PostgresServer:
     def _run_as(self) -> list[str]:
         return ["runuser", "-u", "postgres", "--"] if self.root else []
 
-    def start(self) -> "PostgresServer":
+    def start(self) -> PostgresServer:
         data = self.dir / "data"
         if self.root:
             shutil.chown(self.dir, "postgres")
@@ -65,7 +65,7 @@ class PostgresServer:
                     break
             except OSError:
                 if self.proc.poll() is not None:
-                    raise RuntimeError(f"postgres exited: {(self.dir / 'server.log').read_text()[-2000:]}")
+                    raise RuntimeError(f"postgres exited: {(self.dir / 'server.log').read_text()[-2000:]}") from None
                 time.sleep(0.2)
         self._wait_accepting()
         return self

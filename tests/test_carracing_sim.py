@@ -20,8 +20,8 @@ from domains.carracing.testing import tiny_weights
 from domains.registry import get_plugin
 from sessions.replay import replay
 from sessions.simulate import run_simulation
-from sessions.sweep import add_sweep_arguments, run_sweep
 from sessions.store import Store
+from sessions.sweep import add_sweep_arguments, run_sweep
 
 PLUGIN = get_plugin("carracing")
 

@@ -4,10 +4,9 @@ import json
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
-
-from pathlib import Path
 
 from study_app.cli import main
 

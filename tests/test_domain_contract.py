@@ -185,7 +185,8 @@ def test_two_episode_dry_run_replays_exactly(case, tmp_path):
 
 def test_unknown_option_refused_by_protocol_check(case):
     plugin, _ = case
-    text = f"name: t\ndomain: {plugin.name}\ninstructions: go\noptions: {{warp_speed: 9}}\nblocks:\n  - name: a\n    conditions: [unassisted]\n    episodes: 1\n"
+    text = (f"name: t\ndomain: {plugin.name}\ninstructions: go\noptions: {{warp_speed: 9}}\n"
+            "blocks:\n  - name: a\n    conditions: [unassisted]\n    episodes: 1\n")
     with pytest.raises(ProtocolError) as err:
         parse_protocol(text, "p.yaml")
     assert any("options.warp_speed" in line for line in err.value.errors), err.value.errors

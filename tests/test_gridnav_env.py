@@ -7,8 +7,8 @@ from gymnasium.utils.env_checker import check_env
 
 import domains  # noqa: F401  (registers the gymnasium ids)
 from domains.gridnav.env import GridNavEnv
+from domains.gridnav.render import BORDER_LIT, GOAL, MARKER, SHADE, render_screen
 from domains.gridnav.user_model import GridNavModels
-from domains.gridnav.render import GOAL, MARKER, SHADE, BORDER_LIT, render_screen
 from domains.gridnav.world import AMBIGUOUS, FORWARD, KNOWN, TURN_LEFT, TURN_RIGHT, UNKNOWN, WALL, GridWorld
 
 

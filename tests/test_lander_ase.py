@@ -98,7 +98,8 @@ def test_offset_user_ase_learns_the_offset_and_lowers_tilt(runs):
     assert np.all(np.abs(perceived_at_zero - OFFSET) < 0.03), perceived_at_zero
     una, ase = seed_means(res, "unassisted"), seed_means(res, "ase")
     test = stats.ttest_rel(ase, una, alternative="less")
-    print(f"\noffset user: shown when level {level.mean():+.4f}; mean tilt unassisted {una.mean():.4f}, ASE {ase.mean():.4f}, p = {test.pvalue:.2g}")
+    print(f"\noffset user: shown when level {level.mean():+.4f}; mean tilt unassisted {una.mean():.4f}, "
+          f"ASE {ase.mean():.4f}, p = {test.pvalue:.2g}")
     assert test.pvalue < 0.01
 
 

@@ -74,7 +74,7 @@ def test_episode_ends_at_touchdown_or_after_150_steps():
     lengths = []
     for seed in range(5):
         env.reset(seed=seed)
-        for t in range(1, EPISODE_STEPS + 1):
+        for t in range(1, EPISODE_STEPS + 1):  # noqa: B007 (t is read after the loop: the episode's length)
             _, _, term, trunc, info = env.step(NOOP)
             if term or trunc:
                 break
@@ -84,7 +84,7 @@ def test_episode_ends_at_touchdown_or_after_150_steps():
     assert 90 < np.mean(lengths) < 140  # the paper: touchdown typically after ~115 steps
     short = TiltLanderEnv(max_steps=20)
     short.reset(seed=0)
-    for t in range(1, 21):
+    for _ in range(20):
         _, _, term, trunc, _ = short.step(NOOP)
     assert trunc and not term
 

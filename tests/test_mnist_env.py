@@ -17,6 +17,7 @@ from domains.mnist.data import (
     N_ROWS,
     OBS_DIM,
     SIDE,
+    RowCodec,
     all_rows,
     batch_rollouts,
     binarise,
@@ -25,7 +26,6 @@ from domains.mnist.data import (
     row_observation,
 )
 from domains.mnist.env import NOT_SURE, MNISTBandwidthEnv, score
-from domains.mnist.data import RowCodec
 from domains.mnist.render import UNSHOWN, MNISTScreen, render_screen
 from domains.registry import get_plugin
 

@@ -8,6 +8,7 @@ tiny assistant networks, trained in seconds into a temporary cache.
 """
 
 import numpy as np
+import pydantic
 import pytest
 from scipy import stats
 
@@ -49,7 +50,7 @@ def test_the_independent_user_is_trained_apart_cached_and_answers_differently(we
         rows = all_rows(image)[[14, 10, 18, 6]]  # a partial image, middle rows first
         differ += sum(ind.act(r) != bw.act(r) for r in rows)
     assert differ > 5
-    with pytest.raises(Exception):
+    with pytest.raises(pydantic.ValidationError, match="weights"):
         users["independent"].Options(weights="x.pt")  # it has networks of its own
 
 

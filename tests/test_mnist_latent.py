@@ -75,7 +75,8 @@ def test_greedy_choice_equals_brute_force_rerun_of_every_sequence():
         best = min((k for k in range(7) if k not in used), key=lambda k: np.sum((latent(prefix + [items[k]]) - target) ** 2))
         assert a.keys[t] == best
         assert np.array_equal(shown[t], items[best])
-        prefix.append(items[best]); used.add(best)
+        prefix.append(items[best])
+        used.add(best)
     assert sorted(a.keys) == list(range(7))  # nothing shown twice
 
 

@@ -9,7 +9,14 @@ import pytest
 
 import sessions.protocol as protocol_mod
 from sessions.protocol import (
-    MAX_DEPTH, MAX_VALUES, PID_PATTERN, ProtocolError, load_protocol, parse_protocol, protocol_data, valid_pid,
+    MAX_DEPTH,
+    MAX_VALUES,
+    PID_PATTERN,
+    ProtocolError,
+    load_protocol,
+    parse_protocol,
+    protocol_data,
+    valid_pid,
     validate_protocol,
 )
 from study_app.cli import main

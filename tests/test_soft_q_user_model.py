@@ -7,8 +7,16 @@ from scipy.special import logsumexp
 
 from assistant.bayes import filter_step
 from assistant.soft_q import log_policy, soft_q_iteration
-from assistant.user_model import (Demonstration, ObservationWeighting, PaddedDemos, _pad, action_log_likelihood,
-                                   fit_user_model, sequence_log_likelihood, unroll_log_beliefs)
+from assistant.user_model import (
+    Demonstration,
+    ObservationWeighting,
+    PaddedDemos,
+    _pad,
+    action_log_likelihood,
+    fit_user_model,
+    sequence_log_likelihood,
+    unroll_log_beliefs,
+)
 
 
 @pytest.mark.parametrize("seed", range(5))

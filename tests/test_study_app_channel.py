@@ -1,4 +1,5 @@
-"""The browser path without a browser (moved out of tests/browser: it needs none): channel decoding, held keys, registry, participant logic."""
+"""The browser path without a browser (moved out of tests/browser: it needs none): channel
+decoding, held keys, registry, participant logic."""
 
 from __future__ import annotations
 

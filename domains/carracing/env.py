@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import gymnasium as gym
+import numpy as np
 from gymnasium import spaces
-from gymnasium.envs.box2d.car_racing import CarRacing, TRACK_WIDTH
+from gymnasium.envs.box2d.car_racing import TRACK_WIDTH, CarRacing
 from gymnasium.utils import EzPickle
 
 from domains.carracing.actions import N_ACTIONS, continuous_action

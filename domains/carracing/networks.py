@@ -24,9 +24,9 @@ import json
 import os
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import torch
@@ -69,7 +69,7 @@ class TrainConfig:
         return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:10]
 
     @classmethod
-    def preset(cls, name: str, **kw) -> "TrainConfig":
+    def preset(cls, name: str, **kw) -> TrainConfig:
         if name == "default":
             return replace(cls(), **kw)
         if name == "tiny":  # for tests: a couple of minutes at most on two loaded cores
@@ -165,7 +165,7 @@ class WorldModel:
                 "vae": self.vae.state_dict(), "rnn": self.rnn.state_dict(), "controller": self.controller.state_dict()}
 
     @classmethod
-    def from_state_dict(cls, sd: dict, path: Path | None = None) -> "WorldModel":
+    def from_state_dict(cls, sd: dict, path: Path | None = None) -> WorldModel:
         config = TrainConfig(**sd["config"])
         vae, rnn, ctl = VAE(), MDNRNN(), Controller(config.policy_hidden)
         vae.load_state_dict(sd["vae"])

@@ -28,8 +28,17 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import (AnalysisSpec, Controls, DomainOptions, DomainPlugin, ObservationCodec, Screen, Simulation, SweepCommand,
-                          TrainCommand)
+from domains.base import (
+    AnalysisSpec,
+    Controls,
+    DomainOptions,
+    DomainPlugin,
+    ObservationCodec,
+    Screen,
+    Simulation,
+    SweepCommand,
+    TrainCommand,
+)
 from domains.carracing.actions import LEFT, NOOP, RIGHT
 
 CONDITIONS = ("unassisted", "ase", "random", "oracle")

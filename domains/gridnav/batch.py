@@ -116,7 +116,7 @@ class _Tables:
     evidence: np.ndarray
 
     @classmethod
-    def of(cls, models) -> "_Tables":
+    def of(cls, models) -> _Tables:
         if getattr(models, "_batch_tables", None) is None:
             world = models.world
             visible = [world.visible(s) for s in range(world.n_states)]

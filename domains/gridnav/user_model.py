@@ -7,9 +7,9 @@ theta = 0.5 on every call, so a version depends only on its data and seed.
 
 from __future__ import annotations
 
-import numpy as np
-
 from functools import lru_cache
+
+import numpy as np
 
 from assistant.bayes import smooth_log
 from assistant.soft_q import log_policy, soft_q_iteration
@@ -68,7 +68,7 @@ class GridNavModels:
             obs_floor=ENV_SMOOTHING,
         )
 
-    @lru_cache(maxsize=64)
+    @lru_cache(maxsize=64)  # noqa: B019 (bounded, and models_for keeps these objects for the process anyway)
     def user_matrices(self, theta: float, dyn_smoothing: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """`user_model(theta, dyn_smoothing).matrices()`, once per value (simulated users and
         ASE's assistants are made per episode; the torch module costs milliseconds)."""

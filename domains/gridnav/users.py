@@ -18,9 +18,8 @@ All of them know fraction ``theta`` of set (a) (0: none, as in the study) and ma
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import logsumexp
-
 from pydantic import Field
+from scipy.special import logsumexp
 
 from assistant.bayes import predict, update
 from domains.base import DomainOptions, SimulatedUser

@@ -23,9 +23,8 @@ Light on purpose (numpy and pydantic only): protocol checks list the simulated u
 
 from __future__ import annotations
 
-from typing import Callable
-
 import math
+from collections.abc import Callable
 
 import numpy as np
 from pydantic import Field

@@ -112,12 +112,12 @@ def load_digits(data_dir: str | None = None) -> Digits:
         raise FileNotFoundError(f"MNIST directory {d} does not exist")
     paths = {k: _find(d, k) for k in IDX_NAMES}
     pairs = [(p, paths[f"{p}_images"], paths[f"{p}_labels"]) for p in ("train", "test")]
-    have = [(p, i, l) for p, i, l in pairs if i is not None and l is not None]
+    have = [(p, i, lab) for p, i, lab in pairs if i is not None and lab is not None]
     if not have:
         raise FileNotFoundError(
             f"no MNIST IDX files in {d}; expected e.g. {IDX_NAMES['train_images'][0]} and {IDX_NAMES['train_labels'][0]}"
         )
-    loaded = {p: (binarise(_read_idx(i)), _read_idx(l).astype(np.int64)) for p, i, l in have}
+    loaded = {p: (binarise(_read_idx(i)), _read_idx(lab).astype(np.int64)) for p, i, lab in have}
     for p, (x, y) in loaded.items():
         if len(x) != len(y):
             raise ValueError(f"{d}: {p} images ({len(x)}) and labels ({len(y)}) differ in number")

@@ -21,9 +21,9 @@ import json
 import os
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import torch
@@ -56,7 +56,7 @@ class TrainConfig:
         return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:10]
 
     @classmethod
-    def tiny(cls, **kw) -> "TrainConfig":
+    def tiny(cls, **kw) -> TrainConfig:
         """Small budgets for tests: enough to show the effects, a few seconds to train."""
         return replace(cls(encoder_iterations=800, classifier_iterations=300, user_iterations=400), **kw)
 
@@ -154,7 +154,7 @@ class MNISTModels:
         }
 
     @classmethod
-    def from_state_dict(cls, sd: dict, path: Path | None = None) -> "MNISTModels":
+    def from_state_dict(cls, sd: dict, path: Path | None = None) -> MNISTModels:
         config = TrainConfig(**sd["config"])
         enc, clf, user = _fresh(config)
         enc.load_state_dict(sd["encoder"])
@@ -279,7 +279,9 @@ def _train_models(digits: Digits, config: TrainConfig, progress: Progress | None
 @torch.no_grad()
 def evaluate_models(enc: RowEncoder, clf: LatentClassifier, user: LSTMClassifier, digits: Digits, seed: int = 0) -> dict:
     """Test-split accuracy by number of rows seen (random order) and after all rows top to bottom."""
-    enc.eval(); clf.eval(); user.eval()
+    enc.eval()
+    clf.eval()
+    user.eval()
     x, y = digits.test_images, digits.test_labels
     obs, _ = batch_rollouts(x, np.random.default_rng(seed + 7))
     obs_t, y_t = torch.from_numpy(obs), torch.from_numpy(y)
@@ -416,7 +418,7 @@ class IndependentConfig:
         return hashlib.sha256(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:10]
 
     @classmethod
-    def preset(cls, name: str) -> "IndependentConfig":
+    def preset(cls, name: str) -> IndependentConfig:
         if name == "full":
             return cls()
         if name == "tiny":

@@ -8,8 +8,8 @@ participant's current answer). `MNISTScreen` is the study's screen.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from functools import lru_cache
-from typing import Iterable, Mapping
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont

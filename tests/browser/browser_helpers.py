@@ -5,11 +5,11 @@ from __future__ import annotations
 import time
 from functools import partial
 
+from domains.gridnav.env import GridNavEnv
+from domains.gridnav.render import render_screen
 from domains.registry import get_plugin
 
 GRIDNAV = get_plugin("gridnav")
-from domains.gridnav.env import GridNavEnv
-from domains.gridnav.render import render_screen
 
 
 def wait_page(page, page_id: str, timeout: float = 15000) -> None:

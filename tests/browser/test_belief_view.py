@@ -7,9 +7,8 @@ import base64
 import io
 
 import numpy as np
-from PIL import Image
-
 from browser_helpers import play_step, wait_page
+from PIL import Image
 
 PROTOCOL = """
 name: belief-view

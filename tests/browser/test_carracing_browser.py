@@ -9,7 +9,6 @@ import time
 
 import numpy as np
 import yaml
-
 from browser_helpers import current_page, play_step, wait_page
 
 RATE = 20.0

@@ -5,8 +5,8 @@ from __future__ import annotations
 import time
 
 import pytest
-
 from browser_helpers import channel_barrier, wait_page
+
 from study_app.participant import ParticipantAborted
 
 

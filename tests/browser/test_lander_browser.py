@@ -7,7 +7,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from browser_helpers import current_page, play_step, wait_page
 
 LANDER = Path(__file__).resolve().parents[1] / "data" / "lander_small.yaml"

@@ -7,7 +7,6 @@ import time
 from pathlib import Path
 
 import yaml
-
 from browser_helpers import current_page, play_step, wait_page
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "mnist_small.yaml"

@@ -11,7 +11,6 @@ import time
 from pathlib import Path
 
 import yaml
-
 from browser_helpers import current_page, play_step, wait_page
 
 Q4 = Path(__file__).resolve().parents[2] / "protocols" / "mnist_q4.yaml"

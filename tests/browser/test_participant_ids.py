@@ -7,7 +7,6 @@ import shutil
 import time
 from pathlib import Path
 
-
 from browser_helpers import wait_page
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"

@@ -5,8 +5,8 @@ page's main button, Likert columns are equal. Screenshots go to artifacts/pages/
 from __future__ import annotations
 
 import pytest
-
 from browser_helpers import gridnav_setup, wait_frame, wait_page
+
 from domains.registry import get_plugin
 
 WIDTHS = {390: 844, 1100: 760, 1280: 800, 1920: 1080}
@@ -19,7 +19,8 @@ OVERFLOW = """() => {
     if (el.closest('.ase-scroll') && !el.classList.contains('ase-scroll')) continue;
     const r = el.getBoundingClientRect();
     if (r.width === 0 || r.height === 0 || getComputedStyle(el).visibility === 'hidden') continue;
-    if (r.left < -1 || r.right > W + 1) bad.push((el.id || el.className || el.tagName) + ' ' + Math.round(r.left) + '..' + Math.round(r.right));
+    if (r.left < -1 || r.right > W + 1)
+      bad.push((el.id || el.className || el.tagName) + ' ' + Math.round(r.left) + '..' + Math.round(r.right));
   }
   const page = document.querySelector('.ase-page');
   if (page && page.scrollWidth > page.clientWidth + 1) bad.push('page scrolls sideways: ' + page.scrollWidth);
@@ -71,8 +72,9 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     page.keyboard.press("Space")
     assert fut.result(10)["keyboard"] is True
 
-    from sessions.protocol import load_protocol
     from pathlib import Path
+
+    from sessions.protocol import load_protocol
 
     root = Path(__file__).resolve().parents[2]
     text = load_protocol(root / "protocols" / "gridnav.yaml").instructions

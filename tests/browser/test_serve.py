@@ -15,7 +15,6 @@ import time
 import zipfile
 from pathlib import Path
 
-
 from browser_helpers import current_page, play_session, play_step, wait_page
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import time
 
+from browser_helpers import channel_barrier, current_page, frame_base, gridnav_setup, play_step, server_barrier, wait_frame, wait_page
+
 from assistant.base import Unassisted
 from assistant.loop import run_episode
-from browser_helpers import (channel_barrier, current_page, frame_base, gridnav_setup, play_step, server_barrier,
-                             wait_frame, wait_page)
 
 
 def _wait(cond, timeout=15.0):

@@ -12,7 +12,6 @@ import threading
 from pathlib import Path
 
 import pytest
-
 from browser_helpers import play_session
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"

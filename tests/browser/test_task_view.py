@@ -5,14 +5,14 @@ from __future__ import annotations
 import time
 
 import pytest
+from browser_helpers import frame_base, gridnav_setup, wait_frame, wait_page
 
 from assistant.base import Unassisted
 from assistant.loop import run_episode
 from domains.registry import get_plugin
+from study_app.participant import ParticipantDisconnected
 
 GRIDNAV = get_plugin("gridnav")
-from study_app.participant import ParticipantDisconnected
-from browser_helpers import frame_base, gridnav_setup, wait_frame, wait_page
 
 KEYS = "wadswwdaswwadwsdwwawdswaw"  # 25 presses, every action several times
 
