@@ -127,6 +127,7 @@ class LatentSynthesisAssistant(Assistant):
     """
 
     name = "ase"
+    user_state: tuple[np.ndarray, np.ndarray]  # the predicted user's LSTM state (set by reset)
 
     def __init__(
         self,

@@ -86,7 +86,7 @@ class SparseBeliefModel:
     def filter(self, shown: Sequence, actions: Sequence) -> np.ndarray:
         """[T, S] log-beliefs after each shown observation (b_t: o_0..t, a_0..t-1)."""
         out = []
-        b = None
+        b = self.log_init
         for t, o in enumerate(shown):
             prior = self.log_init if t == 0 else self.predict(b, actions[t - 1])
             b = self.update(prior, o)

@@ -63,6 +63,12 @@ class ObservationWeighting(TabularBeliefModel):
     The user's dynamics are the true ones mixed with uniform by ``dyn_smoothing``.
     """
 
+    # buffers (register_buffer), declared for the type checker
+    _obs: torch.Tensor
+    _log_trans: torch.Tensor
+    _log_init: torch.Tensor
+    _mask: torch.Tensor
+
     def __init__(
         self,
         obs_prob: np.ndarray,
@@ -112,7 +118,9 @@ class ObservationWeighting(TabularBeliefModel):
             self.logit.fill_(np.log(theta / (1 - theta)))
 
     scalar_bounds = (0.0, 1.0)
-    set_scalar = set_theta
+
+    def set_scalar(self, value: float) -> None:
+        self.set_theta(value)
 
 
 @dataclass
@@ -267,6 +275,7 @@ def _fit_bounded(model: TabularBeliefModel, demos: list[Demonstration]) -> FitRe
         return FitResult(params=model.parameters_dict())
     padded = PaddedDemos.of(demos)
     n_steps = float(padded.mask.sum())
+    assert model.scalar_bounds is not None  # fit_user_model refuses a model without them
     lo, hi = model.scalar_bounds
 
     def nll(x: float) -> float:
@@ -293,6 +302,7 @@ def _fit(model, demos, lr, iterations, batch_size, rel_tol, param_tol, seed) -> 
     losses: list[float] = []
     full_batch = batch_size is None or len(demos) <= batch_size
     before = _flat_params(model)
+    idx: slice | torch.Tensor
     for _ in range(iterations):
         if full_batch:
             idx = slice(None)
