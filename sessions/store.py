@@ -326,7 +326,7 @@ class Store:
             db = self._sqlite(":memory:")
             self._create(db)
             return db
-        path = self.path
+        path = Path(self.path)  # a file here (self.path is a redacted URL only for PostgreSQL)
         if path.is_dir():
             raise StoreError(f"{path} is a directory, not a database file")
         if path.exists():
@@ -455,6 +455,7 @@ class Store:
         db.execute("BEGIN IMMEDIATE")
         try:
             version = self._version(db)  # again under the write lock: another process may have migrated it
+            assert version is not None  # a database being migrated has its tables
             while version < SCHEMA_VERSION:
                 MIGRATIONS[version](db)
                 version += 1
@@ -615,8 +616,10 @@ class Store:
 
     def next_index(self, study_id: int, simulated: bool = False) -> int:
         """The counterbalancing index the next new participant of this kind would get."""
-        return int(self._one("SELECT COALESCE(MAX(idx) + 1, 0) AS n FROM participants WHERE study_id = ? AND simulated = ?",
-                             (study_id, int(simulated)))["n"])
+        row = self._one("SELECT COALESCE(MAX(idx) + 1, 0) AS n FROM participants WHERE study_id = ? AND simulated = ?",
+                        (study_id, int(simulated)))
+        assert row is not None  # an aggregate has one row
+        return int(row["n"])
 
     def add_or_resume_participant(self, study_id: int, pid: str, simulated: bool = False) -> dict:
         """A new participant gets the next index among its kind (real or simulated: it
@@ -631,6 +634,7 @@ class Store:
                 self._db.execute("INSERT INTO participants (study_id, pid, idx, created, simulated) VALUES (?, ?, ?, ?, ?)",
                                  (study_id, pid, self.next_index(study_id, simulated), time.time(), int(simulated)))
                 row = self.participant(study_id, pid)
+                assert row is not None  # just written, in this transaction
             elif bool(row["simulated"]) != simulated:
                 kind = "a simulated" if row["simulated"] else "a real"
                 raise ParticipantIdInUse(f"participant id {pid!r} is already {kind} participant of this study; use another id")
@@ -767,7 +771,8 @@ class Store:
         return cur.rowcount
 
     def episodes(self, participant_id: int | None = None, status: str | None = None) -> list[dict]:
-        sql, args = "SELECT * FROM episodes WHERE 1 = 1", []
+        sql = "SELECT * FROM episodes WHERE 1 = 1"
+        args: list[Any] = []
         if participant_id is not None:
             sql += " AND participant_id = ?"
             args.append(participant_id)
@@ -781,6 +786,7 @@ class Store:
 
     def attempts(self, participant_id: int, schedule_index: int) -> int:
         row = self._one("SELECT COUNT(*) AS n FROM episodes WHERE participant_id = ? AND schedule_index = ?", (participant_id, schedule_index))
+        assert row is not None  # an aggregate has one row
         return int(row["n"])
 
     def done_items(self, participant_id: int) -> set[int]:
@@ -849,15 +855,16 @@ class Store:
     def add_participant_event(self, study_id: int, pid: str, kind: str, data: dict | None = None) -> int:
         """Record what happened to ``pid`` outside episodes (consent, consent_declined,
         screening, crowdsourcing, ...), with its figures as JSON; one committed row."""
-        cur = self._exec("INSERT INTO participant_events (study_id, pid, kind, data, at) VALUES (?, ?, ?, ?, ?)",
-                         (study_id, pid, kind, dumps(data or {}), time.time()))
-        return int(cur.lastrowid)
+        # RETURNING id (`_insert`): a psycopg cursor has no lastrowid
+        return self._insert("INSERT INTO participant_events (study_id, pid, kind, data, at) VALUES (?, ?, ?, ?, ?)",
+                            (study_id, pid, kind, dumps(data or {}), time.time()))
 
     def participant_events(self, study_id: int, pid: str | None = None, kind: str | None = None) -> list[dict]:
         """Events of a study, oldest first (``data`` decoded); [] for a store older than schema 4."""
         if not self.has_column("participant_events", "kind"):
             return []
-        sql, args = "SELECT * FROM participant_events WHERE study_id = ?", [study_id]
+        sql = "SELECT * FROM participant_events WHERE study_id = ?"
+        args: list[Any] = [study_id]
         if pid is not None:
             sql += " AND pid = ?"
             args.append(pid)
@@ -880,4 +887,5 @@ class Store:
                 self._exec("INSERT INTO link_keys (study_id, link_key, created) VALUES (?, ?, ?) ON CONFLICT (study_id) DO NOTHING",
                            (study_id, secrets.token_hex(32), time.time()))
                 row = self._one("SELECT link_key FROM link_keys WHERE study_id = ?", (study_id,))
+                assert row is not None  # ours, or the one another process made first
         return bytes.fromhex(row["link_key"])

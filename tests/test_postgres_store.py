@@ -166,3 +166,15 @@ def test_a_postgres_database_of_schema_3_gains_the_newer_tables(postgres_url):
     assert store.schema_version == 4 and {"participant_events", "link_keys"} <= store.tables()
     assert len(store.link_key(store.ensure_study("s", "gridnav", 0, ""))) == 32
     store.close()
+
+
+def test_participant_events_are_written_and_read_back_on_postgres(postgres_url):
+    # consent, screening and crowdsourcing ids: a server on PostgreSQL records them too
+    store = Store(postgres_url)
+    sid = store.ensure_study("events", "gridnav", 0, "")
+    first = store.add_participant_event(sid, "P01", "screening", {"rtt_ms": 12.5})
+    second = store.add_participant_event(sid, "P01", "consent")
+    assert second > first
+    events = store.participant_events(sid, "P01")
+    assert [(e["id"], e["kind"], e["data"]) for e in events] == [(first, "screening", {"rtt_ms": 12.5}), (second, "consent", {})]
+    store.close()
