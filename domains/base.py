@@ -68,6 +68,10 @@ class Controls:
     rate_hz: float | None = None
     idle_action: Any = None  # real-time: the action when no key is held
 
+    def __post_init__(self) -> None:
+        if self.realtime and self.rate_hz is None:
+            raise ValueError("Controls: realtime=True needs rate_hz (steps per second)")
+
 
 @dataclass(frozen=True)
 class Demo:

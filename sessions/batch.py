@@ -15,22 +15,26 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from tqdm import tqdm
 
 from assistant.loop import run_episode
 from assistant.torch_threads import torch_threads
-from domains.base import BatchedEpisode, DomainPlugin, EpisodeJob
+from domains.base import BatchedEpisode, DomainOptions, DomainPlugin, EpisodeJob
 from sessions.runner import Study, episode_assistant
 from sessions.schedule import EpisodeItem, QuestionnaireItem, episode_seeds
+
+if TYPE_CHECKING:  # sessions.simulate imports this module
+    from sessions.simulate import SimulatedParticipant
 
 
 @dataclass
 class _Participant:
     pid: str
     row: dict
-    sim: object  # sessions.simulate.SimulatedParticipant
+    sim: SimulatedParticipant
     items: list  # what is left of the schedule, in order
     fitted: set = field(default_factory=set)  # schedule indices whose retrain_before is done
 
@@ -125,7 +129,8 @@ def _data_complete(person: _Participant, people: list[_Participant], spec) -> bo
 def _play(study: Study, wave: list[tuple[_Participant, EpisodeItem]]) -> None:
     plugin, store, protocol = study.plugin, study.store, study.protocol
     jobs, meta = [], []
-    conditions, validated = plugin.conditions(), {}
+    conditions = plugin.conditions()
+    validated: dict[str, DomainOptions] = {}
     for person, item in wave:
         attempt = store.attempts(person.row["id"], item.index)
         seeds = episode_seeds(protocol.seed, int(person.row["idx"]), item.index,

@@ -103,11 +103,11 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
                                folder / f"{table}.parquet")
             counts[table] = len(rows)
     with (folder / "codebook.csv").open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(["file", "column", "meaning"])
+        rows_out = csv.writer(fh)
+        rows_out.writerow(["file", "column", "meaning"])
         for table, cols in CODEBOOK.items():
             for col, meaning in cols.items():
-                writer.writerow([f"{table}.csv" if table != "manifest" else "manifest.json", col, meaning])
+                rows_out.writerow([f"{table}.csv" if table != "manifest" else "manifest.json", col, meaning])
     manifest = {"source": str(store.path), "schema_version": store.schema_version, "exported": time.time(),
                 "rows": counts, "files": sorted(p.name for p in folder.iterdir())}
     tmp = folder / f".{MANIFEST}.tmp"

@@ -23,6 +23,7 @@ task's own exception.
 
 from __future__ import annotations
 
+import logging
 import os
 import sys
 from collections.abc import Callable, Iterable, Sequence
@@ -74,7 +75,7 @@ def start_local_ray(workers: int) -> None:
 
     path = os.pathsep.join(p for p in sys.path if p)
     ray.init(num_cpus=workers, include_dashboard=False, object_store_memory=RAY_OBJECT_STORE_BYTES,
-             logging_level="ERROR", log_to_driver=False, runtime_env={"env_vars": {"PYTHONPATH": path}})
+             logging_level=logging.ERROR, log_to_driver=False, runtime_env={"env_vars": {"PYTHONPATH": path}})
 
 
 def check_reachable(address: str, timeout_s: float = 5.0) -> None:
@@ -102,7 +103,7 @@ def _run_ray(fn, tasks: Sequence, workers: int, address: str | None, desc: str, 
     if started:
         if address is not None:
             check_reachable(address)
-            ray.init(address=address, logging_level="ERROR", log_to_driver=False)
+            ray.init(address=address, logging_level=logging.ERROR, log_to_driver=False)
         else:
             start_local_ray(workers)
     try:

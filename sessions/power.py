@@ -32,9 +32,10 @@ seeded by its coordinates: the numbers are the same for any number of workers.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -245,6 +246,8 @@ def power_analysis(protocol: Protocol, participants: Sequence[int], studies: int
     tests = power_tests(protocol, measures, conditions)
     orders = check_sizes(protocol, participants)
     coords = [(n, j) for n in participants for j in range(studies)]
+    tasks: Sequence[PilotTask | StudyTask]
+    fn: Callable[[Any], dict]
     if pilot is not None:
         means, covs, source = pilot_moments(pilot, protocol, tests)
         source = {"kind": "pilot", "db": str(pilot), **source}

@@ -11,6 +11,7 @@ import stat
 import types
 import typing
 import zlib
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
@@ -175,6 +176,7 @@ class Distribution(_Strict):
             return [float(v) for v in self.uniform]
         if self.normal is not None:
             return [float(v) for v in self.clip] if self.clip else [float("-inf"), float("inf")]
+        assert self.choice is not None  # exactly one distribution (the validator above)
         return list(self.choice)
 
     def draw(self, rng: np.random.Generator):
@@ -185,6 +187,7 @@ class Distribution(_Strict):
         if self.normal is not None:
             value = float(rng.normal(*self.normal))
             return float(np.clip(value, *self.clip)) if self.clip else value
+        assert self.choice is not None  # exactly one distribution (the validator above)
         return self.choice[int(rng.integers(len(self.choice)))]
 
 
@@ -499,7 +502,7 @@ def _short(value, limit: int = 80) -> str:
     return text[: limit - 4] + "...'" if isinstance(value, str) else text[: limit - 3] + "..."
 
 
-def _got(err: dict) -> str:
+def _got(err: Mapping[str, Any]) -> str:
     """`` (got X)`` for a bad scalar value; nothing for a missing key or a whole mapping or list."""
     got = err.get("input")
     return "" if err["type"] == "missing" or isinstance(got, (dict, list)) else f" (got {_short(got)})"
@@ -626,7 +629,7 @@ def _children(node) -> list[tuple[object, tuple]]:
     if isinstance(node, SequenceNode):
         return [(child, (i,)) for i, child in enumerate(node.value)]
     if isinstance(node, MappingNode):
-        out = []
+        out: list[tuple[object, tuple]] = []
         for key, value in node.value:
             out.append((key, ()))
             part = () if key.tag == _MERGE else ((key.value,) if isinstance(key, ScalarNode) else ("?",))
@@ -639,7 +642,7 @@ def _where(path, mark) -> str:
     return f"{path}:{mark.line + 1}:{mark.column + 1}" if mark is not None else str(path)
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 

@@ -178,7 +178,8 @@ def learning(analysis: StudyAnalysis, measure: str, blocks: dict[str, str | None
 
     out = {}
     for c, block in blocks.items():
-        xs, ys, seen = [], [], {}
+        xs, ys = [], []
+        seen: dict[str, int] = {}
         for e in analysis.episodes(c, block):
             k = seen.get(e.pid, 0)
             seen[e.pid] = k + 1

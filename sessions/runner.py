@@ -114,6 +114,8 @@ class UserModels:
     def get(self, version_id: int | None, options: DomainOptions):
         """The loaded model of a stored version (the family's initial one for None)."""
         family = self.plugin.user_model
+        if family is None:
+            raise ValueError(f"domain {self.plugin.name!r} has no user-model family (no condition of it learns)")
         if version_id is None:
             return family.load(family.initial(options), options)
         key = (version_id, options.model_dump_json())
@@ -169,15 +171,17 @@ class SessionRunner:
         self._index = int(self.row["idx"]) if self.row is not None else store.next_index(study.study_id, simulated)
         self.schedule = study.schedule(self._index)
 
-    def _ensure_row(self) -> None:
+    def _ensure_row(self) -> dict:
         """Write the participant to the store (at the first episode); a participant who
-        arrived meanwhile may have taken the index, and the schedule follows the one given."""
+        arrived meanwhile may have taken the index, and the schedule follows the one given.
+        The participant's row."""
         if self.row is not None:
-            return
-        self.row = self.study.store.add_or_resume_participant(self.study.study_id, self.pid, self.simulated)
-        if int(self.row["idx"]) != self._index:
-            self._index = int(self.row["idx"])
+            return self.row
+        self.row = row = self.study.store.add_or_resume_participant(self.study.study_id, self.pid, self.simulated)
+        if int(row["idx"]) != self._index:
+            self._index = int(row["idx"])
             self.schedule = self.study.schedule(self._index)
+        return row
 
     @property
     def index(self) -> int:
@@ -204,7 +208,7 @@ class SessionRunner:
         store, protocol = self.study.store, self.study.protocol
         if len(self.remaining()) == len(self.schedule):
             self._hook("show_instructions", protocol.instructions)
-        self._ensure_row()
+        row = self._ensure_row()
         remaining = self.remaining()
         n_episodes = sum(1 for it in self.schedule if it.kind == "episode")
         done = n_episodes - sum(1 for it in remaining if it.kind == "episode")
@@ -218,13 +222,13 @@ class SessionRunner:
                 answers = self._hook("answer_questionnaire", q.title, q.items, q.scale)
                 if answers is None:  # a participant without questionnaires (e.g. a replay)
                     continue
-                store.save_questionnaire(self.row["id"], item, list(answers))
+                store.save_questionnaire(row["id"], item, list(answers))
             else:
                 self.run_episode(item, done + 1, n_episodes)
                 done += 1
         store.check_file()
         self._hook("show_progress", n_episodes, n_episodes)
-        store.set_participant_status(self.row["id"], "finished")
+        store.set_participant_status(row["id"], "finished")
         self._status(state="finished")
         self._hook("show_closing", protocol.closing)
 
@@ -234,16 +238,16 @@ class SessionRunner:
         conditions only; None: the family's initial model)."""
         if not self.study.plugin.conditions()[item.condition].learns:
             return None
-        row = self.study.store.latest_model(self.study.study_id, self.row["id"])
+        row = self.study.store.latest_model(self.study.study_id, self._ensure_row()["id"])
         return None if row is None else int(row["id"])
 
     def run_episode(self, item: EpisodeItem, number: int, total: int) -> Episode:
         study, store, plugin = self.study, self.study.store, self.study.plugin
-        self._ensure_row()
+        row = self._ensure_row()
         if item.retrain_before:
             self._status(block=item.block, condition=item.condition, state="waiting for the user model")
-            study.retrainer.ensure(self.row, item, item.retrain_before, wait=item.retrain_before.wait)
-        attempt = store.attempts(self.row["id"], item.index)
+            study.retrainer.ensure(row, item, item.retrain_before, wait=item.retrain_before.wait)
+        attempt = store.attempts(row["id"], item.index)
         seeds = episode_seeds(study.protocol.seed, self.index, item.index,
                               attempt if study.protocol.resume == "replace" else 0, task=item.task)
         options = study.options(item.options)
@@ -255,11 +259,12 @@ class SessionRunner:
         self._hook("begin_episode", EpisodeContext(item, number, total, screen, plugin.controls, _horizon(env), options))
         self._hook("seed_episode", seeds)
         controls = plugin.controls
-        clock = RealTimeClock(controls.rate_hz) if self.realtime and controls.realtime else VirtualClock()
+        rate = controls.rate_hz  # never None for real-time controls (Controls checks it)
+        clock = RealTimeClock(rate) if self.realtime and controls.realtime and rate is not None else VirtualClock()
         state: dict[str, Any] = {}
 
         def on_start(episode: Episode, info: dict) -> None:
-            state["id"] = store.begin_episode(self.row["id"], item, attempt, seeds, version_id, episode.task,
+            state["id"] = store.begin_episode(row["id"], item, attempt, seeds, version_id, episode.task,
                                               options.model_dump(mode="json"))
             self._status(block=item.block, condition=item.condition, episode=number, step=0, state="playing")
 
@@ -300,7 +305,7 @@ class SessionRunner:
     def _after_episode(self, item: EpisodeItem) -> None:
         retrainer = self.study.retrainer
         if item.retrain_after:
-            future = retrainer.submit(self.row, item, item.retrain_after)
+            future = retrainer.submit(self._ensure_row(), item, item.retrain_after)
             if self.wait_for_retraining:
                 future.result()
         # start a fit for a later block as soon as its data is complete, so that the
@@ -311,7 +316,7 @@ class SessionRunner:
             needed = set(nxt.retrain_before.data_blocks)
             left = [it for it in episodes_left if it.block in needed]
             if not left:
-                retrainer.submit(self.row, nxt, nxt.retrain_before)
+                retrainer.submit(self._ensure_row(), nxt, nxt.retrain_before)
 
 
 def episode_assistant(plugin: DomainPlugin, user_models: UserModels, condition: str, assistant_seed: int,

@@ -88,8 +88,8 @@ def _condition_runs(block: Block, participant_index: int, study_seed: int, block
     if block.ordering == "counterbalanced":
         square = balanced_latin_square(len(conds))
         order = square[participant_index % len(square)]
-    per = n // len(conds)
-    return [(conds[i], [conds[i]] * per) for i in order]
+    each = n // len(conds)
+    return [(conds[i], [conds[i]] * each) for i in order]
 
 
 def build_schedule(protocol: Protocol, participant_index: int) -> list[Item]:
@@ -136,7 +136,7 @@ def format_plan(protocol: Protocol, participants: int) -> str:
         n_eps = sum(1 for it in sched if it.kind == "episode")
         lines.append(f"participant {p}: {n_eps} episodes")
         for it in sched:
-            if it.kind == "episode":
+            if isinstance(it, EpisodeItem):
                 flags = " practice" if it.practice else ""
                 if it.retrain_before:
                     flags += f" [fit on {'+'.join(it.retrain_before.data_blocks)}, pool={it.retrain_before.pool}]"

@@ -11,12 +11,13 @@ import argparse
 import contextlib
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
 from tqdm import tqdm
 
-from domains.base import DomainPlugin
+from domains.base import DomainOptions, DomainPlugin, Simulation
 from domains.registry import get_plugin
 from sessions.analysis import StudyAnalysis, finite_or_none
 from sessions.protocol import Protocol, parse_protocol, protocol_data, read_protocol_text, shipped_protocol, validate_protocol
@@ -32,8 +33,8 @@ class SimulatedParticipant:
     def __init__(self, study: Study, index: int, pace: float = 0.0):
         self.study = study
         self.pace = pace
-        self.inner = None
-        self._options = None
+        self.inner: Any = None  # the domain's simulated user of this episode
+        self._options: DomainOptions | None = None
         spec = study.protocol.simulated_user
         name = spec.name or study.plugin.default_user
         users = study.plugin.simulated_users()
@@ -47,6 +48,7 @@ class SimulatedParticipant:
         self._options = context.options
 
     def seed_episode(self, seeds: dict) -> None:
+        assert self._options is not None, "begin_episode comes first"
         self.inner = self.user.make(self._options, self.user_options, np.random.default_rng(seeds["user"]))
 
     def __getattr__(self, name):  # e.g. internal_measures, which the step loop reads
@@ -160,31 +162,41 @@ def simulate_study(protocol_path: str | Path, participants: int, db: str | Path,
 
 
 # -- ase-study simulate <domain> -----------------------------------------------------------
+def simulation_of(plugin: DomainPlugin) -> Simulation:
+    """The domain's `Simulation`; a one-line error for a domain that has none."""
+    if plugin.simulation is None:
+        raise ValueError(f"domain {plugin.name!r} has no simulation")
+    return plugin.simulation
+
+
 def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin) -> None:
-    plugin.simulation.add_arguments(parser)
+    sim = simulation_of(plugin)
+    sim.add_arguments(parser)
     parser.add_argument("--protocol", default=None,
-                        help=f"simulation protocol (default protocols/{plugin.simulation.protocol}.yaml); the flags above apply to it")
+                        help=f"simulation protocol (default protocols/{sim.protocol}.yaml); the flags above apply to it")
     parser.add_argument("--db", default=None, help="keep the store here (default: an in-memory one)")
 
 
 def simulation_protocol(plugin: DomainPlugin, args: argparse.Namespace) -> tuple[Protocol, str]:
     """The simulation's protocol (the shipped one or ``--protocol``) with the flags applied,
     validated; and its YAML text as stored with the study."""
-    path = Path(args.protocol) if args.protocol else shipped_protocol(plugin.simulation.protocol)
-    data = plugin.simulation.configure(protocol_data(read_protocol_text(path), path), args)
+    sim = simulation_of(plugin)
+    path = Path(args.protocol) if args.protocol else shipped_protocol(sim.protocol)
+    data = sim.configure(protocol_data(read_protocol_text(path), path), args)
     return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
 
 
 def simulate(plugin: DomainPlugin, args: argparse.Namespace, progress: bool | None = None) -> dict:
     """Run the domain's simulation protocol with simulated participants and report it."""
+    sim = simulation_of(plugin)
     protocol, text = simulation_protocol(plugin, args)
     with dry_run_store(args.db or ":memory:", protocol.name, batch_steps=True) as store:
         study = Study(protocol, store, text)
         try:
-            run_participants(study, plugin.simulation.participants(args), progress=progress)
+            run_participants(study, sim.participants(args), progress=progress)
         finally:
             study.retrainer.shutdown()
-        return finite_or_none(plugin.simulation.report(StudyAnalysis(store, protocol.name)))
+        return finite_or_none(sim.report(StudyAnalysis(store, protocol.name)))
 
 
 def run_simulation(domain: str, argv: list[str] | None = None, progress: bool | None = False) -> dict:

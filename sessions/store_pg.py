@@ -95,6 +95,7 @@ class PgConnection:
 
     def version(self) -> int:
         row = self._conn.execute("SELECT MAX(version) AS v FROM ase_schema").fetchone()
+        assert row is not None  # an aggregate has one row
         return int(row["v"] or 0)
 
     def migrate(self, schema: str, version: int) -> None:
@@ -112,7 +113,9 @@ class PgConnection:
         self._conn.execute("SELECT pg_advisory_lock(%s)", (SCHEMA_LOCK,))
         try:
             self.script(pg_schema(schema))
-            if self._conn.execute("SELECT COUNT(*) AS n FROM ase_schema").fetchone()["n"] == 0:
+            count = self._conn.execute("SELECT COUNT(*) AS n FROM ase_schema").fetchone()
+            assert count is not None  # an aggregate has one row
+            if count["n"] == 0:
                 self._conn.execute("INSERT INTO ase_schema (version) VALUES (%s)", (version,))
         finally:
             self._conn.execute("SELECT pg_advisory_unlock(%s)", (SCHEMA_LOCK,))

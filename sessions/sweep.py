@@ -11,14 +11,21 @@ from __future__ import annotations
 
 import argparse
 
-from domains.base import DomainPlugin
+from domains.base import DomainPlugin, SweepCommand
 from sessions.parallel import run_parallel
 from sessions.simulate import run_simulation
 
 
+def sweep_command_of(plugin: DomainPlugin) -> SweepCommand:
+    """The domain's `SweepCommand`; a one-line error for a domain that has none."""
+    if plugin.sweep_command is None:
+        raise ValueError(f"domain {plugin.name!r} has no sweep")
+    return plugin.sweep_command
+
+
 def add_sweep_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin, workers_type=int) -> None:
     """The domain's sweep flags, then where the points run."""
-    plugin.sweep_command.add_arguments(parser)
+    sweep_command_of(plugin).add_arguments(parser)
     parser.add_argument("--workers", type=workers_type, default=1, help="run points on K local Ray workers (default 1: this process)")
     parser.add_argument("--ray-address", default=None, help="run points on an existing Ray cluster instead (its workers need this package)")
 
@@ -30,7 +37,7 @@ def run_point(task: tuple[str, list[str]]) -> dict:
 
 
 def run_sweep(plugin: DomainPlugin, args: argparse.Namespace) -> dict:
-    command = plugin.sweep_command
+    command = sweep_command_of(plugin)
     command.prepare(args)
     tasks = [(plugin.name, argv) for argv in command.points(args)]
     reports = run_parallel(run_point, tasks, workers=args.workers, ray_address=args.ray_address, desc=f"{plugin.name} sweep")
