@@ -14,7 +14,7 @@ import yaml
 from gymnasium.utils.env_checker import check_env
 
 from assistant.loop import run_episode
-from domains.base import AssistantContext, Demo, DomainPlugin, ModelVersion
+from domains.base import AssistantContext, Controls, Demo, DomainPlugin, ModelVersion
 from domains.registry import available_domains, get_plugin
 from sessions.protocol import ProtocolError, parse_protocol
 from sessions.replay import replay
@@ -190,3 +190,17 @@ def test_unknown_option_refused_by_protocol_check(case):
     with pytest.raises(ProtocolError) as err:
         parse_protocol(text, "p.yaml")
     assert any("options.warp_speed" in line for line in err.value.errors), err.value.errors
+
+
+def test_real_time_controls_need_a_rate():
+    with pytest.raises(ValueError, match="realtime=True needs rate_hz"):
+        Controls(keys={"a": 0}, legend={}, realtime=True)
+    assert Controls(keys={"a": 0}, legend={}, realtime=True, rate_hz=15).rate_hz == 15
+
+
+def test_a_domain_without_a_sweep_is_named_in_one_line():
+    from sessions.sweep import sweep_command_of
+
+    with pytest.raises(ValueError, match="^domain 'gridnav' has no sweep$"):
+        sweep_command_of(get_plugin("gridnav"))
+    assert sweep_command_of(get_plugin("carracing")) is get_plugin("carracing").sweep_command
