@@ -35,8 +35,9 @@ naive ASE while the policy readout did (numbers in `domains.mnist.plugin`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import torch
@@ -126,6 +127,7 @@ class LatentSynthesisAssistant(Assistant):
     """
 
     name = "ase"
+    user_state: tuple[np.ndarray, np.ndarray]  # the predicted user's LSTM state (set by reset)
 
     def __init__(
         self,

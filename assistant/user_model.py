@@ -63,6 +63,12 @@ class ObservationWeighting(TabularBeliefModel):
     The user's dynamics are the true ones mixed with uniform by ``dyn_smoothing``.
     """
 
+    # buffers (register_buffer), declared for the type checker
+    _obs: torch.Tensor
+    _log_trans: torch.Tensor
+    _log_init: torch.Tensor
+    _mask: torch.Tensor
+
     def __init__(
         self,
         obs_prob: np.ndarray,
@@ -112,7 +118,9 @@ class ObservationWeighting(TabularBeliefModel):
             self.logit.fill_(np.log(theta / (1 - theta)))
 
     scalar_bounds = (0.0, 1.0)
-    set_scalar = set_theta
+
+    def set_scalar(self, value: float) -> None:
+        self.set_theta(value)
 
 
 @dataclass
@@ -157,7 +165,7 @@ class PaddedDemos:
     action_prob: np.ndarray
 
     @classmethod
-    def of(cls, demos: list[Demonstration]) -> "PaddedDemos":
+    def of(cls, demos: list[Demonstration]) -> PaddedDemos:
         obs, act, mask, pol = (x.numpy() for x in _pad(demos))
         pol_a = np.take_along_axis(pol, np.broadcast_to(act[:, None, :], (pol.shape[0], pol.shape[1], act.shape[1])), axis=2)
         return cls(obs, act, mask.astype(bool), np.exp(pol_a.transpose(0, 2, 1)))
@@ -267,6 +275,7 @@ def _fit_bounded(model: TabularBeliefModel, demos: list[Demonstration]) -> FitRe
         return FitResult(params=model.parameters_dict())
     padded = PaddedDemos.of(demos)
     n_steps = float(padded.mask.sum())
+    assert model.scalar_bounds is not None  # fit_user_model refuses a model without them
     lo, hi = model.scalar_bounds
 
     def nll(x: float) -> float:
@@ -292,9 +301,9 @@ def _fit(model, demos, lr, iterations, batch_size, rel_tol, param_tol, seed) -> 
     opt = torch.optim.Adam(model.parameters(), lr=lr)
     losses: list[float] = []
     full_batch = batch_size is None or len(demos) <= batch_size
-    it = 0
     before = _flat_params(model)
-    for it in range(1, iterations + 1):
+    idx: slice | torch.Tensor
+    for _ in range(iterations):
         if full_batch:
             idx = slice(None)
             denom = n_steps
@@ -314,4 +323,4 @@ def _fit(model, demos, lr, iterations, batch_size, rel_tol, param_tol, seed) -> 
         if after.size and np.max(np.abs(after - before)) < param_tol:
             break
         before = after
-    return FitResult(params=model.parameters_dict(), losses=losses, iterations=it)
+    return FitResult(params=model.parameters_dict(), losses=losses, iterations=len(losses))

@@ -31,8 +31,9 @@ import argparse
 import hashlib
 import json
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar
+from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict
 
@@ -66,6 +67,10 @@ class Controls:
     realtime: bool = False
     rate_hz: float | None = None
     idle_action: Any = None  # real-time: the action when no key is held
+
+    def __post_init__(self) -> None:
+        if self.realtime and self.rate_hz is None:
+            raise ValueError("Controls: realtime=True needs rate_hz (steps per second)")
 
 
 @dataclass(frozen=True)
@@ -413,6 +418,6 @@ class DomainPlugin(ABC):
         return {}
 
     # -- one-off work -----------------------------------------------------------
-    def prepare(self, options: DomainOptions, progress: Progress | None = None) -> None:
+    def prepare(self, options: DomainOptions, progress: Progress | None = None) -> None:  # noqa: B027 (an optional hook, a no-op by default)
         """Work needed before the first episode (e.g. training networks on first use)."""
 

@@ -18,7 +18,7 @@ import os
 import shutil
 import tempfile
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +43,7 @@ def check_export_target(out_dir: str | Path) -> Path:
 def _iso(value: Any) -> str | None:
     if value is None:
         return None
-    return datetime.fromtimestamp(float(value), tz=timezone.utc).isoformat(timespec="milliseconds")
+    return datetime.fromtimestamp(float(value), tz=UTC).isoformat(timespec="milliseconds")
 
 
 def _readable(store: Store, table: str, rows: list[dict], columns: list[str]) -> list[str]:
@@ -103,11 +103,11 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
                                folder / f"{table}.parquet")
             counts[table] = len(rows)
     with (folder / "codebook.csv").open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(["file", "column", "meaning"])
+        rows_out = csv.writer(fh)
+        rows_out.writerow(["file", "column", "meaning"])
         for table, cols in CODEBOOK.items():
             for col, meaning in cols.items():
-                writer.writerow([f"{table}.csv" if table != "manifest" else "manifest.json", col, meaning])
+                rows_out.writerow([f"{table}.csv" if table != "manifest" else "manifest.json", col, meaning])
     manifest = {"source": str(store.path), "schema_version": store.schema_version, "exported": time.time(),
                 "rows": counts, "files": sorted(p.name for p in folder.iterdir())}
     tmp = folder / f".{MANIFEST}.tmp"

@@ -6,11 +6,11 @@ import time
 from functools import partial
 from pathlib import Path
 
+from domains.gridnav.env import GridNavEnv
+from domains.gridnav.render import render_screen
 from domains.registry import get_plugin
 
 GRIDNAV = get_plugin("gridnav")
-from domains.gridnav.env import GridNavEnv
-from domains.gridnav.render import render_screen
 
 
 def wait_page(page, page_id: str, timeout: float = 15000) -> None:
