@@ -11,6 +11,7 @@ import stat
 import types
 import typing
 import zlib
+from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
@@ -742,6 +743,61 @@ def load_protocol(path: str | Path) -> Protocol:
     return parse_protocol(read_protocol_text(p), p)
 
 
+SHIPPED_PACKAGE = "sessions.shipped_protocols"
+"""Where the shipped protocols live once installed: the repository's top-level ``protocols/``
+folder, mapped to this package by pyproject.toml (in a checkout's editable install too)."""
+
+
+def shipped_protocols() -> dict[str, Path]:
+    """Every shipped protocol, name -> file (``gridnav`` -> .../gridnav.yaml), by name.
+
+    Read with importlib.resources, so it works wherever the package is installed; the
+    package must lie on disk (not in a zip), since the commands read protocols as files."""
+    root = resources.files(SHIPPED_PACKAGE)
+    return {f.name.removesuffix(".yaml"): Path(str(f)) for f in sorted(root.iterdir(), key=lambda f: f.name)
+            if f.name.endswith(".yaml")}
+
+
 def shipped_protocol(name: str) -> Path:
-    """Path of a protocol shipped in ``protocols/`` (``gridnav`` -> protocols/gridnav.yaml)."""
-    return Path(__file__).resolve().parent.parent / "protocols" / f"{name}.yaml"
+    """The file of the shipped protocol ``name`` (``gridnav``), or a one-line `ProtocolError`
+    listing the shipped names."""
+    shipped = shipped_protocols()
+    if name not in shipped:
+        raise ProtocolError(name, [f"{name}: no such protocol file, and no shipped protocol of that name "
+                                   f"(shipped: {', '.join(shipped)})"])
+    return shipped[name]
+
+
+def resolve_protocol(text: str | Path) -> Path:
+    """A protocol argument as a file: an existing path wins; otherwise a bare name (no folder,
+    no .yaml/.yml suffix) is a shipped protocol's (`shipped_protocol`); anything else stays
+    the path it names (reading it then says it does not exist)."""
+    path = Path(text)
+    if path.exists() or path.suffix.lower() in (".yaml", ".yml") or len(path.parts) != 1 or str(text) in ("", "."):
+        return path
+    return shipped_protocol(str(text))
+
+
+def protocol_argument(text: str) -> str:
+    """argparse ``type=`` of every protocol argument: a file or a shipped protocol's name."""
+    import argparse
+
+    try:
+        return str(resolve_protocol(text))
+    except ProtocolError as exc:
+        raise argparse.ArgumentTypeError(exc.errors[0]) from None
+
+
+def protocol_info(path: Path) -> dict:
+    """A protocol's file name, domain, title and description (its first words when it has
+    none), for ``ase-study protocols``; a file that does not validate gets its error."""
+    try:
+        p = load_protocol(path)
+    except ProtocolError as exc:
+        return {"name": path.stem, "domain": None, "title": None, "description": None, "error": exc.errors[0]}
+    words = " ".join((p.description or p.instructions).split())
+    return {"name": path.stem, "domain": p.domain, "title": p.title, "description": _short(words)}
+
+
+def _short(text: str, limit: int = 100) -> str:
+    return text if len(text) <= limit else text[: limit - 3].rsplit(" ", 1)[0] + "..."

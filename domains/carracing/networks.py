@@ -11,7 +11,7 @@
 
 Rollouts come from the noisy expert (`domains.carracing.expert`) on tracks of their own
 seeds. ``ase-study train carracing --preset tiny|default`` trains and caches one preset
-under ``.cache/carracing/`` keyed by weights version and config; `world_model_for` loads
+under the user cache folder (`domains.cache`, ``carracing/``) keyed by weights version and config; `world_model_for` loads
 (or trains on first use) once per process. Inference runs single-threaded in torch for
 the convolutions and in numpy (`assistant.latent.NumpyLSTM`) for the LSTM, so a replay in
 another process computes bit-identical latents.
@@ -35,12 +35,12 @@ from tqdm import tqdm
 
 from assistant.latent import NumpyLSTM
 from assistant.torch_threads import torch_threads
+from domains.cache import cache_dir as cache_dir_of
 from domains.carracing.actions import N_ACTIONS, continuous_action
 from domains.carracing.env import make_delay_env, model_frame
 from domains.carracing.expert import NoisyExpert, expert_key
 
 WEIGHTS_VERSION = 1
-DEFAULT_CACHE = Path(__file__).resolve().parents[2] / ".cache" / "carracing"
 Z, H, MIX, A = 32, 256, 5, 3
 PRESETS = ("tiny", "default")
 
@@ -388,7 +388,7 @@ def _train(config: TrainConfig, progress: Progress | None, show_bar: bool | None
 
 # -- the cache ---------------------------------------------------------------------------
 def cache_path(config: TrainConfig, cache_dir: Path | str | None = None) -> Path:
-    d = Path(cache_dir).expanduser() if cache_dir else DEFAULT_CACHE
+    d = Path(cache_dir).expanduser() if cache_dir else cache_dir_of("carracing")
     return d / f"carracing-v{WEIGHTS_VERSION}-{config.key()}.pt"
 
 

@@ -40,7 +40,7 @@ class CarRacingOptions(DomainOptions):
     delay: int = Field(5, ge=0, le=200, strict=True, description="steps per live and per delayed phase (0: no delay)")
     max_steps: int = Field(1000, ge=1, strict=True, description="steps before an episode is cut off (50 s at 20 steps/s)")
     preset: Literal["tiny", "default"] = Field("default", description="the world model's training preset (tiny: for tests)")
-    cache_dir: str | None = Field(None, description="where the trained world model is cached (default .cache/carracing)")
+    cache_dir: str | None = Field(None, description="where the trained world model is cached (default: the user cache folder, or $ASE_STUDY_CACHE, /carracing)")
     weights: str | None = Field(None, description="a weights file (`ase-study train carracing` writes one) instead of the cache")
     scale: int = Field(6, ge=1, le=10, strict=True, description="the 96x96 frame enlarged this many times on screen")
 
@@ -151,7 +151,7 @@ class CarRacingPlugin(DomainPlugin):
 # -- ase-study simulate carracing -----------------------------------------------------------
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", choices=("tiny", "default"), default=None, help="the world model's preset (default: default)")
-    p.add_argument("--cache-dir", default=None, help="where the world model is cached (default .cache/carracing)")
+    p.add_argument("--cache-dir", default=None, help="where the world model is cached (default: the user cache folder, or $ASE_STUDY_CACHE, /carracing)")
     p.add_argument("--weights", default=None, help="a weights file instead of the cache (written by `train carracing`)")
 
 
@@ -228,7 +228,7 @@ def _format(result: dict) -> str:
 def _add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", choices=("tiny", "default"), default="default",
                    help="default: the study's world model; tiny: a small one for tests (default: default)")
-    p.add_argument("--cache-dir", default=None, help="where the world model is cached (default .cache/carracing)")
+    p.add_argument("--cache-dir", default=None, help="where the world model is cached (default: the user cache folder, or $ASE_STUDY_CACHE, /carracing)")
     p.add_argument("--force", action="store_true", help="train again even when a cached world model exists")
 
 

@@ -1,7 +1,7 @@
 """The tiny world model for tests, from the versioned cache (`networks.load_or_train`).
 
 The first test session on a machine trains it (716 s on a heavily shared 2-core machine) and
-caches it under ``.cache/carracing/`` keyed by weights version and config, as
+caches it in the user cache folder (`domains.cache`) keyed by weights version and config, as
 ``ase-study train carracing --preset tiny`` would; later sessions load it in a second.
 Tests pass `tiny_weights()` as a protocol's ``weights`` option.
 """

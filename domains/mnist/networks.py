@@ -11,7 +11,7 @@
 
 All three train on the CPU in well under a few minutes (`ase-study train mnist`), with a
 progress bar and an optional callback for the experimenter view, and are cached under
-``.cache/mnist/`` keyed by weights version, data fingerprint and training config.
+the user cache folder (`domains.cache`, ``mnist/``) keyed by weights version, data fingerprint and training config.
 """
 
 from __future__ import annotations
@@ -32,10 +32,10 @@ from tqdm import tqdm
 
 from assistant.latent import NumpyLSTM
 from assistant.torch_threads import torch_threads
+from domains.cache import cache_dir as cache_dir_of
 from domains.mnist.data import N_CLASSES, OBS_DIM, SIDE, Digits, all_rows, batch_rollouts, load_digits
 
 WEIGHTS_VERSION = 1
-DEFAULT_CACHE = Path(__file__).resolve().parents[2] / ".cache" / "mnist"
 
 Progress = Callable[[float, str], None]  # (fraction done, what is running)
 
@@ -300,7 +300,7 @@ def evaluate_models(enc: RowEncoder, clf: LatentClassifier, user: LSTMClassifier
 
 
 def cache_path(digits: Digits, config: TrainConfig, cache_dir: Path | str | None = None) -> Path:
-    d = Path(cache_dir) if cache_dir is not None else DEFAULT_CACHE
+    d = Path(cache_dir).expanduser() if cache_dir is not None else cache_dir_of("mnist")
     return d / f"mnist-v{WEIGHTS_VERSION}-{digits.fingerprint}-{config.key()}.pt"
 
 
@@ -481,7 +481,7 @@ def train_independent(digits: Digits, config: IndependentConfig, show_bar: bool 
 
 
 def independent_cache_path(digits: Digits, config: IndependentConfig, cache_dir: Path | str | None = None) -> Path:
-    d = Path(cache_dir) if cache_dir is not None else DEFAULT_CACHE
+    d = Path(cache_dir).expanduser() if cache_dir is not None else cache_dir_of("mnist")
     return d / f"mnist-independent-v{INDEPENDENT_VERSION}-{digits.fingerprint}-{config.key()}.pt"
 
 

@@ -2,7 +2,7 @@
 
 Tests use `tiny_models()` (or a weights file of them, `tiny_weights`, for protocols'
 ``weights`` option) instead of the full weights, so that the suite neither depends on
-what is in ``.cache/`` nor spends a minute training. ``micro`` ones are smaller still, for
+what is in the cache folder nor spends a minute training. ``micro`` ones are smaller still, for
 plumbing that needs no accuracy.
 """
 

@@ -6,7 +6,7 @@
 - ``independent``: a labeller trained apart from everything the assistant has (its own
   seed, an LSTM(64) with an MLP head, `domains.mnist.networks.IndependentConfig`): outside
   the Q1 model (the user is not f) and outside Q4's family (f_theta is an LSTM(32) with a
-  linear head). Trained on first use and cached under ``.cache/mnist/``; ``preset: tiny``
+  linear head). Trained on first use and cached in the user cache folder (`domains.cache`); ``preset: tiny``
   trains a small one in seconds, for tests.
 
 Both answer the most probable label. (A user maximising expected score never needs "not
