@@ -29,6 +29,8 @@ from typing import Any, Callable, Iterable, Sequence
 
 from tqdm import tqdm
 
+from sessions.extras import require_ray
+
 RAY_OBJECT_STORE_BYTES = 128 << 20  # results are small (a few numbers per task)
 
 
@@ -54,6 +56,7 @@ def run_parallel(fn: Callable[[Any], Any], tasks: Iterable[Any], *, workers: int
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers: expected a whole number >= 1, got {workers!r}")
     disable = None if progress is None else not progress
+    require_ray(workers, ray_address)
     if workers == 1 and ray_address is None:
         out = []
         for i, task in enumerate(tqdm(tasks, desc=desc or None, disable=disable)):

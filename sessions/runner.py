@@ -23,6 +23,7 @@ from assistant.loop import Episode, RealTimeClock, Step, VirtualClock, run_episo
 from domains.base import AssistantContext, DomainOptions, DomainPlugin
 from domains.registry import get_plugin
 from sessions.protocol import Protocol
+from sessions.provenance import collect as collect_provenance
 from sessions.schedule import EpisodeItem, QuestionnaireItem, build_schedule, episode_seeds
 from sessions.store import ParticipantIdInUse, Store
 from sessions.training import Retrainer
@@ -91,6 +92,7 @@ class Study:
         self.store = store
         self.plugin: DomainPlugin = get_plugin(protocol.domain)
         self.study_id = store.ensure_study(protocol.name, protocol.domain, protocol.seed, protocol_text or protocol.model_dump_json())
+        store.record_run(self.study_id, collect_provenance(protocol.domain))
         self.retrainer = Retrainer(self)
         self.user_models = UserModels(self.plugin, store)
 

@@ -41,13 +41,15 @@ from typing import Any, Iterable
 import numpy as np
 
 from domains.base import ModelVersion
+from sessions.extras import MissingExtra, require
 from sessions.store_pg import PgConnection, is_postgres_url, redact
 
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 """1: the first release; 2: user-model artifacts (artifact, artifact_sha256, fit_seconds;
 written with user_version 0 by the release before versions); 3: schema versions, every
 step timing field, simulated participants, leases; 4: participant events (consent, its
-refusal, screening figures, crowdsourcing ids) and the per-study key of signed links."""
+refusal, screening figures, crowdsourcing ids) and the per-study key of signed links;
+5: the provenance of every run of a study (``study_runs``)."""
 
 STEP_TIMING_FIELDS = ("frame", "frame_sent", "action_at", "lag_steps", "encode_ms", "frame_bytes",
                       "key_events", "stale_presses", "wait_ms", "paused_s")
@@ -177,6 +179,19 @@ row: consent, screening and a refusal happen before the first episode writes tha
 a refusal must never write it). ``link_keys``: the HMAC key of a study's signed links."""
 SCHEMA += SCHEMA_V4
 
+SCHEMA_V5 = """
+CREATE TABLE IF NOT EXISTS study_runs (
+    id INTEGER PRIMARY KEY,
+    study_id INTEGER NOT NULL REFERENCES studies(id),
+    started REAL NOT NULL,
+    provenance TEXT NOT NULL
+);
+"""
+"""Version 5: one row per run of a study (a serve, a dry run, a resume after an upgrade),
+never overwritten: ``provenance`` is `sessions.provenance.collect`'s JSON (versions of
+ase-study, its git commit, Python, the libraries, the platform and the domain)."""
+SCHEMA += SCHEMA_V5
+
 TABLES = ("studies", "participants", "model_versions", "episodes", "steps", "questionnaire_answers", "participant_events")
 """The study data (what export writes); ``leases`` and ``link_keys`` are bookkeeping (and a
 secret), not data."""
@@ -211,7 +226,11 @@ def _migrate_3_to_4(db: sqlite3.Connection) -> None:
             db.execute(stmt)
 
 
-MIGRATIONS = {1: _migrate_1_to_2, 2: _migrate_2_to_3, 3: _migrate_3_to_4}
+def _migrate_4_to_5(db: sqlite3.Connection) -> None:
+    db.execute(SCHEMA_V5)
+
+
+MIGRATIONS = {1: _migrate_1_to_2, 2: _migrate_2_to_3, 3: _migrate_3_to_4, 4: _migrate_4_to_5}
 """version -> the step to version + 1, run in one transaction with the new user_version."""
 
 _INSERT_STEP = (f"INSERT INTO steps (episode_id, t, ambient, shown, action, reward, measures, logged, "
@@ -362,9 +381,11 @@ class Store:
     def _connect_postgres(self) -> PgConnection:
         """A PostgreSQL database: created tables on first use (writers), its version checked."""
         try:
+            require("psycopg", "postgres", "--db postgresql://...")
+        except MissingExtra as exc:
+            raise StoreError(str(exc)) from None
+        try:
             db = PgConnection(self.url, read_only=self.read_only)
-        except ImportError:
-            raise StoreError("a postgresql:// database needs psycopg 3 (pip install 'psycopg[binary]')") from None
         except Exception as exc:  # psycopg.OperationalError: no server, no such database, refused
             raise StoreError(f"cannot connect to {self.path}: {' '.join(str(exc).split())}") from None
         tables = db.tables()
@@ -608,6 +629,22 @@ class Store:
 
     def study(self, name: str) -> dict | None:
         return self._one("SELECT * FROM studies WHERE name = ?", (name,))
+
+    def record_run(self, study_id: int, provenance: dict) -> None:
+        """Append this run's provenance (`sessions.provenance.collect`) to the study's runs."""
+        self._exec("INSERT INTO study_runs (study_id, started, provenance) VALUES (?, ?, ?)",
+                   (study_id, time.time(), json.dumps(provenance, sort_keys=True)))
+
+    def runs(self, study_id: int | None = None) -> list[dict]:
+        """The study's runs (all studies' without ``study_id``), oldest first, each with its
+        ``provenance`` parsed; none in a store from before schema 5 (read as it is)."""
+        if "study_runs" not in self.tables():
+            return []
+        where, args = ("WHERE study_id = ?", (study_id,)) if study_id is not None else ("", ())
+        rows = self.query(f"SELECT * FROM study_runs {where} ORDER BY id", args)
+        for r in rows:
+            r["provenance"] = json.loads(r["provenance"])
+        return rows
 
     def participant(self, study_id: int, pid: str) -> dict | None:
         return self._one("SELECT * FROM participants WHERE study_id = ? AND pid = ?", (study_id, pid))

@@ -19,7 +19,7 @@ SMALL = Path(__file__).resolve().parent / "data" / "gridnav_small.yaml"
 def test_schema_4_events_and_link_key(tmp_path):
     store = Store(tmp_path / "s.sqlite")
     sid = store.ensure_study("s", "gridnav", 0, "yaml")
-    assert store.schema_version == SCHEMA_VERSION == 4
+    assert store.schema_version == SCHEMA_VERSION == 5
     store.add_participant_event(sid, "P01", "screening", {"rtt_ms": 12.5, "fps": 29})
     store.add_participant_event(sid, "P02", "consent_declined")
     assert [e["data"]["fps"] for e in store.participant_events(sid, "P01")] == [29]
@@ -38,6 +38,7 @@ def test_a_schema_3_store_migrates_to_4(tmp_path):
     con = sqlite3.connect(db)
     con.execute("DROP TABLE participant_events")
     con.execute("DROP TABLE link_keys")
+    con.execute("DROP TABLE study_runs")
     con.execute("PRAGMA user_version = 3")
     con.commit()
     con.close()
@@ -45,7 +46,7 @@ def test_a_schema_3_store_migrates_to_4(tmp_path):
     assert reader.schema_version == 3 and reader.participant_events(1) == []
     reader.close()
     writer = Store(db)
-    assert writer.query("PRAGMA user_version")[0]["user_version"] == 4
+    assert writer.query("PRAGMA user_version")[0]["user_version"] == SCHEMA_VERSION and "study_runs" in writer.tables()
     writer.add_participant_event(1, "P01", "consent")
     assert len(writer.participant_events(1)) == 1 and len(writer.link_key(1)) == 32
 

@@ -20,7 +20,7 @@ from sessions.report import build_report
 from sessions.runner import SessionRunner, Study
 from sessions.schedule import build_schedule
 from sessions.simulate import SimulatedParticipant, simulate_study
-from sessions.store import LeaseHeld, NotAStudyDatabase, Store
+from sessions.store import SCHEMA_VERSION, LeaseHeld, NotAStudyDatabase, Store
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ROOT / "tests" / "data" / "gridnav_small.yaml"
@@ -158,11 +158,12 @@ def test_a_postgres_database_of_schema_3_gains_the_newer_tables(postgres_url):
     with psycopg.connect(postgres_url, autocommit=True) as con:  # as a schema-3 database was
         con.execute("DROP TABLE participant_events")
         con.execute("DROP TABLE link_keys")
+        con.execute("DROP TABLE study_runs")
         con.execute("UPDATE ase_schema SET version = 3")
     reader = Store(postgres_url, read_only=True)
     assert reader.schema_version == 3 and "participant_events" not in reader.tables()
     reader.close()
     store = Store(postgres_url)
-    assert store.schema_version == 4 and {"participant_events", "link_keys"} <= store.tables()
+    assert store.schema_version == SCHEMA_VERSION and {"participant_events", "link_keys", "study_runs"} <= store.tables()
     assert len(store.link_key(store.ensure_study("s", "gridnav", 0, ""))) == 32
     store.close()

@@ -1,0 +1,122 @@
+"""What produced a study: the versions of the code, its domain and the libraries that shape
+its numbers, recorded with every run of the study (`sessions.store.Store.record_run`).
+
+A result can then be traced back: ``analyze`` prints the records in report.html, ``export``
+writes provenance.csv, and ``replay`` notes each version that differs from the ones that
+recorded the study. Library versions come from the installed distributions' metadata
+(nothing is imported for it); the git commit only when this code runs from a git checkout
+(none from an installed package, or where git is missing).
+"""
+
+from __future__ import annotations
+
+import functools
+import platform
+import subprocess
+import sys
+from importlib import metadata
+from pathlib import Path
+
+DIST = "ase-study"
+LIBRARIES = ("numpy", "torch", "gymnasium", "viser")
+COMPARED = ("ase_study", "git_commit", "git_dirty", "python", *LIBRARIES, "platform", "domain_version")
+"""The fields `differences` compares (the others say where and how it ran)."""
+LABELS = {"ase_study": "ase-study", "git_commit": "git commit", "git_dirty": "uncommitted changes",
+          "domain_version": "domain version"}
+
+
+def package_version() -> str:
+    """ase-study's version, from the installed package's metadata (pyproject.toml is its one source)."""
+    try:
+        return metadata.version(DIST)
+    except metadata.PackageNotFoundError:  # a source tree on sys.path that was never installed
+        return "0+unknown"
+
+
+def _dist_version(name: str) -> str | None:
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+@functools.lru_cache(maxsize=1)
+def git_state() -> tuple[str | None, bool | None]:
+    """(commit, dirty) of the checkout this code runs from; (None, None) from an installed
+    package (even one installed inside a checkout: this file must be tracked there), without
+    git, or outside any repository. Dirty: tracked files differ from the commit."""
+    here = Path(__file__).resolve()
+
+    def git(*args: str) -> str:
+        return subprocess.run(["git", "-C", str(here.parent), *args], capture_output=True, text=True,
+                              timeout=10, check=True).stdout.strip()
+
+    try:
+        git("ls-files", "--error-unmatch", here.name)
+        commit = git("rev-parse", "HEAD")
+        dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
+    except (OSError, subprocess.SubprocessError):
+        return None, None
+    return commit or None, dirty
+
+
+def domain_version(domain: str) -> tuple[str | None, str | None]:
+    """(distribution, version) of the code of ``domain``'s plugin: ase-study's for a shipped
+    domain; for a plugin from another installed distribution, that distribution's."""
+    from domains.registry import KNOWN_DOMAINS
+
+    module = KNOWN_DOMAINS.get(domain)
+    if not module:
+        return None, None
+    top = module.split(".")[0]
+    if top == "domains":
+        return DIST, package_version()
+    dists = metadata.packages_distributions().get(top) or []
+    if not dists:  # a module on sys.path that no installed distribution provides
+        return None, None
+    return dists[0], _dist_version(dists[0])
+
+
+def _command() -> str:
+    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "python"
+    if name in ("ase-study", "cli.py", "__main__.py"):
+        return "ase-study" + (f" {sys.argv[1]}" if len(sys.argv) > 1 else "")
+    return name
+
+
+@functools.lru_cache(maxsize=None)
+def _collect(domain: str) -> tuple[tuple[str, object], ...]:
+    commit, dirty = git_state()
+    dist, version = domain_version(domain)
+    record: dict[str, object] = {"ase_study": package_version(), "git_commit": commit, "git_dirty": dirty,
+                                 "python": platform.python_version()}
+    record.update({lib: _dist_version(lib) for lib in LIBRARIES})
+    record.update({"platform": platform.platform(), "domain": domain, "domain_distribution": dist,
+                   "domain_version": version})
+    return tuple(record.items())
+
+
+def collect(domain: str) -> dict:
+    """This process's record for a run of a ``domain`` study (computed once per process)."""
+    return {**dict(_collect(domain)), "command": _command()}
+
+
+def differences(recorded: list[dict], current: dict) -> list[str]:
+    """One line per compared field whose current value differs from any recorded run's."""
+    notes = []
+    for key in COMPARED:
+        then = [r[key] for r in recorded if key in r]
+        now = current.get(key)
+        if any(v != now for v in then):
+            label = LABELS.get(key, key)
+            seen = ", ".join(dict.fromkeys(_text(v) for v in then))
+            notes.append(f"{label}: the study was recorded with {seen}; this is {_text(now)}")
+    return notes
+
+
+def _text(value: object) -> str:
+    if value is None:
+        return "none"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    return str(value)
