@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from domains.registry import DomainNotAvailable, get_plugin
+from sessions import provenance
 from sessions.codebook import CODEBOOK, EPOCH_COLUMNS
 from sessions.store import TABLES, Store, StoreError
 
@@ -102,6 +103,7 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
                 pq.write_table(pa.Table.from_pylist(rows) if rows else pa.table({c: [] for c in columns}),
                                folder / f"{table}.parquet")
             counts[table] = len(rows)
+        counts["provenance"] = write_provenance(store, folder / "provenance.csv")
     with (folder / "codebook.csv").open("w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)
         writer.writerow(["file", "column", "meaning"])
@@ -114,6 +116,21 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
     tmp.write_text(json.dumps(manifest, indent=2), encoding="utf-8")
     os.replace(tmp, folder / MANIFEST)
     return counts
+
+
+def write_provenance(store: Store, path: Path) -> int:
+    """Every run of every study with the versions that ran it (`sessions.provenance`), as CSV;
+    only the header for a store from before schema 5. Returns the row count."""
+    names = {r["id"]: r["name"] for r in store.query("SELECT id, name FROM studies")}
+    rows = provenance.table(store.runs(), names)
+    for r in rows:
+        r["started_iso"] = _iso(r["started"])
+    columns = list(CODEBOOK["provenance"])
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    return len(rows)
 
 
 @contextlib.contextmanager

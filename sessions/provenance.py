@@ -19,6 +19,9 @@ from pathlib import Path
 
 DIST = "ase-study"
 LIBRARIES = ("numpy", "torch", "gymnasium", "viser")
+FIELDS = ("ase_study", "git_commit", "git_dirty", "python", *LIBRARIES, "platform", "domain", "domain_distribution",
+          "domain_version", "command")
+"""What `collect` records, in this order (provenance.csv's columns)."""
 COMPARED = ("ase_study", "git_commit", "git_dirty", "python", *LIBRARIES, "platform", "domain_version")
 """The fields `differences` compares (the others say where and how it ran)."""
 LABELS = {"ase_study": "ase-study", "git_commit": "git commit", "git_dirty": "uncommitted changes",
@@ -120,3 +123,18 @@ def _text(value: object) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
     return str(value)
+
+
+def table(runs: list[dict], study_names: dict[int, str]) -> list[dict]:
+    """The runs (`sessions.store.Store.runs`) as flat rows, one column per field (provenance.csv,
+    the report): study, run, started, then `FIELDS`; fields this version does not know, as JSON."""
+    import json
+
+    rows = []
+    for r in runs:
+        prov = r["provenance"]
+        other = {k: v for k, v in prov.items() if k not in FIELDS}
+        rows.append({"study_id": r["study_id"], "study": study_names.get(r["study_id"]), "run": r["id"],
+                     "started": r["started"], **{k: prov.get(k) for k in FIELDS},
+                     "other": json.dumps(other, sort_keys=True) if other else None})
+    return rows

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 from assistant.loop import run_episode
 from domains.registry import get_plugin
+from sessions.provenance import collect, differences
 from sessions.runner import UserModels, episode_assistant
 from sessions.store import Store
 
@@ -90,3 +91,15 @@ def replay(store: Store, pid: str | None = None, schedule_index: int | None = No
                     continue
                 results.append(replay_episode(store, plugin, user_models, ep))
     return results
+
+
+def version_notes(store: Store) -> list[str]:
+    """One line per version (`sessions.provenance.COMPARED`) that differs between this process
+    and the runs that recorded each study: a replay that mismatches may owe it to them."""
+    notes = []
+    for study in store.query("SELECT id, name, domain FROM studies ORDER BY id"):
+        recorded = [r["provenance"] for r in store.runs(study["id"])]
+        if recorded:
+            notes += [f"note: study {study['name']!r}: {line} (replayed anyway)"
+                      for line in differences(recorded, collect(study["domain"]))]
+    return notes

@@ -19,6 +19,7 @@ from typing import Any, Sequence
 import numpy as np
 from scipy import stats
 
+from sessions import provenance
 from sessions.analysis import StudyAnalysis, finite_or_none
 
 Table = dict[str, dict[str, float]]  # participant id -> condition -> value
@@ -254,4 +255,7 @@ def build_report(analysis: StudyAnalysis) -> dict:
         "curves": step_curves(analysis, blocks),
         "curve_labels": dict(spec.curves),
         "paper": paper_comparison(analysis, measures),
+        "analysed_by": provenance.package_version(),
+        "provenance": [{k: v for k, v in r.items() if k not in ("study_id", "study")}
+                       for r in provenance.table(analysis.store.runs(study["id"]), {})],
     })

@@ -139,6 +139,17 @@ def codebook_html() -> str:
     return f"<table><thead><tr><th>file</th><th>column</th><th>meaning</th></tr></thead><tbody>{rows}</tbody></table>"
 
 
+def provenance_html(runs: list[dict]) -> str:
+    """The runs' versions as a table, one column per run (the fields down the side)."""
+    if not runs:
+        return "<p>No provenance recorded (a store written before ase-study recorded it).</p>"
+    fields = [k for k in runs[0] if k not in ("run", "started")]
+    head = "".join(f"<th>run {r['run']}, {time.strftime('%Y-%m-%d %H:%M', time.localtime(r['started']))}</th>" for r in runs)
+    body = "".join(f"<tr><td>{html.escape(k)}</td>" + "".join(f"<td>{html.escape('' if r.get(k) is None else str(r.get(k)))}</td>"
+                                                             for r in runs) + "</tr>" for k in fields)
+    return f'<table class="meta"><thead><tr><th>field</th>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
 STYLE = """
 body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 h1{margin-bottom:.2em}h2{margin-top:1.6em;border-bottom:1px solid #ddd;padding-bottom:.2em}
@@ -185,7 +196,7 @@ def write_report(report: dict, out: Path, protocol_yaml: str = "") -> Path:
     page = f"""<!doctype html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(report['study'])}: report</title>
 <style>{STYLE}</style></head><body>
 <h1 id="title">{html.escape(report['study'])}</h1>
-<p class="note">Made by <code>ase-study analyze</code> on {time.strftime('%Y-%m-%d %H:%M')}; every number below is computed from the store.</p>
+<p class="note">Made by <code>ase-study analyze</code> (ase-study {html.escape(str(report.get('analysed_by')))}) on {time.strftime('%Y-%m-%d %H:%M')}; every number below is computed from the store.</p>
 <table class="meta" id="metadata"><tr><td>domain</td><td>{html.escape(report['domain'])}</td></tr>
 <tr><td>study seed</td><td>{report['seed']}</td></tr>
 <tr><td>started</td><td>{time.strftime('%Y-%m-%d %H:%M', time.localtime(report['created']))}</td></tr>
@@ -205,6 +216,9 @@ def write_report(report: dict, out: Path, protocol_yaml: str = "") -> Path:
 <h2>Learning across episodes</h2>
 <p class="note">OLS of each measure on the episode's index within its condition (0 = a participant's first episode of it).</p>
 <table id="learning"><thead><tr><th>measure</th><th>condition</th><th>slope per episode</th><th>p</th><th>episodes</th></tr></thead><tbody>{learning_rows}</tbody></table>
+<h2>Provenance</h2>
+<p class="note">What ran the study: one row per run (a serve, a dry run, a resume), oldest first.</p>
+<div id="provenance">{provenance_html(report.get('provenance') or [])}</div>
 <h2>Protocol as it ran</h2><details><summary>YAML</summary><pre>{html.escape(protocol_yaml)}</pre></details>
 <h2>Codebook</h2><div id="codebook">{codebook_html()}</div>
 </body></html>"""

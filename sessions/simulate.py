@@ -19,7 +19,8 @@ from tqdm import tqdm
 from domains.base import DomainPlugin
 from domains.registry import get_plugin
 from sessions.analysis import StudyAnalysis, finite_or_none
-from sessions.protocol import Protocol, parse_protocol, protocol_data, read_protocol_text, shipped_protocol, validate_protocol
+from sessions.protocol import (Protocol, parse_protocol, protocol_argument, protocol_data, read_protocol_text, shipped_protocol,
+                               validate_protocol)
 from sessions.runner import SessionRunner, Study
 from sessions.store import Store
 
@@ -162,8 +163,9 @@ def simulate_study(protocol_path: str | Path, participants: int, db: str | Path,
 # -- ase-study simulate <domain> -----------------------------------------------------------
 def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin) -> None:
     plugin.simulation.add_arguments(parser)
-    parser.add_argument("--protocol", default=None,
-                        help=f"simulation protocol (default protocols/{plugin.simulation.protocol}.yaml); the flags above apply to it")
+    parser.add_argument("--protocol", default=None, type=protocol_argument,
+                        help=f"simulation protocol, a file or a shipped protocol's name (default {plugin.simulation.protocol}); "
+                        "the flags above apply to it")
     parser.add_argument("--db", default=None, help="keep the store here (default: an in-memory one)")
 
 

@@ -16,6 +16,7 @@ import traceback
 from pathlib import Path
 
 from domains.registry import DomainNotAvailable, available_domains, get_plugin
+from study_app import __version__
 
 
 class _Parser(argparse.ArgumentParser):
@@ -79,8 +80,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from sessions.extras import require_ray
     from sessions.sweep import run_sweep
 
+    require_ray(args.workers, args.ray_address)
     plugin = get_plugin(args.domain)
     result = run_sweep(plugin, args)
     print(json.dumps(result) if args.json else plugin.sweep_command.format(result))
@@ -112,6 +115,22 @@ def _cmd_protocol_check(args: argparse.Namespace) -> int:
         built = "" if p.domain in available_domains() else f"; domain {p.domain!r} is not built yet, so it cannot run"
         print(f"{path}: ok ({p.domain}, {len(p.blocks)} blocks, {episodes} episodes per participant{built})")
     return 0 if ok else 1
+
+
+def _cmd_protocols(args: argparse.Namespace) -> int:
+    from sessions.scaffold import format_protocols, list_protocols
+
+    rows = list_protocols()
+    print(json.dumps(rows) if args.json else format_protocols(rows))
+    return 0
+
+
+def _cmd_init(args: argparse.Namespace) -> int:
+    from sessions.scaffold import init_study
+
+    files = init_study(args.folder, args.source)
+    print(f"{args.folder}: wrote {', '.join(f.name for f in files)}; next: cd {args.folder} && ase-study protocol check protocol.yaml")
+    return 0
 
 
 def _cmd_protocol_plan(args: argparse.Namespace) -> int:
@@ -209,9 +228,11 @@ def _existing_store(path: str):
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
-    from sessions.replay import replay
+    from sessions.replay import replay, version_notes
 
     with _existing_store(args.db) as store:
+        for note in version_notes(store):
+            print(note, file=sys.stderr)
         results = replay(store, args.participant, args.episode)
     bad = [r for r in results if not r.ok]
     for r in bad:
@@ -328,9 +349,11 @@ def _png(text: str) -> Path:
 
 
 def _cmd_power(args: argparse.Namespace) -> int:
+    from sessions.extras import require_ray
     from sessions.parallel import TaskFailed
     from sessions.power import format_power, plot_power, power_analysis
 
+    require_ray(args.workers, args.ray_address)
     protocol = _runnable_protocol(args.protocol)
     if args.pilot is not None and not Path(args.pilot).is_file():
         raise ValueError(f"--pilot: no database at {args.pilot}")
@@ -349,8 +372,10 @@ def _cmd_power(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="ase-study", description="Assisted-perception user studies (ASE).")
     parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
+    parser.add_argument("--version", action="version", version=f"ase-study {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
+    from sessions.protocol import protocol_argument
     from sessions.simulate import add_simulation_arguments
     from sessions.sweep import add_sweep_arguments
 
@@ -377,18 +402,27 @@ def build_parser() -> argparse.ArgumentParser:
             add_sweep_arguments(p, plugin, _count)
             p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
             p.set_defaults(func=_cmd_sweep)
+    protos = sub.add_parser("protocols", help="list the shipped protocols (any command takes one's name for a protocol file)")
+    protos.add_argument("--json", action="store_true", help="print one JSON list")
+    protos.set_defaults(func=_cmd_protocols)
+    init = sub.add_parser("init", help="make a study folder: a shipped protocol to edit, a README of the next commands, a .gitignore")
+    init.add_argument("folder", metavar="DIR", help="a new (or empty) folder")
+    init.add_argument("--from", dest="source", default="gridnav", metavar="NAME",
+                      help="the shipped protocol to start from (default gridnav; see ase-study protocols)")
+    init.set_defaults(func=_cmd_init)
     proto = sub.add_parser("protocol", help="check a protocol file or print its schedules")
     proto_sub = proto.add_subparsers(dest="protocol_command", required=True, metavar="ACTION")
     check = proto_sub.add_parser("check", help="validate protocol files (exit 0 only when all are valid)")
-    check.add_argument("files", nargs="+")
+    check.add_argument("files", nargs="+", type=protocol_argument, help="protocol files or shipped protocols' names")
     check.set_defaults(func=_cmd_protocol_check)
     plan = proto_sub.add_parser("plan", help="print every participant's schedule")
-    plan.add_argument("file")
+    plan.add_argument("file", type=protocol_argument, help="a protocol file or a shipped protocol's name")
     plan.add_argument("--participants", type=_count, default=12)
     plan.set_defaults(func=_cmd_protocol_plan)
 
     serve = sub.add_parser("serve", help="serve a study to browsers (default: the shipped gridnav study)")
-    serve.add_argument("protocol", nargs="?", help="protocol file (default protocols/gridnav.yaml)")
+    serve.add_argument("protocol", nargs="?", type=protocol_argument,
+                       help="protocol file or a shipped protocol's name (default: the shipped gridnav)")
     serve.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
     serve.add_argument("--port", type=_port, default=8080, help="port (default 8080; 0 picks a free one)")
     serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1; 0.0.0.0 for other machines)")
@@ -401,7 +435,7 @@ def build_parser() -> argparse.ArgumentParser:
     serve.set_defaults(func=_cmd_serve)
 
     links = sub.add_parser("links", help="print one signed participant link per participant (protocols with links: signed)")
-    links.add_argument("protocol")
+    links.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
     links.add_argument("--participants", type=_count, default=12)
     links.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store whose study key signs the links (default {DEFAULT_DB}); "
                        "serve the study with the same --db")
@@ -410,7 +444,7 @@ def build_parser() -> argparse.ArgumentParser:
     links.set_defaults(func=_cmd_links)
 
     sim_study = sub.add_parser("simulate-study", help="run a whole protocol with simulated participants (a dry run)")
-    sim_study.add_argument("protocol")
+    sim_study.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
     sim_study.add_argument("--participants", type=_count, default=12)
     sim_study.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
     sim_study.add_argument("--pace", type=_seconds, default=0.0, help="seconds per simulated step, to watch a dry run live")
@@ -448,7 +482,7 @@ def build_parser() -> argparse.ArgumentParser:
         "p < alpha per sample size, with a 95% Wilson interval. Sample sizes must be whole counterbalancing "
         "cycles (a multiple of the protocol's number of orders, see protocol plan): an incomplete cycle is not "
         "the design a careful experimenter runs, so such counts are refused rather than warned about.")
-    pw.add_argument("protocol")
+    pw.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
     pw.add_argument("--participants", type=_sizes, required=True, metavar="N,N,...",
                     help="sample sizes, e.g. 4,8,12,16 (each a multiple of the counterbalancing cycle)")
     pw.add_argument("--studies", type=_count, default=200, help="studies per sample size (default 200)")
