@@ -333,6 +333,8 @@ def test_setup_installs_only_when_pyproject_changed(tmp_path):
     (tmp_path / "scripts").mkdir()
     shutil.copy(ROOT / "scripts" / "setup.sh", tmp_path / "scripts" / "setup.sh")
     (tmp_path / "pyproject.toml").write_text('[project]\nname = "x"\n')
+    (tmp_path / "requirements").mkdir()
+    (tmp_path / "requirements" / "dev.lock").write_text("x==1\n")
     bin_ = tmp_path / ".venv" / "bin"
     bin_.mkdir(parents=True)
     (bin_ / "python").write_text('#!/bin/sh\necho "$@" >> "$(dirname "$0")/calls"\n')
@@ -347,9 +349,13 @@ def test_setup_installs_only_when_pyproject_changed(tmp_path):
 
     calls, err = setup()
     assert "pip install" in calls and "setup: installing" in err and "setup: done" in err
+    assert "install --progress-bar off -r requirements/dev.lock" in calls and "--no-deps --no-build-isolation -e ." in calls
     assert setup() == ("", "")  # unchanged: no pip, nothing printed
     (tmp_path / "pyproject.toml").write_text('[project]\nname = "x"\nversion = "2"\n')
     assert "pip install" in setup()[0]
+    assert setup() == ("", "")
+    (tmp_path / "requirements" / "dev.lock").write_text("x==2\n")  # a new lock installs too
+    assert "-r requirements/dev.lock" in setup()[0]
 
 
 @pytest.mark.parametrize("required", [False, True])
