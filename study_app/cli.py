@@ -515,6 +515,9 @@ def main(argv: list[str] | None = None) -> int:
     (``--debug`` shows the traceback too)."""
     from sessions.protocol import ProtocolError
 
+    if (sys.argv[1:] if argv is None else argv) == ["--version"]:  # without building the parser (it loads every domain)
+        print(f"ase-study {__version__}")
+        return 0
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
