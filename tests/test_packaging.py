@@ -30,6 +30,18 @@ def _cli(args: list[str], cwd: Path, shim: str = "", env: dict | None = None, ti
                           env={**os.environ, **(env or {})})
 
 
+def _main(args: list[str], capsys) -> tuple[int, str, str]:
+    """``ase-study ARGS`` in this process (the caller chdirs): exit code, stdout, stderr."""
+    from study_app.cli import main
+
+    try:
+        code = main(args)
+    except SystemExit as exc:  # argparse's refusals
+        code = exc.code
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
 # -- (a) the wheel, installed outside the checkout --------------------------------------------
 def _files(site: Path, tops: list[str]) -> dict[str, str]:
     """Every file of the installed package (its packages and dist-info) -> its SHA-256."""
@@ -78,9 +90,12 @@ def test_the_wheel_installed_elsewhere_runs_a_study_from_an_empty_folder_and_wri
         assert r.returncode == 0, f"ase-study {' '.join(args)}: {r.stderr[-2000:]}"
         return r.stdout
 
-    where = subprocess.run([str(python), "-c", "import sys, sessions; print(sessions.__file__); print(sys.path)"],
-                           cwd=work, capture_output=True, text=True, env=env, check=True).stdout
-    assert where.startswith(str(site)) and str(ROOT) not in where  # the installed copy, the checkout not on sys.path
+    code = "import json, sys, sessions, study_app; print(json.dumps([sessions.__file__, study_app.__file__, sys.path]))"
+    *files, path = json.loads(subprocess.run([str(python), "-c", code], cwd=work, capture_output=True, text=True, env=env,
+                                             check=True).stdout)
+    assert all(f.startswith(str(site)) for f in files)  # the installed copy
+    deps = sysconfig.get_paths()["purelib"]  # the checkout is not on sys.path (only this environment's dependencies)
+    assert not [p for p in path if p != deps and (p == str(ROOT) or p.startswith(f"{ROOT}{os.sep}"))], path
     version = metadata.version("ase-study")
     assert run("--version").strip() == f"ase-study {version}"
     listed = run("protocols")
@@ -92,6 +107,10 @@ def test_the_wheel_installed_elsewhere_runs_a_study_from_an_empty_folder_and_wri
     report = (work / "rep" / "report.html").read_text()
     assert f"ase-study {version}" in report and 'id="provenance"' in report
     assert _files(site, tops) == before  # nothing written into the installed package, nothing changed
+    import sqlite3
+
+    (record,) = [json.loads(r[0]) for r in sqlite3.connect(work / "d.sqlite").execute("SELECT provenance FROM study_runs")]
+    assert record["ase_study"] == version and record["git_commit"] is None  # an installed package: no commit
 
 
 def test_pyproject_lists_every_package_on_disk():
@@ -106,46 +125,49 @@ def test_pyproject_lists_every_package_on_disk():
 
 
 # -- (e) shipped protocols by name ----------------------------------------------------------
-def test_shipped_protocols_are_read_as_package_data_and_named_by_any_command(tmp_path):
+def test_shipped_protocols_are_read_as_package_data_and_named_by_any_command(tmp_path, monkeypatch, capsys):
     shipped = shipped_protocols()
     assert sorted(shipped) == PROTOCOLS
     assert all(path.read_text() == (ROOT / "protocols" / f"{name}.yaml").read_text() for name, path in shipped.items())
-    r = _cli(["protocol", "check", "gridnav", "lander_sim"], tmp_path)
-    assert r.returncode == 0 and "gridnav.yaml: ok (gridnav" in r.stdout and "lander_sim.yaml: ok (lander" in r.stdout
-    r = _cli(["protocol", "plan", "gridnav", "--participants", "2"], tmp_path)
-    assert r.returncode == 0 and r.stdout.strip()
-    r = _cli(["protocols", "--json"], tmp_path)
-    rows = {row["name"]: row for row in json.loads(r.stdout)}
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = _main(["protocol", "check", "gridnav", "lander_sim"], capsys)
+    assert code == 0 and "gridnav.yaml: ok (gridnav" in out and "lander_sim.yaml: ok (lander" in out
+    code, out, _ = _main(["protocol", "plan", "gridnav", "--participants", "2"], capsys)
+    assert code == 0 and out.strip()
+    code, out, _ = _main(["protocols", "--json"], capsys)
+    rows = {row["name"]: row for row in json.loads(out)}
     assert sorted(rows) == PROTOCOLS and rows["lander_sim"]["domain"] == "lander" and rows["gridnav"]["description"]
 
 
-def test_an_existing_path_wins_over_a_shipped_name(tmp_path, monkeypatch):
+def test_an_existing_path_wins_over_a_shipped_name(tmp_path, monkeypatch, capsys):
     mine = (ROOT / "tests" / "data" / "gridnav_small.yaml").read_text()
     (tmp_path / "gridnav").write_text(mine)
     monkeypatch.chdir(tmp_path)
     assert resolve_protocol("gridnav") == Path("gridnav")
-    r = _cli(["protocol", "check", "gridnav"], tmp_path)
-    assert r.returncode == 0 and r.stdout.startswith("gridnav: ok")
+    code, out, _ = _main(["protocol", "check", "gridnav"], capsys)
+    assert code == 0 and out.startswith("gridnav: ok")
     assert resolve_protocol("missing.yaml") == Path("missing.yaml")  # a path stays a path: "no such protocol file"
 
 
-def test_an_unknown_name_gets_one_line_listing_the_shipped_ones(tmp_path):
+def test_an_unknown_name_gets_one_line_listing_the_shipped_ones(tmp_path, monkeypatch, capsys):
     with pytest.raises(ProtocolError) as info:
         resolve_protocol("gridnab")
     assert info.value.errors == [f"gridnab: no such protocol file, and no shipped protocol of that name "
                                  f"(shipped: {', '.join(PROTOCOLS)})"]
+    monkeypatch.chdir(tmp_path)
     for args in (["serve", "gridnab", "--port", "0"], ["simulate-study", "gridnab"], ["protocol", "check", "gridnab"],
                  ["links", "gridnab"], ["power", "gridnab", "--participants", "4,8"], ["simulate", "gridnav", "--protocol", "gridnab"]):
-        r = _cli(args, tmp_path)
-        lines = r.stderr.strip().splitlines()
-        assert r.returncode == 2 and len(lines) == 1 and "no shipped protocol of that name (shipped: carracing," in lines[0], (args, r.stderr)
+        code, _, err = _main(args, capsys)
+        lines = err.strip().splitlines()
+        assert code == 2 and len(lines) == 1 and "no shipped protocol of that name (shipped: carracing," in lines[0], (args, err)
     assert list(tmp_path.iterdir()) == []  # nothing written
 
 
 # -- (d) init ----------------------------------------------------------------------------------
-def test_init_writes_a_study_folder(tmp_path):
-    r = _cli(["init", "mystudy", "--from", "lander"], tmp_path)
-    assert r.returncode == 0, r.stderr
+def test_init_writes_a_study_folder(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _main(["init", "mystudy", "--from", "lander"], capsys)
+    assert code == 0, err
     folder = tmp_path / "mystudy"
     assert sorted(p.name for p in folder.iterdir()) == [".gitignore", "README.md", "protocol.yaml"]
     assert (folder / "protocol.yaml").read_text() == (ROOT / "protocols" / "lander.yaml").read_text()
@@ -154,14 +176,14 @@ def test_init_writes_a_study_folder(tmp_path):
         assert f"ase-study {command} " in readme
     ignored = (folder / ".gitignore").read_text().split()
     assert {"*.sqlite", "*.sqlite-wal", "export/", "report/"} <= set(ignored)
-    assert _cli(["protocol", "check", "protocol.yaml"], folder).returncode == 0
+    assert _main(["protocol", "check", "mystudy/protocol.yaml"], capsys)[0] == 0
     (tmp_path / "empty").mkdir()
-    assert _cli(["init", "empty"], tmp_path).returncode == 0  # an empty folder is fine; gridnav by default
+    assert _main(["init", "empty"], capsys)[0] == 0  # an empty folder is fine; gridnav by default
     assert (tmp_path / "empty" / "protocol.yaml").read_text() == (ROOT / "protocols" / "gridnav.yaml").read_text()
 
 
 @pytest.mark.parametrize("case", ["not empty", "a file", "unknown --from"])
-def test_init_refuses_in_one_line(tmp_path, case):
+def test_init_refuses_in_one_line(tmp_path, monkeypatch, capsys, case):
     target, args = tmp_path / "s", []
     if case == "not empty":
         target.mkdir()
@@ -170,9 +192,10 @@ def test_init_refuses_in_one_line(tmp_path, case):
         target.write_text("mine")
     else:
         args = ["--from", "gridnab"]
-    r = _cli(["init", "s", *args], tmp_path)
-    lines = r.stderr.strip().splitlines()
-    assert r.returncode == 2 and len(lines) == 1 and lines[0].startswith("ase-study init: error: ")
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _main(["init", "s", *args], capsys)
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("ase-study init: error: ")
     assert {"not empty": "s: exists and is not empty", "a file": "s: exists and is a file",
             "unknown --from": "gridnab: no such protocol file, and no shipped protocol"}[case] in lines[0]
     assert not (tmp_path / "s").is_dir() or [p.name for p in (tmp_path / "s").iterdir()] == ["notes.txt"]
@@ -224,9 +247,22 @@ def test_a_missing_extra_is_named_in_one_line(tmp_path, args, shim, message):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_without_either_extra_the_core_commands_run(tmp_path):
-    shim = "sys.modules['psycopg'] = None; sys.modules['ray'] = None"
+def test_without_either_extra_serve_and_a_dry_run_work(tmp_path):
+    import signal
+
+    shim = "sys.modules['psycopg'] = None; sys.modules['ray'] = None  # a core install, no extras"
     r = _cli(["simulate-study", "gridnav_sim", "--participants", "1", "--db", "d.sqlite"], tmp_path, shim=shim)
     assert r.returncode == 0, r.stderr
-    r = _cli(["power", str(ROOT / "tests" / "data" / "gridnav_power.yaml"), "--participants", "2,4", "--studies", "2"], tmp_path, shim=shim)
-    assert r.returncode == 0, r.stderr
+    code = f"import sys\n{shim}\nfrom study_app.cli import main\nsys.exit(main(sys.argv[1:]))"
+    proc = subprocess.Popen([sys.executable, "-c", code, "serve", "gridnav", "--db", "s.sqlite", "--port", "0"], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        lines = [proc.stdout.readline() for _ in range(3)]
+        assert any(line.startswith("participants: ") for line in lines), lines
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err
