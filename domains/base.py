@@ -248,7 +248,7 @@ class BatchedEpisode:
 class Simulation:
     """``ase-study simulate <domain>``: a simulation is a study with simulated participants.
 
-    ``protocol``: the shipped protocol it runs by default (``protocols/<protocol>.yaml``);
+    ``protocol``: the name of the shipped protocol it runs by default (``protocols/<protocol>.yaml``);
     ``add_arguments`` adds the domain's flags; ``configure(data, args)`` applies them to the
     protocol's data (the parsed YAML) before it is validated; ``report(analysis)`` turns the
     analysed store (`sessions.analysis.StudyAnalysis`) into the ``--json`` object (the

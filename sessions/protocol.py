@@ -796,8 +796,8 @@ def protocol_info(path: Path) -> dict:
     except ProtocolError as exc:
         return {"name": path.stem, "domain": None, "title": None, "description": None, "error": exc.errors[0]}
     words = " ".join((p.description or p.instructions).split())
-    return {"name": path.stem, "domain": p.domain, "title": p.title, "description": _short(words)}
+    return {"name": path.stem, "domain": p.domain, "title": p.title, "description": _first_words(words)}
 
 
-def _short(text: str, limit: int = 100) -> str:
+def _first_words(text: str, limit: int = 100) -> str:
     return text if len(text) <= limit else text[: limit - 3].rsplit(" ", 1)[0] + "..."

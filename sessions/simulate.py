@@ -19,8 +19,15 @@ from tqdm import tqdm
 from domains.base import DomainPlugin
 from domains.registry import get_plugin
 from sessions.analysis import StudyAnalysis, finite_or_none
-from sessions.protocol import (Protocol, parse_protocol, protocol_argument, protocol_data, read_protocol_text, shipped_protocol,
-                               validate_protocol)
+from sessions.protocol import (
+    Protocol,
+    parse_protocol,
+    protocol_argument,
+    protocol_data,
+    read_protocol_text,
+    shipped_protocol,
+    validate_protocol,
+)
 from sessions.runner import SessionRunner, Study
 from sessions.store import Store
 
