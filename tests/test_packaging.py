@@ -266,3 +266,32 @@ def test_without_either_extra_serve_and_a_dry_run_work(tmp_path):
             proc.kill()
             proc.communicate()
     assert proc.returncode == 0, err
+
+
+def test_every_third_party_import_is_a_declared_dependency():
+    """Each module imported anywhere in the four packages is the standard library's, ours, or
+    comes from a distribution pyproject.toml declares (a dependency or an extra's)."""
+    import ast
+
+    from packaging.requirements import Requirement
+    from packaging.utils import canonicalize_name
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    declared = {canonicalize_name(Requirement(r).name) for r in project["dependencies"]}
+    declared |= {canonicalize_name(Requirement(r).name) for reqs in project["optional-dependencies"].values() for r in reqs}
+    ours = {"assistant", "domains", "sessions", "study_app"}
+    imported: dict[str, str] = {}
+    for package in sorted(ours):
+        for f in sorted((ROOT / package).rglob("*.py")):
+            for node in ast.walk(ast.parse(f.read_text(), str(f))):
+                names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                         [node.module] if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module else [])
+                for name in names:
+                    top = name.split(".")[0]
+                    if top not in ours and top not in sys.stdlib_module_names:
+                        imported.setdefault(top, str(f.relative_to(ROOT)))
+    dists = metadata.packages_distributions()
+    assert {"pandas", "markupsafe", "websockets", "platformdirs", "psycopg", "ray"} <= set(imported)
+    undeclared = {top: where for top, where in imported.items()
+                  if not {canonicalize_name(d) for d in dists.get(top, [top])} & declared}
+    assert not undeclared, f"imported but not declared in pyproject.toml: {undeclared}"
