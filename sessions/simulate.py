@@ -20,7 +20,15 @@ from tqdm import tqdm
 from domains.base import DomainOptions, DomainPlugin, Simulation
 from domains.registry import get_plugin
 from sessions.analysis import StudyAnalysis, finite_or_none
-from sessions.protocol import Protocol, parse_protocol, protocol_data, read_protocol_text, shipped_protocol, validate_protocol
+from sessions.protocol import (
+    Protocol,
+    parse_protocol,
+    protocol_argument,
+    protocol_data,
+    read_protocol_text,
+    shipped_protocol,
+    validate_protocol,
+)
 from sessions.runner import SessionRunner, Study
 from sessions.store import Store
 
@@ -172,8 +180,9 @@ def simulation_of(plugin: DomainPlugin) -> Simulation:
 def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin) -> None:
     sim = simulation_of(plugin)
     sim.add_arguments(parser)
-    parser.add_argument("--protocol", default=None,
-                        help=f"simulation protocol (default protocols/{sim.protocol}.yaml); the flags above apply to it")
+    parser.add_argument("--protocol", default=None, type=protocol_argument,
+                        help=f"simulation protocol, a file or a shipped protocol's name (default {sim.protocol}); "
+                        "the flags above apply to it")
     parser.add_argument("--db", default=None, help="keep the store here (default: an in-memory one)")
 
 
