@@ -64,20 +64,15 @@ def git_state() -> tuple[str | None, bool | None]:
 
 
 def domain_version(domain: str) -> tuple[str | None, str | None]:
-    """(distribution, version) of the code of ``domain``'s plugin: ase-study's for a shipped
-    domain; for a plugin from another installed distribution, that distribution's."""
-    from domains.registry import KNOWN_DOMAINS
+    """(distribution, version) that declares ``domain``'s entry point: ase-study's for a
+    shipped domain, a third-party package's own for its domain (None, None: not declared)."""
+    from domains.registry import DomainNotAvailable, domain_entry
 
-    module = KNOWN_DOMAINS.get(domain)
-    if not module:
+    try:
+        entry = domain_entry(domain)
+    except DomainNotAvailable:
         return None, None
-    top = module.split(".")[0]
-    if top == "domains":
-        return DIST, package_version()
-    dists = metadata.packages_distributions().get(top) or []
-    if not dists:  # a module on sys.path that no installed distribution provides
-        return None, None
-    return dists[0], _dist_version(dists[0])
+    return entry.distribution, entry.version
 
 
 def _command() -> str:

@@ -6,6 +6,7 @@ importlib.metadata reads: nothing in this repository names these domains.
 
 import json
 import os
+import sqlite3
 import subprocess
 import sys
 from pathlib import Path
@@ -108,3 +109,6 @@ def test_a_domain_from_another_package_runs_a_study(site, tmp_path):
     assert run.returncode == 0, run.stderr
     replay = _run(site, "replay", "--db", str(db), cwd=tmp_path)
     assert replay.returncode == 0, replay.stderr + replay.stdout
+    with sqlite3.connect(db) as con:  # provenance: the version of the package that declares the domain
+        (record,) = [json.loads(r[0]) for r in con.execute("SELECT provenance FROM study_runs")]
+    assert (record["domain"], record["domain_distribution"], record["domain_version"]) == ("mygrid", "mygrid-domain", "1.2.3")

@@ -67,13 +67,16 @@ def test_no_git_means_no_commit_and_no_failure(monkeypatch):
     assert provenance.git_state.__wrapped__() == (None, None)
 
 
-def test_a_domain_from_another_distribution_records_that_distributions_version(monkeypatch):
+def test_a_domain_records_the_version_of_the_distribution_that_declares_it(monkeypatch):
+    """(tests/test_domain_discovery.py runs a study of a domain from another installed package
+    and reads that package's version from the store)"""
     from domains import registry
 
-    monkeypatch.setitem(registry.KNOWN_DOMAINS, "elsewhere", "pytest.plugin_of_a_domain")
-    monkeypatch.setitem(registry.KNOWN_DOMAINS, "unpackaged", "my_lab_script.plugin")
-    assert provenance.domain_version("elsewhere") == ("pytest", metadata.version("pytest"))
-    assert provenance.domain_version("unpackaged") == (None, None)
+    real = registry.domain_entry
+    fake = {"elsewhere": registry.DomainEntry("elsewhere", "lab_tasks.plugin:PLUGIN", "lab-tasks", "2.0.1")}
+    monkeypatch.setattr(registry, "domain_entry", lambda name: fake[name] if name in fake else real(name))
+    assert provenance.domain_version("elsewhere") == ("lab-tasks", "2.0.1")
+    assert provenance.domain_version("nowhere") == (None, None)
     assert provenance.domain_version("gridnav") == ("ase-study", metadata.version("ase-study"))
 
 
