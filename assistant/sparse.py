@@ -21,7 +21,8 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from assistant.base import Assistant
-from assistant.synthesis import argmin_random_tie, kl_divergence
+from assistant.divergence import categorical_kl
+from assistant.synthesis import argmin_random_tie
 
 
 def logsumexp(a: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarray:
@@ -171,7 +172,7 @@ class SparseASE(Assistant):
     def _synthesize(self, info: dict):
         cand = list(self.problem.candidates(info))
         posteriors = self.user.update_batch(self.user_prior, cand)
-        self.last_scores = kl_divergence(self.belief, posteriors)
+        self.last_scores = categorical_kl(self.belief, posteriors)
         k = argmin_random_tie(self.last_scores, self.rng)
         self.user_belief = posteriors[k]
         return cand[k]

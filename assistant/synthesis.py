@@ -5,15 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from assistant.bayes import update_batch
+from assistant.divergence import categorical_kl
 
-
-def kl_divergence(log_p: np.ndarray, log_q: np.ndarray) -> np.ndarray:
-    """KL(p || q) for one ``p`` [S] against a batch ``q`` [K, S]; states where p = 0 contribute 0."""
-    p = np.exp(log_p)
-    support = p > 0
-    with np.errstate(invalid="ignore"):  # -inf - -inf off the support of p, masked below
-        diff = np.where(support, log_p - log_q, 0.0)
-    return np.sum(np.where(support, p * diff, 0.0), axis=-1)
+kl_divergence = categorical_kl  # KL(p || q) of one p [S] against a batch q [K, S] (`assistant.divergence`)
 
 
 def argmin_random_tie(scores: np.ndarray, rng: np.random.Generator, rtol: float = 1e-6, atol: float = 1e-9) -> int:
@@ -40,6 +34,6 @@ def synthesize_observation(
     """
     cand = np.arange(user_log_obs.shape[1]) if candidates is None else np.asarray(candidates)
     posteriors = update_batch(user_log_prior, user_log_obs, cand)
-    scores = kl_divergence(assistant_log_belief, posteriors)
+    scores = categorical_kl(assistant_log_belief, posteriors)
     k = argmin_random_tie(scores, rng)
     return int(cand[k]), posteriors[k], scores

@@ -24,13 +24,14 @@ from assistant.torch_threads import torch_threads
 from domains.base import BatchedEpisode, DomainPlugin, EpisodeJob
 from sessions.runner import Study, episode_assistant
 from sessions.schedule import EpisodeItem, QuestionnaireItem, episode_seeds
+from sessions.simulated import SimulatedParticipant
 
 
 @dataclass
 class _Participant:
     pid: str
     row: dict
-    sim: object  # sessions.simulate.SimulatedParticipant
+    sim: SimulatedParticipant
     items: list  # what is left of the schedule, in order
     fitted: set = field(default_factory=set)  # schedule indices whose retrain_before is done
 
@@ -46,8 +47,6 @@ def batches(study: Study) -> bool:
 def run_batched(study: Study, participants: int, *, prefix: str = "sim", progress: bool | None = None) -> dict:
     """`sessions.simulate.run_participants` for a domain with `DomainPlugin.run_batch`:
     the same participants ``<prefix>-000``... (resumed or skipped alike), the same counts."""
-    from sessions.simulate import SimulatedParticipant
-
     store = study.store
     people: list[_Participant] = []
     skipped = resumed = 0

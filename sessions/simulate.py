@@ -9,65 +9,19 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import time
 from pathlib import Path
 
-import numpy as np
 import yaml
 from tqdm import tqdm
 
 from domains.base import DomainPlugin
 from domains.registry import get_plugin
 from sessions.analysis import StudyAnalysis, finite_or_none
+from sessions.batch import batches, run_batched
 from sessions.protocol import Protocol, parse_protocol, protocol_data, read_protocol_text, shipped_protocol, validate_protocol
 from sessions.runner import SessionRunner, Study
+from sessions.simulated import SimulatedParticipant
 from sessions.store import Store
-
-
-class SimulatedParticipant:
-    """The protocol's simulated user, re-created for each episode from that episode's
-    options and user seed (so every episode can be reproduced alone), with seeded
-    questionnaire answers."""
-
-    def __init__(self, study: Study, index: int, pace: float = 0.0):
-        self.study = study
-        self.pace = pace
-        self.inner = None
-        self._options = None
-        spec = study.protocol.simulated_user
-        name = spec.name or study.plugin.default_user
-        users = study.plugin.simulated_users()
-        if name not in users:
-            raise ValueError(f"domain {study.plugin.name!r} has no simulated user {name!r}; expected one of {', '.join(users) or '(none)'}")
-        self.user = users[name]
-        self.user_options = self.user.Options.model_validate(spec.user_options(study.protocol.seed, index))  # vary: drawn
-        self._likert = np.random.default_rng([study.protocol.seed, index, 7])
-
-    def begin_episode(self, context) -> None:
-        self._options = context.options
-
-    def seed_episode(self, seeds: dict) -> None:
-        self.inner = self.user.make(self._options, self.user_options, np.random.default_rng(seeds["user"]))
-
-    def __getattr__(self, name):  # e.g. internal_measures, which the step loop reads
-        inner = self.__dict__.get("inner")
-        if inner is None:
-            raise AttributeError(name)
-        return getattr(inner, name)
-
-    def reset(self, task) -> None:
-        self.inner.reset(task)
-
-    def act(self, shown):
-        if self.pace:
-            time.sleep(self.pace)
-        return self.inner.act(shown)
-
-    def answer_task(self, question):
-        return self.inner.answer_task(question)
-
-    def answer_questionnaire(self, title, items, scale=7) -> list[int]:
-        return [int(v) for v in self._likert.integers(1, scale + 1, size=len(items))]
 
 
 def run_participants(study: Study, participants: int, *, pace: float = 0.0, progress: bool | None = None,
@@ -83,8 +37,6 @@ def run_participants(study: Study, participants: int, *, pace: float = 0.0, prog
     slows the run down to watch it, the participants run together (`sessions.batch`),
     to the same store; ``batched=False`` runs them one by one anyway.
     """
-    from sessions.batch import batches, run_batched
-
     store = study.store
     if batched and not pace and batches(study):
         counts = run_batched(study, participants, prefix=prefix, progress=progress)

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from assistant.divergence import belief_kl
 from sessions.export import MANIFEST, write_tables
 from sessions.protocol import parse_protocol, read_protocol_text
 from sessions.runner import SessionAborted, SessionControl, SessionRunner, Study
@@ -464,10 +465,7 @@ class StudyApp:
             self.registry.set_belief({"pid": runner.pid, "t": t, "condition": condition, "png_b64": None, "kl": [],
                                       "note": f"{condition}: {why}."})
             return
-        own, user = (np.asarray(b, dtype=float) for b in beliefs)
-        p = np.exp(own)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            value = float(np.sum(np.where(p > 0, p * (own - user), 0.0)))
+        value = belief_kl(*beliefs)
         buf = io.BytesIO()
         Image.fromarray(np.asarray(image, dtype=np.uint8)).save(buf, format="PNG")
         self.registry.set_belief({"pid": runner.pid, "t": t, "condition": condition,

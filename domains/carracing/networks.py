@@ -33,6 +33,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
+from assistant.divergence import gaussian_kl
 from assistant.latent import NumpyLSTM
 from assistant.torch_threads import torch_threads
 from domains.carracing.actions import N_ACTIONS, continuous_action
@@ -313,7 +314,7 @@ def _train(config: TrainConfig, progress: Progress | None, show_bar: bool | None
             mu, logvar = vae.encode(x)
             zs = mu + torch.randn_like(mu) * (0.5 * logvar).exp()
             rec = ((vae.decode(zs) - x) ** 2).sum(dim=(1, 2, 3)).mean()
-            kl = (-0.5 * (1 + logvar - mu ** 2 - logvar.exp()).sum(dim=1)).mean()
+            kl = gaussian_kl(mu, logvar).mean()
             loss = rec + torch.clamp(kl, min=tol)
             opt.zero_grad()
             loss.backward()

@@ -21,6 +21,7 @@ from gymnasium.utils import seeding
 from scipy.special import logsumexp
 
 from assistant.bayes import normalize
+from assistant.divergence import categorical_kl
 from assistant.loop import Episode, Step
 from domains.base import BatchedEpisode, EpisodeJob
 from domains.gridnav.env import EPISODE_STEPS, GOAL_REWARD
@@ -79,15 +80,6 @@ def _likelihood(model: np.ndarray, obs: np.ndarray, obs_t: list) -> np.ndarray:
         rows = np.flatnonzero(model == k)
         out[rows] = obs_t[k][obs[rows]]
     return out
-
-
-def _kl(log_p: np.ndarray, log_q: np.ndarray) -> np.ndarray:
-    """`assistant.synthesis.kl_divergence` per row: p [B, S] against q [B, K, S] -> [B, K]."""
-    p = np.exp(log_p)[:, None, :]
-    support = p > 0
-    with np.errstate(invalid="ignore"):
-        diff = np.where(support, log_p[:, None, :] - log_q, 0.0)
-    return np.sum(np.where(support, p * diff, 0.0), axis=-1)
 
 
 def run_batch(jobs: list[EpisodeJob]) -> list[BatchedEpisode]:
@@ -190,7 +182,7 @@ def _run_group(jobs: list[EpisodeJob]) -> list[BatchedEpisode]:
             return shown
         cands = cand_pad[state[rows]]  # [R, K]
         post = normalize(user_prior[rows][:, None, :] + _likelihood(a_model[rows], cands, um.obs_t), axis=-1)
-        scores = _kl(belief[rows], post)
+        scores = categorical_kl(belief[rows][:, None, :], post)
         scores[np.arange(k_max)[None, :] >= cand_len[state[rows]][:, None]] = np.inf
         best = scores.min(axis=1, keepdims=True)
         tied = np.isclose(scores, best, rtol=1e-6, atol=1e-9) | (scores == best)

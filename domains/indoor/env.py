@@ -6,27 +6,12 @@ import gymnasium as gym
 from gymnasium import spaces
 
 from domains.indoor.floorplan import N_CATEGORIES
+from domains.indoor.render import render_screen
+from domains.indoor.reports import NOTHING, bits, categories_of  # noqa: F401  (re-exported)
 from domains.indoor.world import N_ACTIONS, IndoorWorld
 
 EPISODE_STEPS = 100  # the paper's T for Habitat navigation
 OBS_EVERY = 5  # one report every 5 actions (the original code; the paper does not say)
-NOTHING = 0  # the empty set: no report this step
-
-
-def bits(categories) -> int:
-    """An observation (a set of categories) as a bit mask: bit k is category k."""
-    out = 0
-    for k in categories:
-        out |= 1 << int(k)
-    return out
-
-
-def categories_of(obs: int) -> list[int]:
-    """The categories of an observation's bit mask, in order."""
-    obs = int(obs)
-    return [k for k in range(N_CATEGORIES) if obs >> k & 1]
-
-
 class IndoorNavEnv(gym.Env):
     """The true world of the paper's Q3 experiment, on a generated floor.
 
@@ -112,8 +97,6 @@ class IndoorNavEnv(gym.Env):
 
     def render(self):
         if self.render_mode == "rgb_array":
-            from domains.indoor.render import render_screen
-
             return render_screen(self.world, self.goal, self.last_obs)
         return None
 

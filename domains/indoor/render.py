@@ -14,9 +14,9 @@ from functools import lru_cache
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from domains.indoor.env import NOTHING, categories_of
+from domains.indoor.reports import NOTHING, categories_of
 from domains.indoor.floorplan import CAT, CATEGORIES, DOOR, FURNITURE, WALL
-from domains.indoor.world import IndoorWorld
+from domains.indoor.world import DELTAS, IndoorWorld
 
 CELL = 24
 MARGIN = 16
@@ -155,8 +155,6 @@ def _base(world: IndoorWorld) -> Image.Image:
 
 def _arrow(x: int, y: int, heading: int) -> list[tuple[float, float]]:
     """A triangle in cell (x, y) pointing the way of ``heading``."""
-    from domains.indoor.world import DELTAS
-
     cx, cy = MARGIN + (x + 0.5) * CELL, MARGIN + (y + 0.5) * CELL
     dx, dy = DELTAS[heading]
     r = CELL / 2 - 3

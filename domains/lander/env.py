@@ -23,7 +23,6 @@ Observations stay gym's 8-vector (angle at index 4). ``info`` adds the true ``an
 
 from __future__ import annotations
 
-import importlib.util
 import math
 
 import numpy as np
@@ -31,34 +30,16 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from domains.lander.actions import ACTION_NAMES, LEFT, NOOP, RIGHT  # noqa: F401  (re-exported)
+from domains.lander.physics import (  # noqa: F401  (re-exported)
+    INITIAL_RANDOM, MAIN_ENGINE_POWER, SCALE, SIDE_ENGINE_POWER, VIEWPORT_H, VIEWPORT_W, WORLD_H, WORLD_W, _gym_ll)
+from domains.lander.render import render_screen
 
-MAIN_ENGINE_POWER = 5.0
-SIDE_ENGINE_POWER = 0.02
-INITIAL_RANDOM = 250.0
 INITIAL_PUSH = (300.0, 50.0)  # (+-x, y) force on the first step; the x sign is drawn
 EPISODE_STEPS = 150
 STEPS_PER_SECOND = 15
 LANDING_TILT = 0.2  # |angle| (rad) below which a touchdown on the legs counts as a landing
 
 _LATERAL = {NOOP: 0.0, LEFT: -1.0, RIGHT: 1.0}  # gym's continuous side-engine command per action
-
-
-def _private_gym_lunar_lander():
-    """gym's lunar_lander module, loaded afresh under our own name, with the study's constants."""
-    origin = importlib.util.find_spec("gymnasium.envs.box2d.lunar_lander").origin
-    spec = importlib.util.spec_from_file_location(f"{__name__}._gym_lunar_lander", origin)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    module.MAIN_ENGINE_POWER = MAIN_ENGINE_POWER
-    module.SIDE_ENGINE_POWER = SIDE_ENGINE_POWER
-    module.INITIAL_RANDOM = INITIAL_RANDOM
-    return module
-
-
-_gym_ll = _private_gym_lunar_lander()
-SCALE = _gym_ll.SCALE
-VIEWPORT_W, VIEWPORT_H = _gym_ll.VIEWPORT_W, _gym_ll.VIEWPORT_H
-WORLD_W, WORLD_H = VIEWPORT_W / SCALE, VIEWPORT_H / SCALE
 
 
 class TiltLanderEnv(_gym_ll.LunarLander):
@@ -128,8 +109,6 @@ class TiltLanderEnv(_gym_ll.LunarLander):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        from domains.lander.render import render_screen
-
         return render_screen(self, self.angle, practice=self.practice)
 
     # -- helpers ---------------------------------------------------------------------

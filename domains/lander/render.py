@@ -25,7 +25,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from domains.lander.actions import LEFT, NOOP, RIGHT
-from domains.lander.env import SCALE, VIEWPORT_H, VIEWPORT_W
+from domains.lander.physics import SCALE, VIEWPORT_H, VIEWPORT_W
 
 SKY = (12, 14, 22)
 GROUND = (170, 172, 178)
