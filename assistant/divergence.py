@@ -7,7 +7,7 @@
   variance sigma^2 it is ``|mu_p - mu_q|^2 / (2 sigma^2)``: the squared distance
   `assistant.latent.nearest_latent` ranks candidates by is this KL up to its scale.
 - `belief_kl`: either, from what an assistant's ``beliefs()`` gives (a `DiagonalGaussian`
-  pair, or log-probabilities).
+  pair, a `GridBelief` pair over a scalar's values, or log-probabilities).
 
 Both work on numpy arrays; `gaussian_kl` also on torch tensors (gradients flow), so that
 a network's loss and an assistant's score are the same function.
@@ -15,7 +15,7 @@ a network's loss and an assistant's score are the same function.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -55,9 +55,22 @@ class DiagonalGaussian:
     logvar: np.ndarray
 
 
+@dataclass(frozen=True)
+class GridBelief:
+    """A belief over a scalar's values: log-probabilities ``log_p`` [N] at ``values`` [N], and
+    values worth marking in a picture of it (e.g. ``{"true": 0.1}``)."""
+
+    values: np.ndarray
+    log_p: np.ndarray
+    marks: dict = field(default_factory=dict)
+
+
 def belief_kl(own: Any, user: Any) -> float:
-    """KL(own || user) of one step's two beliefs: `DiagonalGaussian`s, or log-probabilities."""
+    """KL(own || user) of one step's two beliefs: `DiagonalGaussian`s, `GridBelief`s on the
+    same values, or log-probabilities."""
     if isinstance(own, DiagonalGaussian) and isinstance(user, DiagonalGaussian):
         return float(gaussian_kl(np.asarray(own.mean, float), np.asarray(own.logvar, float),
                                  np.asarray(user.mean, float), np.asarray(user.logvar, float)))
+    if isinstance(own, GridBelief) and isinstance(user, GridBelief):
+        own, user = own.log_p, user.log_p
     return float(categorical_kl(np.asarray(own, dtype=float), np.asarray(user, dtype=float)))

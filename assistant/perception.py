@@ -21,6 +21,7 @@ import torch
 from torch import nn
 
 from assistant.base import Assistant
+from assistant.divergence import GridBelief
 from assistant.torch_threads import torch_threads
 from assistant.user_model import FitResult
 
@@ -38,11 +39,12 @@ class LogisticPerception(nn.Module):
     what is shown. It saturates toward the ends, so large values are compressed slightly.
     """
 
-    def __init__(self, low: float, high: float, theta: tuple[float, float] | None = None):
+    def __init__(self, low: float, high: float, theta: tuple[float, float] | None = None, noise: float | None = None):
         super().__init__()
         if not high > low:
             raise ValueError(f"need low < high, got [{low}, {high}]")
         self.low, self.high = float(low), float(high)
+        self.noise = noise  # spread of perception around b_theta(shown) (e.g. a fitted policy's softness); for views only
         theta = self.identity_theta() if theta is None else theta
         self.theta = nn.Parameter(torch.tensor([float(theta[0]), float(theta[1])], dtype=torch.float64))
 
@@ -192,6 +194,15 @@ class ShowFeature(Assistant):
         return float(self.feature(obs, info))
 
 
+class RandomFeature(ShowFeature):
+    """Shows a value drawn uniformly from [low, high] by the episode's assistant generator."""
+
+    name = "random"
+
+    def __init__(self, low: float, high: float, rng: np.random.Generator):
+        super().__init__(lambda obs, info: float(rng.uniform(low, high)))
+
+
 class PerceptionASE(Assistant):
     """ASE for a perceived scalar (Eq. 3 with the perceived value as the belief): show the
     inverse of the perception model it is given, ``model.inverse(feature(obs, info))``.
@@ -199,18 +210,53 @@ class PerceptionASE(Assistant):
     It does not learn: the model is one version of the domain's user-model family (fitted
     between episodes by the family, `domains.base.UserModelFamily.fit`), so an episode's
     assistant is determined by the version it was built with.
+
+    ``beliefs()`` (the experimenter's view) are on ``points`` values over ``view`` (default
+    the model's range): its own, all mass at the true value; the participant's, a logistic
+    of scale ``model.noise`` (1% of the view when None) around ``b_theta(shown)``.
     """
 
-    def __init__(self, model: LogisticPerception, feature: Callable[[Any, dict], float], *, name: str = "ase"):
+    def __init__(self, model: LogisticPerception, feature: Callable[[Any, dict], float], *, name: str = "ase",
+                 view: tuple[float, float] | None = None, points: int = 241):
         self.model = model
         self.feature = feature
         self.name = name
+        self.grid = np.linspace(*(view or (model.low, model.high)), points)
+        self.last: tuple[float, float] | None = None  # (true, shown) of the latest step
 
     def show(self, value: float) -> float:
-        return float(self.model.inverse(value))
+        shown = float(self.model.inverse(value))
+        self.last = (float(value), shown)
+        return shown
 
     def reset(self, obs, info):
         return self.show(self.feature(obs, info))
 
     def step(self, action, obs, info):
         return self.show(self.feature(obs, info))
+
+    def beliefs(self):
+        if self.last is None:
+            return None
+        true, shown = self.last
+        perceived = float(self.model.perceive(shown))
+        own = GridBelief(self.grid, point_belief(true, self.grid), {"true": true})
+        scale = getattr(self.model, "noise", None) or 0.01 * float(self.grid[-1] - self.grid[0])
+        user = GridBelief(self.grid, logistic_belief(perceived, scale, self.grid), {"shown": shown, "perceived": perceived})
+        return own, user
+
+
+def point_belief(value: float, grid: np.ndarray) -> np.ndarray:
+    """log p on ``grid``: all mass on the point nearest ``value``."""
+    out = np.full(grid.size, -np.inf)
+    out[int(np.argmin(np.abs(grid - value)))] = 0.0
+    return out
+
+
+def logistic_belief(centre: float, scale: float, grid: np.ndarray) -> np.ndarray:
+    """log p on ``grid`` of a logistic(centre, scale): each point's mass between the midpoints
+    to its neighbours, the tails on the end points."""
+    edges = np.concatenate([[-np.inf], 0.5 * (grid[1:] + grid[:-1]), [np.inf]])
+    cdf = 0.5 * (np.tanh(0.5 * (edges - centre) / max(float(scale), 1e-12)) + 1.0)
+    with np.errstate(divide="ignore"):
+        return np.log(np.diff(cdf))

@@ -17,8 +17,10 @@ from typing import Any, ClassVar
 
 from pydantic import Field
 
-from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, PaperResult, Screen, Simulation
+from domains.base import AnalysisSpec, Controls, DomainOptions, PaperResult, Screen, Simulation
+from domains.kinds.indicator import IndicatorPlugin, PerceptionFitOptions
 from domains.lander.actions import LEFT, NOOP, RIGHT
+from domains.lander.indicator import TILT
 
 TILT_STEP = 80  # the paper plots tilt at step 80, where assistance shows
 OUTCOMES = ("landed", "crashed", "touchdown", "out_of_bounds")
@@ -27,22 +29,12 @@ SUMMARY = ("tilt_mean", "tilt_at_80", "landed")
 LEVEL_RANGE = 0.2  # rad: the exaggeration is the shown/true slope for |true| below this
 
 
-class FitOptions(DomainOptions):
-    """Full-batch Adam on Eq. 5 (`assistant.perception.fit_perception_model`). D holds at most
-    a few thousand steps; the paper's original used lr 1e-3 with 5000 mini-batch iterations
-    of 32, which reaches the same optimum far slower."""
-
-    lr: float = Field(5e-2, gt=0)
-    iterations: int = Field(2000, ge=1, strict=True)
-    rel_tol: float = Field(1e-7, ge=0)
-
-
 class LanderOptions(DomainOptions):
     scale: float = Field(1.0, gt=0, le=4, description="the participant's frame size, relative to gym's 600x400 viewport (plus sky)")
     absent_means: ClassVar[dict] = {"dead_zone": 0.0}  # episodes stored before the option had none
     dead_zone: float = Field(0.1, ge=0, le=1, description="rad: the indicator drawn shrunk toward level by this much (0.1 as in the original study; simulated users see it too)")
     max_steps: int = Field(150, ge=1, strict=True, description="steps before an episode is cut off (10 s at 15 steps/s)")
-    fit: FitOptions = FitOptions()
+    fit: PerceptionFitOptions = PerceptionFitOptions()
 
 
 class LanderScreen(Screen):
@@ -75,7 +67,7 @@ class LanderScreen(Screen):
         self.thrust = int(action)
 
 
-class LanderPlugin(DomainPlugin):
+class LanderPlugin(IndicatorPlugin):
     name = "lander"
     description = "Lunar Lander with a tilt indicator: keep the lander level as it descends"
     env_id = "ase/TiltLander-v0"
@@ -89,6 +81,9 @@ class LanderPlugin(DomainPlugin):
         idle_action=NOOP,
     )
     Options = LanderOptions
+    indicator = TILT  # the kind gives the conditions, the user-model family's fit and the belief view
+    family = "domains.lander.user_model:LanderFamily"
+    condition_set = ("unassisted", "ase")
     default_user = "half"
     analysis = AnalysisSpec(
         measures=("tilt_mean", "tilt_at_80", "landed", "steps"),
@@ -107,17 +102,6 @@ class LanderPlugin(DomainPlugin):
     def reset_options(self, options: LanderOptions, practice: bool) -> dict | None:
         """Practice episodes draw the body in full colour (the env renders it so too)."""
         return {"practice": True} if practice else None
-
-    def conditions(self):
-        from domains.lander.conditions import CONDITIONS
-
-        return CONDITIONS
-
-    @property
-    def user_model(self):
-        from domains.lander.user_model import LanderFamily
-
-        return LanderFamily()
 
     def simulated_users(self):
         from domains.lander.users import SIMULATED_USERS

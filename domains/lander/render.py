@@ -25,6 +25,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from domains.lander.actions import LEFT, NOOP, RIGHT
+from domains.lander.indicator import displayed
 from domains.lander.physics import SCALE, VIEWPORT_H, VIEWPORT_W
 
 SKY = (12, 14, 22)
@@ -51,7 +52,7 @@ def blend(color, background=SKY, alpha: float = BODY_BRIGHTNESS) -> tuple[int, i
 
 def indicator_end(env, angle: float, dead_zone: float = 0.0) -> tuple[tuple[float, float], tuple[float, float]]:
     """Start and end of the needle in world coordinates for indicator angle ``angle``."""
-    a = math.copysign(max(abs(angle) - dead_zone, 0.0), angle)
+    a = displayed(angle, dead_zone)
     cx, cy = env.lander.position
     return (cx, cy), (cx - INDICATOR_LENGTH * math.sin(a), cy + INDICATOR_LENGTH * math.cos(a))
 

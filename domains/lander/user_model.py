@@ -20,11 +20,13 @@ import numpy as np
 import torch
 from torch import nn
 
-from assistant.perception import LogisticPerception, fit_perception_model
-from domains.base import Demo, ModelVersion, Progress, UserModelFamily
+from assistant.perception import LogisticPerception
+from domains.base import ModelVersion
+from domains.kinds.indicator import PerceptionFamily
 from domains.lander.actions import N_ACTIONS, POLICY_THRESHOLD, hard_policy  # noqa: F401  (re-exported)
+from domains.lander.indicator import TILT
 
-ANGLE_RANGE = (-math.pi, math.pi)
+ANGLE_RANGE = (TILT.low, TILT.high)
 POLICY_TEMPERATURE = 0.02  # rad: initial softness of that threshold in the user model (fitted)
 POLICY_LAPSE = 0.05  # initial probability of a random key press in the user model (fitted)
 
@@ -69,7 +71,7 @@ class ThrusterPolicy(nn.Module):
 
 def true_angle(obs, info: dict) -> float:
     """What the assistant sees: the lander's true tilt."""
-    return float(info["angle"])
+    return TILT.value(obs, info)
 
 
 def user_model(theta: tuple[float, float] | None = None) -> LogisticPerception:
@@ -83,31 +85,20 @@ def perceived_at(theta, shown: float) -> float:
     return lo + (hi - lo) / (1.0 + math.exp(-(float(theta[0]) + float(theta[1]) * shown)))
 
 
-class LanderFamily(UserModelFamily):
-    """theta = (theta0, theta1) of `LogisticPerception` plus the policy's nuisance parameters.
+class LanderFamily(PerceptionFamily):
+    """theta = (theta0, theta1) of `LogisticPerception` plus the policy's nuisance parameters
+    (`domains.kinds.indicator.PerceptionFamily` with the lander's tilt and `ThrusterPolicy`).
 
     Params (JSON): ``{"theta": [theta0, theta1], "policy": {"threshold", "temperature",
     "lapse"}}``, no artifact. ``load`` gives the perception model b_theta (what ASE inverts);
     the policy's parameters are stored for the record (and for `policy_of`).
     """
 
-    def initial(self, options) -> ModelVersion:
-        return ModelVersion({"theta": list(user_model().identity_theta()), "policy": ThrusterPolicy().parameters_dict()})
+    indicator = TILT
+    n_actions = N_ACTIONS
 
-    def fit(self, demos: list[Demo], options, seed: int, progress: Progress | None = None) -> ModelVersion:
-        """Eq. 5 on all the demos' shown angles and thruster actions, from b_init and the default policy."""
-        model, policy = user_model(), ThrusterPolicy()
-        shown = np.concatenate([np.asarray(d.shown, dtype=np.float64).reshape(-1) for d in demos]) if demos else np.zeros(0)
-        actions = np.concatenate([np.asarray(d.actions, dtype=np.int64).reshape(-1) for d in demos]) if demos else np.zeros(0, dtype=np.int64)
-        result = fit_perception_model(model, policy, shown, actions, n_actions=N_ACTIONS, seed=int(seed),
-                                      progress=progress, **options.fit.model_dump())
-        if progress is not None:
-            progress(1.0, f"fitted on {len(demos)} episodes ({actions.size} steps)")
-        return ModelVersion({"theta": [float(v) for v in result.params["theta"]], "policy": policy.parameters_dict()},
-                            losses=tuple(result.losses))
-
-    def load(self, version: ModelVersion, options) -> LogisticPerception:
-        return user_model(tuple(float(v) for v in version.params["theta"]))
+    def make_policy(self) -> ThrusterPolicy:
+        return ThrusterPolicy()
 
 
 def policy_of(version: ModelVersion) -> ThrusterPolicy:

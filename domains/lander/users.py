@@ -25,13 +25,12 @@ from __future__ import annotations
 
 from typing import Callable
 
-import math
-
 import numpy as np
 from pydantic import Field
 
 from domains.base import DomainOptions, SimulatedUser
 from domains.lander.actions import N_ACTIONS, POLICY_THRESHOLD, hard_policy
+from domains.lander.indicator import displayed
 
 OFFSET = 0.1  # rad: the offset user's constant error
 LATE_THRESHOLD = 0.12  # rad: the late user fires past this (the policy's threshold is 0.05)
@@ -91,11 +90,6 @@ class TiltUser:
 
     def answer_task(self, question=None):
         return None  # the task is always "keep the lander level": nothing to ask
-
-
-def displayed(angle: float, dead_zone: float) -> float:
-    """The needle's angle on screen: ``angle`` shrunk toward level by ``dead_zone`` (= `domains.lander.render`)."""
-    return math.copysign(max(abs(angle) - dead_zone, 0.0), angle) if dead_zone else angle
 
 
 class UserOptions(DomainOptions):
