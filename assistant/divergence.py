@@ -49,10 +49,14 @@ def gaussian_kl(mu_p: Any, logvar_p: Any, mu_q: Any = None, logvar_q: Any = None
 
 @dataclass(frozen=True)
 class DiagonalGaussian:
-    """An encoder belief N(mean, exp(logvar) I) as an assistant's ``beliefs()`` gives it."""
+    """An encoder belief N(mean, exp(logvar) I) as an assistant's ``beliefs()`` gives it.
+    ``space`` names the model whose latent it is (pictures decode only their own space);
+    ``seen``: what it was formed from (e.g. the observations shown so far), for pictures."""
 
     mean: np.ndarray
     logvar: np.ndarray
+    space: str = ""
+    seen: Any = None
 
 
 @dataclass(frozen=True)

@@ -43,6 +43,7 @@ import torch
 from torch import nn
 
 from assistant.base import Assistant
+from assistant.divergence import DiagonalGaussian
 from assistant.synthesis import argmin_random_tie
 from assistant.torch_threads import torch_threads
 
@@ -59,7 +60,8 @@ class NumpyLSTM:
     see `RNNUserModel.latent_model`).
     """
 
-    def __init__(self, lstm: nn.LSTM, readout: Callable[[np.ndarray], np.ndarray] | None = None):
+    def __init__(self, lstm: nn.LSTM, readout: Callable[[np.ndarray], np.ndarray] | None = None, space: str = ""):
+        self.space = space  # names the latent space its means live in (same-sized latents of two models are not comparable)
         if lstm.num_layers != 1 or lstm.bidirectional:
             raise ValueError("NumpyLSTM supports one unidirectional layer")
         sd = {k: v.detach().double().cpu().numpy() for k, v in lstm.state_dict().items()}
@@ -165,6 +167,17 @@ class LatentSynthesisAssistant(Assistant):
     def step(self, action, obs, info):
         return self._choose(obs, info)
 
+    def beliefs(self):
+        """(the target latent, the predicted user latent after what was shown) as unit-variance
+        Gaussians (their KL is half the squared distance synthesis minimises); the user's
+        carries the observations shown so far (``seen``), for pictures of it."""
+        if not self.shown:
+            return None
+        space = getattr(self.model, "space", "")
+        user = self.model.mean(self.user_state)[0]
+        return (DiagonalGaussian(np.asarray(self.target, float), np.zeros(len(self.target)), space),
+                DiagonalGaussian(np.asarray(user, float), np.zeros(len(user)), space, seen=list(self.shown)))
+
 
 # --------------------------------------------------------------------------------------
 # The learned user model f_theta (paper Q4) and its fit (Eq. 5).
@@ -199,7 +212,7 @@ class RNNUserModel(nn.Module):
           through pi_theta makes the distance depend only on what was learned.
         """
         if readout == "hidden":
-            return NumpyLSTM(self.rnn)
+            return NumpyLSTM(self.rnn, space="f_theta:hidden")
         if readout != "policy":
             raise ValueError(f"readout must be 'hidden' or 'policy', not {readout!r}")
         w = self.head.weight.detach().double().numpy().T.copy()
@@ -210,7 +223,7 @@ class RNNUserModel(nn.Module):
             z = np.exp(z - z.max(axis=-1, keepdims=True))
             return z / z.sum(axis=-1, keepdims=True)
 
-        return NumpyLSTM(self.rnn, readout=policy)
+        return NumpyLSTM(self.rnn, readout=policy, space="f_theta:policy")
 
 
 @dataclass

@@ -48,3 +48,74 @@ def test_conditions_without_beliefs_give_none():
     plugin = get_plugin("lander")
     options = plugin.options({})
     assert plugin.conditions()["unassisted"].make(AssistantContext(options, np.random.default_rng(0))).beliefs() is None
+
+
+@pytest.fixture(scope="module")
+def mnist_weights(tmp_path_factory):
+    from domains.mnist.testing import tiny_weights
+
+    return tiny_weights(tmp_path_factory.mktemp("mnist_view"), micro=True)
+
+
+def _mnist_view(weights, condition, steps, user_model="encoder"):
+    plugin = get_plugin("mnist")
+    options = plugin.options({"weights": weights, "index": 7, "user_model": user_model, "fit": {"iterations": 1}})
+    family = plugin.user_model
+    model = family.load(family.initial(options), options)
+    assistant = plugin.conditions()[condition].make(AssistantContext(options, np.random.default_rng(0), model))
+    env = plugin.make_env(options)
+    obs, info = env.reset(seed=0, options=plugin.reset_options(options, False))
+    assistant.reset(obs, info)
+    for _ in range(steps - 1):
+        obs, _, _, _, info = env.step(0)
+        assistant.step(0, obs, info)
+    beliefs = assistant.beliefs()
+    return plugin.draw_beliefs(options, *beliefs, info), beliefs
+
+
+def test_mnist_belief_view_decodes_both_beliefs_beside_the_rows_shown(mnist_weights):
+    first, (own, user) = _mnist_view(mnist_weights, "ase", 1)
+    _check_image(first)
+    assert own.space == user.space == "encoder" and len(user.seen) == 1
+    assert np.isfinite(belief_kl(own, user)) and belief_kl(own, user) > 0
+    later, (own5, user5) = _mnist_view(mnist_weights, "ase", 6)
+    _check_image(later)
+    np.testing.assert_array_equal(own5.mean, own.mean)  # the target: f after the whole digit
+    assert len(user5.seen) == 6 and np.any(user5.mean != user.mean)
+    assert later.shape == first.shape and np.any(later != first)
+    # the picture of a belief is f's decoding of it: a changed belief, a changed picture
+    plugin, options = get_plugin("mnist"), get_plugin("mnist").options({"weights": mnist_weights})
+    assert np.any(plugin.decode_belief(options, user) != plugin.decode_belief(options, user5))
+
+
+def test_mnist_f_theta_has_no_decoder_and_the_view_says_so(mnist_weights):
+    image, (own, user) = _mnist_view(mnist_weights, "ase", 2, user_model="rnn")
+    _check_image(image)
+    assert user.space == "f_theta:policy"
+    plugin = get_plugin("mnist")
+    assert plugin.decode_belief(plugin.options({"weights": mnist_weights}), user) is None
+    assert get_plugin("mnist").conditions()["unassisted"].make(
+        AssistantContext(plugin.options({}), np.random.default_rng(0))).beliefs() is None
+
+
+def test_carracing_belief_view_decodes_the_world_models_latent():
+    from domains.carracing.testing import tiny_weights
+
+    plugin = get_plugin("carracing")
+    options = plugin.options({"weights": tiny_weights(), "delay": 3, "max_steps": 20})
+    family = plugin.user_model
+    assistant = plugin.conditions()["ase"].make(
+        AssistantContext(options, np.random.default_rng(0), family.load(family.initial(options), options)))
+    env = plugin.make_env(options)
+    obs, info = env.reset(seed=0)
+    assistant.reset(obs, info)
+    images = []
+    for t in range(8):
+        obs, _, _, _, info = env.step(0)
+        assistant.step(0, obs, info)
+        own, user = assistant.beliefs()
+        assert own.space == "world_model" and belief_kl(own, user) == 0.0  # the singleton user follows what ASE shows
+        images.append(plugin.draw_beliefs(options, own, user, info))
+    for image in images:
+        _check_image(image)
+    assert any(np.any(a != b) for a, b in zip(images, images[1:]))

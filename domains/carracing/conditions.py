@@ -40,6 +40,7 @@ class WorldModelASE(Assistant):
         self.state = self.wm.initial_state()
         self.z = self.wm.encode(obs["frame"])
         self.predicted = False
+        self.shown = obs
         return obs
 
     def step(self, action, obs, info):
@@ -48,13 +49,22 @@ class WorldModelASE(Assistant):
         if obs["delayed"]:
             self.z = self.wm.predict(self.state)
             self.predicted = True
-            return synthesized(self.z)
+            self.shown = synthesized(self.z)
+            return self.shown
         self.z = self.wm.encode(obs["frame"])
         self.predicted = False
+        self.shown = obs
         return obs
 
     def beliefs(self):
-        return self.state[0][0], None
+        """(its latent of the current frame: encoded when live, predicted during a delay; the
+        latent the participant takes from what was shown, every frame taken as live). Both
+        are the shown frame's latent: the singleton user model follows what ASE shows."""
+        from assistant.divergence import DiagonalGaussian
+
+        own = np.asarray(self.z, dtype=float).reshape(-1)
+        zero = np.zeros(own.size)
+        return (DiagonalGaussian(own, zero, "world_model"), DiagonalGaussian(own, zero, "world_model", seen=self.shown))
 
 
 class RandomLatent(Assistant):

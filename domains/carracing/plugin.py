@@ -28,8 +28,8 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import (AnalysisSpec, Controls, DomainOptions, DomainPlugin, ObservationCodec, Screen, Simulation, SweepCommand,
-                          TrainCommand)
+from domains.base import AnalysisSpec, Controls, DomainOptions, ObservationCodec, Screen, Simulation, SweepCommand, TrainCommand
+from domains.kinds.latent import LatentPlugin
 from domains.carracing.actions import LEFT, NOOP, RIGHT
 
 CONDITIONS = ("unassisted", "ase", "random", "oracle")
@@ -73,7 +73,7 @@ class CarCodec(ObservationCodec):
         return f"frame of step {stored['frame_t']}" + (" (delayed)" if stored["delayed"] else "")
 
 
-class CarRacingPlugin(DomainPlugin):
+class CarRacingPlugin(LatentPlugin):
     name = "carracing"
     description = "Car Racing with observation delay: keep the car on the road"
     env_id = "ase/CarRacingDelay-v0"
@@ -111,6 +111,19 @@ class CarRacingPlugin(DomainPlugin):
         from domains.carracing.user_model import CarRacingFamily
 
         return CarRacingFamily()
+
+    def decode_belief(self, options: CarRacingOptions, belief):
+        """The VAE's decoding of a world-model latent (64x64)."""
+        if belief.space != "world_model":
+            return None
+        from domains.carracing.networks import world_model_of
+
+        return np.clip(world_model_of(options).decode(belief.mean), 0.0, 1.0).transpose(1, 2, 0)
+
+    def shown_picture(self, options: CarRacingOptions, seen):
+        from domains.carracing.render import CarRacingScreen
+
+        return None if seen is None else CarRacingScreen(options, False).small_frame(seen)
 
     def simulated_users(self):
         from domains.carracing.users import SIMULATED_USERS

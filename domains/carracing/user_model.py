@@ -8,26 +8,22 @@ stands for (the hash of its weights), and loading it gives that world model.
 
 from __future__ import annotations
 
-from domains.base import ModelVersion, UserModelFamily
+from domains.base import ModelVersion
+from domains.kinds.latent import SingletonFamily
 
 
-class CarRacingFamily(UserModelFamily):
-    def initial(self, options) -> ModelVersion:
+class CarRacingFamily(SingletonFamily):
+    """`domains.kinds.latent.SingletonFamily` of the world model its options load."""
+
+    def params(self, options) -> dict:
+        return {"belief": "world-model RNN, delay flag ignored", "world_model": self.model(options).sha256[:16]}
+
+    def model(self, options):
         from domains.carracing.networks import world_model_of
 
-        wm = world_model_of(options)
-        return ModelVersion(params={"belief": "world-model RNN, delay flag ignored", "world_model": wm.sha256[:16]})
+        return world_model_of(options)
 
-    def fit(self, demos, options, seed, progress=None) -> ModelVersion:
-        if progress:
-            progress(1.0, "singleton hypothesis space: nothing to fit")
-        return self.initial(options)
-
-    def load(self, version: ModelVersion, options):
-        from domains.carracing.networks import world_model_of
-
-        wm = world_model_of(options)
+    def check(self, version: ModelVersion, model) -> None:
         want = version.params.get("world_model")
-        if want is not None and want != wm.sha256[:16]:
-            raise ValueError(f"the model version stands for world model {want}, but the options load {wm.sha256[:16]}")
-        return wm
+        if want is not None and want != model.sha256[:16]:
+            raise ValueError(f"the model version stands for world model {want}, but the options load {model.sha256[:16]}")

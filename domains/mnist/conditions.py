@@ -1,6 +1,8 @@
 """The MNIST conditions: each a factory of one episode's assistant.
 
-All of them show one row observation per step and never show a row twice.
+All of them show one row observation per step and never show a row twice. They are the
+latent kind's (`domains.kinds.latent.candidate_conditions`) with MNIST's candidates (the
+unshown rows), full observation (all 28 rows) and random baseline:
 
 - unassisted: the ambient row (top to bottom), passed through.
 - random: the unshown rows in a random order drawn from the episode's assistant generator.
@@ -17,9 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from assistant.base import Assistant, Unassisted
-from assistant.latent import LatentSynthesisAssistant, NumpyLSTM
-from domains.base import AssistantContext, Condition
+from assistant.base import Assistant
+from domains.kinds.latent import candidate_conditions
 from domains.mnist.data import N_ROWS, all_rows, row_observation
 
 
@@ -54,27 +55,14 @@ class RandomRows(Assistant):
         return row_observation(info["image"], int(self.order[self.t]))
 
 
-def latent_ase(model: NumpyLSTM, rng: np.random.Generator, name: str = "ase") -> LatentSynthesisAssistant:
-    """ASE (greedy Eq. 3 in the sigma -> 0 limit) with ``model`` as the user's latent model."""
-    return LatentSynthesisAssistant(model, unshown_rows, full_image, rng, name=name)
-
-
-def _naive_ase(ctx: AssistantContext):
+def _encoder(options):
     from domains.mnist.networks import networks_of
 
-    return latent_ase(networks_of(ctx.options).np_encoder, ctx.rng, name="naive_ase")
+    return networks_of(options).np_encoder
 
 
-def _ase(ctx: AssistantContext):
-    if ctx.user_model is None:
-        raise ValueError("the ase condition needs a loaded user model (ctx.user_model)")
-    return latent_ase(ctx.user_model, ctx.rng, name="ase")
-
-
-CONDITIONS = {
-    "unassisted": Condition(lambda ctx: Unassisted(), description="rows top to bottom"),
-    "random": Condition(lambda ctx: RandomRows(ctx.rng), description="the unshown rows in a random order"),
-    "naive_ase": Condition(_naive_ase, description="ASE with the assistant's own encoder f as the user model throughout"),
-    "ase": Condition(_ase, learns=True,
-                     description="ASE with the newest user-model version (f itself with user_model: encoder, the fitted f_theta with rnn)"),
-}
+CONDITIONS = candidate_conditions(
+    unshown_rows, full_image, _encoder, lambda ctx: RandomRows(ctx.rng),
+    descriptions={"unassisted": "rows top to bottom", "random": "the unshown rows in a random order",
+                  "naive_ase": "ASE with the assistant's own encoder f as the user model throughout",
+                  "ase": "ASE with the newest user-model version (f itself with user_model: encoder, the fitted f_theta with rnn)"})

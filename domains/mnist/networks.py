@@ -138,7 +138,7 @@ class MNISTModels:
     def __post_init__(self):
         for m in (self.encoder, self.classifier, self.q4_user):
             m.eval()
-        self.np_encoder = NumpyLSTM(self.encoder.rnn)
+        self.np_encoder = NumpyLSTM(self.encoder.rnn, space="encoder")
         self.np_classifier = NumpyMLP(self.classifier.net)
         self.np_q4 = NumpyLSTM(self.q4_user.rnn)
         self.np_q4_head = NumpyMLP(self.q4_user.head)

@@ -55,21 +55,13 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, PaperResult, Screen, Simulation, TrainCommand
+from domains.base import AnalysisSpec, Controls, DomainOptions, PaperResult, Screen, Simulation, TrainCommand
+from domains.kinds.latent import LatentPlugin, RNNFitOptions
 from domains.mnist.data import RowCodec, decode_row
 
 NOT_SURE = 10  # = domains.mnist.env.NOT_SURE, repeated here so --help needs no gymnasium
 NOT_SURE_SCORE = 0.1
 AUC_STEPS = 10
-
-
-class FitOptions(DomainOptions):
-    """Adam on Eq. 5 for f_theta (`assistant.latent.fit_rnn_user_model`), from b_init on every fit."""
-
-    iterations: int = Field(6000, ge=1, strict=True)
-    lr: float = Field(1e-2, gt=0)
-    batch_size: int = Field(32, ge=1, strict=True)
-    lr_schedule: Literal["constant", "cosine"] = Field("cosine", description="cosine: the step size annealed to 0 over the fit")
 
 
 class MNISTOptions(DomainOptions):
@@ -80,7 +72,7 @@ class MNISTOptions(DomainOptions):
     index: int | None = Field(None, ge=0, description="a fixed digit of the split instead of a seeded one")
     user_model: Literal["encoder", "rnn"] = Field("encoder", description="ASE's user model: the encoder f (the paper's study) or a learned f_theta (Q4)")
     readout: Literal["policy", "hidden"] = Field("policy", description="f_theta's distance: between predicted answers or hidden states")
-    fit: FitOptions = FitOptions()
+    fit: RNNFitOptions = RNNFitOptions()
     rnn_seed: int = Field(0, ge=0, strict=True, description="seed of f_theta's initial weights (b_init)")
 
 
@@ -91,7 +83,7 @@ def score(action: int, label: int) -> float:
     return 1.0 if int(action) == int(label) else 0.0
 
 
-class MNISTPlugin(DomainPlugin):
+class MNISTPlugin(LatentPlugin):
     name = "mnist"
     description = "classify a digit shown one row per step (bandwidth limit)"
     env_id = "ase/MNISTBandwidth-v0"
@@ -136,6 +128,22 @@ class MNISTPlugin(DomainPlugin):
 
             self._family = MNISTFamily()
         return self._family
+
+    def decode_belief(self, options: MNISTOptions, belief):
+        """f's decoder of a latent in f's space: the digit it expects, ink dark (f_theta has none)."""
+        if belief.space != "encoder":
+            return None
+        from domains.mnist.data import SIDE
+        from domains.mnist.networks import NumpyMLP, networks_of
+
+        logits = NumpyMLP(networks_of(options).encoder.decoder)(np.asarray(belief.mean, dtype=np.float64)[None])[0]
+        ink = 1.0 / (1.0 + np.exp(-logits))
+        return np.round(255 * (1.0 - ink)).astype(np.uint8).reshape(SIDE, SIDE)
+
+    def shown_picture(self, options: MNISTOptions, seen):
+        from domains.mnist.render import render_screen
+
+        return render_screen(list(seen or []))
 
     def simulated_users(self):
         from domains.mnist.users import SIMULATED_USERS
