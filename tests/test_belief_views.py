@@ -119,3 +119,16 @@ def test_carracing_belief_view_decodes_the_world_models_latent():
     for image in images:
         _check_image(image)
     assert any(np.any(a != b) for a, b in zip(images, images[1:]))
+
+
+def test_the_indicator_kinds_default_screen_points_its_needle_at_the_drawn_value():
+    from domains.kinds.indicator import Indicator, IndicatorScreen
+
+    dial = Indicator(key="v", low=-1.0, high=1.0, label="pole", drawn=lambda v, options: 0.5 * v)
+    frames = {v: IndicatorScreen(dial).frame(v) for v in (-1.0, 0.0, 1.0, 2.0)}
+    for f in frames.values():
+        _check_image(f)
+    assert np.any(frames[-1.0] != frames[1.0]) and np.any(frames[0.0] != frames[1.0])
+    np.testing.assert_array_equal(frames[2.0], IndicatorScreen(dial).frame(2.0))
+    plain = Indicator(key="v", low=-1.0, high=1.0, label="pole")
+    np.testing.assert_array_equal(IndicatorScreen(plain).frame(0.5), frames[1.0])  # drawn at half the shown value

@@ -94,6 +94,16 @@ def test_layers_point_down():
     assert upward(import_graph()) == []
 
 
+def test_kinds_build_on_the_method_and_the_contract_only():
+    """A kind is a building block for any domain: it imports `assistant` and `domains.base`, no domain."""
+    graph = import_graph()
+    kinds = [m for m in graph if m.startswith("domains.kinds")]
+    assert kinds
+    bad = sorted(f"{m} imports {t}" for m in kinds for t in graph[m]
+                 if not (t.startswith("assistant") or t == "domains.base" or t.startswith("domains.kinds")))
+    assert bad == []
+
+
 def test_known_exceptions_are_still_needed():
     """An exception that no longer hides a circle is stale: remove it from KNOWN."""
     graph = import_graph()

@@ -6,11 +6,14 @@ and acts on it with a known policy; ASE fits theta on their actions (Eq. 5) and 
 inverse of the model at the true value (Eq. 3 with the perceived value as the belief).
 
 A domain declares its `Indicator` (where the true value is in ``info``, its range, the
-part of it the belief view draws, how the screen draws it) and derives its plugin from
-`IndicatorPlugin`, writing only what is its own: the env, the screen, the measures, the
-simulated users, and ``policy()``, the differentiable policy the participant acts with
-(perceived value -> action log-probabilities, an ``nn.Module`` whose own parameters are
-fitted alongside theta). It gets:
+part of it the belief view draws, where the screen draws a shown value), a
+`PerceptionFamily` subclass naming the indicator, the number of actions and
+``make_policy()`` (the differentiable policy the participant acts with: perceived value ->
+action log-probabilities, an ``nn.Module`` whose own parameters are fitted alongside
+theta; its ``temperature``, if it has one, is the perception noise the view draws), and
+derives its plugin from `IndicatorPlugin` (``indicator``, ``family = "module:Class"``),
+writing only what is its own: the env, the measures, the simulated users and, if it has a
+world to draw, the screen. It gets:
 
 - ``conditions()``: ``unassisted`` (the true value), ``random`` (a uniform value over the
   view), ``naive_ase`` (the inverse of b_init throughout) and ``ase`` (the inverse of the
@@ -18,7 +21,8 @@ fitted alongside theta). It gets:
 - ``user_model``: `PerceptionFamily`, theta of the logistic perception and the policy's
   parameters, fitted from b_init on all demonstrations (``options.fit``: `PerceptionFitOptions`);
 - ``draw_beliefs``: the experimenter's live view, the distribution over the indicator's
-  value the assistant predicts the participant perceives, the true and shown values marked.
+  value the assistant predicts the participant perceives, the true and shown values marked;
+- ``make_screen``: a dial (`IndicatorScreen`), for domains with nothing else to draw.
 
 Light on purpose: torch loads only inside the methods, so a plugin may import this at
 module level.
@@ -33,7 +37,8 @@ from typing import Any, Callable, ClassVar
 import numpy as np
 from pydantic import Field
 
-from domains.base import AssistantContext, Condition, Demo, DomainOptions, DomainPlugin, ModelVersion, Progress, UserModelFamily
+from domains.base import (AssistantContext, Condition, Demo, DomainOptions, DomainPlugin, ModelVersion, Progress, Screen,
+                          UserModelFamily)
 
 CONDITIONS = ("unassisted", "random", "naive_ase", "ase")
 
@@ -164,9 +169,44 @@ def indicator_conditions(indicator: Indicator, family: Callable[[], PerceptionFa
     return {n: every[n] for n in names}
 
 
+class IndicatorScreen(Screen):
+    """A default participant screen: a dial whose needle points at the shown value (where
+    the indicator draws it), from the view's low end (left) to its high end (right).
+    Domains with a world to draw (the lander) write their own."""
+
+    def __init__(self, indicator: Indicator, options=None, size: tuple[int, int] = (360, 220)):
+        self.indicator, self.options, self.size = indicator, options, size
+
+    def frame(self, shown):
+        from PIL import Image, ImageDraw, ImageFont
+
+        value = float(shown)
+        if self.indicator.drawn is not None:
+            value = float(self.indicator.drawn(value, self.options))
+        lo, hi = self.indicator.shown_range
+        w, h = self.size
+        cx, cy, r = w / 2, h - 30, min(w / 2, h) - 24
+        img = Image.new("RGB", self.size, (250, 250, 247))
+        draw = ImageDraw.Draw(img)
+        draw.arc([cx - r, cy - r, cx + r, cy + r], 180, 360, fill=(60, 60, 60), width=3)
+        a = math.pi * (min(max(value, lo), hi) - lo) / (hi - lo)  # 0 at the left end, pi at the right
+        draw.line([(cx, cy), (cx - r * math.cos(a) * 0.92, cy - r * math.sin(a) * 0.92)], fill=(220, 40, 40), width=5)
+        draw.ellipse([cx - 6, cy - 6, cx + 6, cy + 6], fill=(60, 60, 60))
+        font = ImageFont.load_default()
+        draw.text((cx - r - 10, cy + 8), f"{lo:g}", fill="black", font=font)
+        draw.text((cx + r - 10, cy + 8), f"{hi:g}", fill="black", font=font)
+        draw.text((cx - 30, cy + 8), self.indicator.label + (f" ({self.indicator.unit})" if self.indicator.unit else ""),
+                  fill="black", font=font)
+        return np.asarray(img, dtype=np.uint8)
+
+
 class IndicatorPlugin(DomainPlugin):
     """A domain of the indicator kind: set ``indicator``, ``family`` ("module:Class" of its
-    `PerceptionFamily`, imported on first use) and optionally ``condition_set``."""
+    `PerceptionFamily`, imported on first use) and optionally ``condition_set``; the screen
+    is `IndicatorScreen` unless the domain draws its own (``make_screen``)."""
+
+    def make_screen(self, options: DomainOptions, practice: bool) -> Screen:
+        return IndicatorScreen(self.indicator, options)
 
     indicator: ClassVar[Indicator]
     family: ClassVar[str]
@@ -192,32 +232,55 @@ class IndicatorPlugin(DomainPlugin):
         return draw_value_beliefs(self.indicator, assistant, user, drawn)
 
 
-def draw_value_beliefs(indicator: Indicator, own, user, drawn: float | None = None, size=(560, 260)) -> np.ndarray:
+def draw_value_beliefs(indicator: Indicator, own, user, drawn: float | None = None, size=(560, 240)) -> np.ndarray:
     """The belief view as an RGB array: the predicted distribution of the perceived value
-    (filled), the true value (green), the shown value (red) and where it is drawn (dashed),
-    over the indicator's view range."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    (filled), the true value (green), the shown value (red) and where the screen draws it
+    (dashed red, when that differs), over the indicator's view range. Drawn with PIL: a few
+    milliseconds, so a real-time step (the lander's 15 per second) does not wait on it."""
+    from PIL import Image, ImageDraw, ImageFont
 
-    fig = Figure(figsize=(size[0] / 100, size[1] / 100), dpi=100)
-    canvas = FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    p = np.exp(user.log_p)
-    ax.fill_between(user.values, p, step="mid", color="#4c72b0", alpha=0.6, label="predicted perception")
-    unit = f" ({indicator.unit})" if indicator.unit else ""
+    font = ImageFont.load_default()
+    w, h = size
+    left, right, top, bottom = 44, 12, 22, 34
+    img = Image.new("RGB", size, "white")
+    draw = ImageDraw.Draw(img)
     lo, hi = indicator.shown_range
-    marks = [("true", own.marks.get("true"), "#2a9d3f", "-"), ("shown", user.marks.get("shown"), "#d62728", "-")]
+    p = np.exp(np.asarray(user.log_p, dtype=float))
+    top_p = max(float(p.max()), 1e-12) * 1.1
+
+    def x_of(v: float) -> float:
+        return left + (min(max(float(v), lo), hi) - lo) / (hi - lo) * (w - left - right)
+
+    def y_of(q: float) -> float:
+        return h - bottom - q / top_p * (h - top - bottom)
+
+    xs = [x_of(v) for v in user.values]
+    outline = [(xs[0], y_of(0.0))] + [(x, y_of(q)) for x, q in zip(xs, p)] + [(xs[-1], y_of(0.0))]
+    draw.polygon(outline, fill=(160, 180, 215), outline=(76, 114, 176))
+    draw.rectangle([left, top, w - right, h - bottom], outline=(60, 60, 60))
+    for k in range(5):  # ticks
+        v = lo + k * (hi - lo) / 4
+        draw.line([(x_of(v), h - bottom), (x_of(v), h - bottom + 4)], fill=(60, 60, 60))
+        draw.text((min(x_of(v) - 14, w - 34), h - bottom + 6), f"{v:+.2f}", fill="black", font=font)
+    unit = f" ({indicator.unit})" if indicator.unit else ""
+    draw.text((left, h - 14), f"{indicator.label}{unit}", fill="black", font=font)
+    draw.text((4, top), f"{top_p / 1.1:.2f}", fill="black", font=font)
+    draw.text((4, h - bottom - 10), "0", fill="black", font=font)
+    marks = [("true", own.marks.get("true"), (42, 157, 63), False), ("shown", user.marks.get("shown"), (214, 39, 40), False)]
     if drawn is not None and not math.isclose(drawn, user.marks.get("shown", drawn)):
-        marks.append(("drawn", drawn, "#d62728", "--"))
-    for name, value, colour, style in marks:
-        if value is not None:
-            ax.axvline(min(max(value, lo), hi), color=colour, linestyle=style, linewidth=2, label=f"{name} {value:+.3f}")
-    ax.set_xlim(lo, hi)
-    ax.set_ylim(0, max(float(p.max()) * 1.15, 1e-3))
-    ax.set_xlabel(f"{indicator.label}{unit}")
-    ax.set_ylabel("probability")
-    ax.set_title(f"perceived {indicator.label} the assistant predicts", fontsize=10)
-    ax.legend(fontsize=8, loc="upper right")
-    fig.tight_layout()
-    canvas.draw()
-    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+        marks.append(("drawn", drawn, (214, 39, 40), True))
+    legend = []
+    for name, value, colour, dashed in marks:
+        if value is None:
+            continue
+        x = x_of(value)
+        for y in range(top, h - bottom, 8 if dashed else h):
+            draw.line([(x, y), (x, min(y + (4 if dashed else h), h - bottom))], fill=colour, width=2)
+        legend.append((f"{name} {value:+.3f}", colour))
+    draw.text((left, 4), f"perceived {indicator.label} the assistant predicts (filled)", fill="black", font=font)
+    y = top + 4
+    for text, colour in legend:
+        draw.rectangle([w - right - 110, y + 3, w - right - 100, y + 9], fill=colour)
+        draw.text((w - right - 96, y), text, fill="black", font=font)
+        y += 13
+    return np.asarray(img)

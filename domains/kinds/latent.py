@@ -257,9 +257,11 @@ class LatentPlugin(DomainPlugin):
     def draw_beliefs(self, options: DomainOptions, assistant: Any, user: Any, info: dict):
         if user is None or not hasattr(user, "mean"):
             return None
+        own = self.decode_belief(options, assistant)
+        same = user.space == assistant.space and np.array_equal(user.mean, assistant.mean)  # one decoding (the step waits)
         panels = [("shown", self.shown_picture(options, user.seen)),
-                  ("assistant's belief (decoded)", self.decode_belief(options, assistant)),
-                  ("predicted participant's belief (decoded)", self.decode_belief(options, user))]
+                  ("assistant's belief (decoded)", own),
+                  ("predicted participant's belief (decoded)", own if same else self.decode_belief(options, user))]
         return side_by_side(panels, note=f"latent space: {user.space or 'the encoder'}")
 
 
