@@ -266,16 +266,17 @@ def draw_value_beliefs(indicator: Indicator, own, user, drawn: float | None = No
     draw.text((left, h - 14), f"{indicator.label}{unit}", fill="black", font=font)
     draw.text((4, top), f"{top_p / 1.1:.2f}", fill="black", font=font)
     draw.text((4, h - bottom - 10), "0", fill="black", font=font)
-    marks = [("true", own.marks.get("true"), (42, 157, 63), False), ("shown", user.marks.get("shown"), (214, 39, 40), False)]
+    # shown (wide) under true (narrow): both stay visible where ASE shows the truth
+    marks = [("shown", user.marks.get("shown"), (214, 39, 40), False, 5), ("true", own.marks.get("true"), (42, 157, 63), False, 2)]
     if drawn is not None and not math.isclose(drawn, user.marks.get("shown", drawn)):
-        marks.append(("drawn", drawn, (214, 39, 40), True))
+        marks.append(("drawn", drawn, (214, 39, 40), True, 2))
     legend = []
-    for name, value, colour, dashed in marks:
+    for name, value, colour, dashed, width in marks:
         if value is None:
             continue
         x = x_of(value)
         for y in range(top, h - bottom, 8 if dashed else h):
-            draw.line([(x, y), (x, min(y + (4 if dashed else h), h - bottom))], fill=colour, width=2)
+            draw.line([(x, y), (x, min(y + (4 if dashed else h), h - bottom))], fill=colour, width=width)
         legend.append((f"{name} {value:+.3f}", colour))
     draw.text((left, 4), f"perceived {indicator.label} the assistant predicts (filled)", fill="black", font=font)
     y = top + 4

@@ -44,15 +44,19 @@ def _watch(app, open_url, pid, keys, steps, artifacts, shot):
     exp.wait_for_selector(f'button[data-cmd="watch"][data-pid="{pid}"]', timeout=20000)
     exp.click(f'button[data-cmd="watch"][data-pid="{pid}"]')
     exp.wait_for_selector("#ase-belief-view")
-    presses, deadline, seen = 0, time.monotonic() + 60, []
+    presses, deadline, seen, started = 0, time.monotonic() + 60, [], False
     while time.monotonic() < deadline and not app.errors:
         view = app.registry.belief or {}
         if view.get("png_b64") and view.get("t") not in [s["t"] for s in seen]:
             seen.append(view)
         if len(seen) >= steps:
             break
-        if current_page(page) == "task" and keys is None:
-            time.sleep(0.1)  # real time: the steps come by themselves
+        if current_page(page) == "task" and keys is None:  # real time: started with the space bar, then it runs
+            if not started:
+                page.bring_to_front()
+                page.keyboard.press(" ")
+                started = True
+            time.sleep(0.1)
         else:
             _, presses = play_step(page, presses, keys=keys or "wasd")
     assert len(seen) >= steps, (app.errors, seen[-1:] and seen[-1].get("note"))
