@@ -25,6 +25,7 @@ from assistant.torch_threads import torch_threads
 from domains.base import BatchedEpisode, DomainOptions, DomainPlugin, EpisodeJob
 from sessions.runner import Study, episode_assistant
 from sessions.schedule import EpisodeItem, QuestionnaireItem, episode_seeds
+from sessions.simulated import SimulatedParticipant
 
 if TYPE_CHECKING:  # sessions.simulate imports this module
     from sessions.simulate import SimulatedParticipant
@@ -50,8 +51,6 @@ def batches(study: Study) -> bool:
 def run_batched(study: Study, participants: int, *, prefix: str = "sim", progress: bool | None = None) -> dict:
     """`sessions.simulate.run_participants` for a domain with `DomainPlugin.run_batch`:
     the same participants ``<prefix>-000``... (resumed or skipped alike), the same counts."""
-    from sessions.simulate import SimulatedParticipant
-
     store = study.store
     people: list[_Participant] = []
     skipped = resumed = 0

@@ -23,7 +23,6 @@ Light on purpose (numpy and pydantic only): protocol checks list the simulated u
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import numpy as np
@@ -31,6 +30,7 @@ from pydantic import Field
 
 from domains.base import DomainOptions, SimulatedUser
 from domains.lander.actions import N_ACTIONS, POLICY_THRESHOLD, hard_policy
+from domains.lander.indicator import displayed
 
 OFFSET = 0.1  # rad: the offset user's constant error
 LATE_THRESHOLD = 0.12  # rad: the late user fires past this (the policy's threshold is 0.05)
@@ -90,11 +90,6 @@ class TiltUser:
 
     def answer_task(self, question=None):
         return None  # the task is always "keep the lander level": nothing to ask
-
-
-def displayed(angle: float, dead_zone: float) -> float:
-    """The needle's angle on screen: ``angle`` shrunk toward level by ``dead_zone`` (= `domains.lander.render`)."""
-    return math.copysign(max(abs(angle) - dead_zone, 0.0), angle) if dead_zone else angle
 
 
 class UserOptions(DomainOptions):
