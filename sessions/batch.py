@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 from tqdm import tqdm
@@ -26,9 +25,6 @@ from domains.base import BatchedEpisode, DomainOptions, DomainPlugin, EpisodeJob
 from sessions.runner import Study, episode_assistant
 from sessions.schedule import EpisodeItem, QuestionnaireItem, episode_seeds
 from sessions.simulated import SimulatedParticipant
-
-if TYPE_CHECKING:  # sessions.simulate imports this module
-    from sessions.simulate import SimulatedParticipant
 
 
 @dataclass
