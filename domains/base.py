@@ -16,8 +16,8 @@ Everything a study needs about a domain goes through the plugin:
 - ``simulated_users()``: name -> `SimulatedUser`, each with its own options model.
 - ``make_screen``, ``task_question``, ``measures(info, action, next_info)``,
   ``episode_measures(steps)``, ``codec`` (what of an observation is stored), ``prepare``.
-- ``simulation``: how ``ase-study simulate <name>`` maps its flags onto the domain's
-  simulation protocol and reports the analysed store.
+- ``simulation`` (a `Simulation`, declarative): which protocol ``ase-study simulate
+  <name>`` runs and what its report shows; its flags come from the options models.
 - ``analysis`` (an `AnalysisSpec`): which measures ``ase-study analyze`` reports, their
   names, per-step curves, and the paper's figures to print beside ours.
 - ``codec.describe(value)``: a readable name of a stored observation, for exports.
@@ -27,7 +27,6 @@ Everything a study needs about a domain goes through the plugin:
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import json
 from abc import ABC, abstractmethod
@@ -245,23 +244,71 @@ class BatchedEpisode:
 
 
 @dataclass(frozen=True)
+class SimulateValues:
+    """What ``ase-study simulate <domain>`` was asked for, validated (no argparse here):
+    ``episodes`` per condition, ``seed`` and ``user`` (None: the protocol's), ``options``
+    the domain options given as flags, ``user_options`` the ``--user-*`` flags given, and
+    ``flags`` the simulation's own flags (an instance of `Simulation.Flags`, defaults filled)."""
+
+    episodes: int
+    seed: int | None = None
+    user: str | None = None
+    options: dict = field(default_factory=dict)
+    user_options: dict = field(default_factory=dict)
+    flags: Any = None
+
+
+@dataclass(frozen=True)
+class Paired:
+    """A paired difference in the simulation report: ``a`` minus ``b`` in ``measure`` over
+    episodes on the same tasks (`sessions.analysis.StudyAnalysis.paired`), reported as
+    ``comparisons[key]`` (default ``<a>_vs_<b>``) when both conditions ran."""
+
+    measure: str
+    a: str
+    b: str
+    key: str | None = None
+
+    @property
+    def name(self) -> str:
+        return self.key or f"{self.a}_vs_{self.b}"
+
+
+@dataclass(frozen=True)
 class Simulation:
     """``ase-study simulate <domain>``: a simulation is a study with simulated participants.
 
-    ``protocol``: the shipped protocol it runs by default (``protocols/<protocol>.yaml``);
-    ``add_arguments`` adds the domain's flags; ``configure(data, args)`` applies them to the
-    protocol's data (the parsed YAML) before it is validated; ``report(analysis)`` turns the
-    analysed store (`sessions.analysis.StudyAnalysis`) into the ``--json`` object (the
-    pipeline turns NaN into null);
-    ``format`` prints it as a table.
+    Declarative: the CLI makes the flags (``--episodes``, ``--seed``, ``--user``, a
+    ``--user-<option>`` per option of every simulated user, a ``--<option>`` per scalar field
+    of the domain's ``Options``, a flag per field of ``Flags``; help from the fields'
+    descriptions) and applies them to ``protocols/<protocol>.yaml`` (``--episodes`` per
+    condition of every block); ``configure(data, values)`` then makes the domain's own edits
+    (edit ``data`` in place or return a new dict). ``exclude``: options ``configure`` sets
+    itself (no flag). ``episodes``: the default of ``--episodes``.
+
+    The report (``--json``, or a table) is built from the analysed store: per condition
+    (``conditions``, default the domain's order; episodes from ``blocks(analysis)`` ->
+    condition -> block, default every episode, or the last block with
+    `AnalysisSpec.last_block`) ``n`` and each ``summary`` measure (default
+    `AnalysisSpec.measures`) with ``<measure>_se``; ``curves``: report key -> step measure,
+    its per-step mean and SE; ``paired`` differences under ``comparisons``; ``fitted``:
+    the last fit's parameters as ``<name>_hat``; ``extra_report(analysis, report)``: more
+    keys (data, not text) added to or replacing the report's, its ``conditions`` entries
+    added to each condition's row.
     """
 
     protocol: str
-    add_arguments: Callable[[argparse.ArgumentParser], None]
-    configure: Callable[[dict, argparse.Namespace], dict]
-    report: Callable[[Any], dict]
-    format: Callable[[dict], str]
-    participants: Callable[[argparse.Namespace], int] = lambda args: 1
+    episodes: int = 10
+    Flags: type[BaseModel] = NoOptions
+    configure: Callable[[dict, SimulateValues], dict | None] | None = None
+    exclude: tuple[str, ...] = ()
+    conditions: tuple[str, ...] | None = None
+    summary: tuple[str, ...] | None = None
+    curves: dict[str, str] = field(default_factory=dict)
+    paired: tuple[Paired, ...] = ()
+    fitted: tuple[str, ...] = ()
+    blocks: Callable[[Any], dict[str, str | None]] | None = None
+    extra_report: Callable[[Any, dict], dict | None] | None = None
 
 
 @dataclass(frozen=True)
@@ -300,10 +347,12 @@ class AnalysisSpec:
 
 @dataclass(frozen=True)
 class TrainCommand:
-    """``ase-study train <domain>``, for domains with networks to train before a study."""
+    """``ase-study train <domain>``, for domains with networks to train before a study:
+    ``Options`` (a pydantic model) gives the flags (one per field, its description the
+    help), ``run(options)`` trains and returns what to print (``--json``: as one object)."""
 
-    add_arguments: Callable[[argparse.ArgumentParser], None]
-    run: Callable[[argparse.Namespace], dict]
+    Options: type[BaseModel]
+    run: Callable[[Any], dict]
 
 
 @dataclass(frozen=True)
@@ -311,18 +360,18 @@ class SweepCommand:
     """``ase-study sweep <domain>``: ``ase-study simulate <domain>`` at every point of a
     grid (`sessions.sweep` runs the points, in parallel with ``--workers``/``--ray-address``).
 
-    ``add_arguments`` adds the sweep's own flags; ``prepare(args)`` checks them and does
-    what every point needs done once (training a network) before the points start;
-    ``points(args)`` gives each point's ``simulate`` arguments (each point seeded by its
-    own flags, so results do not depend on the worker count); ``aggregate(args, reports)``
-    turns the points' reports, in order, into the result (``--json`` prints it),
-    ``format`` into a table."""
+    ``Options`` (a pydantic model) gives the sweep's flags, as for `TrainCommand`;
+    ``prepare(options)`` does what every point needs done once (training a network) before
+    the points start; ``points(options)`` gives each point's ``simulate`` arguments (each
+    point seeded by its own flags, so results do not depend on the worker count);
+    ``aggregate(options, reports)`` turns the points' reports, in order, into the result
+    (``--json`` prints it), ``format`` into a table."""
 
-    add_arguments: Callable[[argparse.ArgumentParser], None]
-    points: Callable[[argparse.Namespace], list[list[str]]]
-    aggregate: Callable[[argparse.Namespace, list[dict]], dict]
+    Options: type[BaseModel]
+    points: Callable[[Any], list[list[str]]]
+    aggregate: Callable[[Any, list[dict]], dict]
     format: Callable[[dict], str] = json.dumps
-    prepare: Callable[[argparse.Namespace], None] = lambda args: None
+    prepare: Callable[[Any], None] = lambda options: None
 
 
 class DomainPlugin(ABC):

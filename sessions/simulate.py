@@ -2,7 +2,8 @@
 
 A simulation is a study with simulated participants: the protocol runs through the same
 `SessionRunner`, store and retraining that serve people, then `sessions.analysis` reads
-the store back and the domain's `Simulation.report` says what it found.
+the store back and `sessions.simulation_report` reports it as the domain's `Simulation`
+declares.
 """
 
 from __future__ import annotations
@@ -14,12 +15,15 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from pydantic import BaseModel, Field
 from tqdm import tqdm
 
-from domains.base import DomainPlugin
+from domains.base import DomainPlugin, SimulateValues
 from domains.registry import get_plugin
-from sessions.analysis import StudyAnalysis, finite_or_none
-from sessions.protocol import Protocol, parse_protocol, protocol_data, read_protocol_text, shipped_protocol, validate_protocol
+from sessions.analysis import StudyAnalysis
+from sessions.flags import add_field_flag, arg_type, describe, flag_name, flaggable, given, validate
+from sessions.protocol import (MAX_SEED, Protocol, parse_protocol, protocol_data, read_protocol_text, shipped_protocol,
+                               validate_protocol)
 from sessions.runner import SessionRunner, Study
 from sessions.store import Store
 
@@ -160,36 +164,143 @@ def simulate_study(protocol_path: str | Path, participants: int, db: str | Path,
 
 
 # -- ase-study simulate <domain> -----------------------------------------------------------
+OPTION, USER, FLAG = "option:", "user:", "flag:"  # where parsed flags are kept, by kind
+
+
+class RunFlags(BaseModel):
+    """The flags every simulation has (the rest come from the domain's models)."""
+
+    episodes: int = Field(ge=1)
+    seed: int | None = Field(None, ge=0, le=MAX_SEED)
+
+
+def _user_flags(plugin: DomainPlugin) -> dict[str, tuple[object, str]]:
+    """Every option of every simulated user -> (a field to parse it as, the merged help:
+    each user's description and default, grouped where users agree)."""
+    fields: dict[str, list] = {}
+    for user, spec in plugin.simulated_users().items():
+        for name, f in flaggable(spec.Options).items():
+            fields.setdefault(name, []).append((user, f))
+    users = list(plugin.simulated_users())
+    out = {}
+    for name, owners in fields.items():
+        groups: dict[str, list[str]] = {}
+        for user, f in owners:
+            groups.setdefault(describe(f), []).append(user)
+        if len(groups) == 1 and len(owners) == len(users):
+            text = next(iter(groups))
+        else:
+            text = "; ".join(f"--user {', '.join(us)}: {h}" for h, us in groups.items())
+        out[name] = (owners[0][1], text)
+    return out
+
+
 def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin) -> None:
-    plugin.simulation.add_arguments(parser)
+    """The flags of ``simulate <domain>``, all made from the domain's declarations."""
+    sim = plugin.simulation
+    shipped = yaml.safe_load(shipped_protocol(sim.protocol).read_text()) or {}
+    spec = shipped.get("simulated_user") or {}
+    default_user = spec.get("name") or plugin.default_user
+    users = plugin.simulated_users()
+    taken = {"--episodes", "--seed", "--user", "--protocol", "--db", "--json", "-h", "--help"}
+    parser.add_argument("--episodes", type=arg_type(int), default=sim.episodes,
+                        help=f"episodes per condition in every block (default {sim.episodes})")
+    parser.add_argument("--seed", type=arg_type(int), default=argparse.SUPPRESS,
+                        help=f"the study's seed (default {shipped.get('seed', 0)}, the protocol's)")
+    if users:
+        parser.add_argument("--user", choices=tuple(users), default=argparse.SUPPRESS,
+                            help="simulated user: " + "; ".join(f"{n}: {u.description}" for n, u in users.items())
+                            + f" (default {default_user})")
+
+    def add(flag: str, dest: str, f, text: str) -> None:
+        if flag not in taken:  # a field whose flag is taken (by a generic flag or an earlier field) gets none
+            taken.add(flag)
+            add_field_flag(parser, flag, dest, f, text)
+
+    for name, f in flaggable(sim.Flags).items():
+        add(flag_name(name), FLAG + name, f, describe(f))
+    for name, (f, text) in _user_flags(plugin).items():
+        add(flag_name(name, "user-"), USER + name, f, text)
+    defaults = dict(shipped.get("options") or {})
+    for name, f in flaggable(plugin.Options).items():
+        if name not in sim.exclude:
+            add(flag_name(name), OPTION + name, f, describe(f, defaults.get(name, ...)))
     parser.add_argument("--protocol", default=None,
-                        help=f"simulation protocol (default protocols/{plugin.simulation.protocol}.yaml); the flags above apply to it")
+                        help=f"simulation protocol (default protocols/{sim.protocol}.yaml); the flags above apply to it")
     parser.add_argument("--db", default=None, help="keep the store here (default: an in-memory one)")
+
+
+def simulation_parser(plugin: DomainPlugin) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=f"ase-study simulate {plugin.name}")
+    add_simulation_arguments(parser, plugin)
+    return parser
+
+
+def simulation_values(plugin: DomainPlugin, args: argparse.Namespace) -> SimulateValues:
+    """The parsed flags, validated by their models (a refusal names the flag)."""
+    run = validate(RunFlags, {"episodes": args.episodes, **({"seed": args.seed} if "seed" in args else {})},
+                   {"episodes": "--episodes", "seed": "--seed"})
+    flags = given(args, FLAG)
+    return SimulateValues(episodes=run.episodes, seed=run.seed, user=getattr(args, "user", None),
+                          options=given(args, OPTION), user_options=given(args, USER),
+                          flags=validate(plugin.simulation.Flags, flags, {k: flag_name(k) for k in flags}))
+
+
+def configure_simulation(plugin: DomainPlugin, data: dict, values: SimulateValues) -> dict:
+    """The flags onto a simulation protocol's data (the parsed YAML): ``--seed``, the option
+    flags onto ``options``, ``--episodes`` per condition of every block, the simulated user
+    (the protocol's with its options; another ``--user`` starts from that user's defaults)
+    with ``--user-*`` on top; then the domain's `Simulation.configure`."""
+    if values.seed is not None:
+        data["seed"] = values.seed
+    options = {**dict(data.get("options") or {}), **values.options}
+    validate(plugin.Options, options, {k: flag_name(k) for k in values.options})
+    data["options"] = options
+    for block in data.get("blocks") or []:
+        block["episodes"] = values.episodes * len(block.get("conditions") or [None])
+    spec = dict(data.get("simulated_user") or {})
+    protocol_user = spec.get("name") or plugin.default_user
+    name = values.user or protocol_user
+    if name != protocol_user:
+        spec = {}
+    user_options = {**dict(spec.get("options") or {}), **values.user_options}
+    users = plugin.simulated_users()
+    if name in users:
+        model = users[name].Options
+        for key in values.user_options:
+            if key not in model.model_fields:
+                raise ValueError(f"{flag_name(key, 'user-')} is not an option of --user {name} "
+                                 f"(its options: {', '.join(model.model_fields) or 'none'})")
+        validate(model, user_options, {k: flag_name(k, "user-") for k in values.user_options})
+    data["simulated_user"] = {**spec, "name": name, "options": user_options}
+    configure = plugin.simulation.configure
+    return (configure(data, values) or data) if configure else data
 
 
 def simulation_protocol(plugin: DomainPlugin, args: argparse.Namespace) -> tuple[Protocol, str]:
     """The simulation's protocol (the shipped one or ``--protocol``) with the flags applied,
     validated; and its YAML text as stored with the study."""
+    values = simulation_values(plugin, args)
     path = Path(args.protocol) if args.protocol else shipped_protocol(plugin.simulation.protocol)
-    data = plugin.simulation.configure(protocol_data(read_protocol_text(path), path), args)
+    data = configure_simulation(plugin, protocol_data(read_protocol_text(path), path), values)
     return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
 
 
 def simulate(plugin: DomainPlugin, args: argparse.Namespace, progress: bool | None = None) -> dict:
     """Run the domain's simulation protocol with simulated participants and report it."""
+    from sessions.simulation_report import simulation_report
+
     protocol, text = simulation_protocol(plugin, args)
     with dry_run_store(args.db or ":memory:", protocol.name, batch_steps=True) as store:
         study = Study(protocol, store, text)
         try:
-            run_participants(study, plugin.simulation.participants(args), progress=progress)
+            run_participants(study, 1, progress=progress)
         finally:
             study.retrainer.shutdown()
-        return finite_or_none(plugin.simulation.report(StudyAnalysis(store, protocol.name)))
+        return simulation_report(plugin, StudyAnalysis(store, protocol.name))
 
 
 def run_simulation(domain: str, argv: list[str] | None = None, progress: bool | None = False) -> dict:
     """``ase-study simulate <domain> ARGV...`` as a function: the report dict (tests, notebooks)."""
     plugin = get_plugin(domain)
-    parser = argparse.ArgumentParser(prog=f"ase-study simulate {domain}")
-    add_simulation_arguments(parser, plugin)
-    return simulate(plugin, parser.parse_args(argv or []), progress=progress)
+    return simulate(plugin, simulation_parser(plugin).parse_args(argv or []), progress=progress)

@@ -12,13 +12,17 @@ from __future__ import annotations
 import argparse
 
 from domains.base import DomainPlugin
+from sessions.flags import add_model_flags, count, options_from
 from sessions.parallel import run_parallel
 from sessions.simulate import run_simulation
 
 
-def add_sweep_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin, workers_type=int) -> None:
-    """The domain's sweep flags, then where the points run."""
-    plugin.sweep_command.add_arguments(parser)
+SWEEP = "sweep:"  # where the parsed flags of the domain's sweep are kept
+
+
+def add_sweep_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin, workers_type=count) -> None:
+    """The domain's sweep flags (from `SweepCommand.Options`), then where the points run."""
+    add_model_flags(parser, plugin.sweep_command.Options, SWEEP)
     parser.add_argument("--workers", type=workers_type, default=1, help="run points on K local Ray workers (default 1: this process)")
     parser.add_argument("--ray-address", default=None, help="run points on an existing Ray cluster instead (its workers need this package)")
 
@@ -31,7 +35,8 @@ def run_point(task: tuple[str, list[str]]) -> dict:
 
 def run_sweep(plugin: DomainPlugin, args: argparse.Namespace) -> dict:
     command = plugin.sweep_command
-    command.prepare(args)
-    tasks = [(plugin.name, argv) for argv in command.points(args)]
+    options = options_from(command.Options, args, SWEEP)
+    command.prepare(options)
+    tasks = [(plugin.name, argv) for argv in command.points(options)]
     reports = run_parallel(run_point, tasks, workers=args.workers, ray_address=args.ray_address, desc=f"{plugin.name} sweep")
-    return command.aggregate(args, reports)
+    return command.aggregate(options, reports)

@@ -9,13 +9,17 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
-import math
 import sqlite3
 import sys
 import traceback
 from pathlib import Path
+from typing import Annotated
+
+from pydantic import AfterValidator, Field
 
 from domains.registry import DomainNotAvailable, get_plugin, loadable_domains
+from sessions.flags import arg_type, count
+from sessions.protocol import MAX_SEED
 
 
 class _Parser(argparse.ArgumentParser):
@@ -25,56 +29,38 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _port(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a port number 0-65535, got {text!r}") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"expected a port number 0-65535, got {value}")
-    return value
+def _check(test, message: str = ""):
+    """A validator for `arg_type`: refuses a value ``test`` finds wrong (``message``: the
+    whole refusal; empty: "expected <words>, got <text>")."""
+
+    def check(value):
+        if not test(value):
+            raise ValueError(message.format(value=value))
+        return value
+
+    return AfterValidator(check)
 
 
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {value}")
-    return value
-
-
-def _seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds (a number >= 0), got {text!r}") from None
-    if not math.isfinite(value) or value < 0:
-        raise argparse.ArgumentTypeError(f"expected seconds (a finite number >= 0), got {text}")
-    return value
-
-
-def _pid_prefix(text: str) -> str:
+def _valid_pid_prefix(text: str) -> bool:
     from sessions.protocol import valid_pid
 
-    if not valid_pid(f"{text}-000"):
-        raise argparse.ArgumentTypeError(f"expected letters, digits, - _ . (a participant id prefix), got {text!r}")
-    return text
+    return valid_pid(f"{text}-000")
 
 
-def _study_name(text: str) -> str:
-    if not text.strip():
-        raise argparse.ArgumentTypeError("expected a study name, got an empty one")
-    return text
+_port = arg_type(Annotated[int, Field(ge=0, le=65535)], "a port number 0-65535")
+_count = count
+_seconds = arg_type(Annotated[float, Field(ge=0, allow_inf_nan=False)], "seconds (a finite number >= 0)")
+_pid_prefix = arg_type(Annotated[str, _check(_valid_pid_prefix)], "letters, digits, - _ . (a participant id prefix)")
+_study_name = arg_type(Annotated[str, _check(str.strip)], "a study name")
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from sessions.simulate import simulate
+    from sessions.simulation_report import format_simulation
 
     plugin = get_plugin(args.domain)
     result = simulate(plugin, args)
-    print(json.dumps(result) if args.json else plugin.simulation.format(result))
+    print(json.dumps(result) if args.json else format_simulation(plugin, result))
     return 0
 
 
@@ -87,8 +73,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+TRAIN = "train:"  # where the parsed flags of `train <domain>` are kept
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
-    result = get_plugin(args.domain).train_command.run(args)
+    from sessions.flags import options_from
+
+    command = get_plugin(args.domain).train_command
+    result = command.run(options_from(command.Options, args, TRAIN))
     print(json.dumps(result) if args.json else "\n".join(f"{k}: {v}" for k, v in result.items()))
     return 0
 
@@ -172,13 +164,16 @@ def _cmd_serve(args: argparse.Namespace) -> int:
     return 0
 
 
-def _base_url(text: str) -> str:
+def _is_base_url(text: str) -> bool:
     from urllib.parse import urlsplit
 
     parts = urlsplit(text)
-    if parts.scheme not in ("http", "https") or not parts.netloc or parts.query or parts.fragment or any(c.isspace() for c in text):
-        raise argparse.ArgumentTypeError(f"expected the study's address, http(s)://HOST[:PORT]/[PATH/] without ? or #, got {text!r}")
-    return text if text.endswith("/") else text + "/"
+    return parts.scheme in ("http", "https") and bool(parts.netloc) and not parts.query and not parts.fragment \
+        and not any(c.isspace() for c in text)
+
+
+_base_url = arg_type(Annotated[str, _check(_is_base_url), AfterValidator(lambda t: t if t.endswith("/") else t + "/")],
+                     "the study's address, http(s)://HOST[:PORT]/[PATH/] without ? or #")
 
 
 def _cmd_links(args: argparse.Namespace) -> int:
@@ -305,54 +300,23 @@ def format_report(report: dict) -> str:
     return "\n".join(lines)
 
 
-def _sizes(text: str) -> list[int]:
-    try:
-        sizes = [int(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected participant counts separated by commas (4,8,12,16), got {text!r}") from None
-    if any(n < 2 for n in sizes) or len(set(sizes)) != len(sizes):
-        raise argparse.ArgumentTypeError(f"expected different participant counts of at least 2 each, got {text!r}")
-    return sizes
-
-
-def _names(text: str) -> list[str]:
-    names = [v.strip() for v in text.split(",")]
-    if not all(names):
-        raise argparse.ArgumentTypeError(f"expected names separated by commas, got {text!r}")
-    return names
-
-
-def _alpha(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a significance level between 0 and 1, got {text!r}") from None
-    if not 0 < value < 1:
-        raise argparse.ArgumentTypeError(f"expected a significance level between 0 and 1, got {text}")
-    return value
-
-
-def _seed(text: str) -> int:
-    from sessions.protocol import MAX_SEED
-
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a seed 0-{MAX_SEED}, got {text!r}") from None
-    if not 0 <= value <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"expected a seed 0-{MAX_SEED}, got {value}")
-    return value
-
-
-def _png(text: str) -> Path:
-    path = Path(text)
+def _png_path(path: Path) -> Path:
     if path.suffix.lower() != ".png":
-        raise argparse.ArgumentTypeError(f"expected a .png file name, got {text!r}")
+        raise ValueError(f"expected a .png file name, got {str(path)!r}")
     if not path.parent.is_dir():
-        raise argparse.ArgumentTypeError(f"no folder {str(path.parent)!r} to write {path.name} into")
+        raise ValueError(f"no folder {str(path.parent)!r} to write {path.name} into")
     if path.is_dir():
-        raise argparse.ArgumentTypeError(f"{text!r} is a folder; expected a .png file name")
+        raise ValueError(f"{str(path)!r} is a folder; expected a .png file name")
     return path
+
+
+_sizes = arg_type(Annotated[list[int], _check(lambda v: min(v) >= 2 and len(set(v)) == len(v),
+                                              "expected different participant counts of at least 2 each, got {value}")],
+                  "participant counts separated by commas (4,8,12,16)")
+_names = arg_type(Annotated[list[str], _check(all)], "names separated by commas")
+_alpha = arg_type(Annotated[float, Field(gt=0, lt=1)], "a significance level between 0 and 1")
+_seed = arg_type(Annotated[int, Field(ge=0, le=MAX_SEED)], f"a seed 0-{MAX_SEED}")
+_png = arg_type(Annotated[Path, AfterValidator(_png_path)], "a .png file name")
 
 
 def _cmd_power(args: argparse.Namespace) -> int:
@@ -379,6 +343,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
+    from sessions.flags import add_model_flags
     from sessions.simulate import add_simulation_arguments
     from sessions.sweep import add_sweep_arguments
 
@@ -396,7 +361,7 @@ def build_parser() -> argparse.ArgumentParser:
             p.set_defaults(func=_cmd_simulate)
         if plugin.train_command is not None:
             p = train_sub.add_parser(name, help=plugin.description)
-            plugin.train_command.add_arguments(p)
+            add_model_flags(p, plugin.train_command.Options, TRAIN)
             p.add_argument("--json", action="store_true", help="print one JSON object")
             p.set_defaults(func=_cmd_train)
         if plugin.sweep_command is not None:

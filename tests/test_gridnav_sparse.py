@@ -58,7 +58,7 @@ def test_fitted_ase_beats_ase_with_theta_fixed_on_the_sparse_layout(sparse_runs)
     assert all(r["theta_hat"] < 0.1 for r in sparse_runs)
     shown = lambda c: np.array([r["conditions"][c]["shown_set_fraction"] for r in sparse_runs]).mean(0)  # noqa: E731
     assert shown("ase")[UNKNOWN] < 0.02 and shown("ase_fixed")[UNKNOWN] > 0.2  # theta = 0.5 still reports set (a)
-    assert all("ase_vs_fixed" in r for r in sparse_runs)
+    assert all("ase_vs_fixed" in r["comparisons"] for r in sparse_runs)
 
 
 def test_on_the_paper_layout_theta_fixed_shows_the_same_kind_of_report():

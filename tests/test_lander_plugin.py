@@ -6,7 +6,6 @@ on episodes run with `assistant.loop.run_episode` and a simulated user, and ASE 
 that version (and, as an ablation, from the initial one) plays paired starts.
 """
 
-import argparse
 import copy
 import math
 import subprocess
@@ -28,6 +27,7 @@ from domains.lander.render import render_screen
 from domains.lander.user_model import LanderFamily, exaggeration_ratio
 from domains.lander.users import LAPSE, NOISE_SD, OFFSET, TiltUser, simulated_user
 from domains.registry import get_plugin
+from sessions.simulate import configure_simulation, simulation_parser, simulation_values
 
 ROOT = Path(__file__).resolve().parent.parent
 OPTIONS = PLUGIN.options({"dead_zone": 0.0})  # no display dead zone: the half/offset/unbiased users stay in ASE's family
@@ -67,8 +67,8 @@ def test_registered_plugin_and_light_import():
     assert PLUGIN.env_id == "ase/TiltLander-v0" and PLUGIN.default_user == "half"
     assert PLUGIN.condition_names() == ("unassisted", "ase") and PLUGIN.learning_conditions() == ("ase",)
     assert PLUGIN.simulation.protocol == "lander_sim" and (ROOT / "protocols" / "lander_sim.yaml").exists()
-    code = ("import sys, domains.lander, domains.lander.plugin as p, argparse; "
-            "p.PLUGIN.simulation.add_arguments(argparse.ArgumentParser()); p.PLUGIN.simulated_users(); p.PLUGIN.options({}); "
+    code = ("import sys, domains.lander, domains.lander.plugin as p; from sessions.simulate import simulation_parser; "
+            "simulation_parser(p.PLUGIN); p.PLUGIN.simulated_users(); p.PLUGIN.options({}); "
             "print(sorted(m for m in ('Box2D', 'torch', 'PIL') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
     assert out.strip() == "[]"
@@ -210,9 +210,11 @@ def _protocol_data():
 
 
 def _args(argv):
-    p = argparse.ArgumentParser()
-    PLUGIN.simulation.add_arguments(p)
-    return p.parse_args(argv)
+    return simulation_values(PLUGIN, simulation_parser(PLUGIN).parse_args(argv))
+
+
+def _configure(data, values):
+    return configure_simulation(PLUGIN, data, values)
 
 
 def test_simulation_flags_edit_the_protocol():
@@ -220,21 +222,21 @@ def test_simulation_flags_edit_the_protocol():
     assert [b["name"] for b in data["blocks"]] == ["unassisted", "training", "assisted"]
     assert data["blocks"][0]["tasks"] == data["blocks"][2]["tasks"] and "tasks" not in data["blocks"][1]
     assert data["simulated_user"] == {"name": "half", "options": {}}
-    default = PLUGIN.simulation.configure(copy.deepcopy(data), _args([]))
+    default = _configure(copy.deepcopy(data), _args([]))
     assert [b["episodes"] for b in default["blocks"]] == [10, 5, 10] and default["seed"] == 0
-    got = PLUGIN.simulation.configure(copy.deepcopy(data), _args(["--episodes", "3", "--seed", "7", "--user", "offset", "--train-episodes", "2"]))
+    got = _configure(copy.deepcopy(data), _args(["--episodes", "3", "--seed", "7", "--user", "offset", "--train-episodes", "2"]))
     assert [b["episodes"] for b in got["blocks"]] == [3, 2, 3] and got["seed"] == 7
     assert got["simulated_user"] == {"name": "offset", "options": {}}
     assert got["blocks"][1]["retrain"]["after_each_episode"] and got["blocks"][2]["retrain"]["data_blocks"] == ["unassisted", "training"]
-    none = PLUGIN.simulation.configure(copy.deepcopy(data), _args(["--train-episodes", "0"]))
+    none = _configure(copy.deepcopy(data), _args(["--train-episodes", "0"]))
     assert [b["name"] for b in none["blocks"]] == ["unassisted", "assisted"]
     assert none["blocks"][1]["retrain"]["data_blocks"] == ["unassisted"]
-    noisy = PLUGIN.simulation.configure(copy.deepcopy(data), _args(["--user-lapse", "0.1", "--user-noise-sd", "0.04"]))
+    noisy = _configure(copy.deepcopy(data), _args(["--user-lapse", "0.1", "--user-noise-sd", "0.04"]))
     assert noisy["simulated_user"] == {"name": "half", "options": {"lapse": 0.1, "noise_sd": 0.04}}
-    shifted = PLUGIN.simulation.configure(copy.deepcopy(data), _args(["--user", "offset", "--user-offset", "-0.05"]))
+    shifted = _configure(copy.deepcopy(data), _args(["--user", "offset", "--user-offset", "-0.05"]))
     assert shifted["simulated_user"] == {"name": "offset", "options": {"offset": -0.05}}
     for bad in (["--episodes", "0"], ["--train-episodes", "-1"], ["--user-offset", "0.1"]):
         with pytest.raises(ValueError):
-            PLUGIN.simulation.configure(copy.deepcopy(data), _args(bad))
+            _configure(copy.deepcopy(data), _args(bad))
     with pytest.raises(SystemExit):
         _args(["--user", "nobody"])

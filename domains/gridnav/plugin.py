@@ -7,17 +7,16 @@ much of set (a) they know (`domains.gridnav.user_model`).
 
 from __future__ import annotations
 
-import argparse
 from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
 
-from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, PaperResult, Screen, Simulation, TaskQuestion
+from domains.base import (AnalysisSpec, Controls, DomainOptions, DomainPlugin, Paired, PaperResult, Screen, SimulateValues, Simulation,
+                          TaskQuestion)
 from domains.gridnav.world import FORWARD, HEADINGS, STAY, TURN_LEFT, TURN_RIGHT
 
 HEADING_WORDS = dict(zip(HEADINGS, ("north (up)", "east (right)", "south (down)", "west (left)")))
-REPORTED = ("unassisted", "naive_ase", "ase", "ase_fixed")
 SUMMARY = ("success", "time_to_goal", "distance", "belief_true")
 
 
@@ -40,7 +39,8 @@ class GridNavOptions(DomainOptions):
     layout_seed: int = Field(0, ge=0, strict=True, description="where set (b)'s extra copies (and, sparse, set (c)'s landmarks) stand")
     absent_means: ClassVar[dict] = {"end_at_goal": False}  # episodes stored before the option ran all 25 steps
     end_at_goal: bool = Field(True, description="the episode ends on reaching the goal pose (the original's); false: it runs all 25 steps")
-    fixed_theta: float = Field(0.5, ge=0.0, le=1.0, description="theta of the ase_fixed condition (an ablation: ASE that never learns)")
+    fixed_theta: float = Field(0.5, ge=0.0, le=1.0, description="theta of the ase_fixed condition (an ablation: ASE that never learns); "
+                               "given to simulate, it also runs ase_fixed on the same tasks")
     fit: FitOptions = FitOptions()
 
 
@@ -161,84 +161,25 @@ def describe_pose(world, s: int) -> str:
 
 
 # -- ase-study simulate gridnav ---------------------------------------------------------
-USER_FLAGS = (("theta", "how much of set (a) the simulated user knows, in [0, 1] (default 0: none, as in the study)"),
-              ("dyn_smoothing", "the simulated user's own dynamics noise (default 0.2; the dynamics user: 0.05)"),
-              ("lapse", "probability of a random key (outside ASE's model family; default 0)"),
-              ("forget", "forgetful user: probability per step of losing the belief (default 0.1)"),
-              ("temperature", "temperature user: its policy temperature (default 2; the model's is 1)"))
-
-
-def _add_arguments(p: argparse.ArgumentParser) -> None:
-    from domains.gridnav.users import USERS  # light (numpy, scipy, pydantic)
-
-    p.add_argument("--episodes", type=int, default=10, help="episodes per condition (default 10)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--user", choices=USERS, default="bayes",
-                   help="simulated user: bayes (inside ASE's family: a Bayes filter blind to set (a)), or one outside it: "
-                        "dynamics (another dynamics noise), forgetful (loses its belief now and then), temperature "
-                        "(another policy temperature); default bayes")
-    for key, text in USER_FLAGS:
-        p.add_argument(f"--user-{key.replace('_', '-')}", type=float, default=None, help=text)
-    p.add_argument("--layout", choices=("paper", "sparse"), default=None,
-                   help="paper (default): every cell has a unique known landmark; sparse: only some cells do, so learning theta matters")
-    p.add_argument("--fixed-theta", type=float, default=None,
-                   help="also run ASE with theta held at this value (condition ase_fixed, the same tasks): an ablation of the fit")
-    p.add_argument("--no-end-at-goal", action="store_true", help="episodes run all 25 steps instead of ending at the goal")
-
-
-def _configure(data: dict, args: argparse.Namespace) -> dict:
-    """--episodes per condition: the baseline block has both of its conditions, ASE its own;
-    --fixed-theta adds a block of ase_fixed on the same tasks; --user and --user-* the
-    simulated user (each user's own defaults for flags not given)."""
-    if args.episodes < 1:
-        raise ValueError("--episodes must be at least 1")
-    data["seed"] = args.seed
-    options = dict(data.get("options") or {})
-    if args.layout is not None:
-        options["layout"] = args.layout
-    if args.no_end_at_goal:
-        options["end_at_goal"] = False
-    if args.fixed_theta is not None:
-        options["fixed_theta"] = args.fixed_theta
+def _configure(data: dict, values: SimulateValues) -> None:
+    """--fixed-theta T also runs ASE with theta held at T: a block of ase_fixed on the same tasks."""
+    if "fixed_theta" in values.options:
         data["blocks"] = [b for b in data["blocks"] if b["name"] != "fixed"] + [
-            {"name": "fixed", "conditions": ["ase_fixed"], "tasks": "gridnav-tasks", "episodes": 1}]
-    data["options"] = options
-    for block in data["blocks"]:
-        block["episodes"] = args.episodes * len(block["conditions"])
-    user_options = {k: getattr(args, f"user_{k}") for k, _ in USER_FLAGS if getattr(args, f"user_{k}") is not None}
-    data["simulated_user"] = {"name": args.user, "options": user_options}
-    return data
+            {"name": "fixed", "conditions": ["ase_fixed"], "tasks": "gridnav-tasks", "episodes": values.episodes}]
 
 
-def _report(analysis) -> dict:
+def _shown_sets(analysis, report: dict) -> dict:
+    """Per condition: the share of shown objects from sets (a), (b) and (c)."""
     from domains.gridnav.world import GridWorld
 
-    present = [c for c in REPORTED if analysis.episodes(c)]
-    conds = analysis.condition_table(SUMMARY, present)
-    for c, row in conds.items():
+    rows = {}
+    for c in report["conditions"]:
         sets = np.bincount([GridWorld.obs_set(int(o)) for ep in analysis.episodes(c) for o in ep.shown()], minlength=3)
-        row["shown_set_fraction"] = (sets / max(1, sets.sum())).tolist()
-    params = analysis.final_params()
-    out = {"user": analysis.simulated_user, "conditions": conds, "theta_hat": None if params is None else float(params["theta"])}
-    if "ase_fixed" in present and "ase" in present:  # paired over episodes with the same tasks
-        out["ase_vs_fixed"] = analysis.paired("time_to_goal", "ase", "ase_fixed")
-    return out
-
-
-def _format(result: dict) -> str:
-    lines = [f"{'condition':<12} {'success':>14} {'time to goal':>16} {'final distance':>16} {'log b(true s)':>16}"]
-    for cond, r in result["conditions"].items():
-        cells = [f"{r[k]:.3f} ± {r[k + '_se']:.3f}" if r[k + "_se"] is not None else f"{r[k]:.3f}" for k in SUMMARY]
-        lines.append(f"{cond:<12} {cells[0]:>14} {cells[1]:>16} {cells[2]:>16} {cells[3]:>16}")
-    theta = result["theta_hat"]
-    lines.append(f"theta_hat = {theta:.4f}" if theta is not None else "theta_hat: no fit")
-    d = result.get("ase_vs_fixed")
-    if d and d.get("t") is not None:
-        lines.append(f"time to goal, ase - ase_fixed: {d['diff']:+.3f} ± {d['se']:.3f} (paired t = {d['t']:.2f}, p = {d['p']:.2g})")
-    return "\n".join(lines)
+        rows[c] = {"shown_set_fraction": (sets / max(1, sets.sum())).tolist()}
+    return {"conditions": rows}
 
 
 GridNavPlugin.simulation = Simulation(
-    protocol="gridnav_sim", add_arguments=_add_arguments, configure=_configure, report=_report, format=_format
-)
+    protocol="gridnav_sim", episodes=10, configure=_configure, summary=SUMMARY, fitted=("theta",),
+    paired=(Paired("time_to_goal", "ase", "ase_fixed", key="ase_vs_fixed"),), extra_report=_shown_sets)
 PLUGIN = GridNavPlugin()

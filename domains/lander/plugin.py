@@ -11,18 +11,16 @@ Light on purpose: Box2D, torch and PIL load only inside the methods.
 
 from __future__ import annotations
 
-import argparse
 import math
 from typing import Any, ClassVar
 
 from pydantic import Field
 
-from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, PaperResult, Screen, Simulation
+from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, Paired, PaperResult, Screen, SimulateValues, Simulation
 from domains.lander.actions import LEFT, NOOP, RIGHT
 
 TILT_STEP = 80  # the paper plots tilt at step 80, where assistance shows
 OUTCOMES = ("landed", "crashed", "touchdown", "out_of_bounds")
-REPORTED = ("unassisted", "ase")
 SUMMARY = ("tilt_mean", "tilt_at_80", "landed")
 LEVEL_RANGE = 0.2  # rad: the exaggeration is the shown/true slope for |true| below this
 
@@ -150,114 +148,42 @@ class LanderPlugin(DomainPlugin):
 
 
 # -- ase-study simulate lander -----------------------------------------------------------
-def _add_arguments(p: argparse.ArgumentParser) -> None:
-    from domains.lander.users import USERS  # light (numpy, pydantic)
-
-    p.add_argument("--episodes", type=int, default=10, help="unassisted and ASE evaluation episodes each (default 10, as in the study)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--user", choices=USERS, default="half",
-                   help="simulated user: inside ASE's family, half (the original's), offset or unbiased; outside it, late "
-                        "(fires late), deadzone (a perceptual dead zone) or noisy (lapses that hold a key); default half")
-    p.add_argument("--dead-zone", type=float, default=None,
-                   help="rad: the display's indicator dead zone, which simulated users see too (default 0.1, the original's; "
-                        "0 keeps half/offset/unbiased inside ASE's model family)")
-    p.add_argument("--train-episodes", type=int, default=5, help="ASE training episodes, refit after each (default 5)")
-    p.add_argument("--user-noise-sd", type=float, default=None, help="rad: the simulated user's perception noise per step (default 0.02)")
-    p.add_argument("--user-lapse", type=float, default=None, help="probability of a random key press each step (default 0.02)")
-    p.add_argument("--user-offset", type=float, default=None, help="rad: the offset user's constant error (default 0.1)")
+class SimulationFlags(DomainOptions):
+    train_episodes: int = Field(5, ge=0, description="ASE training episodes between the two evaluations, refit after each (0: none)")
 
 
-def _configure(data: dict, args: argparse.Namespace) -> dict:
+def _configure(data: dict, values: SimulateValues) -> None:
     """--episodes sets the unassisted and assisted blocks (paired starts), --train-episodes
-    the training block (dropped at 0, and from the assisted block's data), --user and
-    --user-* the simulated user and its options (validated with the protocol)."""
-    if args.episodes < 1:
-        raise ValueError("--episodes must be at least 1")
-    if args.train_episodes < 0:
-        raise ValueError("--train-episodes must be at least 0")
-    data["seed"] = args.seed
-    if args.user_offset is not None and args.user != "offset":
-        raise ValueError("--user-offset is for --user offset")
-    user_options = {k: v for k, v in (("noise_sd", args.user_noise_sd), ("lapse", args.user_lapse), ("offset", args.user_offset)) if v is not None}
-    data["simulated_user"] = {"name": args.user, "options": user_options}
-    if args.dead_zone is not None:
-        data["options"] = {**dict(data.get("options") or {}), "dead_zone": args.dead_zone}
-    blocks = []
+    the training block (dropped at 0, and from the assisted block's data)."""
+    train = values.flags.train_episodes
     for block in data["blocks"]:
-        name = block["name"]
-        if name == "training":
-            if args.train_episodes == 0:
-                continue
-            block["episodes"] = args.train_episodes
-        elif name in ("unassisted", "assisted"):
-            block["episodes"] = args.episodes
-        blocks.append(block)
-    kept = {b["name"] for b in blocks}
-    for block in blocks:
+        if block["name"] == "training":
+            block["episodes"] = train
+    data["blocks"] = [b for b in data["blocks"] if b["name"] != "training" or train]
+    kept = {b["name"] for b in data["blocks"]}
+    for block in data["blocks"]:
         if "retrain" in block:
             block["retrain"]["data_blocks"] = [d for d in block["retrain"]["data_blocks"] if d in kept]
-    data["blocks"] = blocks
-    return data
 
 
-def _report(analysis) -> dict:
+def _extra_report(analysis, report: dict) -> dict:
+    """How ASE exaggerates the shown tilt near level, the angle it shows when level, every fit."""
     from domains.lander.user_model import exaggeration_ratio
 
-    # each condition's evaluation is its last block (ASE also ran in the training block)
-    blocks = {c: analysis.last_block(c) for c in REPORTED if analysis.episodes(c)}
-    conds = analysis.condition_table(SUMMARY, list(blocks), blocks)
-    p = math.nan
-    if "unassisted" in blocks and "ase" in blocks:  # paired over episodes with the same starts
-        p = analysis.paired("tilt_mean", "ase", "unassisted", blocks["ase"], blocks["unassisted"])["p"]
-    evaluation = analysis.episodes("ase", blocks.get("ase")) if "ase" in blocks else []
+    evaluation = analysis.episodes("ase", analysis.last_block("ase")) if "ase" in report["conditions"] else []
     true, shown = [], []
     for ep in evaluation:
         true += [s["angle"] for s in ep.steps()]
         shown += [float(x) for x in ep.shown()]
-    ratio = exaggeration_ratio(true, shown, LEVEL_RANGE) if true else math.nan
     # the model the assisted episodes were shown with (None: no fit came before, b_init)
     model = analysis.load_user_model(evaluation[-1].model_version_id if evaluation else None)
-    fitted = [v for v in analysis.model_versions() if v.get("trained_on")]
-    params = analysis.final_params()
-    return {
-        "user": analysis.simulated_user,
-        "conditions": conds,
-        "theta_hat": None if params is None else [float(t) for t in params["theta"]],
-        "exaggeration": ratio,
-        "shown_at_level": float(model.inverse(0.0)),
-        "tilt_mean_paired_p": p,
-        "theta_history": [[float(t) for t in v["params"]["theta"]] for v in fitted],
-    }
-
-
-def _format(result: dict) -> str:
-    lines = [f"simulated user: {result['user']}",
-             f"{'condition':<12} {'mean |tilt| airborne':>22} {'|tilt| at step 80':>20} {'landed':>14}"]
-
-    def cell(r, k, digits):
-        if r[k] is None:
-            return "-"
-        se = r[k + "_se"]
-        return f"{r[k]:.{digits}f} ± {se:.{digits}f}" if se is not None else f"{r[k]:.{digits}f}"
-
-    for cond, r in result["conditions"].items():
-        cells = [cell(r, "tilt_mean", 4), cell(r, "tilt_at_80", 4), cell(r, "landed", 2)]
-        lines.append(f"{cond:<12} {cells[0]:>22} {cells[1]:>20} {cells[2]:>14}")
-    if result["theta_hat"] is not None:
-        t0, t1 = result["theta_hat"]
-        lines.append(f"theta_hat = [{t0:.4f}, {t1:.4f}]  (a user who perceives what is shown: [0, {2 / math.pi:.4f}])")
-    else:
-        lines.append("theta_hat: no fit (ASE kept b_init, a user who perceives what is shown)")
-    ratio, p = result["exaggeration"], result["tilt_mean_paired_p"]
-    lines.append(f"exaggeration (shown / true, |true| < {LEVEL_RANGE} rad) = {ratio:.3f}" if ratio is not None
-                 else f"exaggeration: no true angle under {LEVEL_RANGE} rad")
-    lines.append(f"ASE shows {result['shown_at_level']:+.4f} rad when the lander is level")
-    if p is not None:
-        lines.append(f"paired t-test on mean tilt over episodes, ASE vs unassisted: p = {p:.3g}")
-    return "\n".join(lines)
+    return {"exaggeration": exaggeration_ratio(true, shown, LEVEL_RANGE) if true else math.nan,
+            "shown_at_level": float(model.inverse(0.0)),
+            "tilt_mean_paired_p": (report["comparisons"].get("ase_vs_unassisted") or {}).get("p"),
+            "theta_history": [[float(t) for t in v["params"]["theta"]] for v in analysis.model_versions() if v.get("trained_on")]}
 
 
 LanderPlugin.simulation = Simulation(
-    protocol="lander_sim", add_arguments=_add_arguments, configure=_configure, report=_report, format=_format
-)
+    protocol="lander_sim", episodes=10, Flags=SimulationFlags, configure=_configure, summary=SUMMARY, fitted=("theta",),
+    paired=(Paired("tilt_mean", "ase", "unassisted"),), extra_report=_extra_report)
 PLUGIN = LanderPlugin()
