@@ -141,7 +141,7 @@ def test_codec_keeps_latents_exactly_and_frames_by_reference():
 def test_bad_flags_are_one_line_errors(argv, message, capsys):
     from study_app.cli import main
 
-    with pytest.raises(SystemExit) if argv[0] == "train" or "--delays" in argv or "--workers" in argv else _nothing():
+    with pytest.raises(SystemExit) if argv[0] == "train" or "2,x" in argv or "--workers" in argv else _nothing():
         code = main(argv)
         assert code == 2
     err = capsys.readouterr().err.strip()

@@ -84,8 +84,9 @@ def test_q3_table_at_the_papers_size():
     """100 episodes per condition x 3 seeds: ASE's success >= 0.95 and above unassisted,
     unassisted above random; belief in the true pose in the same order (every seed)."""
     from domains.registry import get_plugin
+    from sessions.simulation_report import format_simulation
 
-    fmt = get_plugin("indoor").simulation.format
+    fmt = lambda r: format_simulation(get_plugin("indoor"), r)  # noqa: E731
     big = [simulate(seed, 100) for seed in SEEDS]
     for r in big:
         print(fmt(r))

@@ -20,16 +20,16 @@ Light on purpose: Box2D and torch load only inside the methods.
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import math
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
-from domains.base import (AnalysisSpec, Controls, DomainOptions, DomainPlugin, ObservationCodec, Screen, Simulation, SweepCommand,
-                          TrainCommand)
+from domains.base import (AnalysisSpec, Controls, DomainOptions, DomainPlugin, ObservationCodec, Paired, Screen, SimulateValues,
+                          Simulation, SweepCommand, TrainCommand)
+from domains.carracing import sweep
 from domains.carracing.actions import LEFT, NOOP, RIGHT
 
 CONDITIONS = ("unassisted", "ase", "random", "oracle")
@@ -150,120 +150,60 @@ class CarRacingPlugin(DomainPlugin):
 
 
 # -- ase-study simulate carracing -----------------------------------------------------------
-def add_model_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--preset", choices=("tiny", "default"), default=None, help="the world model's preset (default: default)")
-    p.add_argument("--cache-dir", default=None, help="where the world model is cached (default .cache/carracing)")
-    p.add_argument("--weights", default=None, help="a weights file instead of the cache (written by `train carracing`)")
+class SimulationFlags(DomainOptions):
+    conditions: list[str] | None = Field(None, description=f"comma-separated conditions to run (default all: {','.join(CONDITIONS)})")
+
+    @field_validator("conditions")
+    @classmethod
+    def _known(cls, wanted: list[str] | None) -> list[str] | None:
+        if wanted is not None and (not wanted or any(c not in CONDITIONS for c in wanted)):
+            raise ValueError(f"expected names from {', '.join(CONDITIONS)}, got {','.join(wanted)!r}")
+        return wanted
 
 
-def _add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--episodes", type=int, default=4, help="episodes per condition, on the same tracks (default 4)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--delay", type=int, default=5, help="steps per live and per delayed phase (default 5, as in the study)")
-    p.add_argument("--max-steps", type=int, default=None, help="steps per episode (default 400, the protocol's)")
-    p.add_argument("--conditions", default=None,
-                   help=f"comma-separated conditions to run (default all: {','.join(CONDITIONS)})")
-    add_model_arguments(p)
-
-
-def _configure(data: dict, args: argparse.Namespace) -> dict:
+def _configure(data: dict, values: SimulateValues) -> None:
+    """--conditions keeps their blocks (one condition each, on the same tracks)."""
     from pathlib import Path
 
-    if args.episodes < 1:
-        raise ValueError("--episodes must be at least 1")
-    if args.delay < 0:
-        raise ValueError("--delay must not be negative")
-    if args.max_steps is not None and args.max_steps < 1:
-        raise ValueError("--max-steps must be at least 1")
-    if args.weights and not Path(args.weights).expanduser().is_file():
-        raise ValueError(f"--weights: no weights file {args.weights}")
-    wanted = CONDITIONS if args.conditions is None else tuple(c.strip() for c in args.conditions.split(",") if c.strip())
-    unknown = [c for c in wanted if c not in CONDITIONS]
-    if unknown or not wanted:
-        raise ValueError(f"--conditions: expected names from {', '.join(CONDITIONS)}, got {args.conditions!r}")
-    data["seed"] = args.seed
-    options = dict(data.get("options") or {})
-    options["delay"] = args.delay
-    for key in ("max_steps", "preset", "cache_dir", "weights"):
-        if getattr(args, key) is not None:
-            options[key] = getattr(args, key)
-    data["options"] = options
-    blocks = [b for b in data["blocks"] if b["conditions"][0] in wanted]
-    for b in blocks:
-        b["episodes"] = args.episodes
-    data["blocks"] = blocks
-    return data
+    weights = data["options"].get("weights")
+    if weights and not Path(weights).expanduser().is_file():
+        raise ValueError(f"--weights: no weights file {weights}")
+    wanted = values.flags.conditions or CONDITIONS
+    data["blocks"] = [b for b in data["blocks"] if b["conditions"][0] in wanted]
 
 
-def _report(analysis) -> dict:
-    conds = [c for c in CONDITIONS if analysis.episodes(c)]
-    table = analysis.condition_table(SUMMARY, conds)
-    per_episode = {c: {m: [float(e.measures[m]) for e in analysis.episodes(c)] for m in SUMMARY} for c in conds}
-    comparisons = {f"ase_vs_{b}": {m: analysis.paired(m, "ase", b) for m in ("return", "state_error")}
-                   for b in ("unassisted", "random") if "ase" in conds and b in conds}
-    return {"delay": int(analysis.protocol_options.get("delay", 0)), "seed": int(analysis.study["seed"]),
-            "episodes": table[conds[0]]["n"] if conds else 0, "conditions": table, "comparisons": comparisons,
-            "per_episode": per_episode}
+def _extra_report(analysis, report: dict) -> dict:
+    """The delay, and every episode's measures (a sweep pools them over seeds)."""
+    return {"delay": int(analysis.protocol_options.get("delay", 0)),
+            "per_episode": {c: {m: [float(e.measures[m]) for e in analysis.episodes(c)] for m in SUMMARY} for c in report["conditions"]}}
 
 
-def _format(result: dict) -> str:
-    lines = [f"Car Racing, delay {result['delay']}, {result['episodes']} episodes per condition, seed {result['seed']}",
-             f"{'condition':<11} {'return':>18} {'off road':>16} {'state error':>16}"]
-
-    def cell(r, k, digits):
-        if r.get(k) is None:
-            return "-"
-        se = r.get(k + "_se")
-        return f"{r[k]:.{digits}f}" + (f" ± {se:.{digits}f}" if se is not None else "")
-
-    for c, r in result["conditions"].items():
-        lines.append(f"{c:<11} {cell(r, 'return', 1):>18} {cell(r, 'offroad', 3):>16} {cell(r, 'state_error', 3):>16}")
-    for name, by in result["comparisons"].items():
-        d = by["return"]
-        if d.get("t") is not None:
-            lines.append(f"{name}: return {d['diff']:+.1f} ± {d['se']:.1f} (paired t = {d['t']:.2f}, p = {d['p']:.2g})")
-    return "\n".join(lines)
+CarRacingPlugin.simulation = Simulation(
+    protocol="carracing_sim", episodes=4, Flags=SimulationFlags, configure=_configure, summary=SUMMARY,
+    paired=tuple(Paired(m, "ase", b, key=None if m == "return" else f"ase_vs_{b}_{m}")
+                 for m in ("return", "state_error") for b in ("unassisted", "random")),
+    extra_report=_extra_report)
 
 
 # -- ase-study train carracing ----------------------------------------------------------------
-def _add_train_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--preset", choices=("tiny", "default"), default="default",
-                   help="default: the study's world model; tiny: a small one for tests (default: default)")
-    p.add_argument("--cache-dir", default=None, help="where the world model is cached (default .cache/carracing)")
-    p.add_argument("--force", action="store_true", help="train again even when a cached world model exists")
+class TrainOptions(DomainOptions):
+    preset: Literal["tiny", "default"] = Field("default", description="default: the study's world model; tiny: a small one for tests")
+    cache_dir: str | None = Field(None, description="where the world model is cached (default .cache/carracing)")
+    force: bool = Field(False, description="train again even when a cached world model exists")
 
 
-def _train(args: argparse.Namespace) -> dict:
+def _train(options: TrainOptions) -> dict:
     import time
 
     from domains.carracing.networks import TrainConfig, load_or_train
 
     t0 = time.perf_counter()
-    model = load_or_train(TrainConfig.preset(args.preset), args.cache_dir, retrain=args.force)
-    return {"weights": str(model.path), "preset": args.preset, "from_cache": model.from_cache,
+    model = load_or_train(TrainConfig.preset(options.preset), options.cache_dir, retrain=options.force)
+    return {"weights": str(model.path), "preset": options.preset, "from_cache": model.from_cache,
             "seconds": round(time.perf_counter() - t0, 2), **model.metrics}
 
 
-CarRacingPlugin.simulation = Simulation(
-    protocol="carracing_sim", add_arguments=_add_arguments, configure=_configure, report=_report, format=_format
-)
-CarRacingPlugin.train_command = TrainCommand(add_arguments=_add_train_arguments, run=_train)
-
-
-# -- ase-study sweep carracing (paper Q5; `domains.carracing.sweep`) -------------------------
-def _sweep_part(name: str):
-    """A function of `domains.carracing.sweep`, imported when called (the module is light,
-    but the plugin stays lighter)."""
-
-    def call(*args):
-        from domains.carracing import sweep
-
-        return getattr(sweep, name)(*args)
-
-    return call
-
-
-CarRacingPlugin.sweep_command = SweepCommand(add_arguments=_sweep_part("add_sweep_arguments"), points=_sweep_part("points"),
-                                             aggregate=_sweep_part("result_of"), format=_sweep_part("format_sweep"),
-                                             prepare=_sweep_part("prepare"))
+CarRacingPlugin.train_command = TrainCommand(Options=TrainOptions, run=_train)
+CarRacingPlugin.sweep_command = SweepCommand(Options=sweep.SweepOptions, points=sweep.points, aggregate=sweep.result_of,
+                                             format=sweep.format_sweep, prepare=sweep.prepare)  # paper Q5
 PLUGIN = CarRacingPlugin()

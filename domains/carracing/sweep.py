@@ -10,60 +10,61 @@ against the delay.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
+from pydantic import Field, field_validator
 
-from domains.carracing.plugin import CONDITIONS, add_model_arguments
+from domains.base import DomainOptions
 
 MEASURES = ("return", "state_error", "offroad")
 
 
-def _delays(text: str) -> list[int]:
-    try:
-        values = [int(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated whole numbers, got {text!r}") from None
-    if not values or any(v < 0 for v in values) or len(set(values)) != len(values):
-        raise argparse.ArgumentTypeError(f"expected distinct delays >= 0, got {text!r}")
-    return values
+class SweepOptions(DomainOptions):
+    """The flags of ``ase-study sweep carracing`` (the grid, and what each point passes on)."""
+
+    delays: list[int] = Field([0, 2, 5, 10, 15, 20], description="delays to run")
+    episodes: int = Field(4, ge=1, description="episodes per condition, seed and delay")
+    seed: int = Field(0, ge=0, description="the first seed")
+    seeds: int = Field(5, ge=1, description="seeds SEED, SEED+1, ...")
+    max_steps: int | None = Field(None, ge=1, description="steps per episode (default: the simulation protocol's)")
+    conditions: list[str] | None = Field(None, description="comma-separated conditions (default all)")
+    plot: str | None = Field(None, description="write a PNG of return and state error against the delay here")
+    preset: Literal["tiny", "default"] | None = Field(None, description="the world model's preset (default: default)")
+    cache_dir: str | None = Field(None, description="where the world model is cached (default .cache/carracing)")
+    weights: str | None = Field(None, description="a weights file instead of the cache (written by `train carracing`)")
+
+    @field_validator("delays")
+    @classmethod
+    def _distinct(cls, delays: list[int]) -> list[int]:
+        if not delays or min(delays) < 0 or len(set(delays)) != len(delays):
+            raise ValueError(f"expected distinct delays >= 0, got {','.join(map(str, delays))!r}")
+        return delays
+
+    @field_validator("plot")
+    @classmethod
+    def _png(cls, plot: str | None) -> str | None:
+        if plot is not None and not plot.lower().endswith(".png"):
+            raise ValueError(f"expected a .png file name, got {plot!r}")
+        return plot
 
 
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {value}")
-    return value
-
-
-def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--delays", type=_delays, default=[0, 2, 5, 10, 15, 20], help="delays to run (default 0,2,5,10,15,20)")
-    p.add_argument("--episodes", type=_positive, default=4, help="episodes per condition, seed and delay (default 4)")
-    p.add_argument("--seed", type=int, default=0, help="the first seed (default 0)")
-    p.add_argument("--seeds", type=_positive, default=5, help="seeds SEED, SEED+1, ... (default 5)")
-    p.add_argument("--max-steps", type=_positive, default=None, help="steps per episode (default: the simulation protocol's)")
-    p.add_argument("--conditions", default=None, help=f"comma-separated conditions (default all: {','.join(CONDITIONS)})")
-    p.add_argument("--plot", default=None, help="write a PNG of return and state error against the delay here")
-    add_model_arguments(p)
-
-
-def point_argv(delay: int, seed: int, args: argparse.Namespace) -> list[str]:
-    argv = ["--delay", str(delay), "--seed", str(seed), "--episodes", str(args.episodes)]
-    for flag, value in (("--max-steps", args.max_steps), ("--conditions", args.conditions), ("--preset", args.preset),
-                        ("--cache-dir", args.cache_dir), ("--weights", args.weights)):
+def point_argv(delay: int, seed: int, options: SweepOptions) -> list[str]:
+    argv = ["--delay", str(delay), "--seed", str(seed), "--episodes", str(options.episodes)]
+    for flag, value in (("--max-steps", options.max_steps), ("--preset", options.preset),
+                        ("--cache-dir", options.cache_dir), ("--weights", options.weights)):
         if value is not None:
             argv += [flag, str(value)]
+    if options.conditions is not None:
+        argv += ["--conditions", ",".join(options.conditions)]
     return argv
 
 
 def aggregate(delays: list[int], seeds: list[int], points: list[dict]) -> dict:
     """Per condition and delay: the mean and standard error over all episodes of all seeds."""
     by_delay = {d: [p for p in points if p["delay"] == d] for d in delays}
-    conditions = [c for c in CONDITIONS if any(c in p["per_episode"] for p in points)]
+    conditions = list(dict.fromkeys(c for p in points for c in p["per_episode"]))  # the domain's order
     out: dict = {"delays": delays, "seeds": seeds, "conditions": {}}
     for c in conditions:
         row: dict = {}
@@ -79,33 +80,31 @@ def aggregate(delays: list[int], seeds: list[int], points: list[dict]) -> dict:
     return out
 
 
-def points(args: argparse.Namespace) -> list[list[str]]:
+def points(options: SweepOptions) -> list[list[str]]:
     """Every (delay, seed) point's ``simulate carracing`` arguments, delays outermost."""
-    return [point_argv(d, s, args) for d in args.delays for s in _seeds(args)]
+    return [point_argv(d, s, options) for d in options.delays for s in _seeds(options)]
 
 
-def _seeds(args: argparse.Namespace) -> list[int]:
-    return [args.seed + k for k in range(args.seeds)]
+def _seeds(options: SweepOptions) -> list[int]:
+    return [options.seed + k for k in range(options.seeds)]
 
 
-def prepare(args: argparse.Namespace) -> None:
-    """Check the flags, and train (or load) the world model once, before any point needs it."""
-    if args.plot and not str(args.plot).lower().endswith(".png"):
-        raise ValueError(f"--plot: expected a .png file name, got {args.plot!r}")
-    if args.weights and not Path(args.weights).expanduser().is_file():
-        raise ValueError(f"--weights: no weights file {args.weights}")
-    if args.weights is None:
+def prepare(options: SweepOptions) -> None:
+    """Check the weights, and train (or load) the world model once, before any point needs it."""
+    if options.weights and not Path(options.weights).expanduser().is_file():
+        raise ValueError(f"--weights: no weights file {options.weights}")
+    if options.weights is None:
         from domains.carracing.networks import world_model_for
 
-        world_model_for(args.preset or "default", args.cache_dir)
+        world_model_for(options.preset or "default", options.cache_dir)
 
 
-def result_of(args: argparse.Namespace, reports: list[dict]) -> dict:
+def result_of(options: SweepOptions, reports: list[dict]) -> dict:
     """The points' reports (in `points` order) as the sweep's result, and ``--plot``."""
-    result = aggregate(args.delays, _seeds(args), reports)
-    result["episodes_per_seed"] = args.episodes
-    if args.plot:
-        plot(result, args.plot)
+    result = aggregate(options.delays, _seeds(options), reports)
+    result["episodes_per_seed"] = options.episodes
+    if options.plot:
+        plot(result, options.plot)
     return result
 
 

@@ -31,18 +31,16 @@ Choices where the paper is silent or the notes differ (see the options' descript
 
 from __future__ import annotations
 
-import argparse
 from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field
 
-from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, Screen, Simulation, TaskQuestion
+from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, Screen, SimulateValues, Simulation, TaskQuestion
 
 # = domains.indoor.world's actions, repeated so that --help needs no numpy tables
 TURN_LEFT, TURN_RIGHT, FORWARD, STAY = range(4)
 HEADING_WORDS = ("north (up)", "east (right)", "south (down)", "west (left)")
-REPORTED = ("unassisted", "random", "naive_ase", "ase")
 SUMMARY = ("success", "distance", "time_to_goal", "belief_true")
 # The paper's table (Habitat navigation, 100 episodes): mean, standard error
 PAPER = {
@@ -178,41 +176,12 @@ def describe_pose(world, s: int) -> str:
 
 
 # -- ase-study simulate indoor --------------------------------------------------------------
-def _add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--episodes", type=int, default=20, help="episodes per condition, on the same tasks (default 20; the paper: 100)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--obs-every", type=int, default=None, help="a report every N steps (default 1, the paper's table; the notes: 5)")
-    p.add_argument("--ambient", choices=("share", "uniform"), default=None,
-                   help="the ambient report: by share of the view (default) or uniform among the visible categories")
-    p.add_argument("--user-model", choices=("known", "fit"), default="known",
-                   help="known: ASE knows b_H (the paper); fit: theta fitted on the naive-ASE block first (Algorithm 1)")
-    p.add_argument("--user-theta", type=float, default=0.0,
-                   help="how much of a multi-object observation the simulated user takes in (default 0: the bandwidth limit)")
-    p.add_argument("--user-lapse", type=float, default=0.0, help="simulated user's probability of a random key (default 0)")
-    p.add_argument("--floor-seed", type=int, default=None, help="another generated floor (default 0: 1,640 poses)")
-
-
-def _configure(data: dict, args: argparse.Namespace) -> dict:
-    """--episodes per block (one condition each, same tasks); --user-model fit refits the
-    ASE block's theta on the naive-ASE block before it starts."""
-    if args.episodes < 1:
-        raise ValueError("--episodes must be at least 1")
-    data["seed"] = args.seed
-    options = data.setdefault("options", {})
-    if args.obs_every is not None:
-        options["obs_every"] = args.obs_every
-    if args.ambient is not None:
-        options["ambient"] = args.ambient
-    if args.floor_seed is not None:
-        options["floor_seed"] = args.floor_seed
-    options["user_model"] = args.user_model
-    for block in data["blocks"]:
-        block["episodes"] = args.episodes * len(block["conditions"])
-        if args.user_model == "fit" and block["conditions"] == ["ase"]:
-            block["retrain"] = {"data_blocks": ["naive_ase"], "before_block": True}
-    user = data.setdefault("simulated_user", {"name": "bandwidth", "options": {}})
-    user.setdefault("options", {}).update(theta=args.user_theta, lapse=args.user_lapse)
-    return data
+def _configure(data: dict, values: SimulateValues) -> None:
+    """--user-model fit refits the ASE block's theta on the naive-ASE block before it starts."""
+    if data["options"].get("user_model") == "fit":
+        for block in data["blocks"]:
+            if block["conditions"] == ["ase"]:
+                block["retrain"] = {"data_blocks": ["naive_ase"], "before_block": True}
 
 
 def _shown_kinds(episodes) -> dict[str, float]:
@@ -232,40 +201,19 @@ def _shown_kinds(episodes) -> dict[str, float]:
     return {k: v / total for k, v in counts.items()}
 
 
-def _report(analysis) -> dict:
+def _extra_report(analysis, report: dict) -> dict:
+    """The floor, what each condition showed, and the paper's figures (mean, SE) beside ours."""
     from domains.indoor.floorplan import N_CATEGORIES
     from domains.indoor.user_model import models_of
 
     options = analysis.plugin.options(analysis.protocol_options)
-    conds = analysis.condition_table(SUMMARY, [c for c in REPORTED if analysis.episodes(c)])
-    for c, row in conds.items():
-        row["shown"] = _shown_kinds(analysis.episodes(c))
-    params = analysis.final_params()
+    rows = {c: {"shown": _shown_kinds(analysis.episodes(c))} for c in report["conditions"]}
+    for c in rows.keys() & PAPER.keys():
+        rows[c]["paper"] = {k: list(v) for k, v in PAPER[c].items()}
     return {"states": models_of(options).world.n_states, "objects": N_CATEGORIES, "obs_every": options.obs_every,
-            "user_model": options.user_model, "conditions": conds,
-            "theta_hat": None if params is None else float(params["theta"])}
+            "user_model": options.user_model, "conditions": rows}
 
 
-def _format(result: dict) -> str:
-    lines = [f"indoor navigation: {result['states']} poses, {result['objects']} object categories, "
-             f"a report every {result['obs_every']} step(s), ASE's user model: {result['user_model']}",
-             f"{'condition':<11} {'':<5} {'success':>13} {'distance':>13} {'time to goal':>15} {'log b(true s)':>15}"]
-    for cond, r in result["conditions"].items():
-        cells = [f"{r[k]:.2f} ± {r[k + '_se']:.2f}" if r[k + "_se"] is not None else
-                 (f"{r[k]:.2f}" if r[k] is not None else "-") for k in SUMMARY]
-        lines.append(f"{cond:<11} {'ours':<5} {cells[0]:>13} {cells[1]:>13} {cells[2]:>15} {cells[3]:>15}")
-        if cond in PAPER:
-            p = [f"{m:.2f} ± {s:.2f}" for m, s in (PAPER[cond][k] for k in SUMMARY)]
-            lines.append(f"{'':<11} {'paper':<5} {p[0]:>13} {p[1]:>13} {p[2]:>15} {p[3]:>15}")
-    lines.append("shown (report steps): " + "; ".join(
-        f"{c} " + ", ".join(f"{k} {v:.2f}" for k, v in r["shown"].items()) for c, r in result["conditions"].items()))
-    theta = result["theta_hat"]
-    if theta is not None:
-        lines.append(f"theta_hat = {theta:.4f} (0: ignores multi-object observations, as the simulated user does)")
-    return "\n".join(lines)
-
-
-IndoorPlugin.simulation = Simulation(
-    protocol="indoor_sim", add_arguments=_add_arguments, configure=_configure, report=_report, format=_format
-)
+IndoorPlugin.simulation = Simulation(protocol="indoor_sim", episodes=20, configure=_configure, summary=SUMMARY, fitted=("theta",),
+                                     extra_report=_extra_report)
 PLUGIN = IndoorPlugin()
