@@ -1,6 +1,5 @@
 """`ase-study simulate mnist` and `ase-study train mnist` as a user runs them (tiny weights)."""
 
-import argparse
 import json
 from dataclasses import dataclass
 
@@ -36,7 +35,7 @@ def test_json_has_the_issues_keys(weights, capsys):
 def test_table_output(weights, capsys):
     assert main(["simulate", "mnist", "--episodes", "3", "--weights", weights]) == 0
     text = capsys.readouterr().out
-    assert "area 1-10" in text and "ase_vs_random" in text and "unassisted" in text and "seed 0" in text
+    assert "auc_1_10" in text and "ase_vs_random" in text and "unassisted" in text and "seed 0" in text
 
 
 @pytest.mark.parametrize("args", [["--episodes", "0"], ["--weights", "/nonexistent/w.pt"], ["--data-dir", "/nonexistent"],
@@ -47,20 +46,20 @@ def test_bad_arguments_give_a_clear_error(args, capsys):
 
 
 def test_configure_applies_the_flags_to_the_simulation_protocol(weights):
-    from sessions.protocol import validate_protocol
+    from sessions.protocol import protocol_data, shipped_protocol, validate_protocol
+    from sessions.simulate import configure_simulation, simulation_parser, simulation_values
 
-    parser = argparse.ArgumentParser()
-    PLUGIN.simulation.add_arguments(parser)
-    args = parser.parse_args(["--episodes", "7", "--seed", "4", "--weights", weights, "--readout", "hidden"])
-    from sessions.protocol import protocol_data, shipped_protocol
+    def configured(argv):
+        values = simulation_values(PLUGIN, simulation_parser(PLUGIN).parse_args(argv))
+        return validate_protocol(configure_simulation(PLUGIN, protocol_data(path.read_text()), values))
 
     path = shipped_protocol(PLUGIN.simulation.protocol)
-    q1 = validate_protocol(PLUGIN.simulation.configure(protocol_data(path.read_text()), args))
+    argv = ["--episodes", "7", "--seed", "4", "--weights", weights, "--readout", "hidden"]
+    q1 = configured(argv)
     assert q1.seed == 4 and q1.options["weights"] == weights and q1.options["user_model"] == "encoder"
     assert [(b.name, b.episodes, b.tasks) for b in q1.blocks] == [(c, 7, "mnist-eval") for c in ("unassisted", "random", "ase")]
     assert q1.simulated_user.name == "bandwidth"
-    args.user = "q4"
-    q4 = validate_protocol(PLUGIN.simulation.configure(protocol_data(path.read_text()), args))
+    q4 = configured(argv + ["--user", "q4"])
     assert q4.options["user_model"] == "rnn" and q4.options["readout"] == "hidden"
     assert q4.options["fit"] == {"iterations": 6000, "lr_schedule": "cosine"}
     assert q4.simulated_user.name == "q4" and q4.blocks[0].name == "eval_0" and q4.blocks[-1].name == "final"

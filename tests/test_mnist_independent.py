@@ -68,21 +68,23 @@ def test_q1_with_an_independent_user_ase_still_beats_random_and_unassisted(weigh
 
 
 def test_flags_pick_the_design_and_refuse_a_preset_for_another_user(weights, cache):
-    import argparse
     import copy
     from pathlib import Path
 
     import yaml
 
     data = yaml.safe_load((Path(__file__).resolve().parents[1] / "protocols" / "mnist_sim.yaml").read_text())
-    p = argparse.ArgumentParser()
-    PLUGIN.simulation.add_arguments(p)
-    got = PLUGIN.simulation.configure(copy.deepcopy(data), p.parse_args(["--design", "q4", "--user", "independent", "--user-preset", "tiny"]))
+    from sessions.simulate import configure_simulation, simulation_parser, simulation_values
+
+    def configure(data, argv):
+        return configure_simulation(PLUGIN, data, simulation_values(PLUGIN, simulation_parser(PLUGIN).parse_args(argv)))
+
+    got = configure(copy.deepcopy(data), ["--design", "q4", "--user", "independent", "--user-preset", "tiny"])
     assert got["simulated_user"] == {"name": "independent", "options": {"preset": "tiny"}}
     names = [b["name"] for b in got["blocks"]]
     assert names[0] == "eval_0" and "readout_hidden" in names and names[-1] == "final"
     assert got["options"]["user_model"] == "rnn"
-    q1 = PLUGIN.simulation.configure(copy.deepcopy(data), p.parse_args(["--user", "independent"]))
+    q1 = configure(copy.deepcopy(data), ["--user", "independent"])
     assert q1["options"]["user_model"] == "encoder" and [b["name"] for b in q1["blocks"]] == ["unassisted", "random", "ase"]
     with pytest.raises(ValueError, match="--user-preset"):
-        PLUGIN.simulation.configure(copy.deepcopy(data), p.parse_args(["--user", "q4", "--user-preset", "tiny"]))
+        configure(copy.deepcopy(data), ["--user", "q4", "--user-preset", "tiny"])
