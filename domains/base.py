@@ -245,7 +245,7 @@ class BatchedEpisode:
 
 @dataclass(frozen=True)
 class SimulateValues:
-    """What ``ase-study simulate <domain>`` was asked for, validated (no argparse here):
+    """What ``ase-study simulate <domain>`` was asked for, validated (plain values, no parser):
     ``episodes`` per condition, ``seed`` and ``user`` (None: the protocol's), ``options``
     the domain options given as flags, ``user_options`` the ``--user-*`` flags given, and
     ``flags`` the simulation's own flags (an instance of `Simulation.Flags`, defaults filled)."""
