@@ -287,9 +287,9 @@ class Simulation:
     itself (no flag). ``episodes``: the default of ``--episodes``.
 
     The report (``--json``, or a table) is built from the analysed store: per condition
-    (``conditions``, default the domain's order; episodes from ``blocks(analysis)`` ->
-    condition -> block, default every episode, or the last block with
-    `AnalysisSpec.last_block`) ``n`` and each ``summary`` measure (default
+    that ran (in the domain's order; its episodes from ``blocks(analysis)`` -> condition ->
+    block, default every episode, or the last block with `AnalysisSpec.last_block`) ``n``
+    and each ``summary`` measure (default
     `AnalysisSpec.measures`) with ``<measure>_se``; ``curves``: report key -> step measure,
     its per-step mean and SE; ``paired`` differences under ``comparisons``; ``fitted``:
     the last fit's parameters as ``<name>_hat``; ``extra_report(analysis, report)``: more
@@ -302,7 +302,6 @@ class Simulation:
     Flags: type[BaseModel] = NoOptions
     configure: Callable[[dict, SimulateValues], dict | None] | None = None
     exclude: tuple[str, ...] = ()
-    conditions: tuple[str, ...] | None = None
     summary: tuple[str, ...] | None = None
     curves: dict[str, str] = field(default_factory=dict)
     paired: tuple[Paired, ...] = ()

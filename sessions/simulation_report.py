@@ -39,10 +39,10 @@ def _curve(episodes, measure: str) -> tuple[list, list]:
 def simulation_report(plugin: DomainPlugin, analysis: StudyAnalysis) -> dict:
     """The simulation's report (JSON-friendly: NaN becomes None)."""
     sim = plugin.simulation
-    order = sim.conditions or plugin.condition_names()
+    order = plugin.condition_names()
     blocks = _blocks(plugin, analysis, order)
     present = [c for c in order if analysis.episodes(c, blocks.get(c))]
-    measures = sim.summary or plugin.analysis.measures or sorted(analysis.episodes()[0].measures) if present else ()
+    measures = (sim.summary or plugin.analysis.measures or sorted(analysis.episodes()[0].measures)) if present else ()
     table = analysis.condition_table(measures, present, blocks)
     for key, step in sim.curves.items():
         for c in present:
