@@ -114,18 +114,11 @@ def describe(field, default: Any = ...) -> str:
     return f"{text} (default {shown})" if text else f"default {shown}"
 
 
-def add_model_flags(parser, model: type[BaseModel], dest_prefix: str, *, defaults: dict | None = None,
-                    skip: tuple[str, ...] = ()) -> dict[str, str]:
+def add_model_flags(parser, model: type[BaseModel], dest_prefix: str) -> None:
     """A flag per flaggable field of ``model`` (``--field-name``), stored at
-    ``dest_prefix + field`` when given; returns field -> flag."""
-    flags = {}
+    ``dest_prefix + field`` when given (`options_from` reads them back)."""
     for name, field in flaggable(model).items():
-        if name in skip:
-            continue
-        flags[name] = flag_name(name)
-        default = (defaults or {}).get(name, ...)
-        add_field_flag(parser, flags[name], dest_prefix + name, field, describe(field, default))
-    return flags
+        add_field_flag(parser, flag_name(name), dest_prefix + name, field, describe(field))
 
 
 def given(args: argparse.Namespace, dest_prefix: str) -> dict[str, Any]:

@@ -169,3 +169,11 @@ def test_arg_type_is_the_one_validator_factory():
             port(text)
     with pytest.raises(argparse.ArgumentTypeError, match="expected comma-separated whole numbers, got '1,x'"):
         arg_type(list[int])("1,x")
+
+
+def test_building_every_domains_flags_stays_light():
+    """The flags come from the users' and domains' option models, read without torch or Box2D."""
+    code = ("import sys; from study_app.cli import build_parser; build_parser(); "
+            "print(sorted(m for m in ('Box2D', 'torch', 'PIL', 'matplotlib') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    assert out.strip() == "[]"

@@ -15,7 +15,6 @@ import numpy as np
 from pydantic import Field
 
 from domains.base import DomainOptions, SimulatedUser
-from domains.carracing.env import frame_step
 
 
 class DriverOptions(DomainOptions):
@@ -43,6 +42,8 @@ class Driver:
             key = int(self.rng.integers(3))
         else:
             key = int(np.argmax(self.wm.policy_logits(z, self.state)))
+        from domains.carracing.env import frame_step  # Box2D: not at import (the CLI reads the options for its flags)
+
         live = "frame" in shown and frame_step(shown) == self.t
         self._last = (key, z if live else None, self.t)
         self.state = self.wm.step(self.state, z, key, self.t)

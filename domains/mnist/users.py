@@ -23,14 +23,16 @@ by default it uses the study's (the domain options' ``weights``, or the cached o
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from pydantic import Field
 
-from assistant.latent import NumpyLSTM
 from domains.base import DomainOptions, SimulatedUser
 from domains.mnist.env import NOT_SURE
+
+if TYPE_CHECKING:  # the users' options are read for the CLI's flags: no torch at import
+    from assistant.latent import NumpyLSTM
 
 
 def _softmax(z: np.ndarray) -> np.ndarray:
