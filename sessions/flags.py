@@ -5,7 +5,7 @@ domain's ``Options``, a simulated user's, a command's own): ``fit_iterations`` b
 ``--fit-iterations``, its description the help, a Literal the choices, a bool
 ``--x/--no-x``, a list comma-separated values. argparse only turns the text into the
 field's type (`arg_type`); the model validates the values (bounds, validators), and a
-refusal names the flag in one line (`validate`). The platform's own flags (``--port``,
+refusal names the flag in one line (`parse`, `check`). The platform's own flags (``--port``,
 ``--participants``, ...) use `arg_type` too, with the words of what was expected.
 """
 
@@ -14,11 +14,13 @@ from __future__ import annotations
 import argparse
 import types
 import typing
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any, Callable, Literal, Union
+from typing import Annotated, Any, Literal, TypeVar, Union
 
 from pydantic import BaseModel, Field, TypeAdapter, ValidationError
 
+M = TypeVar("M", bound=BaseModel)
 _WORDS = {int: "a whole number", float: "a number", str: "text", Path: "a path"}
 
 
@@ -151,23 +153,30 @@ def refusal(exc: ValidationError, flags: dict[str, str]) -> str | None:
     return None
 
 
-def validate(model: type[BaseModel], values: dict, flags: dict[str, str]) -> BaseModel | None:
-    """``model`` validated from ``values``; ValueError naming the flag when a flag's value is
-    refused. None when only values no flag gave are wrong (left to the protocol's check)."""
+def check(model: type[BaseModel], values: dict, flags: dict[str, str]) -> None:
+    """ValueError naming the flag when ``model`` refuses a flag's value in ``values``; an
+    error on a value no flag gave is left to the protocol's check (it names the key)."""
     try:
-        return model.model_validate(values)
+        model.model_validate(values)
     except ValidationError as exc:
         line = refusal(exc, flags)
         if line is not None:
             raise ValueError(line) from None
-        return None
 
 
-def options_from(model: type[BaseModel], args: argparse.Namespace, dest_prefix: str) -> BaseModel:
+def parse(model: type[M], values: dict, flags: dict[str, str]) -> M:
+    """``model`` from flag values; ValueError naming the flag for a refused one."""
+    try:
+        return model.model_validate(values)
+    except ValidationError as exc:
+        raise ValueError(refusal(exc, flags) or " ".join(str(exc).split())) from None
+
+
+def options_from(model: type[M], args: argparse.Namespace, dest_prefix: str) -> M:
     """A command's options (`add_model_flags`) from the parsed flags: the model's defaults
     for flags not given; ValueError naming the flag for a refused value."""
     values = given(args, dest_prefix)
-    return validate(model, values, {k: flag_name(k) for k in values})
+    return parse(model, values, {k: flag_name(k) for k in values})
 
 
 count = arg_type(Annotated[int, Field(ge=1)], "a whole number >= 1")

@@ -18,12 +18,11 @@ import yaml
 from pydantic import BaseModel, Field
 from tqdm import tqdm
 
-from domains.base import DomainPlugin, SimulateValues
+from domains.base import DomainPlugin, SimulateValues, Simulation
 from domains.registry import get_plugin
 from sessions.analysis import StudyAnalysis
-from sessions.flags import add_field_flag, arg_type, describe, flag_name, flaggable, given, validate
-from sessions.protocol import (MAX_SEED, Protocol, parse_protocol, protocol_data, read_protocol_text, shipped_protocol,
-                               validate_protocol)
+from sessions.flags import add_field_flag, arg_type, check, describe, flag_name, flaggable, given, parse
+from sessions.protocol import MAX_SEED, Protocol, parse_protocol, protocol_data, read_protocol_text, shipped_protocol, validate_protocol
 from sessions.runner import SessionRunner, Study
 from sessions.store import Store
 
@@ -164,6 +163,13 @@ def simulate_study(protocol_path: str | Path, participants: int, db: str | Path,
 
 
 # -- ase-study simulate <domain> -----------------------------------------------------------
+def simulation_of(plugin: DomainPlugin) -> Simulation:
+    """The domain's `Simulation`; a one-line error for a domain that has none."""
+    if plugin.simulation is None:
+        raise ValueError(f"domain {plugin.name!r} has no simulation")
+    return plugin.simulation
+
+
 OPTION, USER, FLAG = "option:", "user:", "flag:"  # where parsed flags are kept, by kind
 
 
@@ -197,7 +203,7 @@ def _user_flags(plugin: DomainPlugin) -> dict[str, tuple[object, str]]:
 
 def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin) -> None:
     """The flags of ``simulate <domain>``, all made from the domain's declarations."""
-    sim = plugin.simulation
+    sim = simulation_of(plugin)
     shipped = yaml.safe_load(shipped_protocol(sim.protocol).read_text()) or {}
     spec = shipped.get("simulated_user") or {}
     default_user = spec.get("name") or plugin.default_user
@@ -238,12 +244,12 @@ def simulation_parser(plugin: DomainPlugin) -> argparse.ArgumentParser:
 
 def simulation_values(plugin: DomainPlugin, args: argparse.Namespace) -> SimulateValues:
     """The parsed flags, validated by their models (a refusal names the flag)."""
-    run = validate(RunFlags, {"episodes": args.episodes, **({"seed": args.seed} if "seed" in args else {})},
+    run = parse(RunFlags, {"episodes": args.episodes, **({"seed": args.seed} if "seed" in args else {})},
                    {"episodes": "--episodes", "seed": "--seed"})
     flags = given(args, FLAG)
     return SimulateValues(episodes=run.episodes, seed=run.seed, user=getattr(args, "user", None),
                           options=given(args, OPTION), user_options=given(args, USER),
-                          flags=validate(plugin.simulation.Flags, flags, {k: flag_name(k) for k in flags}))
+                          flags=parse(simulation_of(plugin).Flags, flags, {k: flag_name(k) for k in flags}))
 
 
 def configure_simulation(plugin: DomainPlugin, data: dict, values: SimulateValues) -> dict:
@@ -254,7 +260,7 @@ def configure_simulation(plugin: DomainPlugin, data: dict, values: SimulateValue
     if values.seed is not None:
         data["seed"] = values.seed
     options = {**dict(data.get("options") or {}), **values.options}
-    validate(plugin.Options, options, {k: flag_name(k) for k in values.options})
+    check(plugin.Options, options, {k: flag_name(k) for k in values.options})
     data["options"] = options
     for block in data.get("blocks") or []:
         block["episodes"] = values.episodes * len(block.get("conditions") or [None])
@@ -271,9 +277,9 @@ def configure_simulation(plugin: DomainPlugin, data: dict, values: SimulateValue
             if key not in model.model_fields:
                 raise ValueError(f"{flag_name(key, 'user-')} is not an option of --user {name} "
                                  f"(its options: {', '.join(model.model_fields) or 'none'})")
-        validate(model, user_options, {k: flag_name(k, "user-") for k in values.user_options})
+        check(model, user_options, {k: flag_name(k, "user-") for k in values.user_options})
     data["simulated_user"] = {**spec, "name": name, "options": user_options}
-    configure = plugin.simulation.configure
+    configure = simulation_of(plugin).configure
     return (configure(data, values) or data) if configure else data
 
 
@@ -281,7 +287,7 @@ def simulation_protocol(plugin: DomainPlugin, args: argparse.Namespace) -> tuple
     """The simulation's protocol (the shipped one or ``--protocol``) with the flags applied,
     validated; and its YAML text as stored with the study."""
     values = simulation_values(plugin, args)
-    path = Path(args.protocol) if args.protocol else shipped_protocol(plugin.simulation.protocol)
+    path = Path(args.protocol) if args.protocol else shipped_protocol(simulation_of(plugin).protocol)
     data = configure_simulation(plugin, protocol_data(read_protocol_text(path), path), values)
     return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
 

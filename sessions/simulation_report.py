@@ -11,18 +11,18 @@ measures as columns, "mean ± se".
 
 from __future__ import annotations
 
-import numpy as np
-
 from domains.base import DomainPlugin
 from sessions.analysis import StudyAnalysis, finite_or_none, mean_se
+from sessions.simulate import simulation_of
 
 GENERIC = ("user", "seed", "episodes", "conditions", "comparisons")
 
 
 def _blocks(plugin: DomainPlugin, analysis: StudyAnalysis, order) -> dict:
     """condition -> the block its reported episodes come from (None: every block)."""
-    if plugin.simulation.blocks is not None:
-        return dict(plugin.simulation.blocks(analysis))
+    blocks = simulation_of(plugin).blocks
+    if blocks is not None:
+        return dict(blocks(analysis))
     if plugin.analysis.last_block:
         return {c: analysis.last_block(c) for c in order}
     return {}
@@ -38,7 +38,7 @@ def _curve(episodes, measure: str) -> tuple[list, list]:
 
 def simulation_report(plugin: DomainPlugin, analysis: StudyAnalysis) -> dict:
     """The simulation's report (JSON-friendly: NaN becomes None)."""
-    sim = plugin.simulation
+    sim = simulation_of(plugin)
     order = plugin.condition_names()
     blocks = _blocks(plugin, analysis, order)
     present = [c for c in order if analysis.episodes(c, blocks.get(c))]
@@ -91,7 +91,7 @@ def _inline(v) -> str:
 def format_simulation(plugin: DomainPlugin, report: dict) -> str:
     """The report as a table: a row per condition, a column per measure ("mean ± se"); then
     the paired differences, the fitted parameters and the other short figures."""
-    sim = plugin.simulation
+    sim = simulation_of(plugin)
     rows = report["conditions"]
     measures = [m for m in (sim.summary or plugin.analysis.measures or ()) if any(m in r for r in rows.values())]
     lines = [f"{plugin.name}: {report['user']} user, {report['episodes']} episodes per condition, seed {report['seed']}"]

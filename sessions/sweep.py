@@ -11,10 +11,16 @@ from __future__ import annotations
 
 import argparse
 
-from domains.base import DomainPlugin
+from domains.base import DomainPlugin, SweepCommand
 from sessions.flags import add_model_flags, count, options_from
 from sessions.parallel import run_parallel
 from sessions.simulate import run_simulation
+
+def sweep_command_of(plugin: DomainPlugin) -> SweepCommand:
+    """The domain's `SweepCommand`; a one-line error for a domain that has none."""
+    if plugin.sweep_command is None:
+        raise ValueError(f"domain {plugin.name!r} has no sweep")
+    return plugin.sweep_command
 
 
 SWEEP = "sweep:"  # where the parsed flags of the domain's sweep are kept
@@ -22,7 +28,7 @@ SWEEP = "sweep:"  # where the parsed flags of the domain's sweep are kept
 
 def add_sweep_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin, workers_type=count) -> None:
     """The domain's sweep flags (from `SweepCommand.Options`), then where the points run."""
-    add_model_flags(parser, plugin.sweep_command.Options, SWEEP)
+    add_model_flags(parser, sweep_command_of(plugin).Options, SWEEP)
     parser.add_argument("--workers", type=workers_type, default=1, help="run points on K local Ray workers (default 1: this process)")
     parser.add_argument("--ray-address", default=None, help="run points on an existing Ray cluster instead (its workers need this package)")
 
@@ -34,7 +40,7 @@ def run_point(task: tuple[str, list[str]]) -> dict:
 
 
 def run_sweep(plugin: DomainPlugin, args: argparse.Namespace) -> dict:
-    command = plugin.sweep_command
+    command = sweep_command_of(plugin)
     options = options_from(command.Options, args, SWEEP)
     command.prepare(options)
     tasks = [(plugin.name, argv) for argv in command.points(options)]

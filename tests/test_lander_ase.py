@@ -161,7 +161,7 @@ def test_cli_json_and_table(capsys):
     assert "theta_hat" in text and "exaggeration" in text and "unassisted" in text
     assert main(["simulate", "lander", "--episodes", "0"]) == 2
     assert main(["simulate", "lander", "--episodes", "1", "--user-lapse", "1.5"]) == 2  # the user's options are validated
-    assert "simulated_user.options.lapse" in capsys.readouterr().err
+    assert "error: --user-lapse must be at most 1.0" in capsys.readouterr().err  # named by its flag
 
 
 def test_stored_simulation_pairs_starts_and_replays_exactly(tmp_path):

@@ -27,8 +27,19 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field, field_validator
 
-from domains.base import (AnalysisSpec, Controls, DomainOptions, DomainPlugin, ObservationCodec, Paired, Screen, SimulateValues,
-                          Simulation, SweepCommand, TrainCommand)
+from domains.base import (
+    AnalysisSpec,
+    Controls,
+    DomainOptions,
+    DomainPlugin,
+    ObservationCodec,
+    Paired,
+    Screen,
+    SimulateValues,
+    Simulation,
+    SweepCommand,
+    TrainCommand,
+)
 from domains.carracing import sweep
 from domains.carracing.actions import LEFT, NOOP, RIGHT
 

@@ -12,8 +12,18 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import (AnalysisSpec, Controls, DomainOptions, DomainPlugin, Paired, PaperResult, Screen, SimulateValues, Simulation,
-                          TaskQuestion)
+from domains.base import (
+    AnalysisSpec,
+    Controls,
+    DomainOptions,
+    DomainPlugin,
+    Paired,
+    PaperResult,
+    Screen,
+    SimulateValues,
+    Simulation,
+    TaskQuestion,
+)
 from domains.gridnav.world import FORWARD, HEADINGS, STAY, TURN_LEFT, TURN_RIGHT
 
 HEADING_WORDS = dict(zip(HEADINGS, ("north (up)", "east (right)", "south (down)", "west (left)")))

@@ -54,8 +54,18 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import (AnalysisSpec, Controls, DomainOptions, DomainPlugin, Paired, PaperResult, Screen, SimulateValues, Simulation,
-                          TrainCommand)
+from domains.base import (
+    AnalysisSpec,
+    Controls,
+    DomainOptions,
+    DomainPlugin,
+    Paired,
+    PaperResult,
+    Screen,
+    SimulateValues,
+    Simulation,
+    TrainCommand,
+)
 from domains.mnist.data import RowCodec, decode_row
 
 NOT_SURE = 10  # = domains.mnist.env.NOT_SURE, repeated here so --help needs no gymnasium
@@ -303,8 +313,8 @@ def _extra_report(analysis, report: dict) -> dict:
     for name, blk in [(main, evals[-1])] + [(b[len("readout_"):], b) for b in _readout_blocks(analysis)]:
         areas = analysis.values("auc_1_10", "ase", blk)
         if len(areas):
-            readouts[name] = {"block": blk, "auc_1_10": float(areas.mean()), "auc_1_10_se": _sem(areas),
-                              "vs_naive_ase": analysis.paired("auc_1_10", "ase", "naive_ase", blk, "final") if "naive_ase" in present else None}
+            vs_naive = analysis.paired("auc_1_10", "ase", "naive_ase", blk, "final") if "naive_ase" in present else None
+            readouts[name] = {"block": blk, "auc_1_10": float(areas.mean()), "auc_1_10_se": _sem(areas), "vs_naive_ase": vs_naive}
     versions = {v["id"]: v for v in analysis.model_versions()}
     curve, curve_se, losses = [], [], []
     for name in evals:
