@@ -284,7 +284,9 @@ class Simulation:
     descriptions) and applies them to ``protocols/<protocol>.yaml`` (``--episodes`` per
     condition of every block); ``configure(data, values)`` then makes the domain's own edits
     (edit ``data`` in place or return a new dict). ``exclude``: options ``configure`` sets
-    itself (no flag). ``episodes``: the default of ``--episodes``.
+    itself (no flag). ``episodes``: the default of ``--episodes``. ``protocol``: the name
+    of a protocol in ``protocols/`` or the path of a YAML file (a domain in its own package
+    ships its own: ``str(Path(__file__).with_name("simulation.yaml"))``).
 
     The report (``--json``, or a table) is built from the analysed store: per condition
     that ran (in the domain's order; its episodes from ``blocks(analysis)`` -> condition ->

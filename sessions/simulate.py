@@ -201,11 +201,33 @@ def _user_flags(plugin: DomainPlugin) -> dict[str, tuple[object, str]]:
     return out
 
 
+def default_protocol(sim: Simulation) -> Path:
+    """``Simulation.protocol``: a YAML file's path (a domain in its own package ships its
+    own), or the name of one in ``protocols/``."""
+    return Path(sim.protocol) if sim.protocol.endswith((".yaml", ".yml")) else shipped_protocol(sim.protocol)
+
+
+def _shown(sim: Simulation) -> str:
+    path = default_protocol(sim)
+    return f"protocols/{path.name}" if path == shipped_protocol(sim.protocol) else str(path)
+
+
+def _defaults(sim: Simulation) -> dict:
+    """The default protocol's data, for the help's defaults ({} when it does not read: the
+    run names the problem, the other domains' flags still build)."""
+    try:
+        data = yaml.safe_load(default_protocol(sim).read_text())
+    except (OSError, yaml.YAMLError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
 def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlugin) -> None:
     """The flags of ``simulate <domain>``, all made from the domain's declarations."""
     sim = simulation_of(plugin)
-    shipped = yaml.safe_load(shipped_protocol(sim.protocol).read_text()) or {}
+    shipped = _defaults(sim)
     spec = shipped.get("simulated_user") or {}
+    spec = spec if isinstance(spec, dict) else {}
     default_user = spec.get("name") or plugin.default_user
     users = plugin.simulated_users()
     taken = {"--episodes", "--seed", "--user", "--protocol", "--db", "--json", "-h", "--help"}
@@ -227,12 +249,12 @@ def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlug
         add(flag_name(name), FLAG + name, f, describe(f))
     for name, (f, text) in _user_flags(plugin).items():
         add(flag_name(name, "user-"), USER + name, f, text)
-    defaults = dict(shipped.get("options") or {})
+    defaults = shipped.get("options") if isinstance(shipped.get("options"), dict) else {}
     for name, f in flaggable(plugin.Options).items():
         if name not in sim.exclude:
             add(flag_name(name), OPTION + name, f, describe(f, defaults.get(name, ...)))
     parser.add_argument("--protocol", default=None,
-                        help=f"simulation protocol (default protocols/{sim.protocol}.yaml); the flags above apply to it")
+                        help=f"simulation protocol (default {_shown(sim)}); the flags above apply to it")
     parser.add_argument("--db", default=None, help="keep the store here (default: an in-memory one)")
 
 
@@ -287,7 +309,7 @@ def simulation_protocol(plugin: DomainPlugin, args: argparse.Namespace) -> tuple
     """The simulation's protocol (the shipped one or ``--protocol``) with the flags applied,
     validated; and its YAML text as stored with the study."""
     values = simulation_values(plugin, args)
-    path = Path(args.protocol) if args.protocol else shipped_protocol(simulation_of(plugin).protocol)
+    path = Path(args.protocol) if args.protocol else default_protocol(simulation_of(plugin))
     data = configure_simulation(plugin, protocol_data(read_protocol_text(path), path), values)
     return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
 

@@ -4,7 +4,10 @@ the report is built from the `Simulation` declaration, and no domain parses a co
 
 import argparse
 import ast
+import contextlib
+import json
 import os
+import sqlite3
 import subprocess
 import sys
 from pathlib import Path
@@ -100,7 +103,10 @@ def test_an_installed_domain_gets_its_options_as_flags_without_cli_code(tmp_path
     info.mkdir(parents=True)
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: toy-domain\nVersion: 1.0\n")
     (info / "entry_points.txt").write_text(f"[{ENTRY_POINT_GROUP}]\ntoy = toy_domain:PLUGIN\n")
+    (site / "toy_sim.yaml").write_text((ROOT / "protocols" / "gridnav_sim.yaml").read_text().replace("domain: gridnav", "domain: toy"))
     (site / "toy_domain.py").write_text(
+        "from dataclasses import replace\n"
+        "from pathlib import Path\n"
         "from pydantic import Field\n"
         "from domains.gridnav.plugin import GridNavOptions, GridNavPlugin\n"
         "class ToyOptions(GridNavOptions):\n"
@@ -108,6 +114,7 @@ def test_an_installed_domain_gets_its_options_as_flags_without_cli_code(tmp_path
         "class Toy(GridNavPlugin):\n"
         "    name = 'toy'\n"
         "    Options = ToyOptions\n"
+        "    simulation = replace(GridNavPlugin.simulation, protocol=str(Path(__file__).with_name('toy_sim.yaml')))\n"
         "PLUGIN = Toy()\n")
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(ROOT)])}
     ase = [sys.executable, "-m", "study_app.cli", "simulate", "toy"]
@@ -115,6 +122,12 @@ def test_an_installed_domain_gets_its_options_as_flags_without_cli_code(tmp_path
     assert out.returncode == 0 and "a toy option nobody wrote a flag for" in " ".join(out.stdout.split()), out.stderr
     bad = subprocess.run([*ase, "--new-option", "0"], capture_output=True, text=True, env=env, cwd=tmp_path)
     assert bad.returncode == 2 and bad.stderr.strip() == "ase-study simulate: error: --new-option must be at least 1"
+    db = tmp_path / "toy.sqlite"  # its own protocol file, the flag applied to it
+    run = subprocess.run([*ase, "--episodes", "1", "--new-option", "5", "--db", str(db), "--json"], capture_output=True, text=True,
+                         env=env, cwd=tmp_path)
+    assert run.returncode == 0 and set(json.loads(run.stdout)["conditions"]) == {"unassisted", "naive_ase", "ase"}, run.stderr
+    with contextlib.closing(sqlite3.connect(db)) as con:
+        assert "new_option: 5" in con.execute("SELECT protocol_yaml FROM studies").fetchone()[0]
 
 
 def test_no_domain_imports_argparse():
