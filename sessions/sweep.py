@@ -16,6 +16,7 @@ from sessions.flags import add_model_flags, count, options_from
 from sessions.parallel import run_parallel
 from sessions.simulate import run_simulation
 
+
 def sweep_command_of(plugin: DomainPlugin) -> SweepCommand:
     """The domain's `SweepCommand`; a one-line error for a domain that has none."""
     if plugin.sweep_command is None:
