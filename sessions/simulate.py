@@ -249,7 +249,8 @@ def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlug
         add(flag_name(name), FLAG + name, f, describe(f))
     for name, (f, text) in _user_flags(plugin).items():
         add(flag_name(name, "user-"), USER + name, f, text)
-    defaults = shipped.get("options") if isinstance(shipped.get("options"), dict) else {}
+    options = shipped.get("options")
+    defaults: dict = options if isinstance(options, dict) else {}
     for name, f in flaggable(plugin.Options).items():
         if name not in sim.exclude:
             add(flag_name(name), OPTION + name, f, describe(f, defaults.get(name, ...)))
