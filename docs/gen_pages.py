@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import argparse
 import enum
-import json
 import io
+import json
 import os
 import sys
 import types

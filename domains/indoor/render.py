@@ -14,8 +14,8 @@ from functools import lru_cache
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from domains.indoor.reports import NOTHING, categories_of
 from domains.indoor.floorplan import CAT, CATEGORIES, DOOR, FURNITURE, WALL
+from domains.indoor.reports import NOTHING, categories_of
 from domains.indoor.world import DELTAS, IndoorWorld
 
 CELL = 24

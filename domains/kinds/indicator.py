@@ -37,8 +37,7 @@ from typing import Any, Callable, ClassVar
 import numpy as np
 from pydantic import Field
 
-from domains.base import (AssistantContext, Condition, Demo, DomainOptions, DomainPlugin, ModelVersion, Progress, Screen,
-                          UserModelFamily)
+from domains.base import AssistantContext, Condition, Demo, DomainOptions, DomainPlugin, ModelVersion, Progress, Screen, UserModelFamily
 
 CONDITIONS = ("unassisted", "random", "naive_ase", "ase")
 

@@ -31,7 +31,16 @@ from gymnasium.utils import EzPickle
 
 from domains.lander.actions import ACTION_NAMES, LEFT, NOOP, RIGHT  # noqa: F401  (re-exported)
 from domains.lander.physics import (  # noqa: F401  (re-exported)
-    INITIAL_RANDOM, MAIN_ENGINE_POWER, SCALE, SIDE_ENGINE_POWER, VIEWPORT_H, VIEWPORT_W, WORLD_H, WORLD_W, _gym_ll)
+    INITIAL_RANDOM,
+    MAIN_ENGINE_POWER,
+    SCALE,
+    SIDE_ENGINE_POWER,
+    VIEWPORT_H,
+    VIEWPORT_W,
+    WORLD_H,
+    WORLD_W,
+    _gym_ll,
+)
 from domains.lander.render import render_screen
 
 INITIAL_PUSH = (300.0, 50.0)  # (+-x, y) force on the first step; the x sign is drawn

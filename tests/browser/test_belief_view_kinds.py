@@ -8,9 +8,8 @@ import io
 import time
 
 import numpy as np
-from PIL import Image
-
 from browser_helpers import current_page, play_step, wait_page
+from PIL import Image
 
 LANDER = """
 name: lander-view
