@@ -20,7 +20,6 @@ import numpy as np
 from tqdm import tqdm
 
 from assistant.loop import run_episode
-from assistant.torch_threads import torch_threads
 from domains.base import BatchedEpisode, DomainOptions, DomainPlugin, EpisodeJob
 from sessions.runner import Study, episode_assistant
 from sessions.schedule import EpisodeItem, QuestionnaireItem, episode_seeds
@@ -68,6 +67,8 @@ def run_batched(study: Study, participants: int, *, prefix: str = "sim", progres
             people.append(_Participant(pid, row, SimulatedParticipant(study, int(row["idx"])),
                                        [it for it in study.schedule(int(row["idx"])) if it.index not in done]))
         total = sum(1 for p in people for it in p.items if it.kind == "episode")
+        from assistant.torch_threads import torch_threads  # torch: not at import (the CLI's --help builds on this module)
+
         with torch_threads(1), tqdm(total=total, desc=f"{study.protocol.name} episodes (batched)", disable=None if progress is None else not progress) as bar:
             while any(p.items for p in people):
                 store.check_file()

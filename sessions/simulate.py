@@ -23,6 +23,7 @@ from sessions.batch import batches, run_batched
 from sessions.flags import add_field_flag, arg_type, check, describe, flag_name, flaggable, given, parse
 from sessions.protocol import (
     MAX_SEED,
+    ProtocolError,
     Protocol,
     parse_protocol,
     protocol_argument,
@@ -33,6 +34,7 @@ from sessions.protocol import (
 )
 from sessions.runner import SessionRunner, Study
 from sessions.simulated import SimulatedParticipant
+from sessions.simulation_report import simulation_of, simulation_report
 from sessions.store import Store
 
 
@@ -124,13 +126,6 @@ def simulate_study(protocol_path: str | Path, participants: int, db: str | Path,
 
 
 # -- ase-study simulate <domain> -----------------------------------------------------------
-def simulation_of(plugin: DomainPlugin) -> Simulation:
-    """The domain's `Simulation`; a one-line error for a domain that has none."""
-    if plugin.simulation is None:
-        raise ValueError(f"domain {plugin.name!r} has no simulation")
-    return plugin.simulation
-
-
 OPTION, USER, FLAG = "option:", "user:", "flag:"  # where parsed flags are kept, by kind
 
 
@@ -165,12 +160,15 @@ def _user_flags(plugin: DomainPlugin) -> dict[str, tuple[object, str]]:
 def default_protocol(sim: Simulation) -> Path:
     """``Simulation.protocol``: a YAML file's path (a domain in its own package ships its
     own), or the name of one in ``protocols/``."""
-    return Path(sim.protocol) if sim.protocol.endswith((".yaml", ".yml")) else shipped_protocol(sim.protocol)
+    return Path(sim.protocol) if _is_file(sim) else shipped_protocol(sim.protocol)
+
+
+def _is_file(sim: Simulation) -> bool:
+    return sim.protocol.endswith((".yaml", ".yml"))
 
 
 def _shown(sim: Simulation) -> str:
-    path = default_protocol(sim)
-    return f"protocols/{path.name}" if path == shipped_protocol(sim.protocol) else str(path)
+    return sim.protocol if _is_file(sim) else f"the shipped {sim.protocol}"
 
 
 def _defaults(sim: Simulation) -> dict:
@@ -178,7 +176,7 @@ def _defaults(sim: Simulation) -> dict:
     run names the problem, the other domains' flags still build)."""
     try:
         data = yaml.safe_load(default_protocol(sim).read_text())
-    except (OSError, yaml.YAMLError):
+    except (OSError, yaml.YAMLError, ProtocolError):
         return {}
     return data if isinstance(data, dict) else {}
 
@@ -279,8 +277,6 @@ def simulation_protocol(plugin: DomainPlugin, args: argparse.Namespace) -> tuple
 
 def simulate(plugin: DomainPlugin, args: argparse.Namespace, progress: bool | None = None) -> dict:
     """Run the domain's simulation protocol with simulated participants and report it."""
-    from sessions.simulation_report import simulation_report
-
     protocol, text = simulation_protocol(plugin, args)
     with dry_run_store(args.db or ":memory:", protocol.name, batch_steps=True) as store:
         study = Study(protocol, store, text)

@@ -11,11 +11,17 @@ measures as columns, "mean ± se".
 
 from __future__ import annotations
 
-from domains.base import DomainPlugin
+from domains.base import DomainPlugin, Simulation
 from sessions.analysis import StudyAnalysis, finite_or_none, mean_se
-from sessions.simulate import simulation_of
 
 GENERIC = ("user", "seed", "episodes", "conditions", "comparisons")
+
+
+def simulation_of(plugin: DomainPlugin) -> Simulation:
+    """The domain's `Simulation`; a one-line error for a domain that has none."""
+    if plugin.simulation is None:
+        raise ValueError(f"domain {plugin.name!r} has no simulation")
+    return plugin.simulation
 
 
 def _blocks(plugin: DomainPlugin, analysis: StudyAnalysis, order) -> dict:

@@ -20,10 +20,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("assistant", "domains", "sessions", "study_app")  # lowest layer first
 LAYER = {name: rank for rank, name in enumerate(PACKAGES)}
 
-# Edges that are known circles being opened on another branch; the lead removes them on merging.
-KNOWN = {
-    ("domains.carracing.plugin", "domains.carracing.sweep"),  # opened by cli28
-}
+# Edges of known circles allowed for now (none: every circle found so far has been opened).
+KNOWN: set[tuple[str, str]] = set()
 
 
 def _modules(root: Path = ROOT) -> dict[str, Path]:
