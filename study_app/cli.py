@@ -503,6 +503,9 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--db", default=DEFAULT_DB)
     exp.add_argument("--out", required=True)
     exp.set_defaults(func=_cmd_export)
+    from study_app.authoring import add_parsers as add_authoring_parsers  # check-domain, new-domain
+
+    add_authoring_parsers(sub)
     return parser
 
 
