@@ -16,7 +16,8 @@ the kind, built on `assistant`:
 - the conditions unassisted, random, naive_ase (theta = 1 throughout) and ase (the newest fit);
 - simulated users: ``bayes`` (inside the family: a Bayes filter with its own theta and
   dynamics noise), and outside it ``forgetful`` (loses its belief now and then) and
-  ``dynamics`` (trusts its dead reckoning more than the model assumes); all may lapse;
+  ``dynamics`` (trusts its dead reckoning more than the model assumes) and ``temperature``
+  (acts more randomly than the soft-optimal policy); all may lapse;
 - the experimenter's live belief map (`draw_beliefs`), a grid screen (`GridScreen`) and,
   for tasks without an env of their own, `TabularEnv`, which samples the spec itself.
 
@@ -132,7 +133,8 @@ class TabularModels:
 
         self.spec = spec
         self.log_policies = log_policy(soft_q_iteration(spec.transition, spec.rewards, int(spec.horizon), terminal=spec.terminal))
-        self.init_prob = (1 - FLOOR) * spec.initial_prob() + FLOOR / spec.n_states  # full support: KL stays finite
+        init = spec.initial_prob()
+        self.init_prob = (1 - FLOOR) * init + FLOOR / spec.n_states if (init == 0).any() else init  # full support: KL stays finite
         log_obs = np.log(spec.observation + FLOOR)
         admissible = spec.admissible or (lambda info: None)
         self.problem = TabularProblem(
@@ -212,8 +214,9 @@ class TabularFamily(UserModelFamily):
         result = fit_user_model(models.user_model(FIT_START_THETA), data, seed=seed, **fit.model_dump())
         return ModelVersion(result.params, losses=tuple(result.losses))
 
-    def load(self, version: ModelVersion, options) -> LoadedModel:
-        return self.models_of(options).belief_model(float(version.params["theta"]))
+    def load(self, version: ModelVersion, options):
+        """b_theta as a torch module (`ObservationWeighting`): its ``theta``, its ``matrices()``."""
+        return self.models_of(options).user_model(float(version.params["theta"]))
 
 
 def standard_conditions(models_of: Callable[[DomainOptions], TabularModels]) -> dict[str, Condition]:
@@ -244,12 +247,14 @@ class BayesFilterUser:
     """Tracks a belief with its own (possibly wrong) models and acts soft-optimally on it:
     p(a) = sum_s pi(a|s, task) b(s) (Eq. 4), sampled with Gumbel noise. ``forget`` (the
     belief back to the prior now and then) and ``lapse`` (a random action) take it outside
-    the model family; ``log_belief`` is read for measures only."""
+    the model family, as does a ``temperature`` other than 1 (its logits divided by it);
+    ``log_belief`` is read for measures only."""
 
     def __init__(self, matrices: tuple, log_policies: np.ndarray, rng: np.random.Generator,
-                 lapse: float = 0.0, forget: float = 0.0):
+                 lapse: float = 0.0, forget: float = 0.0, temperature: float = 1.0):
         self.log_init, self.log_trans, self.log_obs = matrices
         self.log_policies, self.rng, self.lapse, self.forget = log_policies, rng, lapse, forget
+        self.temperature = temperature
         self.task = 0
         self.log_belief: np.ndarray | None = None
         self.last_action: int | None = None
@@ -266,7 +271,7 @@ class BayesFilterUser:
         else:
             prior = predict(self.log_belief, self.log_trans[self.last_action])
         self.log_belief = update(prior, self.log_obs, int(shown))
-        logits = logsumexp(self.log_policies[self.task] + self.log_belief[:, None], axis=0)
+        logits = logsumexp(self.log_policies[self.task] + self.log_belief[:, None], axis=0) / self.temperature
         self.last_action = int(np.argmax(logits + self.rng.gumbel(size=logits.shape)))
         if self.lapse and self.rng.random() < self.lapse:
             self.last_action = int(self.rng.integers(len(logits)))
@@ -294,16 +299,26 @@ class DynamicsUserOptions(BayesUserOptions):
     dyn_smoothing: float = Field(0.02, ge=0.0, le=1.0, description="the user's own dynamics noise (the model assumes the spec's)")
 
 
+class TemperatureUserOptions(BayesUserOptions):
+    temperature: float = Field(2.0, gt=0.0, description="the policy's temperature (the model's is 1)")
+
+
+def make_bayes_user(models: TabularModels, user: BayesUserOptions, rng: np.random.Generator) -> BayesFilterUser:
+    """A Bayes-filter user with ``user``'s theta and dynamics noise (and forget,
+    temperature where its options have them)."""
+    return BayesFilterUser(models.matrices(user.theta, user.dyn_smoothing), models.log_policies, rng, lapse=user.lapse,
+                           forget=getattr(user, "forget", 0.0), temperature=getattr(user, "temperature", 1.0))
+
+
 def standard_users(models_of: Callable[[DomainOptions], TabularModels]) -> dict[str, SimulatedUser]:
     def make(options, user: BayesUserOptions, rng):
-        m = models_of(options)
-        return BayesFilterUser(m.matrices(user.theta, user.dyn_smoothing), m.log_policies, rng, lapse=user.lapse,
-                               forget=getattr(user, "forget", 0.0))
+        return make_bayes_user(models_of(options), user, rng)
 
     return {
         "bayes": SimulatedUser(BayesUserOptions, make, "inside the model family: a Bayes filter that reads the weighted observations with theta"),
         "forgetful": SimulatedUser(ForgetfulUserOptions, make, "outside the family: loses its belief with probability forget per step"),
         "dynamics": SimulatedUser(DynamicsUserOptions, make, "outside the family: its own dynamics noise (0.02) is not the model's"),
+        "temperature": SimulatedUser(TemperatureUserOptions, make, "outside the family: acts with its policy's logits divided by temperature (2)"),
     }
 
 
