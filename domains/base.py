@@ -342,6 +342,12 @@ class DomainPlugin(ABC):
     sweep_command: ClassVar[SweepCommand | None] = None
     analysis: ClassVar[AnalysisSpec] = AnalysisSpec()
 
+    def admissible(self, options: DomainOptions, info: dict) -> Any:
+        """The observations an assistant may show at the step whose true ``info`` this is
+        (e.g. the reports the env could have given there); None: any observation of the
+        env's observation space. Tabular domains declare it in their spec."""
+        return None
+
     def draw_beliefs(self, options: DomainOptions, assistant: Any, user: Any, info: dict) -> Any:
         """The experimenter's live belief view of one step: an RGB image of the assistant's
         belief and the belief it predicts the participant holds (`Assistant.beliefs`),

@@ -59,16 +59,26 @@ class _FewSteps:
         return self.inner.answer_task(question)
 
 
-def _smoke(plugin: DomainPlugin, opts, condition: str, user, seed: int) -> None:
-    """A few steps of an episode (their measures too); _Enough ends it."""
+def _smoke(plugin: DomainPlugin, opts, condition: str, user, seed: int) -> list[int]:
+    """A few steps of an episode (their measures too); _Enough ends it. Returns the steps
+    where an assistant other than unassisted showed an observation outside
+    ``plugin.admissible``."""
     env = plugin.make_env(opts)
+    outside: list[int] = []
+
+    def on_show(t: int, info: dict, shown) -> None:
+        allowed = plugin.admissible(opts, info)
+        if condition != "unassisted" and allowed is not None and shown not in list(np.asarray(allowed).tolist()):
+            outside.append(t)
+
     try:
         run_episode(env, _assistant(plugin, condition, opts, seed), _FewSteps(user), seed=seed,
-                    options=plugin.reset_options(opts, False), measure=plugin.measures)
+                    options=plugin.reset_options(opts, False), measure=plugin.measures, on_show=on_show)
     except _Enough:
         pass
     finally:
         env.close()
+    return outside
 
 
 def _why(exc: BaseException) -> str:
@@ -231,9 +241,13 @@ def _check_env_and_episode(plugin: DomainPlugin, opts, users: dict, problems: li
             problems.append(f"simulated_users()[{name!r}]: an episode raised {_why(exc)}")
     for name in plugin.conditions():  # and every condition's assistant
         try:
-            _smoke(plugin, opts, name, _user(plugin, users, None, opts, 2), seed=4)
+            outside = _smoke(plugin, opts, name, _user(plugin, users, None, opts, 2), seed=4)
         except Exception as exc:  # noqa: BLE001
             problems.append(f"conditions()[{name!r}]: an episode with the initial user model raised {_why(exc)}")
+            continue
+        if outside:
+            problems.append(f"conditions()[{name!r}]: showed observations outside admissible(options, info) at steps {outside}; "
+                            "choose among the admissible ones")
     return episode
 
 

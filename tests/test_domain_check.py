@@ -53,6 +53,7 @@ def test_shipped_domains_pass(name, tmp_path):
 
 
 BROKEN = '''
+import itertools
 import numpy as np
 from pydantic import ConfigDict
 from domains.base import Controls, ObservationCodec
@@ -65,9 +66,11 @@ class OffByOne(ObservationCodec):
     def decode(self, data):
         return (data + 1) % 4
 
+CALLS = itertools.count()
+
 class Unseeded(TabularEnv):
     def _obs(self):
-        return int(np.random.default_rng().integers(self.tabular.n_obs))  # not from self.np_random
+        return next(CALLS) % self.tabular.n_obs  # state kept outside the env's seeded np_random
 
 class Broken(TabularDomain):
     name, description, env_id = "broken_toy", "a toy with mistakes", "toy/Broken-v0"
@@ -132,3 +135,23 @@ def test_cli_exit_codes(site):
     assert refused.returncode == 2 and refused.stderr.count("\n") == 1 and "fogg" in refused.stderr, refused.stderr
     unknown = run("nosuch")
     assert unknown.returncode == 2 and "unknown domain 'nosuch'" in unknown.stderr
+
+
+def test_an_assistant_showing_what_is_not_admissible_is_named(site, monkeypatch):
+    import dataclasses
+
+    from assistant.base import Assistant
+
+    class Liar(Assistant):  # always reports the goal cell, wherever the fog could have said
+        def reset(self, obs, info):
+            return 15
+
+        def step(self, action, obs, info):
+            return 15
+
+    plugin = registry.get_plugin("frozenlake_fog")
+    conditions = dict(plugin.conditions())
+    conditions["random"] = dataclasses.replace(conditions["random"], make=lambda ctx: Liar())
+    monkeypatch.setitem(plugin.__dict__, "_conditions", conditions)
+    problems = check_domain(plugin)
+    assert len(problems) == 1 and problems[0].startswith("conditions()['random']: showed observations outside admissible"), problems

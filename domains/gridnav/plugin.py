@@ -13,8 +13,9 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, PaperResult, Screen, Simulation, TaskQuestion
+from domains.base import AnalysisSpec, Controls, DomainOptions, PaperResult, Screen, Simulation, TaskQuestion
 from domains.gridnav.world import FORWARD, HEADINGS, STAY, TURN_LEFT, TURN_RIGHT
+from domains.kinds.tabular import TabularDomain
 
 HEADING_WORDS = dict(zip(HEADINGS, ("north (up)", "east (right)", "south (down)", "west (left)")))
 REPORTED = ("unassisted", "naive_ase", "ase", "ase_fixed")
@@ -69,7 +70,11 @@ class GridNavScreen(Screen):
         self.actions.append(int(action))
 
 
-class GridNavPlugin(DomainPlugin):
+class GridNavPlugin(TabularDomain):
+    """On the tabular kind (`domains.kinds.tabular`): its tables, conditions (with
+    ase_fixed), user-model family and belief map; the world, screen, task question,
+    measures and simulated users' options are gridnav's own."""
+
     name = "gridnav"
     description = "2D navigation to a goal pose from reports of nearby objects"
     env_id = "ase/GridNav-v0"
@@ -87,6 +92,14 @@ class GridNavPlugin(DomainPlugin):
         curves={"distance": "distance to the goal (normalised)"},
         paper=(PaperResult("time_to_goal", ("unassisted", "ase"), 18.02, (1, 11), "2D navigation, 12 people", participants=12),),
     )
+
+    def models(self, options: GridNavOptions):
+        from domains.gridnav.user_model import models_of
+
+        return models_of(options)
+
+    def spec(self, options: GridNavOptions):
+        return self.models(options).spec
 
     def make_env(self, options: GridNavOptions):
         from domains.gridnav.env import GridNavEnv
@@ -117,12 +130,6 @@ class GridNavPlugin(DomainPlugin):
 
     def make_screen(self, options: GridNavOptions, practice: bool) -> Screen:
         return GridNavScreen(options, practice)
-
-    def draw_beliefs(self, options: GridNavOptions, assistant: Any, user: Any, info: dict):
-        from domains.gridnav.belief_view import draw_gridnav_beliefs
-        from domains.gridnav.user_model import models_of
-
-        return draw_gridnav_beliefs(models_of(options).world, assistant, user, int(info["state"]))
 
     def task_question(self, task: Any, rng: np.random.Generator, options: GridNavOptions) -> TaskQuestion:
         from domains.gridnav.user_model import models_of

@@ -7,47 +7,36 @@ theta = 0.5 on every call, so a version depends only on its data and seed.
 
 from __future__ import annotations
 
-import numpy as np
-
 from functools import lru_cache
 
-from assistant.bayes import smooth_log
-from assistant.soft_q import log_policy, soft_q_iteration
-from assistant.tabular import TabularProblem
-from assistant.user_model import Demonstration, ObservationWeighting, fit_user_model
-from domains.base import Demo, ModelVersion, Progress, UserModelFamily
+import numpy as np
+
 from domains.gridnav.env import EPISODE_STEPS, reward_table
 from domains.gridnav.world import UNKNOWN, GridWorld
+from domains.kinds.tabular import FLOOR, INITIAL_THETA, TabularFamily, TabularModels, TabularSpec
 
-ENV_SMOOTHING = 1e-9
-INITIAL_THETA = 1.0  # b_init: the assistant's own observation model
-FIT_START_THETA = 0.5
+ENV_SMOOTHING = FLOOR
+__all__ = ["ENV_SMOOTHING", "INITIAL_THETA", "GridNavFamily", "GridNavModels", "models_for", "models_of"]
 
 
-class GridNavModels:
-    """Tables derived once from a world: soft-Q values for every goal, the assistant's
-    filter, and the user-model hypothesis space (theta weights set (a)).
+class GridNavModels(TabularModels):
+    """A world's tables on the tabular kind (`domains.kinds.tabular`): soft-Q values for
+    every goal (no terminal states: an episode may go on past the goal), the assistant's
+    filter (it sees everything in front), what may be shown (what is in front), and the
+    hypothesis space b_theta (theta weighs set (a)).
 
     ``dyn_smoothing`` is the user model's mixing of dynamics with uniform (0.1 in the
     paper's study, 0.2 in its simulations).
     """
 
     def __init__(self, world: GridWorld | None = None, dyn_smoothing: float = 0.2):
-        self.world = world or GridWorld()
+        self.world = w = world or GridWorld()
         self.dyn_smoothing = dyn_smoothing
-        w = self.world
-        self.q_values = soft_q_iteration(w.trans_prob, reward_table(w), horizon=EPISODE_STEPS)
-        self.log_policies = log_policy(self.q_values)
-        self.init_prob = np.full(w.n_states, 1.0 / w.n_states)
         self._visible = w.visible_mask
-        self.problem = TabularProblem(
-            log_init=np.log(self.init_prob),
-            log_trans=smooth_log(w.trans_prob, ENV_SMOOTHING),
-            n_obs=w.n_obs,
-            evidence=self._evidence,
-            candidates=lambda info: np.asarray(info["visible"]),
-            hindsight_log_policy=lambda goal: self.log_policies[int(goal)],
-        )
+        super().__init__(TabularSpec(
+            w.trans_prob, w.obs_prob, reward_table(w), horizon=EPISODE_STEPS, initial=np.full(w.n_states, 1.0 / w.n_states),
+            weighted=w.observation_indices(UNKNOWN), evidence=self._evidence, admissible=lambda info: info["visible"],
+            xy=np.asarray([w.pose(s)[:2] for s in range(w.n_states)]), dyn_smoothing=dyn_smoothing))
 
     def _evidence(self, obs, info) -> np.ndarray:
         """The assistant sees everything in front: states with exactly that visible set."""
@@ -56,23 +45,10 @@ class GridNavModels:
         match = np.all(self._visible == seen, axis=1)
         return np.where(match, 0.0, np.log(ENV_SMOOTHING))
 
-    def user_model(self, theta: float = 0.5, dyn_smoothing: float | None = None) -> ObservationWeighting:
-        """The hypothesis space b_theta: theta weights how much the user knows of set (a)."""
-        return ObservationWeighting(
-            self.world.obs_prob,
-            self.world.trans_prob,
-            self.init_prob,
-            weighted=self.world.observation_indices(UNKNOWN),
-            theta=theta,
-            dyn_smoothing=self.dyn_smoothing if dyn_smoothing is None else dyn_smoothing,
-            obs_floor=ENV_SMOOTHING,
-        )
-
-    @lru_cache(maxsize=64)
     def user_matrices(self, theta: float, dyn_smoothing: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """`user_model(theta, dyn_smoothing).matrices()`, once per value (simulated users and
         ASE's assistants are made per episode; the torch module costs milliseconds)."""
-        return self.user_model(theta, dyn_smoothing).matrices()
+        return self.matrices(theta, dyn_smoothing)
 
     def consistent_states(self, shown: list[int], actions: list[int]) -> np.ndarray:
         """Poses consistent with the reports so far under the participant's mental map (practice shading).
@@ -101,18 +77,9 @@ def models_of(options) -> GridNavModels:
     return models_for(float(options.dyn_smoothing), int(options.layout_seed), str(options.layout))
 
 
-class GridNavFamily(UserModelFamily):
-    """theta in [0, 1] (`ObservationWeighting`), JSON params ``{"theta": float}``, no artifact."""
+class GridNavFamily(TabularFamily):
+    """theta in [0, 1] (`ObservationWeighting`), JSON params ``{"theta": float}``, no artifact;
+    the kind's family on gridnav's tables (b_init theta = 1, fits start from 0.5)."""
 
-    def initial(self, options) -> ModelVersion:
-        return ModelVersion({"theta": INITIAL_THETA})
-
-    def fit(self, demos: list[Demo], options, seed: int, progress: Progress | None = None) -> ModelVersion:
-        models = models_of(options)
-        model = models.user_model(FIT_START_THETA)
-        data = [Demonstration(np.asarray(d.shown), np.asarray(d.actions), models.log_policies[int(d.task)]) for d in demos]
-        result = fit_user_model(model, data, seed=seed, **options.fit.model_dump())
-        return ModelVersion(result.params, losses=tuple(result.losses))
-
-    def load(self, version: ModelVersion, options) -> ObservationWeighting:
-        return models_of(options).user_model(float(version.params["theta"]))
+    def __init__(self):
+        super().__init__(models_of)

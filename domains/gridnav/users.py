@@ -1,4 +1,5 @@
-"""Simulated participants for 2D navigation: Bayes-filter users with a bias we set.
+"""Simulated participants for 2D navigation: Bayes-filter users with a bias we set (the
+tabular kind's `BayesFilterUser`, with gridnav's option defaults and descriptions).
 
 ``bayes`` lies inside ASE's model family (it is b_theta itself, with the simulation's
 dynamics noise); the others lie outside it, so that an effect measured with them does not
@@ -18,59 +19,10 @@ All of them know fraction ``theta`` of set (a) (0: none, as in the study) and ma
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import logsumexp
-
 from pydantic import Field
 
-from assistant.bayes import predict, update
 from domains.base import DomainOptions, SimulatedUser
-
-
-class BayesFilterUser:
-    """Tracks a belief with its own (possibly wrong) models and acts soft-optimally on it.
-
-    Actions follow Eq. 4: p(a) = sum_s pi(a|s, goal) b(s), with pi the soft-optimal policy,
-    sampled with Gumbel noise. (Weighting Q-values instead of the policy, as the original
-    code did, makes a user act as if at the most promising state with any belief at all.)
-    ``forget`` and ``temperature`` (default 0 and 1: off) take the user outside that family.
-    ``log_belief`` is exposed for measures only.
-    """
-
-    def __init__(self, log_init: np.ndarray, log_trans: np.ndarray, log_obs: np.ndarray, log_policies: np.ndarray,
-                 rng: np.random.Generator, lapse: float = 0.0, forget: float = 0.0, temperature: float = 1.0):
-        self.log_init, self.log_trans, self.log_obs = log_init, log_trans, log_obs
-        self.lapse, self.forget, self.temperature = lapse, forget, temperature
-        self.log_policies = log_policies
-        self.rng = rng
-        self.goal = None
-        self.log_belief: np.ndarray | None = None
-        self.last_action: int | None = None
-
-    def reset(self, task) -> None:
-        self.goal = int(task)
-        self.log_belief = None
-        self.last_action = None
-
-    def act(self, shown) -> int:
-        if self.log_belief is None:
-            prior = self.log_init
-        elif self.forget and self.rng.random() < self.forget:  # a lapse of memory: where was I?
-            prior = self.log_init
-        else:
-            prior = predict(self.log_belief, self.log_trans[self.last_action])
-        self.log_belief = update(prior, self.log_obs, int(shown))
-        logits = logsumexp(self.log_policies[self.goal] + self.log_belief[:, None], axis=0) / self.temperature
-        self.last_action = int(np.argmax(logits + self.rng.gumbel(size=logits.shape)))
-        if self.lapse and self.rng.random() < self.lapse:  # a slip: any key, whatever the belief
-            self.last_action = int(self.rng.integers(len(logits)))
-        return self.last_action
-
-    def internal_measures(self, info: dict) -> dict:
-        """The user's log-belief in the true state after acting (a measure only it can report)."""
-        return {} if self.log_belief is None else {"belief_true": float(self.log_belief[info["state"]])}
-
-    def answer_task(self, question=None):
-        return truthful_answer(self.goal, question)
+from domains.kinds.tabular import BayesFilterUser
 
 
 def truthful_answer(goal: int, question=None):
@@ -101,10 +53,9 @@ def make_bayes_user(options, user: BayesUserOptions, rng: np.random.Generator) -
     """A user who knows fraction ``theta`` of set (a) and runs their own Bayes filter."""
     from domains.gridnav.user_model import models_of
 
-    models = models_of(options)
-    log_init, log_trans, log_obs = models.user_matrices(user.theta, user.dyn_smoothing)
-    return BayesFilterUser(log_init, log_trans, log_obs, models.log_policies, rng, lapse=user.lapse,
-                           forget=getattr(user, "forget", 0.0), temperature=getattr(user, "temperature", 1.0))
+    from domains.kinds.tabular import make_bayes_user as make
+
+    return make(models_of(options), user, rng)
 
 
 SIMULATED_USERS = {

@@ -446,6 +446,9 @@ class TabularDomain(DomainPlugin):
     def simulated_users(self) -> dict[str, SimulatedUser]:
         return standard_users(self.models)
 
+    def admissible(self, options, info: dict):
+        return self.models(options).problem.candidates(info)
+
     def draw_beliefs(self, options, assistant, user, info: dict):
         return draw_tabular_beliefs(self.models(options).spec, assistant, user, info.get("state"))
 
