@@ -23,8 +23,8 @@ from sessions.batch import batches, run_batched
 from sessions.flags import add_field_flag, arg_type, check, describe, flag_name, flaggable, given, parse
 from sessions.protocol import (
     MAX_SEED,
-    ProtocolError,
     Protocol,
+    ProtocolError,
     parse_protocol,
     protocol_argument,
     protocol_data,
