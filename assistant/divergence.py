@@ -41,7 +41,7 @@ def gaussian_kl(mu_p: Any, logvar_p: Any, mu_q: Any = None, logvar_q: Any = None
     over the last axis. ``mu_q``/``logvar_q`` None: the standard normal (a VAE's prior),
     computed as ``-0.5 * sum(1 + logvar - mu^2 - exp(logvar))``."""
     if mu_q is None and logvar_q is None:
-        return -0.5 * (1 + logvar_p - mu_p ** 2 - _exp(logvar_p)).sum(-1)
+        return -0.5 * (1 + logvar_p - mu_p**2 - _exp(logvar_p)).sum(-1)
     mu_q = 0.0 if mu_q is None else mu_q
     logvar_q = 0.0 * logvar_p if logvar_q is None else logvar_q
     return 0.5 * (logvar_q - logvar_p + (_exp(logvar_p) + (mu_p - mu_q) ** 2) / _exp(logvar_q) - 1).sum(-1)
@@ -73,8 +73,11 @@ def belief_kl(own: Any, user: Any) -> float:
     """KL(own || user) of one step's two beliefs: `DiagonalGaussian`s, `GridBelief`s on the
     same values, or log-probabilities."""
     if isinstance(own, DiagonalGaussian) and isinstance(user, DiagonalGaussian):
-        return float(gaussian_kl(np.asarray(own.mean, float), np.asarray(own.logvar, float),
-                                 np.asarray(user.mean, float), np.asarray(user.logvar, float)))
+        return float(
+            gaussian_kl(
+                np.asarray(own.mean, float), np.asarray(own.logvar, float), np.asarray(user.mean, float), np.asarray(user.logvar, float)
+            )
+        )
     if isinstance(own, GridBelief) and isinstance(user, GridBelief):
         own, user = own.log_p, user.log_p
     return float(categorical_kl(np.asarray(own, dtype=float), np.asarray(user, dtype=float)))

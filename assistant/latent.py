@@ -81,8 +81,8 @@ class NumpyLSTM:
         h, c = state
         gates = x @ self.w_ih + (h @ self.w_hh + self.bias)
         H = self.hidden
-        i, f = _sigmoid(gates[:, :H]), _sigmoid(gates[:, H:2 * H])
-        g, o = np.tanh(gates[:, 2 * H:3 * H]), _sigmoid(gates[:, 3 * H:])
+        i, f = _sigmoid(gates[:, :H]), _sigmoid(gates[:, H : 2 * H])
+        g, o = np.tanh(gates[:, 2 * H : 3 * H]), _sigmoid(gates[:, 3 * H :])
         c = f * c + i * g
         return o * np.tanh(c), c
 
@@ -100,7 +100,7 @@ class NumpyLSTM:
     @staticmethod
     def take(state: tuple[np.ndarray, np.ndarray], k: int) -> tuple[np.ndarray, np.ndarray]:
         h, c = state
-        return h[k:k + 1].copy(), c[k:k + 1].copy()
+        return h[k : k + 1].copy(), c[k : k + 1].copy()
 
 
 def nearest_latent(target: np.ndarray, means: np.ndarray, rng: np.random.Generator) -> tuple[int, np.ndarray]:
@@ -177,8 +177,10 @@ class LatentSynthesisAssistant(Assistant):
             return None
         space = getattr(self.model, "space", "")
         user = self.model.mean(self.user_state)[0]
-        return (DiagonalGaussian(np.asarray(self.target, float), np.zeros(len(self.target)), space),
-                DiagonalGaussian(np.asarray(user, float), np.zeros(len(user)), space, seen=list(self.shown)))
+        return (
+            DiagonalGaussian(np.asarray(self.target, float), np.zeros(len(self.target)), space),
+            DiagonalGaussian(np.asarray(user, float), np.zeros(len(user)), space, seen=list(self.shown)),
+        )
 
 
 # --------------------------------------------------------------------------------------

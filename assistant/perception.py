@@ -135,7 +135,21 @@ def fit_perception_model(
     ``progress(fraction, message)``, if given, hears how far the iterations are (every 100).
     """
     with torch_threads(num_threads):
-        return _fit(model, log_policy, shown, actions, n_actions, class_balanced, logit_adjusted, lr, iterations, batch_size, rel_tol, seed, progress)
+        return _fit(
+            model,
+            log_policy,
+            shown,
+            actions,
+            n_actions,
+            class_balanced,
+            logit_adjusted,
+            lr,
+            iterations,
+            batch_size,
+            rel_tol,
+            seed,
+            progress,
+        )
 
 
 def _fit(model, log_policy, shown, actions, n_actions, class_balanced, logit_adjusted, lr, iterations, batch_size, rel_tol, seed, progress):
@@ -218,8 +232,15 @@ class PerceptionASE(Assistant):
     of scale ``model.noise`` (1% of the view when None) around ``b_theta(shown)``.
     """
 
-    def __init__(self, model: LogisticPerception, feature: Callable[[Any, dict], float], *, name: str = "ase",
-                 view: tuple[float, float] | None = None, points: int = 241):
+    def __init__(
+        self,
+        model: LogisticPerception,
+        feature: Callable[[Any, dict], float],
+        *,
+        name: str = "ase",
+        view: tuple[float, float] | None = None,
+        points: int = 241,
+    ):
         self.model = model
         self.feature = feature
         self.name = name

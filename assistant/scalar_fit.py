@@ -17,8 +17,7 @@ from scipy.optimize import minimize_scalar
 UNIT_GRID = (0.0, 1e-4, 1e-3, 1e-2, 0.05, 0.2, 0.5, 0.8, 1.0)
 
 
-def minimise_scalar(nll: Callable[[float], float], grid: Sequence[float] = UNIT_GRID,
-                    xatol: float = 1e-5) -> tuple[float, list[float]]:
+def minimise_scalar(nll: Callable[[float], float], grid: Sequence[float] = UNIT_GRID, xatol: float = 1e-5) -> tuple[float, list[float]]:
     """The minimiser of ``nll`` over [grid[0], grid[-1]] and every value tried (the loss
     history a model version keeps). Ties on the grid go to the smaller value."""
     grid = sorted(float(g) for g in grid)

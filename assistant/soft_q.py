@@ -19,8 +19,9 @@ import numpy as np
 from scipy.special import logsumexp
 
 
-def soft_q_iteration(trans: np.ndarray, rewards: np.ndarray, horizon: int, gamma: float = 1.0,
-                     terminal: np.ndarray | None = None) -> np.ndarray:
+def soft_q_iteration(
+    trans: np.ndarray, rewards: np.ndarray, horizon: int, gamma: float = 1.0, terminal: np.ndarray | None = None
+) -> np.ndarray:
     """Soft Q-values for every goal.
 
     trans: ``[A, S, S']`` transition probabilities. rewards: ``[G, S']`` reward on arriving in

@@ -95,8 +95,7 @@ class SparseBeliefModel:
         return np.stack(out) if out else np.zeros((0, self.log_init.shape[0]))
 
 
-def soft_q_deterministic(next_state: np.ndarray, goal: int, step_cost: float = 1.0, horizon: int = 100,
-                         tol: float = 1e-12) -> np.ndarray:
+def soft_q_deterministic(next_state: np.ndarray, goal: int, step_cost: float = 1.0, horizon: int = 100, tol: float = 1e-12) -> np.ndarray:
     """Soft Q [S, A] of reaching ``goal`` with ``step_cost`` per move that does not reach it.
 
     Finite-horizon soft Q-iteration (gamma = 1): V = logsumexp_a Q, and
@@ -162,8 +161,7 @@ class SparseASE(Assistant):
     model and evidence), the predicted user belief under ``user_model``, and the candidate
     of Eq. 3 (min KL(assistant belief || predicted user posterior), random tie-break)."""
 
-    def __init__(self, problem: SparseProblem, user_model: SparseBeliefModel, rng: np.random.Generator, *,
-                 name: str = "ase"):
+    def __init__(self, problem: SparseProblem, user_model: SparseBeliefModel, rng: np.random.Generator, *, name: str = "ase"):
         self.problem, self.user, self.rng, self.name = problem, user_model, rng, name
 
     def beliefs(self):

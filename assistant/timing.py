@@ -32,4 +32,3 @@ class TimedAssistant(Assistant):
         out = self.inner.step(action, obs, info)
         self.later.append(time.perf_counter() - t)
         return out
-

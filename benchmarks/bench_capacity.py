@@ -91,8 +91,11 @@ def main() -> None:
         while n <= args.max:
             worst, median = run(n, db)
             ok = worst >= 0.99
-            print(f"{n:3d} sessions at 15 steps/s: worst {worst:.3f}, median {median:.3f} of the target rate"
-                  f"{'' if ok else '  <- below 0.99'}", flush=True)
+            print(
+                f"{n:3d} sessions at 15 steps/s: worst {worst:.3f}, median {median:.3f} of the target rate"
+                f"{'' if ok else '  <- below 0.99'}",
+                flush=True,
+            )
             if not ok:
                 break
             held = n

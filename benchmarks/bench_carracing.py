@@ -85,8 +85,9 @@ def main() -> None:
             print(f"training time, preset {preset}: not cached (ase-study train carracing --preset {preset})")
 
     wm = load_weights(args.weights) if args.weights else world_model_for(args.preset)
-    options = PLUGIN.options({"delay": 5, "max_steps": args.steps, "preset": args.preset,
-                              **({"weights": args.weights} if args.weights else {})})
+    options = PLUGIN.options(
+        {"delay": 5, "max_steps": args.steps, "preset": args.preset, **({"weights": args.weights} if args.weights else {})}
+    )
     delayed, live = assistant_steps(wm, options, args.episodes, args.steps)
     print(f"assistant step during a delay (RNN step + mode + decode to the frame): {stats(delayed)}")
     print(f"assistant step on a live frame (encode + RNN step): {stats(live)}")
@@ -97,8 +98,13 @@ def main() -> None:
 
     env = PLUGIN.make_env(options)
     t0 = time.perf_counter()
-    ep = run_episode(env, ase.make(AssistantContext(options, np.random.default_rng(0), wm)), Driver(wm, np.random.default_rng(0)),
-                     seed=7, measure=PLUGIN.measures)
+    ep = run_episode(
+        env,
+        ase.make(AssistantContext(options, np.random.default_rng(0), wm)),
+        Driver(wm, np.random.default_rng(0)),
+        seed=7,
+        measure=PLUGIN.measures,
+    )
     dt = time.perf_counter() - t0
     env.close()
     print(f"headless ASE episode with the simulated driver: {len(ep.steps)} steps in {dt:.2f} s ({len(ep.steps) / dt:.0f} steps/s)")

@@ -44,16 +44,19 @@ def _demos(plugin, options, n: int) -> list[Demo]:
     for i in range(n):
         user = users.make(options, users.Options(theta=0.0), np.random.default_rng(1000 + i))
         cond = conds["unassisted" if i % 2 else "naive_ase"]
-        ep = run_episode(env, cond.make(AssistantContext(options, np.random.default_rng(i), initial if cond.learns else None)),
-                         user, seed=i)
+        ep = run_episode(
+            env, cond.make(AssistantContext(options, np.random.default_rng(i), initial if cond.learns else None)), user, seed=i
+        )
         out.append(Demo(ep.shown, ep.actions, ep.task))
     return out
 
 
 def _fits(plugin) -> None:
     demos = _demos(plugin, plugin.options({"dyn_smoothing": 0.1}), 480)
-    print(f"{'pooled episodes':>15} {'bounded':>10} {'evaluations':>12} {'adam':>9} {'iterations':>11} "
-          f"{'theta bounded / adam':>22} {'NLL bounded / adam':>22}")
+    print(
+        f"{'pooled episodes':>15} {'bounded':>10} {'evaluations':>12} {'adam':>9} {'iterations':>11} "
+        f"{'theta bounded / adam':>22} {'NLL bounded / adam':>22}"
+    )
     for n in (10, 30, 120, 480):
         row = {}
         for method in ("auto", "adam"):
@@ -62,11 +65,14 @@ def _fits(plugin) -> None:
             version = plugin.user_model.fit(demos[:n], options, seed=0)
             row[method] = (time.perf_counter() - t0, len(version.losses), version.params["theta"])
         models = models_of(plugin.options({"dyn_smoothing": 0.1}))
-        padded = PaddedDemos.of([Demonstration(np.asarray(d.shown), np.asarray(d.actions), models.log_policies[int(d.task)])
-                                 for d in demos[:n]])
+        padded = PaddedDemos.of(
+            [Demonstration(np.asarray(d.shown), np.asarray(d.actions), models.log_policies[int(d.task)]) for d in demos[:n]]
+        )
         nll = {m: -sequence_log_likelihood(models.user_model(row[m][2]).matrices(), padded).sum() for m in row}
-        print(f"{n:>15} {row['auto'][0]:>8.3f} s {row['auto'][1]:>12} {row['adam'][0]:>7.2f} s {row['adam'][1]:>11} "
-              f"{row['auto'][2]:>10.4f} / {row['adam'][2]:<9.4f} {nll['auto']:>10.2f} / {nll['adam']:<10.2f}")
+        print(
+            f"{n:>15} {row['auto'][0]:>8.3f} s {row['auto'][1]:>12} {row['adam'][0]:>7.2f} s {row['adam'][1]:>11} "
+            f"{row['auto'][2]:>10.4f} / {row['adam'][2]:<9.4f} {nll['auto']:>10.2f} / {nll['adam']:<10.2f}"
+        )
 
 
 def _protocol(name: str, episodes: int | None = None):
@@ -90,6 +96,7 @@ def _study(protocol, text, participants: int, batched: bool, waits: list | None 
                 return ensure(*args, **kwargs)
             finally:
                 waits.append(time.perf_counter() - t0)
+
         study.retrainer.ensure = timed
     try:
         t0 = time.perf_counter()
@@ -110,15 +117,19 @@ def main() -> None:
     for batched in (True, False):
         fits: list[float] = []
         n, dt = _study(protocol, text, 1, batched, fits)
-        print(f"episodes/s, {'batched' if batched else 'one by one':<10}: {n / dt:7.1f} ({n} episodes of one simulated participant "
-              f"in {dt:.2f} s, its fit on {2 * args.episodes} episodes included); "
-              f"{n / (dt - sum(fits)):7.1f} without the fit's {sum(fits):.2f} s")
+        print(
+            f"episodes/s, {'batched' if batched else 'one by one':<10}: {n / dt:7.1f} ({n} episodes of one simulated participant "
+            f"in {dt:.2f} s, its fit on {2 * args.episodes} episodes included); "
+            f"{n / (dt - sum(fits)):7.1f} without the fit's {sum(fits):.2f} s"
+        )
     protocol, text = _protocol("gridnav")
     for batched in (True, False):
         waits: list[float] = []
         n, dt = _study(protocol, text, args.participants, batched, waits)
-        line = (f"the shipped study, {args.participants} simulated participants, "
-                f"{'batched' if batched else 'one by one':<10}: {dt:.2f} s ({n} episodes)")
+        line = (
+            f"the shipped study, {args.participants} simulated participants, "
+            f"{'batched' if batched else 'one by one':<10}: {dt:.2f} s ({n} episodes)"
+        )
         if not batched:
             line += f"; wait before the ASE block: median {np.median(waits):.3f} s, max {max(waits):.3f} s"
         print(line)

@@ -35,8 +35,15 @@ from study_app import synthetic  # noqa: E402
 from study_app.server import StudyServer  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
 
 
 def pct(values, q):
@@ -59,8 +66,12 @@ def run_config(browser, rate: float, n: int, seconds: float, size: tuple[int, in
             pages.append(page)
         for i in range(n):
             p = server.wait_for_participant(f"bench{i}", timeout=60)
-            p.configure(controls=synthetic.controls(rate), screen=synthetic.make_screen(max_steps=steps, size=size),
-                        max_steps=steps, image_format="jpeg")
+            p.configure(
+                controls=synthetic.controls(rate),
+                screen=synthetic.make_screen(max_steps=steps, size=size),
+                max_steps=steps,
+                image_format="jpeg",
+            )
             parts.append(p)
 
         def play(i, p):
@@ -104,13 +115,19 @@ def run_config(browser, rate: float, n: int, seconds: float, size: tuple[int, in
             lags += [t.lag_steps for t in p.timings[1:] if t.lag_steps is not None]
             encode += [t.encode_ms for t in p.timings]
         return {
-            "rate": rate, "n": n, "steps": steps,
+            "rate": rate,
+            "n": n,
+            "steps": steps,
             "sent_per_s": statistics.mean(sent_rates) if sent_rates else float("nan"),
             "shown_per_s": statistics.mean(shown_rates) if shown_rates else float("nan"),
             "shown_share": statistics.mean(ratios),
-            "lat_med": pct(latencies, 0.5), "lat_p95": pct(latencies, 0.95),
-            "lag_med": pct(lags, 0.5), "lag_p95": pct(lags, 0.95), "lag_max": max(lags) if lags else float("nan"),
-            "n_lags": len(lags), "encode_ms": statistics.mean(encode) if encode else float("nan"),
+            "lat_med": pct(latencies, 0.5),
+            "lat_p95": pct(latencies, 0.95),
+            "lag_med": pct(lags, 0.5),
+            "lag_p95": pct(lags, 0.95),
+            "lag_max": max(lags) if lags else float("nan"),
+            "n_lags": len(lags),
+            "encode_ms": statistics.mean(encode) if encode else float("nan"),
         }
     finally:
         for ctx in contexts:
@@ -137,14 +154,17 @@ def main(argv=None) -> int:
                     rows.append(run_config(browser, rate, n, args.seconds, size))
         finally:
             browser.close()
-    print(f"synthetic real-time domain, {size[1]}x{size[0]} JPEG frames, {args.seconds:g} s episodes, "
-          f"headless Chromium on this machine")
-    print(f"{'steps/s':>7} {'tabs':>4} {'sent/s':>7} {'shown/s':>8} {'shown':>6} {'latency ms':>14} "
-          f"{'lag steps med/p95/max':>22} {'(n)':>5} {'encode ms':>9}")
+    print(f"synthetic real-time domain, {size[1]}x{size[0]} JPEG frames, {args.seconds:g} s episodes, headless Chromium on this machine")
+    print(
+        f"{'steps/s':>7} {'tabs':>4} {'sent/s':>7} {'shown/s':>8} {'shown':>6} {'latency ms':>14} "
+        f"{'lag steps med/p95/max':>22} {'(n)':>5} {'encode ms':>9}"
+    )
     for r in rows:
-        print(f"{r['rate']:>7g} {r['n']:>4} {r['sent_per_s']:>7.1f} {r['shown_per_s']:>8.1f} {r['shown_share'] * 100:>5.0f}% "
-              f"{r['lat_med']:>6.1f} / {r['lat_p95']:<6.1f} {r['lag_med']:>8g} / {r['lag_p95']:g} / {r['lag_max']:g}"
-              f"{r['n_lags']:>9} {r['encode_ms']:>9.2f}")
+        print(
+            f"{r['rate']:>7g} {r['n']:>4} {r['sent_per_s']:>7.1f} {r['shown_per_s']:>8.1f} {r['shown_share'] * 100:>5.0f}% "
+            f"{r['lat_med']:>6.1f} / {r['lat_p95']:<6.1f} {r['lag_med']:>8g} / {r['lag_p95']:g} / {r['lag_max']:g}"
+            f"{r['n_lags']:>9} {r['encode_ms']:>9.2f}"
+        )
     return 0
 
 

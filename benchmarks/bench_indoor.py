@@ -39,8 +39,10 @@ def main() -> None:
     t2 = time.perf_counter()
     models = models_of(options)
     world = models.world
-    print(f"floor: {world.n_states} poses, {world.n_categories} categories; generate {1e3 * (t1 - t0):.0f} ms, "
-          f"ray cast of every pose {1e3 * (t2 - t1):.0f} ms")
+    print(
+        f"floor: {world.n_states} poses, {world.n_categories} categories; generate {1e3 * (t1 - t0):.0f} ms, "
+        f"ray cast of every pose {1e3 * (t2 - t1):.0f} ms"
+    )
     times = []
     for g in range(20):
         t0 = time.perf_counter()
@@ -69,9 +71,13 @@ def main() -> None:
     n = sum(c["n"] for c in report["conditions"].values())
     print(f"whole pipeline (simulate indoor, in-memory store): {n} episodes in {dt:.2f} s = {n / dt:.1f} episodes/s")
     s = world.n_states
-    tables = {"view share [S, K]": world.view_share.nbytes, "next_state [A, S]": world.next_state.nbytes,
-              "log p(k|s) [S, K]": models.log_single.nbytes, "cell distances [C, C]": world.cell_distance.nbytes,
-              "one goal's log-policy [S, A]": s * 4 * 8}
+    tables = {
+        "view share [S, K]": world.view_share.nbytes,
+        "next_state [A, S]": world.next_state.nbytes,
+        "log p(k|s) [S, K]": models.log_single.nbytes,
+        "cell distances [C, C]": world.cell_distance.nbytes,
+        "one goal's log-policy [S, A]": s * 4 * 8,
+    }
     print("tables: " + ", ".join(f"{name} {v / 1e6:.2f} MB" for name, v in tables.items()))
     print(f"(a dense log_trans [A, S, S] in float64 would be {4 * s * s * 8 / 1e6:.0f} MB; none is built)")
     print(f"policies cached: {len(models._policies)} goals, {len(models._policies) * s * 4 * 8 / 1e6:.1f} MB")

@@ -76,21 +76,27 @@ def main() -> None:
     demos, steps, sim_s = collect(15)
     shown = np.concatenate([np.asarray(d.shown) for d in demos])
     actions = np.concatenate([np.asarray(d.actions) for d in demos])
-    print(f"data: 15 unassisted episodes of the half-angle user, {steps} steps "
-          f"(actions none/left/right = {np.bincount(actions, minlength=3).tolist()})")
+    print(
+        f"data: 15 unassisted episodes of the half-angle user, {steps} steps "
+        f"(actions none/left/right = {np.bincount(actions, minlength=3).tolist()})"
+    )
     print(f"headless run_episode with a simulated user: {15 / sim_s:.1f} episodes/s, {steps / sim_s:.0f} steps/s")
 
     first, version = time_family_fit(demos)
     warm = [time_family_fit(demos) for _ in range(args.repeats)]
     med = statistics.median(w[0] for w in warm)
     theta = version.params["theta"]
-    print(f"LanderFamily.fit on 15 episodes (full-batch Adam, lr {FIT['lr']}): first call {first:.3f} s "
-          f"(includes torch.optim's one-off import of torch._dynamo), "
-          f"warm median {med:.3f} s over {args.repeats} (min {min(w[0] for w in warm):.3f}, max {max(w[0] for w in warm):.3f}), "
-          f"{len(version.losses)} iterations, theta = [{theta[0]:.4f}, {theta[1]:.4f}] (true user: [0, {1 / np.pi:.4f}])")
+    print(
+        f"LanderFamily.fit on 15 episodes (full-batch Adam, lr {FIT['lr']}): first call {first:.3f} s "
+        f"(includes torch.optim's one-off import of torch._dynamo), "
+        f"warm median {med:.3f} s over {args.repeats} (min {min(w[0] for w in warm):.3f}, max {max(w[0] for w in warm):.3f}), "
+        f"{len(version.losses)} iterations, theta = [{theta[0]:.4f}, {theta[1]:.4f}] (true user: [0, {1 / np.pi:.4f}])"
+    )
     orig_s, orig_fit, orig_theta = time_fit(shown, actions, lr=1e-3, iterations=5000, batch_size=32)
-    print(f"fit with the original settings (lr 1e-3, batch 32, 5000 iterations): {orig_s:.3f} s, "
-          f"theta = [{orig_theta[0]:.4f}, {orig_theta[1]:.4f}]")
+    print(
+        f"fit with the original settings (lr 1e-3, batch 32, 5000 iterations): {orig_s:.3f} s, "
+        f"theta = [{orig_theta[0]:.4f}, {orig_theta[1]:.4f}]"
+    )
 
     env = TiltLanderEnv()
     env.reset(seed=0)
@@ -130,8 +136,10 @@ def main() -> None:
     run_episode(TiltLanderEnv(max_steps=45), unassisted(), ticks, seed=0, clock=RealTimeClock(15))
     t = np.array(ticks.times)
     late = (t - t[0]) - np.arange(len(t)) / 15
-    print(f"RealTimeClock(15) through run_episode: {(len(t) - 1) / (t[-1] - t[0]):.2f} steps/s over {len(t)} ticks, "
-          f"worst lateness {late.max() * 1e3:.1f} ms")
+    print(
+        f"RealTimeClock(15) through run_episode: {(len(t) - 1) / (t[-1] - t[0]):.2f} steps/s over {len(t)} ticks, "
+        f"worst lateness {late.max() * 1e3:.1f} ms"
+    )
 
     try:
         from sessions.simulate import run_simulation
@@ -140,9 +148,11 @@ def main() -> None:
         return
     t0 = time.perf_counter()
     result = run_simulation("lander", ["--episodes", "10", "--seed", "0"])
-    print(f"simulate lander (10 + 5 + 10 episodes, half-angle user) through runner and store: {time.perf_counter() - t0:.2f} s, "
-          f"exaggeration {result['exaggeration']:.3f}, mean tilt unassisted {result['conditions']['unassisted']['tilt_mean']:.4f} "
-          f"vs ASE {result['conditions']['ase']['tilt_mean']:.4f}")
+    print(
+        f"simulate lander (10 + 5 + 10 episodes, half-angle user) through runner and store: {time.perf_counter() - t0:.2f} s, "
+        f"exaggeration {result['exaggeration']:.3f}, mean tilt unassisted {result['conditions']['unassisted']['tilt_mean']:.4f} "
+        f"vs ASE {result['conditions']['ase']['tilt_mean']:.4f}"
+    )
 
 
 if __name__ == "__main__":

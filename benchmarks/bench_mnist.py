@@ -42,9 +42,11 @@ def main() -> None:
         t0 = time.perf_counter()
         m = train_models(load_digits(), show_bar=False)
         total = time.perf_counter() - t0
-        print(f"train mnist (full config, CPU): {total:.1f} s  "
-              f"(encoder {m.metrics['encoder_s']:.1f} s, latent classifier {m.metrics['classifier_s']:.1f} s, "
-              f"Q4 user {m.metrics['q4_user_s']:.1f} s)")
+        print(
+            f"train mnist (full config, CPU): {total:.1f} s  "
+            f"(encoder {m.metrics['encoder_s']:.1f} s, latent classifier {m.metrics['classifier_s']:.1f} s, "
+            f"Q4 user {m.metrics['q4_user_s']:.1f} s)"
+        )
     options = plugin.options({"user_model": "rnn"})
     plugin.prepare(options)
     family = plugin.user_model
@@ -66,8 +68,13 @@ def main() -> None:
     encoder = family.load(family.initial(plugin.options({})), plugin.options({}))
 
     print(f"{'assistant':<28} {'first step median / p99':>24} {'later steps median / p99':>25} {'episodes/s':>11}")
-    rows = [("unassisted", None, "bandwidth"), ("random", None, "bandwidth"), ("naive_ase", None, "bandwidth"),
-            ("ase", encoder, "bandwidth"), ("ase", learned, "q4")]
+    rows = [
+        ("unassisted", None, "bandwidth"),
+        ("random", None, "bandwidth"),
+        ("naive_ase", None, "bandwidth"),
+        ("ase", encoder, "bandwidth"),
+        ("ase", learned, "q4"),
+    ]
     for name, model, user_name in rows:
         timed = TimedAssistant(plugin.conditions()[name].make(AssistantContext(options, np.random.default_rng(0), model)))
         user = users[user_name].make(options, users[user_name].Options(), None)
@@ -77,8 +84,10 @@ def main() -> None:
         eps = args.episodes / (time.perf_counter() - t0)
         label = f"{name} ({'f' if user_name == 'bandwidth' else 'learned f_theta'}, {user_name})" if name == "ase" else name
         print(f"{label:<28} {_ms(timed.first):>24} {_ms(timed.later):>25} {eps:>11.1f}")
-    print(f"fit f_theta on {len(demos)} episodes: {fit_s:.2f} s "
-          f"({version.params['iterations']} {version.params['lr_schedule']} Adam iterations, batch 32)")
+    print(
+        f"fit f_theta on {len(demos)} episodes: {fit_s:.2f} s "
+        f"({version.params['iterations']} {version.params['lr_schedule']} Adam iterations, batch 32)"
+    )
 
     n = args.episodes
     t0 = time.perf_counter()

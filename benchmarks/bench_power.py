@@ -37,8 +37,12 @@ def main() -> None:
     ap.add_argument("--workers", default="1,2", help="worker counts to compare (default 1,2)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--protocol", default=str(shipped_protocol("gridnav")))
-    ap.add_argument("--theta-beta", default=None, metavar="A,B",
-                    help="vary the simulated user's theta per participant as Beta(A, B) (default: the protocol's user)")
+    ap.add_argument(
+        "--theta-beta",
+        default=None,
+        metavar="A,B",
+        help="vary the simulated user's theta per participant as Beta(A, B) (default: the protocol's user)",
+    )
     ap.add_argument("--plot", default=None, help="draw the curve into this PNG")
     ap.add_argument("--json", default=None, help="write the result (and timings) to this JSON file")
     args = ap.parse_args()
@@ -51,8 +55,10 @@ def main() -> None:
     sizes = [int(v) for v in args.participants.split(",")]
     total = args.studies * len(sizes)
     people = args.studies * sum(sizes)
-    print(f"{protocol.name}: {args.studies} studies per size {sizes} ({total} studies, {people} simulated participants), "
-          f"seed {args.seed}{f', theta ~ Beta({args.theta_beta})' if args.theta_beta else ''}")
+    print(
+        f"{protocol.name}: {args.studies} studies per size {sizes} ({total} studies, {people} simulated participants), "
+        f"seed {args.seed}{f', theta ~ Beta({args.theta_beta})' if args.theta_beta else ''}"
+    )
     results, timings = {}, {}
     for workers in (int(v) for v in args.workers.split(",")):
         started = 0.0
@@ -71,10 +77,11 @@ def main() -> None:
             if workers > 1:
                 ray.shutdown()
         wall = time.perf_counter() - t0
-        timings[workers] = {"seconds": wall, "studies_per_s": total / wall, "participants_per_s": people / wall,
-                            "ray_start_s": started}
-        print(f"workers {workers}: {wall:.1f} s, {total / wall:.2f} studies/s ({people / wall:.1f} simulated participants/s)"
-              + (f"; Ray started in {started:.1f} s" if workers > 1 else ""))
+        timings[workers] = {"seconds": wall, "studies_per_s": total / wall, "participants_per_s": people / wall, "ray_start_s": started}
+        print(
+            f"workers {workers}: {wall:.1f} s, {total / wall:.2f} studies/s ({people / wall:.1f} simulated participants/s)"
+            + (f"; Ray started in {started:.1f} s" if workers > 1 else "")
+        )
     first = next(iter(results.values()))
     same = all(r == first for r in results.values())
     print(f"identical results for workers {', '.join(map(str, results))}: {same}")
@@ -84,9 +91,11 @@ def main() -> None:
         i = sizes.index(12)
         lo, hi = first["ci"][ref.measure][i]
         dz = first["mean_d_z"][ref.measure][i] if first["mean_d_z"].get(ref.measure) else None
-        print(f"the paper's 12 participants: power {first['power'][ref.measure][i]:.2f} [{lo:.2f}, {hi:.2f}] under our simulated "
-              f"users (mean d_z {dz:.2f}); the paper's people: F({ref.df[0]}, {ref.df[1]}) = {ref.F}, "
-              f"d_z = {math.sqrt(ref.F / ref.participants):.2f}")
+        print(
+            f"the paper's 12 participants: power {first['power'][ref.measure][i]:.2f} [{lo:.2f}, {hi:.2f}] under our simulated "
+            f"users (mean d_z {dz:.2f}); the paper's people: F({ref.df[0]}, {ref.df[1]}) = {ref.F}, "
+            f"d_z = {math.sqrt(ref.F / ref.participants):.2f}"
+        )
     if args.plot:
         plot_power(first, args.plot)
     if args.json:

@@ -65,8 +65,9 @@ def bench_postgres(tmp: Path, writers: int = 4, n: int = 2000) -> None:
         Store(url).close()
         rates: list[float] = []
         t0 = time.perf_counter()
-        threads = [threading.Thread(target=lambda k=k: rates.append(bench_appends(tmp, False, n=n, db=url, pid=f"w{k}")))
-                   for k in range(writers)]
+        threads = [
+            threading.Thread(target=lambda k=k: rates.append(bench_appends(tmp, False, n=n, db=url, pid=f"w{k}"))) for k in range(writers)
+        ]
         for t in threads:
             t.start()
         for t in threads:
@@ -113,9 +114,11 @@ def main() -> None:
         v = store.latest_model(study.study_id, last["id"])
         import json
 
-        print(f"refit on the pooled data of {len(people)} participants ({len(ids)} episodes, {sum(len(d.actions) for d in demos)} steps): "
-              f"wait median {np.median(waits):.2f} s (runs: {', '.join(f'{w:.2f}' for w in waits)}), "
-              f"theta_hat = {json.loads(v['params'])['theta']:.4f}, {len(json.loads(v['losses']))} Adam iterations")
+        print(
+            f"refit on the pooled data of {len(people)} participants ({len(ids)} episodes, {sum(len(d.actions) for d in demos)} steps): "
+            f"wait median {np.median(waits):.2f} s (runs: {', '.join(f'{w:.2f}' for w in waits)}), "
+            f"theta_hat = {json.loads(v['params'])['theta']:.4f}, {len(json.loads(v['losses']))} Adam iterations"
+        )
         study.retrainer.shutdown()
         store.close()
 

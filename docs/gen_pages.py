@@ -54,7 +54,7 @@ def type_text(annotation, models: list) -> str:
     if origin in (typing.Union, types.UnionType):
         return " | ".join(type_text(a, models) for a in args)
     if origin is typing.Literal:
-        return " | ".join(f'`{a!r}`' if not isinstance(a, str) else f'`"{a}"`' for a in args)
+        return " | ".join(f"`{a!r}`" if not isinstance(a, str) else f'`"{a}"`' for a in args)
     if annotation is type(None):
         return "null"
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
@@ -72,8 +72,7 @@ def type_text(annotation, models: list) -> str:
     return getattr(annotation, "__name__", str(annotation))
 
 
-CONSTRAINTS = {"gt": ">", "ge": "≥", "lt": "<", "le": "≤", "min_length": "length ≥", "max_length": "length ≤",
-               "multiple_of": "multiple of"}
+CONSTRAINTS = {"gt": ">", "ge": "≥", "lt": "<", "le": "≤", "min_length": "length ≥", "max_length": "length ≤", "multiple_of": "multiple of"}
 
 
 def constraints(field: FieldInfo) -> str:
@@ -134,8 +133,10 @@ def model_section(model: type[BaseModel], models: list, title: str | None = None
     lines += ["| key | type | default | constraints | description |", "|---|---|---|---|---|"]
     for name, field in model.model_fields.items():
         key = field.alias or name
-        lines.append(f"| `{key}` | {cell(type_text(field.annotation, models))} | {cell(default_text(field, models))} | "
-                     f"{cell(constraints(field))} | {cell(field.description or '')} |")
+        lines.append(
+            f"| `{key}` | {cell(type_text(field.annotation, models))} | {cell(default_text(field, models))} | "
+            f"{cell(constraints(field))} | {cell(field.description or '')} |"
+        )
     return "\n".join(lines + [""])
 
 
@@ -162,7 +163,7 @@ def protocol_reference() -> str:
         "and each domain's options model when the site is built. `ase-study protocol check FILE` validates a "
         "file against exactly these models: unknown keys are refused, and every error names the file, the key "
         "path (`blocks[2].episodes`) and what was expected. *strict* means no conversion: `true`/`false`, not "
-        "`1` or `\"yes\"`; an integer, not `3.0`.",
+        '`1` or `"yes"`; an integer, not `3.0`.',
         "",
         "See [Protocols](../guide/protocols.md) for how the keys work together.",
         "",
@@ -178,19 +179,33 @@ def protocol_reference() -> str:
     ]
     for name in available_domains():
         plugin = get_plugin(name)
-        parts += [f"### `{name}`: {plugin.description}", "", f"Options model `{plugin.Options.__name__}`.", "",
-                  models_page(plugin.Options, seen, f"{name} options", level=4)]
+        parts += [
+            f"### `{name}`: {plugin.description}",
+            "",
+            f"Options model `{plugin.Options.__name__}`.",
+            "",
+            models_page(plugin.Options, seen, f"{name} options", level=4),
+        ]
         users = plugin.simulated_users()
         if users:
-            parts += ["", f"#### {name}: simulated users", "",
-                      f"`simulated_user.name` is one of: {', '.join(f'`{u}`' for u in users)} "
-                      f"(default `{plugin.default_user}`). Each takes its own `simulated_user.options`; any of them "
-                      "may be drawn per participant with `simulated_user.vary`.", ""]
+            parts += [
+                "",
+                f"#### {name}: simulated users",
+                "",
+                f"`simulated_user.name` is one of: {', '.join(f'`{u}`' for u in users)} "
+                f"(default `{plugin.default_user}`). Each takes its own `simulated_user.options`; any of them "
+                "may be drawn per participant with `simulated_user.vary`.",
+                "",
+            ]
             for uname, user in users.items():
                 desc = f" {user.description}" if user.description else ""
-                parts += [f"- **`{uname}`**:{desc} options: "
-                          + (", ".join(f"`{f.alias or k}` (default {default_text(f, [])})"
-                                       for k, f in user.Options.model_fields.items()) or "none")]
+                parts += [
+                    f"- **`{uname}`**:{desc} options: "
+                    + (
+                        ", ".join(f"`{f.alias or k}` (default {default_text(f, [])})" for k, f in user.Options.model_fields.items())
+                        or "none"
+                    )
+                ]
             parts.append("")
     return "\n".join(parts)
 
@@ -322,8 +337,11 @@ def main() -> None:
         f.write(cli_reference())
     missing = screenshots()
     if missing:
-        print(f"docs: {len(missing)} screenshot(s) not taken yet, placeholders shown: {', '.join(missing)} "
-              "(run the browser tests: .venv/bin/pytest tests/browser)", file=sys.stderr)
+        print(
+            f"docs: {len(missing)} screenshot(s) not taken yet, placeholders shown: {', '.join(missing)} "
+            "(run the browser tests: .venv/bin/pytest tests/browser)",
+            file=sys.stderr,
+        )
 
 
 # mkdocs-gen-files runs this file with runpy.run_path (this name); tests import it to check

@@ -476,4 +476,3 @@ class DomainPlugin(ABC):
     # -- one-off work -----------------------------------------------------------
     def prepare(self, options: DomainOptions, progress: Progress | None = None) -> None:  # noqa: B027 (an optional hook, a no-op by default)
         """Work needed before the first episode (e.g. training networks on first use)."""
-

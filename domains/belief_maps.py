@@ -18,8 +18,16 @@ def _cmap(p: np.ndarray) -> np.ndarray:
     return (lo + (hi - lo) * np.sqrt(t)).astype(np.uint8)
 
 
-def draw_belief_maps(xy: np.ndarray, width: int, height: int, assistant: np.ndarray, user: np.ndarray,
-                     true_xy: tuple[int, int] | None, walkable: np.ndarray | None = None, cell_px: int | None = None) -> np.ndarray:
+def draw_belief_maps(
+    xy: np.ndarray,
+    width: int,
+    height: int,
+    assistant: np.ndarray,
+    user: np.ndarray,
+    true_xy: tuple[int, int] | None,
+    walkable: np.ndarray | None = None,
+    cell_px: int | None = None,
+) -> np.ndarray:
     """``xy``: [S, 2] grid square of each state; ``assistant``, ``user``: [S] probabilities.
     Returns an RGB image: "assistant" | "predicted participant"."""
     cell_px = cell_px or max(6, min(48, 300 // max(width, height)))
@@ -37,8 +45,11 @@ def draw_belief_maps(xy: np.ndarray, width: int, height: int, assistant: np.ndar
         draw.text((2, 4), f"{title} (max {grid.max():.2f})", fill="black", font=ImageFont.load_default())
         if true_xy is not None:
             x, y = true_xy
-            draw.rectangle([x * cell_px, 22 + y * cell_px, (x + 1) * cell_px - 1, 22 + (y + 1) * cell_px - 1],
-                           outline=(220, 30, 30), width=max(2, cell_px // 8))
+            draw.rectangle(
+                [x * cell_px, 22 + y * cell_px, (x + 1) * cell_px - 1, 22 + (y + 1) * cell_px - 1],
+                outline=(220, 30, 30),
+                width=max(2, cell_px // 8),
+            )
         maps.append(canvas)
     out = Image.new("RGB", (maps[0].width * 2 + 12, maps[0].height), "white")
     out.paste(maps[0], (0, 0))

@@ -56,8 +56,9 @@ def _declared() -> dict[str, tuple[DomainEntry, importlib.metadata.EntryPoint]]:
         entry = DomainEntry(ep.name, ep.value, dist, version)
         if ep.name in found and found[ep.name][0].value != ep.value:
             other = found[ep.name][0]
-            _problems[ep.name] = (f"domain {ep.name!r} is declared twice: {other.value} ({other.distribution}) "
-                                  f"and {ep.value} ({dist}); uninstall one")
+            _problems[ep.name] = (
+                f"domain {ep.name!r} is declared twice: {other.value} ({other.distribution}) and {ep.value} ({dist}); uninstall one"
+            )
         found.setdefault(ep.name, (entry, ep))
     return found
 

@@ -102,19 +102,28 @@ class StudyAnalysis:
     """
 
     @classmethod
-    def open(cls, path: str | Path, study: str | None = None, simulated: bool | None = None,
-             **include: bool) -> StudyAnalysis:
+    def open(cls, path: str | Path, study: str | None = None, simulated: bool | None = None, **include: bool) -> StudyAnalysis:
         return cls(Store(path, read_only=True), study, simulated, **include)
 
-    def __init__(self, store: Store, study: str | None = None, simulated: bool | None = None, *,
-                 include_practice: bool = False, include_aborted: bool = False):
+    def __init__(
+        self,
+        store: Store,
+        study: str | None = None,
+        simulated: bool | None = None,
+        *,
+        include_practice: bool = False,
+        include_aborted: bool = False,
+    ):
         studies = store.query("SELECT * FROM studies ORDER BY id")
         if study is not None:
             studies = [s for s in studies if s["name"] == study]
         if len(studies) != 1:
             names = ", ".join(s["name"] for s in store.query("SELECT name FROM studies")) or "(none)"
-            raise ValueError(f"{store.path}: name one study to analyse (--study NAME); studies here: {names}"
-                             if study is None else f"{store.path}: no study named {study!r}; studies here: {names}")
+            raise ValueError(
+                f"{store.path}: name one study to analyse (--study NAME); studies here: {names}"
+                if study is None
+                else f"{store.path}: no study named {study!r}; studies here: {names}"
+            )
         self.store = store
         self.study = studies[0]
         self.plugin = get_plugin(self.study["domain"])
@@ -133,8 +142,7 @@ class StudyAnalysis:
 
     # -- episodes ---------------------------------------------------------------
     def episodes(self, condition: str | None = None, block: str | None = None) -> list[EpisodeRecord]:
-        return [e for e in self._episodes
-                if (condition is None or e.condition == condition) and (block is None or e.block == block)]
+        return [e for e in self._episodes if (condition is None or e.condition == condition) and (block is None or e.block == block)]
 
     def conditions(self) -> list[str]:
         return list(dict.fromkeys(e.condition for e in self._episodes))
@@ -148,8 +156,9 @@ class StudyAnalysis:
         eps = self.episodes(condition)
         return eps[-1].block if eps else None
 
-    def condition_table(self, measures: Sequence[str], conditions: Sequence[str] | None = None,
-                        blocks: dict[str, str | None] | None = None) -> dict[str, dict]:
+    def condition_table(
+        self, measures: Sequence[str], conditions: Sequence[str] | None = None, blocks: dict[str, str | None] | None = None
+    ) -> dict[str, dict]:
         """Per condition: ``n`` and each measure's mean and standard error over episodes
         (``<m>_se``); ``blocks`` restricts a condition to one block."""
         out = {}
@@ -174,8 +183,15 @@ class StudyAnalysis:
             db += eb[:n]
         d = np.asarray(da, dtype=float) - np.asarray(db, dtype=float)
         if len(d) < 2 or np.allclose(d, d[0]):
-            return finite_or_none({"diff": float(d.mean()) if len(d) else float("nan"), "se": 0.0 if len(d) > 1 else float("nan"),
-                                   "t": float("nan"), "p": float("nan"), "n": len(d)})
+            return finite_or_none(
+                {
+                    "diff": float(d.mean()) if len(d) else float("nan"),
+                    "se": 0.0 if len(d) > 1 else float("nan"),
+                    "t": float("nan"),
+                    "p": float("nan"),
+                    "n": len(d),
+                }
+            )
         t, p = stats.ttest_rel(da, db)
         return finite_or_none({"diff": float(d.mean()), "se": float(stats.sem(d)), "t": float(t), "p": float(p), "n": len(d)})
 
@@ -186,9 +202,16 @@ class StudyAnalysis:
         for v in self.store.model_versions(self.study["id"]):
             if v["for_participant"] is not None and v["for_participant"] not in self._participant_ids:
                 continue
-            out.append({"id": int(v["id"]), "params": json.loads(v["params"]), "trained_on": json.loads(v["trained_on"]),
-                        "losses": json.loads(v["losses"]), "fit_seconds": v.get("fit_seconds"),
-                        "artifact_sha256": v.get("artifact_sha256")})
+            out.append(
+                {
+                    "id": int(v["id"]),
+                    "params": json.loads(v["params"]),
+                    "trained_on": json.loads(v["trained_on"]),
+                    "losses": json.loads(v["losses"]),
+                    "fit_seconds": v.get("fit_seconds"),
+                    "artifact_sha256": v.get("artifact_sha256"),
+                }
+            )
         return out
 
     def final_params(self) -> dict | None:

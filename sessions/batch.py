@@ -64,12 +64,21 @@ def run_batched(study: Study, participants: int, *, prefix: str = "sim", progres
                 resumed += 1
                 store.abort_running(row["id"])
             done = store.done_items(row["id"])
-            people.append(_Participant(pid, row, SimulatedParticipant(study, int(row["idx"])),
-                                       [it for it in study.schedule(int(row["idx"])) if it.index not in done]))
+            people.append(
+                _Participant(
+                    pid,
+                    row,
+                    SimulatedParticipant(study, int(row["idx"])),
+                    [it for it in study.schedule(int(row["idx"])) if it.index not in done],
+                )
+            )
         total = sum(1 for p in people for it in p.items if it.kind == "episode")
         from assistant.torch_threads import torch_threads  # torch: not at import (the CLI's --help builds on this module)
 
-        with torch_threads(1), tqdm(total=total, desc=f"{study.protocol.name} episodes (batched)", disable=None if progress is None else not progress) as bar:
+        with (
+            torch_threads(1),
+            tqdm(total=total, desc=f"{study.protocol.name} episodes (batched)", disable=None if progress is None else not progress) as bar,
+        ):
             while any(p.items for p in people):
                 store.check_file()
                 wave = _next_wave(study, people)
@@ -129,8 +138,9 @@ def _play(study: Study, wave: list[tuple[_Participant, EpisodeItem]]) -> None:
     validated: dict[str, DomainOptions] = {}
     for person, item in wave:
         attempt = store.attempts(person.row["id"], item.index)
-        seeds = episode_seeds(protocol.seed, int(person.row["idx"]), item.index,
-                              attempt if protocol.resume == "replace" else 0, task=item.task)
+        seeds = episode_seeds(
+            protocol.seed, int(person.row["idx"]), item.index, attempt if protocol.resume == "replace" else 0, task=item.task
+        )
         key = repr(item.options)
         options = validated[key] if key in validated else validated.setdefault(key, study.options(item.options))
         cond = conditions[item.condition]
@@ -138,17 +148,23 @@ def _play(study: Study, wave: list[tuple[_Participant, EpisodeItem]]) -> None:
         if cond.learns:
             latest = store.latest_model(study.study_id, person.row["id"])
             version_id = None if latest is None else int(latest["id"])
-        jobs.append(EpisodeJob(item.condition, options, seeds, plugin.reset_options(options, item.practice),
-                               person.sim.user, person.sim.user_options,
-                               study.user_models.get(version_id, options) if cond.learns else None))
+        jobs.append(
+            EpisodeJob(
+                item.condition,
+                options,
+                seeds,
+                plugin.reset_options(options, item.practice),
+                person.sim.user,
+                person.sim.user_options,
+                study.user_models.get(version_id, options) if cond.learns else None,
+            )
+        )
         meta.append((person, item, attempt, version_id))
-    results = plugin.run_batch(jobs) or [_one_at_a_time(study, job, version_id)
-                                         for job, (_, _, _, version_id) in zip(jobs, meta)]
+    results = plugin.run_batch(jobs) or [_one_at_a_time(study, job, version_id) for job, (_, _, _, version_id) in zip(jobs, meta)]
     encode = plugin.codec.encode
     for job, (person, item, attempt, version_id), result in zip(jobs, meta, results):
         episode = result.episode
-        eid = store.begin_episode(person.row["id"], item, attempt, job.seeds, version_id, episode.task,
-                                  job.options.model_dump(mode="json"))
+        eid = store.begin_episode(person.row["id"], item, attempt, job.seeds, version_id, episode.task, job.options.model_dump(mode="json"))
         for step in episode.steps:
             store.append_step(eid, dataclasses.replace(step, ambient=encode(step.ambient), shown=encode(step.shown)), None)
         question = plugin.task_question(episode.task, np.random.default_rng(job.seeds["env"]), job.options)

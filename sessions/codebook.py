@@ -139,6 +139,5 @@ CODEBOOK: dict[str, dict[str, str]] = {
     },
 }
 
-EPOCH_COLUMNS = {table: tuple(c.removesuffix("_iso") for c in cols if c.endswith("_iso"))
-                 for table, cols in CODEBOOK.items()}
+EPOCH_COLUMNS = {table: tuple(c.removesuffix("_iso") for c in cols if c.endswith("_iso")) for table, cols in CODEBOOK.items()}
 """Per table, the time columns that get an ``_iso`` twin in exports."""

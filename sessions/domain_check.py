@@ -72,8 +72,15 @@ def _smoke(plugin: DomainPlugin, opts, condition: str, user, seed: int) -> list[
             outside.append(t)
 
     try:
-        run_episode(env, _assistant(plugin, condition, opts, seed), _FewSteps(user), seed=seed,
-                    options=plugin.reset_options(opts, False), measure=plugin.measures, on_show=on_show)
+        run_episode(
+            env,
+            _assistant(plugin, condition, opts, seed),
+            _FewSteps(user),
+            seed=seed,
+            options=plugin.reset_options(opts, False),
+            measure=plugin.measures,
+            on_show=on_show,
+        )
     except _Enough:
         pass
     finally:
@@ -107,14 +114,18 @@ def check_domain(plugin: DomainPlugin, options: dict | None = None) -> list[str]
 
 def _check_options(plugin: DomainPlugin, options: dict | None, problems: list[str]) -> DomainOptions:
     if not (isinstance(plugin.Options, type) and issubclass(plugin.Options, DomainOptions)):
-        raise _Stop("Options: not a domains.base.DomainOptions subclass; declare `class Options(DomainOptions)` with a default for every field")
+        raise _Stop(
+            "Options: not a domains.base.DomainOptions subclass; declare `class Options(DomainOptions)` with a default for every field"
+        )
     try:
         defaults = plugin.options({})
     except ValidationError as exc:
         raise _Stop(f"Options: the defaults do not validate ({_why(exc)}); give every field a valid default") from None
     try:
         plugin.options({UNKNOWN_KEY: 1})
-        problems.append("Options: an unknown key was accepted; keep DomainOptions' model_config (extra='forbid') so typos in a protocol are refused")
+        problems.append(
+            "Options: an unknown key was accepted; keep DomainOptions' model_config (extra='forbid') so typos in a protocol are refused"
+        )
     except ValidationError:
         pass
     if json.loads(defaults.model_dump_json()) != json.loads(plugin.options(json.loads(defaults.model_dump_json())).model_dump_json()):
@@ -141,7 +152,9 @@ def _check_parts(plugin: DomainPlugin, problems: list[str]) -> dict:
     if not isinstance(conditions, dict) or not all(isinstance(c, Condition) for c in conditions.values()):
         raise _Stop("conditions(): expected a dict name -> domains.base.Condition")
     if "unassisted" not in conditions:
-        problems.append("conditions(): no 'unassisted' condition; add the baseline (assistant.base.Unassisted passes the ambient observation through)")
+        problems.append(
+            "conditions(): no 'unassisted' condition; add the baseline (assistant.base.Unassisted passes the ambient observation through)"
+        )
     family = plugin.user_model
     learning = [n for n, c in conditions.items() if c.learns]
     if family is not None and not isinstance(family, UserModelFamily):
@@ -205,8 +218,14 @@ def _check_env_and_episode(plugin: DomainPlugin, opts, users: dict, problems: li
         return None
     env = plugin.make_env(opts)
     try:
-        episode = run_episode(env, _assistant(plugin, "unassisted", opts, 0), _user(plugin, users, None, opts, 0), seed=2,
-                              options=plugin.reset_options(opts, False), measure=plugin.measures)
+        episode = run_episode(
+            env,
+            _assistant(plugin, "unassisted", opts, 0),
+            _user(plugin, users, None, opts, 0),
+            seed=2,
+            options=plugin.reset_options(opts, False),
+            measure=plugin.measures,
+        )
     except Exception as exc:  # noqa: BLE001
         raise _Stop(f"episode: an unassisted episode with the default simulated user raised {_why(exc)}") from None
     finally:
@@ -218,11 +237,16 @@ def _check_env_and_episode(plugin: DomainPlugin, opts, users: dict, problems: li
                 stored = json.loads(json.dumps(codec.encode(getattr(step, what))))
                 again = json.loads(json.dumps(codec.encode(codec.decode(stored))))
             except (TypeError, ValueError) as exc:
-                problems.append(f"codec: the {what} observation of step {t} does not go through JSON ({_why(exc)}); make encode return JSON-friendly values")
+                problems.append(
+                    f"codec: the {what} observation of step {t} does not go through JSON ({_why(exc)}); "
+                    "make encode return JSON-friendly values"
+                )
                 return episode
             if json.dumps(again, sort_keys=True) != json.dumps(stored, sort_keys=True) or not codec.same(stored, getattr(step, what)):
-                problems.append(f"codec: the {what} observation of step {t} does not round-trip (encode -> JSON -> decode -> encode differs); "
-                                "make decode the inverse of encode and same() compare them")
+                problems.append(
+                    f"codec: the {what} observation of step {t} does not round-trip (encode -> JSON -> decode -> encode differs); "
+                    "make decode the inverse of encode and same() compare them"
+                )
                 return episode
     try:
         json.dumps([s.measures for s in episode.steps])
@@ -246,8 +270,10 @@ def _check_env_and_episode(plugin: DomainPlugin, opts, users: dict, problems: li
             problems.append(f"conditions()[{name!r}]: an episode with the initial user model raised {_why(exc)}")
             continue
         if outside:
-            problems.append(f"conditions()[{name!r}]: showed observations outside admissible(options, info) at steps {outside}; "
-                            "choose among the admissible ones")
+            problems.append(
+                f"conditions()[{name!r}]: showed observations outside admissible(options, info) at steps {outside}; "
+                "choose among the admissible ones"
+            )
     return episode
 
 
@@ -275,7 +301,7 @@ def _check_task_question(plugin: DomainPlugin, opts, episode, users: dict, probl
 
 
 def _check_belief_view(plugin: DomainPlugin, opts, problems: list[str]) -> None:
-    for name, cond in plugin.conditions().items():
+    for name in plugin.conditions():
         env = plugin.make_env(opts)
         try:
             obs, info = env.reset(seed=5, options=plugin.reset_options(opts, False))
@@ -305,8 +331,14 @@ def minimal_protocol(plugin: DomainPlugin, opts) -> dict:
     learning = plugin.learning_conditions()
     if learning:
         blocks.append({"name": "learn", "conditions": [learning[0]], "episodes": 1, "retrain": {"data_blocks": ["base"]}})
-    return {"name": f"check-{plugin.name}", "domain": plugin.name, "seed": 3, "instructions": "check-domain",
-            "options": json.loads(opts.model_dump_json()), "blocks": blocks}
+    return {
+        "name": f"check-{plugin.name}",
+        "domain": plugin.name,
+        "seed": 3,
+        "instructions": "check-domain",
+        "options": json.loads(opts.model_dump_json()),
+        "blocks": blocks,
+    }
 
 
 def _check_study_and_replay(plugin: DomainPlugin, opts, problems: list[str]) -> None:
@@ -320,7 +352,9 @@ def _check_study_and_replay(plugin: DomainPlugin, opts, problems: list[str]) -> 
     try:
         registered = get_plugin(plugin.name)
     except DomainNotAvailable as exc:
-        problems.append(f"entry point: {exc}; declare NAME = 'package.module:PLUGIN' in the entry-point group ase_study.domains and install the package")
+        problems.append(
+            f"entry point: {exc}; declare NAME = 'package.module:PLUGIN' in the entry-point group ase_study.domains and install the package"
+        )
         return
     if type(registered) is not type(plugin):
         problems.append(f"entry point: {plugin.name!r} is declared by another plugin ({type(registered).__name__}); rename one")
@@ -346,8 +380,10 @@ def _check_study_and_replay(plugin: DomainPlugin, opts, problems: list[str]) -> 
             for r in replay(store):
                 if not r.ok:
                     detail = r.error or f"shown observation differs at steps {r.mismatches[:10]}"
-                    problems.append(f"replay: episode {r.episode_id} does not reproduce ({detail}); draw every random number "
-                                    "from the env's np_random, the assistant's ctx.rng or the user's rng")
+                    problems.append(
+                        f"replay: episode {r.episode_id} does not reproduce ({detail}); draw every random number "
+                        "from the env's np_random, the assistant's ctx.rng or the user's rng"
+                    )
         except Exception as exc:  # noqa: BLE001
             problems.append(f"study: a one-participant simulated study raised {_why(exc)}")
         finally:

@@ -87,8 +87,10 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
         for table in TABLES:
             if table in present:
                 columns = store.columns(table)
-                rows = [{k: (base64.b64encode(v).decode("ascii") if isinstance(v, (bytes, memoryview)) else v) for k, v in r.items()}
-                        for r in store.query(f"SELECT * FROM {table}")]  # artifacts (state dicts) as base64 text
+                rows = [
+                    {k: (base64.b64encode(v).decode("ascii") if isinstance(v, (bytes, memoryview)) else v) for k, v in r.items()}
+                    for r in store.query(f"SELECT * FROM {table}")
+                ]  # artifacts (state dicts) as base64 text
             else:  # an older schema, read as it is: the table's columns, no rows
                 columns, rows = [c for c in CODEBOOK[table] if not c.endswith("_iso")], []
             columns = _readable(store, table, rows, columns)
@@ -100,8 +102,7 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
                 import pyarrow as pa
                 import pyarrow.parquet as pq
 
-                pq.write_table(pa.Table.from_pylist(rows) if rows else pa.table({c: [] for c in columns}),
-                               folder / f"{table}.parquet")
+                pq.write_table(pa.Table.from_pylist(rows) if rows else pa.table({c: [] for c in columns}), folder / f"{table}.parquet")
             counts[table] = len(rows)
         counts["provenance"] = write_provenance(store, folder / "provenance.csv")
     with (folder / "codebook.csv").open("w", newline="", encoding="utf-8") as fh:
@@ -110,8 +111,13 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
         for table, cols in CODEBOOK.items():
             for col, meaning in cols.items():
                 rows_out.writerow([f"{table}.csv" if table != "manifest" else "manifest.json", col, meaning])
-    manifest = {"source": str(store.path), "schema_version": store.schema_version, "exported": time.time(),
-                "rows": counts, "files": sorted(p.name for p in folder.iterdir())}
+    manifest = {
+        "source": str(store.path),
+        "schema_version": store.schema_version,
+        "exported": time.time(),
+        "rows": counts,
+        "files": sorted(p.name for p in folder.iterdir()),
+    }
     tmp = folder / f".{MANIFEST}.tmp"
     tmp.write_text(json.dumps(manifest, indent=2), encoding="utf-8")
     os.replace(tmp, folder / MANIFEST)

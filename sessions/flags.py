@@ -125,7 +125,7 @@ def add_model_flags(parser, model: type[BaseModel], dest_prefix: str) -> None:
 
 def given(args: argparse.Namespace, dest_prefix: str) -> dict[str, Any]:
     """The flags given on the command line under ``dest_prefix``, by field name."""
-    return {k[len(dest_prefix):]: v for k, v in vars(args).items() if k.startswith(dest_prefix)}
+    return {k[len(dest_prefix) :]: v for k, v in vars(args).items() if k.startswith(dest_prefix)}
 
 
 def refusal(exc: ValidationError, flags: dict[str, str]) -> str | None:

@@ -51,8 +51,15 @@ def _short(task: Any, limit: int = 120) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def run_parallel(fn: Callable[[Any], Any], tasks: Iterable[Any], *, workers: int = 1, ray_address: str | None = None,
-                 desc: str = "", progress: bool | None = None) -> list:
+def run_parallel(
+    fn: Callable[[Any], Any],
+    tasks: Iterable[Any],
+    *,
+    workers: int = 1,
+    ray_address: str | None = None,
+    desc: str = "",
+    progress: bool | None = None,
+) -> list:
     """``[fn(t) for t in tasks]`` in task order, in this process or on Ray (see the module doc)."""
     tasks = list(tasks)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -77,8 +84,14 @@ def start_local_ray(workers: int) -> None:
     import ray
 
     path = os.pathsep.join(p for p in sys.path if p)
-    ray.init(num_cpus=workers, include_dashboard=False, object_store_memory=RAY_OBJECT_STORE_BYTES,
-             logging_level=logging.ERROR, log_to_driver=False, runtime_env={"env_vars": {"PYTHONPATH": path}})
+    ray.init(
+        num_cpus=workers,
+        include_dashboard=False,
+        object_store_memory=RAY_OBJECT_STORE_BYTES,
+        logging_level=logging.ERROR,
+        log_to_driver=False,
+        runtime_env={"env_vars": {"PYTHONPATH": path}},
+    )
 
 
 def check_reachable(address: str, timeout_s: float = 5.0) -> None:
@@ -95,8 +108,10 @@ def check_reachable(address: str, timeout_s: float = 5.0) -> None:
     try:
         socket.create_connection((host.strip("[]"), int(port)), timeout=timeout_s).close()
     except OSError as exc:
-        raise ValueError(f"ray address {address!r}: nothing answers at {host}:{port} ({exc.strerror or exc}); "
-                         "expected a running Ray cluster (ray start --head)") from None
+        raise ValueError(
+            f"ray address {address!r}: nothing answers at {host}:{port} ({exc.strerror or exc}); "
+            "expected a running Ray cluster (ray start --head)"
+        ) from None
 
 
 def _run_ray(fn, tasks: Sequence, workers: int, address: str | None, desc: str, disable: bool | None) -> list:

@@ -93,8 +93,9 @@ def run_conditions(protocol: Protocol) -> list[str]:
     return [c for c in get_plugin(protocol.domain).condition_names() if c in ran]
 
 
-def power_tests(protocol: Protocol, measures: Sequence[str] | None = None,
-                conditions: Sequence[str] | None = None) -> tuple[PowerTest, ...]:
+def power_tests(
+    protocol: Protocol, measures: Sequence[str] | None = None, conditions: Sequence[str] | None = None
+) -> tuple[PowerTest, ...]:
     """What is tested (see the module doc); a ValueError naming a measure or condition
     the domain or protocol does not have."""
     spec = get_plugin(protocol.domain).analysis
@@ -132,9 +133,11 @@ def check_sizes(protocol: Protocol, participants: Sequence[int]) -> int:
         if n < 2:
             raise ValueError(f"--participants: {n} participant(s) cannot be tested; expected at least 2")
         if n % orders:
-            raise ValueError(f"--participants: {n} is not a multiple of {orders}, the participants per counterbalancing "
-                             f"cycle of {protocol.name!r}; expected whole cycles such as {orders * max(1, n // orders)} "
-                             f"or {orders * (n // orders + 1)}")
+            raise ValueError(
+                f"--participants: {n} is not a multiple of {orders}, the participants per counterbalancing "
+                f"cycle of {protocol.name!r}; expected whole cycles such as {orders * max(1, n // orders)} "
+                f"or {orders * (n // orders + 1)}"
+            )
     return orders
 
 
@@ -145,8 +148,9 @@ def analyse_study(analysis, tests: Sequence[PowerTest]) -> dict[str, dict]:
 
     order = [c for c in analysis.plugin.condition_names() if c in analysis.conditions()]
     blocks = _blocks(analysis, order)
-    return {t.measure: table_test(measure_table(analysis, t.measure, {c: blocks.get(c) for c in t.conditions}), t.conditions)
-            for t in tests}
+    return {
+        t.measure: table_test(measure_table(analysis, t.measure, {c: blocks.get(c) for c in t.conditions}), t.conditions) for t in tests
+    }
 
 
 def table_test(table: dict, conditions: Sequence[str]) -> dict:
@@ -205,36 +209,56 @@ def pilot_moments(db: str | Path, protocol: Protocol, tests: Sequence[PowerTest]
     try:
         names = [s["name"] for s in store.query("SELECT name FROM studies ORDER BY id")]
         if protocol.name not in names and len(names) != 1:
-            raise ValueError(f"{db}: no pilot study named {protocol.name!r} (the protocol's name) and not one study to "
-                             f"take instead; studies here: {', '.join(names) or '(none)'}")
+            raise ValueError(
+                f"{db}: no pilot study named {protocol.name!r} (the protocol's name) and not one study to "
+                f"take instead; studies here: {', '.join(names) or '(none)'}"
+            )
         analysis = StudyAnalysis(store, protocol.name if protocol.name in names else names[0])
         if analysis.study["domain"] != protocol.domain:
-            raise ValueError(f"{db}: the pilot study {analysis.study['name']!r} is of domain {analysis.study['domain']!r}, "
-                             f"the protocol's is {protocol.domain!r}")
+            raise ValueError(
+                f"{db}: the pilot study {analysis.study['name']!r} is of domain {analysis.study['domain']!r}, "
+                f"the protocol's is {protocol.domain!r}"
+            )
         order = [c for c in analysis.plugin.condition_names() if c in analysis.conditions()]
         blocks = _blocks(analysis, order)
         means, covs, used = [], [], {}
         for t in tests:
             table = complete_cases(measure_table(analysis, t.measure, {c: blocks.get(c) for c in t.conditions}), t.conditions)
             if len(table) < 2:
-                raise ValueError(f"{db}: the pilot study {analysis.study['name']!r} has {len(table)} participant(s) with "
-                                 f"{t.measure} in every condition of {', '.join(t.conditions)}; expected at least 2")
+                raise ValueError(
+                    f"{db}: the pilot study {analysis.study['name']!r} has {len(table)} participant(s) with "
+                    f"{t.measure} in every condition of {', '.join(t.conditions)}; expected at least 2"
+                )
             x = np.asarray([[row[c] for c in t.conditions] for row in table.values()], dtype=float)
             means.append(tuple(x.mean(axis=0).tolist()))
             covs.append(tuple(map(tuple, np.atleast_2d(np.cov(x, rowvar=False)).tolist())))
             d = x[:, 0] - x[:, 1] if len(t.conditions) == 2 else None
-            used[t.measure] = {"participants": len(table), "means": dict(zip(t.conditions, means[-1])),
-                               "diff_mean": float(d.mean()) if d is not None else None,
-                               "diff_sd": float(d.std(ddof=1)) if d is not None else None}
+            used[t.measure] = {
+                "participants": len(table),
+                "means": dict(zip(t.conditions, means[-1])),
+                "diff_mean": float(d.mean()) if d is not None else None,
+                "diff_sd": float(d.std(ddof=1)) if d is not None else None,
+            }
         return means, covs, {"study": analysis.study["name"], "simulated": analysis.simulated, "measures": used}
     finally:
         store.close()
 
 
 # -- the analysis -----------------------------------------------------------------------
-def power_analysis(protocol: Protocol, participants: Sequence[int], studies: int, seed: int, *, alpha: float = 0.05,
-                   measures: Sequence[str] | None = None, conditions: Sequence[str] | None = None, workers: int = 1,
-                   ray_address: str | None = None, pilot: str | Path | None = None, progress: bool | None = None) -> dict:
+def power_analysis(
+    protocol: Protocol,
+    participants: Sequence[int],
+    studies: int,
+    seed: int,
+    *,
+    alpha: float = 0.05,
+    measures: Sequence[str] | None = None,
+    conditions: Sequence[str] | None = None,
+    workers: int = 1,
+    ray_address: str | None = None,
+    pilot: str | Path | None = None,
+    progress: bool | None = None,
+) -> dict:
     """The power curve of ``protocol`` (see the module doc), JSON-ready."""
     from statsmodels.stats.proportion import proportion_confint
 
@@ -255,12 +279,16 @@ def power_analysis(protocol: Protocol, participants: Sequence[int], studies: int
         fn = bootstrap_study
     else:
         spec = protocol.simulated_user
-        source = {"kind": "simulated", "user": spec.name or get_plugin(protocol.domain).default_user,
-                  "options": spec.options, "vary": {k: d.describe() for k, d in spec.vary.items()}}
+        source = {
+            "kind": "simulated",
+            "user": spec.name or get_plugin(protocol.domain).default_user,
+            "options": spec.options,
+            "vary": {k: d.describe() for k, d in spec.vary.items()},
+        }
         tasks = [StudyTask(protocol, n, j, study_seed(seed, n, j), tests) for n, j in coords]
         fn = simulated_study
     results = run_parallel(fn, tasks, workers=workers, ray_address=ray_address, desc=f"power {protocol.name}", progress=progress)
-    by_size = {n: results[i * studies:(i + 1) * studies] for i, n in enumerate(participants)}
+    by_size = {n: results[i * studies : (i + 1) * studies] for i, n in enumerate(participants)}
     power, ci, significant, undefined, d_z = {}, {}, {}, {}, {}
     for t in tests:
         m = t.measure
@@ -272,33 +300,55 @@ def power_analysis(protocol: Protocol, participants: Sequence[int], studies: int
         ci[m] = [[float(v) for v in proportion_confint(ki, studies, alpha=1 - CI_LEVEL, method="wilson")] for ki in k]
         dz = [[r[m]["d_z"] for r in by_size[n] if r[m]["d_z"] is not None] for n in participants]
         d_z[m] = [float(np.mean(v)) if v else None for v in dz] if len(t.conditions) == 2 else None
-    return finite_or_none({
-        "protocol": protocol.name, "domain": protocol.domain, "source": source,
-        "participants": list(participants), "studies": studies, "seed": seed, "alpha": alpha, "ci_level": CI_LEVEL,
-        "orders": orders, "tests": {t.measure: {"conditions": list(t.conditions), "test": "repeated-measures ANOVA"} for t in tests},
-        "power": power, "ci": ci, "significant": significant, "undefined": undefined, "mean_d_z": d_z,
-    })
+    return finite_or_none(
+        {
+            "protocol": protocol.name,
+            "domain": protocol.domain,
+            "source": source,
+            "participants": list(participants),
+            "studies": studies,
+            "seed": seed,
+            "alpha": alpha,
+            "ci_level": CI_LEVEL,
+            "orders": orders,
+            "tests": {t.measure: {"conditions": list(t.conditions), "test": "repeated-measures ANOVA"} for t in tests},
+            "power": power,
+            "ci": ci,
+            "significant": significant,
+            "undefined": undefined,
+            "mean_d_z": d_z,
+        }
+    )
 
 
 def format_power(result: dict) -> str:
     """The power curve as a text table per measure."""
     spec = get_plugin(result["domain"]).analysis
     src = result["source"]
-    what = (f"bootstrap from pilot {src['db']} ({src['study']})" if src["kind"] == "pilot"
-            else f"simulated user {src['user']}" + (f", varied: {', '.join(f'{k} ~ {v}' for k, v in src['vary'].items())}"
-                                                    if src["vary"] else ""))
-    lines = [f"power of {result['protocol']} ({result['domain']}): {result['studies']} studies per size, "
-             f"alpha {result['alpha']:g}, seed {result['seed']}; {what}"]
+    what = (
+        f"bootstrap from pilot {src['db']} ({src['study']})"
+        if src["kind"] == "pilot"
+        else f"simulated user {src['user']}"
+        + (f", varied: {', '.join(f'{k} ~ {v}' for k, v in src['vary'].items())}" if src["vary"] else "")
+    )
+    lines = [
+        f"power of {result['protocol']} ({result['domain']}): {result['studies']} studies per size, "
+        f"alpha {result['alpha']:g}, seed {result['seed']}; {what}"
+    ]
     for m, test in result["tests"].items():
         lines.append(f"{spec.label(m)} ({' vs '.join(test['conditions'])}, {test['test']}):")
-        lines.append(f"  {'participants':>12}  {'power':>5}  {int(result['ci_level'] * 100)}% CI (Wilson)  "
-                     f"significant{'  mean d_z' if result['mean_d_z'].get(m) else ''}")
+        lines.append(
+            f"  {'participants':>12}  {'power':>5}  {int(result['ci_level'] * 100)}% CI (Wilson)  "
+            f"significant{'  mean d_z' if result['mean_d_z'].get(m) else ''}"
+        )
         for i, n in enumerate(result["participants"]):
             lo, hi = result["ci"][m][i]
             dz = result["mean_d_z"].get(m)
             dz_text = f"  {dz[i]:8.2f}" if dz and dz[i] is not None else ""
-            lines.append(f"  {n:>12}  {result['power'][m][i]:5.2f}  [{lo:.2f}, {hi:.2f}]{'':>6}  "
-                         f"{result['significant'][m][i]:>4}/{result['studies']}{dz_text}")
+            lines.append(
+                f"  {n:>12}  {result['power'][m][i]:5.2f}  [{lo:.2f}, {hi:.2f}]{'':>6}  "
+                f"{result['significant'][m][i]:>4}/{result['studies']}{dz_text}"
+            )
     return "\n".join(lines)
 
 
@@ -326,4 +376,3 @@ def plot_power(result: dict, path: str | Path) -> Path:
     fig.savefig(path, dpi=130, bbox_inches="tight")
     plt.close(fig)
     return path
-

@@ -104,18 +104,25 @@ class Block(_Strict):
     retrain: Retrain | None = None
     options: dict = Field(default_factory=dict, description="domain options for this block only")
     tasks: str | None = Field(
-        default=None, min_length=1,
+        default=None,
+        min_length=1,
         description="blocks with the same tasks name see the same tasks: the k-th episode of each condition gets the k-th task",
     )
-    intro: str | None = Field(default=None, min_length=1, max_length=5000,
-                              description="shown before the block's first episode (a transition: 'practice is over, ...')")
+    intro: str | None = Field(
+        default=None,
+        min_length=1,
+        max_length=5000,
+        description="shown before the block's first episode (a transition: 'practice is over, ...')",
+    )
     feedback: StrictBool = Field(False, description="after each episode of the block, show how it went (the outcome, the right answer)")
 
     @model_validator(mode="after")
     def _episodes_split_evenly(self):
         n = len(self.conditions)
         if self.ordering != "interleaved" and self.episodes % n:
-            raise ValueError(f"episodes ({self.episodes}) must be a multiple of the number of conditions ({n}) unless ordering is interleaved")
+            raise ValueError(
+                f"episodes ({self.episodes}) must be a multiple of the number of conditions ({n}) unless ordering is interleaved"
+            )
         if len(set(self.conditions)) != n:
             raise ValueError(f"conditions must not repeat: {self.conditions}")
         return self
@@ -143,12 +150,12 @@ class Distribution(_Strict):
             raise ValueError("expected a distribution such as {beta: [2, 5]} or {uniform: [0, 1]}")
         unknown = [k for k in data if k not in (*DISTRIBUTIONS, "clip")]
         if unknown:
-            raise ValueError(f"unknown distribution {unknown[0]!r}; expected one of {', '.join(DISTRIBUTIONS)} "
-                             "(normal may add clip: [lo, hi])")
+            raise ValueError(
+                f"unknown distribution {unknown[0]!r}; expected one of {', '.join(DISTRIBUTIONS)} (normal may add clip: [lo, hi])"
+            )
         given = [k for k in DISTRIBUTIONS if k in data]
         if len(given) != 1:
-            raise ValueError(f"expected exactly one distribution ({', '.join(DISTRIBUTIONS)}), got "
-                             f"{', '.join(given) if given else 'none'}")
+            raise ValueError(f"expected exactly one distribution ({', '.join(DISTRIBUTIONS)}), got {', '.join(given) if given else 'none'}")
         if "clip" in data and given[0] != "normal":
             raise ValueError(f"clip goes with normal only, not {given[0]}")
         return data
@@ -206,8 +213,10 @@ class SimulatedUserSpec(_Strict):
         """The varied options of one simulated participant: each drawn from its own rng,
         seeded by (study, participant, option name), so a participant's draws are the same
         alone or in any study size, and adding a varied option leaves the others' draws."""
-        return {key: dist.draw(np.random.default_rng([study_seed, participant_index, 11, zlib.crc32(key.encode())]))
-                for key, dist in self.vary.items()}
+        return {
+            key: dist.draw(np.random.default_rng([study_seed, participant_index, 11, zlib.crc32(key.encode())]))
+            for key, dist in self.vary.items()
+        }
 
     def user_options(self, study_seed: int, participant_index: int) -> dict:
         """The options of one simulated participant: ``options`` with its drawn values."""
@@ -250,7 +259,9 @@ class Consent(_Strict):
     title: str = Field("Consent to take part", min_length=1)
     agree: str = Field("I agree to take part", min_length=1)
     decline: str = Field("I do not agree", min_length=1)
-    declined_url: Url | None = Field(default=None, description="where a participant who declines is sent (e.g. the platform's no-consent return)")
+    declined_url: Url | None = Field(
+        default=None, description="where a participant who declines is sent (e.g. the platform's no-consent return)"
+    )
 
 
 class Completion(_Strict):
@@ -285,8 +296,9 @@ class Screening(_Strict):
     @model_validator(mode="after")
     def _reachable(self):
         if self.min_fps is not None and self.min_fps > self.rate_hz:
-            raise ValueError(f"min_fps ({self.min_fps:g}) is above rate_hz ({self.rate_hz:g}), so nobody could pass; "
-                             "expected min_fps <= rate_hz")
+            raise ValueError(
+                f"min_fps ({self.min_fps:g}) is above rate_hz ({self.rate_hz:g}), so nobody could pass; expected min_fps <= rate_hz"
+            )
         return self
 
 
@@ -310,8 +322,10 @@ class Protocol(_Strict):
     description: str = Field("", description="for the experimenter only (it may name the manipulation)")
     title: str = Field("A study", min_length=1, max_length=120, description="what participants see as the study's title")
     links: Literal["signed", "typed", "prolific", "mturk"] = Field(
-        default="signed", description="how participants are identified: signed links (ase-study links), typed ids, "
-        "Prolific's PROLIFIC_PID or MTurk's workerId")
+        default="signed",
+        description="how participants are identified: signed links (ase-study links), typed ids, "
+        "Prolific's PROLIFIC_PID or MTurk's workerId",
+    )
     consent: Consent | None = None
     screening: Screening | None = None
     debrief: str | None = Field(default=None, min_length=1, description="shown after the last item, before the closing page")
@@ -328,7 +342,9 @@ class Protocol(_Strict):
     simulated_user: SimulatedUserSpec = Field(default_factory=SimulatedUserSpec)
     blocks: list[Block] = Field(min_length=1)
     participants: list[Annotated[str, AfterValidator(_check_pid)]] | None = Field(
-        default=None, min_length=1, description="the participant ids allowed to take part (default: any valid id)",
+        default=None,
+        min_length=1,
+        description="the participant ids allowed to take part (default: any valid id)",
     )
 
     @field_validator("domain")
@@ -358,7 +374,9 @@ class Protocol(_Strict):
         seen: dict[str, int] = {}
         for i, pid in enumerate(self.participants or ()):
             if pid in seen:
-                problems.append(f"participants[{i}]: participant id {pid!r} is listed twice (first at participants[{seen[pid]}]); expected unique ids")
+                problems.append(
+                    f"participants[{i}]: participant id {pid!r} is listed twice (first at participants[{seen[pid]}]); expected unique ids"
+                )
             seen.setdefault(pid, i)
         if plugin is not None:
             problems += _option_problems(plugin.Options, self.options, "options")
@@ -366,8 +384,10 @@ class Protocol(_Strict):
         for i, b in enumerate(self.blocks):
             for j, c in enumerate(b.conditions):
                 if c not in allowed:
-                    problems.append(f"blocks[{i}].conditions[{j}]: unknown condition {c!r} for domain {self.domain!r}; "
-                                    f"expected one of {', '.join(sorted(allowed))}")
+                    problems.append(
+                        f"blocks[{i}].conditions[{j}]: unknown condition {c!r} for domain {self.domain!r}; "
+                        f"expected one of {', '.join(sorted(allowed))}"
+                    )
             if b.name in names:
                 problems.append(f"blocks[{i}].name: block name {b.name!r} is used twice")
             if b.retrain and not learns:
@@ -375,11 +395,15 @@ class Protocol(_Strict):
             if b.retrain:
                 for j, d in enumerate(b.retrain.data_blocks):
                     if d not in names:
-                        problems.append(f"blocks[{i}].retrain.data_blocks[{j}]: {d!r} is not an earlier block; expected one of {names or '(none)'}")
+                        problems.append(
+                            f"blocks[{i}].retrain.data_blocks[{j}]: {d!r} is not an earlier block; expected one of {names or '(none)'}"
+                        )
                 known = [self.blocks[names.index(d)] for d in b.retrain.data_blocks if d in names]
                 if known and all(k.practice for k in known) and not (b.retrain.include_block and not b.practice):
-                    problems.append(f"blocks[{i}].retrain.data_blocks: only practice blocks ({', '.join(k.name for k in known)}), "
-                                    f"which are never trained on; expected at least one block that is not practice")
+                    problems.append(
+                        f"blocks[{i}].retrain.data_blocks: only practice blocks ({', '.join(k.name for k in known)}), "
+                        f"which are never trained on; expected at least one block that is not practice"
+                    )
             if plugin is not None and b.options:
                 problems += _option_problems(plugin.Options, {**self.options, **b.options}, f"blocks[{i}].options", only=set(b.options))
             names.append(b.name)
@@ -447,8 +471,9 @@ def _value_problems(annotation, value, loc: tuple) -> list[tuple[tuple, str]]:
     if any(m is Any or m is object for m in members):
         return []
     numbers = {m for m in members if m in (int, float)}
-    if numbers and not any(isinstance(value, m) and not (m in (int, float) and isinstance(value, bool))
-                           for m in members if isinstance(m, type)):
+    if numbers and not any(
+        isinstance(value, m) and not (m in (int, float) and isinstance(value, bool)) for m in members if isinstance(m, type)
+    ):
         kind = "an integer" if numbers == {int} else "a number"
         if isinstance(value, bool):
             return [(loc, f"expected {kind}, not a boolean (got {value!r})")]
@@ -614,8 +639,11 @@ class _ProtocolLoader(yaml.SafeLoader):
             except TypeError:
                 continue
             if seen is not None:
-                raise _Refused(f"{_loc((*loc, key.value))}: duplicate key {key.value!r} (first at line {seen.line + 1}, "
-                               f"column {seen.column + 1}); expected each key once", key.start_mark)
+                raise _Refused(
+                    f"{_loc((*loc, key.value))}: duplicate key {key.value!r} (first at line {seen.line + 1}, "
+                    f"column {seen.column + 1}); expected each key once",
+                    key.start_mark,
+                )
             first[ident] = key.start_mark
 
     # constructing: a value the resolver took for a timestamp or number but is not one
@@ -625,8 +653,8 @@ class _ProtocolLoader(yaml.SafeLoader):
             return super().construct_object(node, deep)
         except (ValueError, TypeError, OverflowError) as exc:
             raise yaml.constructor.ConstructorError(
-                None, None, f"cannot read {_short(getattr(node, 'value', ''))} as {node.tag.rsplit(':', 1)[-1]}: {exc}",
-                node.start_mark) from None
+                None, None, f"cannot read {_short(getattr(node, 'value', ''))} as {node.tag.rsplit(':', 1)[-1]}: {exc}", node.start_mark
+            ) from None
 
 
 def _children(node) -> list[tuple[object, tuple]]:
@@ -655,8 +683,9 @@ def _decode(data: bytes, path) -> str:
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ProtocolError(path, [f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}); "
-                                   "expected a YAML file saved as UTF-8"]) from None
+        raise ProtocolError(
+            path, [f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}); expected a YAML file saved as UTF-8"]
+        ) from None
 
 
 def protocol_data(text: str | bytes, path: str | Path = "<protocol>") -> dict:
@@ -678,8 +707,13 @@ def protocol_data(text: str | bytes, path: str | Path = "<protocol>") -> dict:
         before = text[: exc.position]
         line, col = before.count("\n") + 1, exc.position - (before.rfind("\n") + 1) + 1
         char = f"#x{exc.character:04x}" if isinstance(exc.character, int) else repr(exc.character)
-        raise ProtocolError(path, [f"{path}:{line}:{col}: malformed YAML: character {char} is not allowed "
-                                   "(control characters and NUL bytes cannot appear in YAML); expected text"]) from None
+        raise ProtocolError(
+            path,
+            [
+                f"{path}:{line}:{col}: malformed YAML: character {char} is not allowed "
+                "(control characters and NUL bytes cannot appear in YAML); expected text"
+            ],
+        ) from None
     except yaml.MarkedYAMLError as exc:
         problem = " ".join(p for p in (exc.context, exc.problem) if p) or str(exc)
         raise ProtocolError(path, [f"{_where(path, exc.problem_mark)}: malformed YAML: {_one_line(problem)}"]) from None
@@ -691,8 +725,9 @@ def protocol_data(text: str | bytes, path: str | Path = "<protocol>") -> dict:
         if loader is not None:
             loader.dispose()
     if data is None:
-        raise ProtocolError(path, [f"{path}: (top level): the file is empty; expected a mapping of protocol keys "
-                                   "(name, domain, instructions, blocks)"])
+        raise ProtocolError(
+            path, [f"{path}: (top level): the file is empty; expected a mapping of protocol keys (name, domain, instructions, blocks)"]
+        )
     if not isinstance(data, dict):
         raise ProtocolError(path, [f"{path}: (top level): expected a mapping of protocol keys, got {type(data).__name__}"])
     return data
@@ -762,8 +797,7 @@ def shipped_protocols() -> dict[str, Path]:
     Read with importlib.resources, so it works wherever the package is installed; the
     package must lie on disk (not in a zip), since the commands read protocols as files."""
     root = resources.files(SHIPPED_PACKAGE)
-    return {f.name.removesuffix(".yaml"): Path(str(f)) for f in sorted(root.iterdir(), key=lambda f: f.name)
-            if f.name.endswith(".yaml")}
+    return {f.name.removesuffix(".yaml"): Path(str(f)) for f in sorted(root.iterdir(), key=lambda f: f.name) if f.name.endswith(".yaml")}
 
 
 def shipped_protocol(name: str) -> Path:
@@ -771,8 +805,7 @@ def shipped_protocol(name: str) -> Path:
     listing the shipped names."""
     shipped = shipped_protocols()
     if name not in shipped:
-        raise ProtocolError(name, [f"{name}: no such protocol file, and no shipped protocol of that name "
-                                   f"(shipped: {', '.join(shipped)})"])
+        raise ProtocolError(name, [f"{name}: no such protocol file, and no shipped protocol of that name (shipped: {', '.join(shipped)})"])
     return shipped[name]
 
 

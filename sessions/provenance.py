@@ -19,13 +19,22 @@ from pathlib import Path
 
 DIST = "ase-study"
 LIBRARIES = ("numpy", "torch", "gymnasium", "viser")
-FIELDS = ("ase_study", "git_commit", "git_dirty", "python", *LIBRARIES, "platform", "domain", "domain_distribution",
-          "domain_version", "command")
+FIELDS = (
+    "ase_study",
+    "git_commit",
+    "git_dirty",
+    "python",
+    *LIBRARIES,
+    "platform",
+    "domain",
+    "domain_distribution",
+    "domain_version",
+    "command",
+)
 """What `collect` records, in this order (provenance.csv's columns)."""
 COMPARED = ("ase_study", "git_commit", "git_dirty", "python", *LIBRARIES, "platform", "domain_version")
 """The fields `differences` compares (the others say where and how it ran)."""
-LABELS = {"ase_study": "ase-study", "git_commit": "git commit", "git_dirty": "uncommitted changes",
-          "domain_version": "domain version"}
+LABELS = {"ase_study": "ase-study", "git_commit": "git commit", "git_dirty": "uncommitted changes", "domain_version": "domain version"}
 
 
 def package_version() -> str:
@@ -51,8 +60,7 @@ def git_state() -> tuple[str | None, bool | None]:
     here = Path(__file__).resolve()
 
     def git(*args: str) -> str:
-        return subprocess.run(["git", "-C", str(here.parent), *args], capture_output=True, text=True,
-                              timeout=10, check=True).stdout.strip()
+        return subprocess.run(["git", "-C", str(here.parent), *args], capture_output=True, text=True, timeout=10, check=True).stdout.strip()
 
     try:
         git("ls-files", "--error-unmatch", here.name)
@@ -82,15 +90,18 @@ def _command() -> str:
     return name
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _collect(domain: str) -> tuple[tuple[str, object], ...]:
     commit, dirty = git_state()
     dist, version = domain_version(domain)
-    record: dict[str, object] = {"ase_study": package_version(), "git_commit": commit, "git_dirty": dirty,
-                                 "python": platform.python_version()}
+    record: dict[str, object] = {
+        "ase_study": package_version(),
+        "git_commit": commit,
+        "git_dirty": dirty,
+        "python": platform.python_version(),
+    }
     record.update({lib: _dist_version(lib) for lib in LIBRARIES})
-    record.update({"platform": platform.platform(), "domain": domain, "domain_distribution": dist,
-                   "domain_version": version})
+    record.update({"platform": platform.platform(), "domain": domain, "domain_distribution": dist, "domain_version": version})
     return tuple(record.items())
 
 
@@ -129,7 +140,14 @@ def table(runs: list[dict], study_names: dict[int, str]) -> list[dict]:
     for r in runs:
         prov = r["provenance"]
         other = {k: v for k, v in prov.items() if k not in FIELDS}
-        rows.append({"study_id": r["study_id"], "study": study_names.get(r["study_id"]), "run": r["id"],
-                     "started": r["started"], **{k: prov.get(k) for k in FIELDS},
-                     "other": json.dumps(other, sort_keys=True) if other else None})
+        rows.append(
+            {
+                "study_id": r["study_id"],
+                "study": study_names.get(r["study_id"]),
+                "run": r["id"],
+                "started": r["started"],
+                **{k: prov.get(k) for k in FIELDS},
+                "other": json.dumps(other, sort_keys=True) if other else None,
+            }
+        )
     return rows

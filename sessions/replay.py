@@ -59,10 +59,18 @@ def replay_episode(store: Store, plugin, user_models: UserModels, episode: dict)
     env = None
     try:
         options = plugin.stored_options(json.loads(episode["options"]))
-        assistant = episode_assistant(plugin, user_models, episode["condition"], episode["assistant_seed"], episode["model_version_id"], options)
+        assistant = episode_assistant(
+            plugin, user_models, episode["condition"], episode["assistant_seed"], episode["model_version_id"], options
+        )
         env = plugin.make_env(options)
-        run_episode(env, assistant, LoggedActions([json.loads(s["action"]) for s in stored]), seed=episode["env_seed"],
-                    options=plugin.reset_options(options, bool(episode["practice"])), on_step=lambda step: replayed.append(step.shown))
+        run_episode(
+            env,
+            assistant,
+            LoggedActions([json.loads(s["action"]) for s in stored]),
+            seed=episode["env_seed"],
+            options=plugin.reset_options(options, bool(episode["practice"])),
+            on_step=lambda step: replayed.append(step.shown),
+        )
     except _ActionsExhausted:
         pass  # an aborted episode: compare the steps that were logged
     except Exception as exc:  # noqa: BLE001 - report, don't crash the whole replay
@@ -100,6 +108,7 @@ def version_notes(store: Store) -> list[str]:
     for study in store.query("SELECT id, name, domain FROM studies ORDER BY id"):
         recorded = [r["provenance"] for r in store.runs(study["id"])]
         if recorded:
-            notes += [f"note: study {study['name']!r}: {line} (replayed anyway)"
-                      for line in differences(recorded, collect(study["domain"]))]
+            notes += [
+                f"note: study {study['name']!r}: {line} (replayed anyway)" for line in differences(recorded, collect(study["domain"]))
+            ]
     return notes

@@ -29,8 +29,9 @@ Table = dict[str, dict[str, float]]  # participant id -> condition -> value
 # -- statistics on a participant x condition table ------------------------------------------
 def complete_cases(table: Table, conditions: Sequence[str]) -> Table:
     """The participants with a finite value in every condition."""
-    return {pid: {c: row[c] for c in conditions} for pid, row in table.items()
-            if all(c in row and math.isfinite(row[c]) for c in conditions)}
+    return {
+        pid: {c: row[c] for c in conditions} for pid, row in table.items() if all(c in row and math.isfinite(row[c]) for c in conditions)
+    }
 
 
 def anova_rm(table: Table, conditions: Sequence[str]) -> dict | None:
@@ -46,8 +47,7 @@ def anova_rm(table: Table, conditions: Sequence[str]) -> dict | None:
     frame = pd.DataFrame([{"pid": pid, "condition": c, "value": v} for pid, row in full.items() for c, v in row.items()])
     values = frame["value"].to_numpy()
     if np.allclose(values, values[0]):
-        return {"F": None, "df": [len(conditions) - 1, (len(conditions) - 1) * (len(full) - 1)], "p": None,
-                "eta2_p": None, "n": len(full)}
+        return {"F": None, "df": [len(conditions) - 1, (len(conditions) - 1) * (len(full) - 1)], "p": None, "eta2_p": None, "n": len(full)}
     with np.errstate(divide="ignore", invalid="ignore"):
         res = AnovaRM(frame, depvar="value", subject="pid", within=["condition"]).fit().anova_table.iloc[0]
     F, df1, df2 = float(res["F Value"]), float(res["Num DF"]), float(res["Den DF"])
@@ -64,9 +64,16 @@ def paired_posthoc(table: Table, conditions: Sequence[str]) -> list[dict]:
     for a, b in itertools.combinations(conditions, 2):
         full = complete_cases(table, (a, b))
         d = np.asarray([row[a] - row[b] for row in full.values()], dtype=float)
-        entry: dict[str, Any] = {"a": a, "b": b, "n": int(d.size), "diff": float(d.mean()) if d.size else float("nan"),
-                                 "se": float(stats.sem(d)) if d.size > 1 else float("nan"),
-                                 "d_z": float("nan"), "t": float("nan"), "p": float("nan")}
+        entry: dict[str, Any] = {
+            "a": a,
+            "b": b,
+            "n": int(d.size),
+            "diff": float(d.mean()) if d.size else float("nan"),
+            "se": float(stats.sem(d)) if d.size > 1 else float("nan"),
+            "d_z": float("nan"),
+            "t": float("nan"),
+            "p": float("nan"),
+        }
         if d.size > 1 and not np.allclose(d, d[0]):
             t, p = stats.ttest_rel([row[a] for row in full.values()], [row[b] for row in full.values()])
             entry.update(t=float(t), p=float(p), d_z=float(d.mean() / d.std(ddof=1)))
@@ -89,8 +96,16 @@ def summarise(table: Table, conditions: Sequence[str]) -> dict:
         means[c] = float(v.mean()) if v.size else float("nan")
         ses[c] = float(stats.sem(v)) if v.size > 1 else float("nan")
         ns[c] = int(v.size)
-    return finite_or_none({"means": means, "se": ses, "n": ns, "anova": anova_rm(table, conditions),
-                           "pairs": paired_posthoc(table, conditions), "per_participant": table})
+    return finite_or_none(
+        {
+            "means": means,
+            "se": ses,
+            "n": ns,
+            "anova": anova_rm(table, conditions),
+            "pairs": paired_posthoc(table, conditions),
+            "per_participant": table,
+        }
+    )
 
 
 # -- from the store -----------------------------------------------------------------------
@@ -131,7 +146,8 @@ def likert_tables(analysis: StudyAnalysis, conditions: Sequence[str]) -> dict[st
         return {}
     pid_of = {p["id"]: p["pid"] for p in analysis.participants}
     rows = analysis.store.query(
-        f"SELECT * FROM questionnaire_answers WHERE participant_id IN ({','.join('?' * len(ids))}) ORDER BY id", ids)
+        f"SELECT * FROM questionnaire_answers WHERE participant_id IN ({','.join('?' * len(ids))}) ORDER BY id", ids
+    )
     items: dict[str, dict[str, dict[str, list[int]]]] = {}
     for r in rows:
         if r["condition"] is None:
@@ -159,7 +175,7 @@ def step_curves(analysis: StudyAnalysis, blocks: dict[str, str | None]) -> dict[
             width = max(len(s) for s in series)
             grid = np.full((len(series), width), np.nan)
             for i, s in enumerate(series):
-                grid[i, :len(s)] = s
+                grid[i, : len(s)] = s
             n = np.isfinite(grid).sum(axis=0)
             with np.errstate(invalid="ignore", divide="ignore"), warnings.catch_warnings():
                 warnings.simplefilter("ignore", RuntimeWarning)  # steps only one episode reached: no SE
@@ -191,8 +207,15 @@ def learning(analysis: StudyAnalysis, measure: str, blocks: dict[str, str | None
         if len(set(xs)) < 2 or len(ys) < 3:
             continue
         fit = sm.OLS(np.asarray(ys), sm.add_constant(np.asarray(xs, dtype=float))).fit()
-        out[c] = finite_or_none({"slope": float(fit.params[1]), "se": float(fit.bse[1]), "p": float(fit.pvalues[1]),
-                                 "intercept": float(fit.params[0]), "n": len(ys)})
+        out[c] = finite_or_none(
+            {
+                "slope": float(fit.params[1]),
+                "se": float(fit.bse[1]),
+                "p": float(fit.pvalues[1]),
+                "intercept": float(fit.params[0]),
+                "n": len(ys),
+            }
+        )
     return out
 
 
@@ -203,13 +226,19 @@ def episode_counts(analysis: StudyAnalysis) -> dict:
     rows = analysis.store.query(
         f"""SELECT {kind} AS simulated, e.status AS status, e.practice AS practice, COUNT(*) AS n
             FROM episodes e JOIN participants p ON p.id = e.participant_id WHERE p.study_id = ?
-            GROUP BY simulated, e.status, e.practice""", (study_id,))
+            GROUP BY simulated, e.status, e.practice""",
+        (study_id,),
+    )
     people = analysis.store.participants(study_id)
     return {
-        "participants": {"real": sum(not p["simulated"] for p in people), "simulated": sum(bool(p["simulated"]) for p in people),
-                         "finished": sum(p["status"] == "finished" for p in people)},
-        "episodes": [{"simulated": bool(r["simulated"]), "status": r["status"], "practice": bool(r["practice"]), "n": r["n"]}
-                     for r in rows],
+        "participants": {
+            "real": sum(not p["simulated"] for p in people),
+            "simulated": sum(bool(p["simulated"]) for p in people),
+            "finished": sum(p["status"] == "finished" for p in people),
+        },
+        "episodes": [
+            {"simulated": bool(r["simulated"]), "status": r["status"], "practice": bool(r["practice"]), "n": r["n"]} for r in rows
+        ],
         "analysed": len(analysis.episodes()),
     }
 
@@ -220,16 +249,26 @@ def paper_comparison(analysis: StudyAnalysis, measures: dict[str, dict]) -> list
     out = []
     for ref in analysis.plugin.analysis.paper:
         ours = measures.get(ref.measure)
-        entry = {"measure": ref.measure, "conditions": list(ref.conditions), "note": ref.note,
-                 "paper": {"F": ref.F, "df": list(ref.df),
-                           "d_z": math.sqrt(ref.F / ref.participants) if ref.df[0] == 1 and ref.participants else None},
-                 "ours": None}
+        entry = {
+            "measure": ref.measure,
+            "conditions": list(ref.conditions),
+            "note": ref.note,
+            "paper": {
+                "F": ref.F,
+                "df": list(ref.df),
+                "d_z": math.sqrt(ref.F / ref.participants) if ref.df[0] == 1 and ref.participants else None,
+            },
+            "ours": None,
+        }
         if ours is not None:
             table = {pid: {c: row[c] for c in ref.conditions if c in row} for pid, row in ours["per_participant"].items()}
             anova = anova_rm(table, ref.conditions)
             pair = next(iter(paired_posthoc(table, ref.conditions)), None) if len(ref.conditions) == 2 else None
-            entry["ours"] = {"anova": anova, "d_z": pair["d_z"] if pair else None,
-                             "means": {c: ours["means"].get(c) for c in ref.conditions}}
+            entry["ours"] = {
+                "anova": anova,
+                "d_z": pair["d_z"] if pair else None,
+                "means": {c: ours["means"].get(c) for c in ref.conditions},
+            }
         out.append(entry)
     return finite_or_none(out)
 
@@ -244,20 +283,28 @@ def build_report(analysis: StudyAnalysis) -> dict:
         table = measure_table(analysis, m, blocks)
         if not table:
             continue
-        measures[m] = {"label": spec.label(m), **summarise(table, order),
-                       "learning": learning(analysis, m, blocks)}
+        measures[m] = {"label": spec.label(m), **summarise(table, order), "learning": learning(analysis, m, blocks)}
     study = analysis.study
-    return finite_or_none({
-        "study": study["name"], "domain": study["domain"], "seed": study["seed"], "created": study["created"],
-        "simulated": analysis.simulated, "participants": len({e.pid for e in analysis.episodes()}),
-        "conditions": order, "blocks": blocks,
-        "counts": episode_counts(analysis),
-        "measures": measures,
-        "likert": likert_tables(analysis, order),
-        "curves": step_curves(analysis, blocks),
-        "curve_labels": dict(spec.curves),
-        "paper": paper_comparison(analysis, measures),
-        "analysed_by": provenance.package_version(),
-        "provenance": [{k: v for k, v in r.items() if k not in ("study_id", "study")}
-                       for r in provenance.table(analysis.store.runs(study["id"]), {})],
-    })
+    return finite_or_none(
+        {
+            "study": study["name"],
+            "domain": study["domain"],
+            "seed": study["seed"],
+            "created": study["created"],
+            "simulated": analysis.simulated,
+            "participants": len({e.pid for e in analysis.episodes()}),
+            "conditions": order,
+            "blocks": blocks,
+            "counts": episode_counts(analysis),
+            "measures": measures,
+            "likert": likert_tables(analysis, order),
+            "curves": step_curves(analysis, blocks),
+            "curve_labels": dict(spec.curves),
+            "paper": paper_comparison(analysis, measures),
+            "analysed_by": provenance.package_version(),
+            "provenance": [
+                {k: v for k, v in r.items() if k not in ("study_id", "study")}
+                for r in provenance.table(analysis.store.runs(study["id"]), {})
+            ],
+        }
+    )

@@ -53,8 +53,14 @@ def measure_figure(name: str, m: dict, conditions: list[str], out: Path) -> dict
     xs = range(len(conditions))
     means = [m["means"].get(c) for c in conditions]
     ses = [m["se"].get(c) or 0.0 for c in conditions]
-    ax.bar(xs, [v if v is not None else 0.0 for v in means], yerr=ses, capsize=4,
-           color=[_color(c, k) for k, c in enumerate(conditions)], alpha=0.85)
+    ax.bar(
+        xs,
+        [v if v is not None else 0.0 for v in means],
+        yerr=ses,
+        capsize=4,
+        color=[_color(c, k) for k, c in enumerate(conditions)],
+        alpha=0.85,
+    )
     for row in m["per_participant"].values():  # each participant's means, joined
         pts = [(k, row[c]) for k, c in enumerate(conditions) if row.get(c) is not None]
         if len(pts) > 1:
@@ -89,8 +95,15 @@ def likert_figure(likert: dict, conditions: list[str], out: Path) -> dict[str, s
     height = 0.8 / max(1, len(conditions))
     for k, c in enumerate(conditions):
         ys = [i + k * height for i in range(len(items))]
-        ax.barh(ys, [likert[it]["means"].get(c) or 0 for it in items], height=height,
-                xerr=[likert[it]["se"].get(c) or 0 for it in items], color=_color(c, k), label=c.replace("_", " "), capsize=2)
+        ax.barh(
+            ys,
+            [likert[it]["means"].get(c) or 0 for it in items],
+            height=height,
+            xerr=[likert[it]["se"].get(c) or 0 for it in items],
+            color=_color(c, k),
+            label=c.replace("_", " "),
+            capsize=2,
+        )
     ax.set_yticks([i + 0.4 - height / 2 for i in range(len(items))], [_short(it) for it in items])
     ax.invert_yaxis()
     ax.set_xlim(1, 7)
@@ -124,18 +137,29 @@ def _stats_table(rows: dict[str, dict], conditions: list[str], label_of) -> str:
     for name, m in rows.items():
         cells = "".join(f"<td>{_f(m['means'].get(c))} ± {_f(m['se'].get(c), 2)}</td>" for c in conditions)
         a = m.get("anova") or {}
-        anova = (f"F({a['df'][0]}, {a['df'][1]}) = {_f(a.get('F'))}, p {_p(a.get('p'))}, "
-                 f"η²p = {_f(a.get('eta2_p'), 2)}") if a.get("F") is not None else "–"
-        pairs = "<br>".join(f"{html.escape(p['a'])} − {html.escape(p['b'])}: {_f(p['diff'])} "
-                            f"(d<sub>z</sub> {_f(p.get('d_z'), 2)}, p<sub>Holm</sub> {_p(p.get('p_holm'))})" for p in m["pairs"])
+        anova = (
+            (f"F({a['df'][0]}, {a['df'][1]}) = {_f(a.get('F'))}, p {_p(a.get('p'))}, η²p = {_f(a.get('eta2_p'), 2)}")
+            if a.get("F") is not None
+            else "–"
+        )
+        pairs = "<br>".join(
+            f"{html.escape(p['a'])} − {html.escape(p['b'])}: {_f(p['diff'])} "
+            f"(d<sub>z</sub> {_f(p.get('d_z'), 2)}, p<sub>Holm</sub> {_p(p.get('p_holm'))})"
+            for p in m["pairs"]
+        )
         body.append(f"<tr><td>{html.escape(label_of(name, m))}</td>{cells}<td>{anova}</td><td class=small>{pairs}</td></tr>")
-    return (f"<table><thead><tr><th></th>{head}<th>repeated-measures ANOVA</th><th>paired post-hoc (Holm)</th></tr></thead>"
-            f"<tbody>{''.join(body)}</tbody></table>")
+    return (
+        f"<table><thead><tr><th></th>{head}<th>repeated-measures ANOVA</th><th>paired post-hoc (Holm)</th></tr></thead>"
+        f"<tbody>{''.join(body)}</tbody></table>"
+    )
 
 
 def codebook_html() -> str:
-    rows = "".join(f"<tr><td>{html.escape(t)}</td><td><code>{html.escape(c)}</code></td><td>{html.escape(d)}</td></tr>"
-                   for t, cols in CODEBOOK.items() for c, d in cols.items())
+    rows = "".join(
+        f"<tr><td>{html.escape(t)}</td><td><code>{html.escape(c)}</code></td><td>{html.escape(d)}</td></tr>"
+        for t, cols in CODEBOOK.items()
+        for c, d in cols.items()
+    )
     return f"<table><thead><tr><th>file</th><th>column</th><th>meaning</th></tr></thead><tbody>{rows}</tbody></table>"
 
 
@@ -145,8 +169,12 @@ def provenance_html(runs: list[dict]) -> str:
         return "<p>No provenance recorded (a store written before ase-study recorded it).</p>"
     fields = [k for k in runs[0] if k not in ("run", "started")]
     head = "".join(f"<th>run {r['run']}, {time.strftime('%Y-%m-%d %H:%M', time.localtime(r['started']))}</th>" for r in runs)
-    body = "".join(f"<tr><td>{html.escape(k)}</td>" + "".join(f"<td>{html.escape('' if r.get(k) is None else str(r.get(k)))}</td>"
-                                                             for r in runs) + "</tr>" for k in fields)
+    body = "".join(
+        f"<tr><td>{html.escape(k)}</td>"
+        + "".join(f"<td>{html.escape('' if r.get(k) is None else str(r.get(k)))}</td>" for r in runs)
+        + "</tr>"
+        for k in fields
+    )
     return f'<table class="meta"><thead><tr><th>field</th>{head}</tr></thead><tbody>{body}</tbody></table>'
 
 
@@ -170,12 +198,17 @@ def write_report(report: dict, out: Path, protocol_yaml: str = "") -> Path:
     (out / "report.json").write_text(json.dumps(report, indent=1), encoding="utf-8")
 
     def img(f: dict, caption: str) -> str:
-        return (f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{f["b64"]}" style="max-width:520px">'
-                f'<figcaption>{html.escape(caption)} ({f["png"]}, {f["svg"]})</figcaption></figure>')
+        return (
+            f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{f["b64"]}" style="max-width:520px">'
+            f"<figcaption>{html.escape(caption)} ({f['png']}, {f['svg']})</figcaption></figure>"
+        )
 
     counts = report["counts"]
-    eps = "".join(f"<tr><td>{'simulated' if r['simulated'] else 'real'}</td><td>{r['status']}</td>"
-                  f"<td>{'practice' if r['practice'] else 'study'}</td><td>{r['n']}</td></tr>" for r in counts["episodes"])
+    eps = "".join(
+        f"<tr><td>{'simulated' if r['simulated'] else 'real'}</td><td>{r['status']}</td>"
+        f"<td>{'practice' if r['practice'] else 'study'}</td><td>{r['n']}</td></tr>"
+        for r in counts["episodes"]
+    )
     kind = "simulated participants (a dry run)" if report["simulated"] else "real participants"
     paper = ""
     if report["paper"]:
@@ -184,41 +217,47 @@ def write_report(report: dict, out: Path, protocol_yaml: str = "") -> Path:
             ours = p.get("ours") or {}
             a = ours.get("anova") or {}
             ours_txt = f"F({a['df'][0]}, {a['df'][1]}) = {_f(a.get('F'))}, p {_p(a.get('p'))}" if a.get("F") is not None else "–"
-            rows.append(f"<tr><td>{html.escape(p['measure'])}</td><td>{html.escape(' vs '.join(p['conditions']))}</td>"
-                        f"<td>F({p['paper']['df'][0]}, {p['paper']['df'][1]}) = {p['paper']['F']}, d<sub>z</sub> {_f(p['paper'].get('d_z'), 2)}</td>"
-                        f"<td>{ours_txt}, d<sub>z</sub> {_f(ours.get('d_z'), 2)}</td><td class=small>{html.escape(p['note'])}</td></tr>")
-        paper = ("<h2>Beside the paper</h2><table><thead><tr><th>measure</th><th>conditions</th><th>paper (people)</th>"
-                 f"<th>this study</th><th></th></tr></thead><tbody>{''.join(rows)}</tbody></table>")
+            rows.append(
+                f"<tr><td>{html.escape(p['measure'])}</td><td>{html.escape(' vs '.join(p['conditions']))}</td>"
+                f"<td>F({p['paper']['df'][0]}, {p['paper']['df'][1]}) = {p['paper']['F']}, d<sub>z</sub> {_f(p['paper'].get('d_z'), 2)}</td>"
+                f"<td>{ours_txt}, d<sub>z</sub> {_f(ours.get('d_z'), 2)}</td><td class=small>{html.escape(p['note'])}</td></tr>"
+            )
+        paper = (
+            "<h2>Beside the paper</h2><table><thead><tr><th>measure</th><th>conditions</th><th>paper (people)</th>"
+            f"<th>this study</th><th></th></tr></thead><tbody>{''.join(rows)}</tbody></table>"
+        )
     learning_rows = "".join(
         f"<tr><td>{html.escape(m['label'])}</td><td>{html.escape(c)}</td><td>{_f(fit['slope'])} ± {_f(fit['se'], 2)}</td>"
         f"<td>p {_p(fit['p'])}</td><td>{fit['n']}</td></tr>"
-        for m in report["measures"].values() for c, fit in m.get("learning", {}).items())
-    page = f"""<!doctype html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(report['study'])}: report</title>
+        for m in report["measures"].values()
+        for c, fit in m.get("learning", {}).items()
+    )
+    page = f"""<!doctype html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(report["study"])}: report</title>
 <style>{STYLE}</style></head><body>
-<h1 id="title">{html.escape(report['study'])}</h1>
-<p class="note">Made by <code>ase-study analyze</code> (ase-study {html.escape(str(report.get('analysed_by')))}) on {time.strftime('%Y-%m-%d %H:%M')}; every number below is computed from the store.</p>
-<table class="meta" id="metadata"><tr><td>domain</td><td>{html.escape(report['domain'])}</td></tr>
-<tr><td>study seed</td><td>{report['seed']}</td></tr>
-<tr><td>started</td><td>{time.strftime('%Y-%m-%d %H:%M', time.localtime(report['created']))}</td></tr>
-<tr><td>analysed</td><td>{report['participants']} {kind}, {counts['analysed']} episodes</td></tr>
-<tr><td>in the store</td><td>{counts['participants']['real']} real and {counts['participants']['simulated']} simulated participants, {counts['participants']['finished']} finished</td></tr>
-<tr><td>conditions</td><td>{html.escape(', '.join(conditions))}</td></tr></table>
+<h1 id="title">{html.escape(report["study"])}</h1>
+<p class="note">Made by <code>ase-study analyze</code> (ase-study {html.escape(str(report.get("analysed_by")))}) on {time.strftime("%Y-%m-%d %H:%M")}; every number below is computed from the store.</p>
+<table class="meta" id="metadata"><tr><td>domain</td><td>{html.escape(report["domain"])}</td></tr>
+<tr><td>study seed</td><td>{report["seed"]}</td></tr>
+<tr><td>started</td><td>{time.strftime("%Y-%m-%d %H:%M", time.localtime(report["created"]))}</td></tr>
+<tr><td>analysed</td><td>{report["participants"]} {kind}, {counts["analysed"]} episodes</td></tr>
+<tr><td>in the store</td><td>{counts["participants"]["real"]} real and {counts["participants"]["simulated"]} simulated participants, {counts["participants"]["finished"]} finished</td></tr>
+<tr><td>conditions</td><td>{html.escape(", ".join(conditions))}</td></tr></table>
 <table id="episode-counts"><thead><tr><th>participants</th><th>status</th><th>kind</th><th>episodes</th></tr></thead><tbody>{eps}</tbody></table>
 <p class="note">Practice, aborted and (in a study with real participants) simulated episodes are left out unless asked for.</p>
 <h2>Dependent measures</h2>
 <p class="note">Each participant's mean per condition; a one-way repeated-measures ANOVA on the participants who have every condition; paired t-tests with Holm's correction.</p>
-<div id="measures">{_stats_table(report['measures'], conditions, lambda n, m: m['label'])}</div>
-<div class="figs">{''.join(img(f, report['measures'][n]['label']) for n, f in figs.items())}</div>
+<div id="measures">{_stats_table(report["measures"], conditions, lambda n, m: m["label"])}</div>
+<div class="figs">{"".join(img(f, report["measures"][n]["label"]) for n, f in figs.items())}</div>
 {paper}
-<h2>Per step</h2><div class="figs" id="curves">{''.join(img(f, report['curve_labels'].get(n, n) + ' by step (mean ± SE)') for n, f in curves.items()) or '<p>No per-step curves for this domain.</p>'}</div>
-<h2>Questionnaire</h2><div id="likert">{_stats_table(report['likert'], conditions, lambda n, m: n) if report['likert'] else '<p>No questionnaire answers.</p>'}</div>
-{img(likert, 'Likert means per item (± SE)') if likert else ''}
+<h2>Per step</h2><div class="figs" id="curves">{"".join(img(f, report["curve_labels"].get(n, n) + " by step (mean ± SE)") for n, f in curves.items()) or "<p>No per-step curves for this domain.</p>"}</div>
+<h2>Questionnaire</h2><div id="likert">{_stats_table(report["likert"], conditions, lambda n, m: n) if report["likert"] else "<p>No questionnaire answers.</p>"}</div>
+{img(likert, "Likert means per item (± SE)") if likert else ""}
 <h2>Learning across episodes</h2>
 <p class="note">OLS of each measure on the episode's index within its condition (0 = a participant's first episode of it).</p>
 <table id="learning"><thead><tr><th>measure</th><th>condition</th><th>slope per episode</th><th>p</th><th>episodes</th></tr></thead><tbody>{learning_rows}</tbody></table>
 <h2>Provenance</h2>
 <p class="note">What ran the study: one row per run (a serve, a dry run, a resume), oldest first.</p>
-<div id="provenance">{provenance_html(report.get('provenance') or [])}</div>
+<div id="provenance">{provenance_html(report.get("provenance") or [])}</div>
 <h2>Protocol as it ran</h2><details><summary>YAML</summary><pre>{html.escape(protocol_yaml)}</pre></details>
 <h2>Codebook</h2><div id="codebook">{codebook_html()}</div>
 </body></html>"""

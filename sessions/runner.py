@@ -250,8 +250,9 @@ class SessionRunner:
             self._status(block=item.block, condition=item.condition, state="waiting for the user model")
             study.retrainer.ensure(row, item, item.retrain_before, wait=item.retrain_before.wait)
         attempt = store.attempts(row["id"], item.index)
-        seeds = episode_seeds(study.protocol.seed, self.index, item.index,
-                              attempt if study.protocol.resume == "replace" else 0, task=item.task)
+        seeds = episode_seeds(
+            study.protocol.seed, self.index, item.index, attempt if study.protocol.resume == "replace" else 0, task=item.task
+        )
         options = study.options(item.options)
         version_id = self._model_for(item)
         assistant = episode_assistant(plugin, study.user_models, item.condition, seeds["assistant"], version_id, options)
@@ -266,8 +267,7 @@ class SessionRunner:
         state: dict[str, Any] = {}
 
         def on_start(episode: Episode, info: dict) -> None:
-            state["id"] = store.begin_episode(row["id"], item, attempt, seeds, version_id, episode.task,
-                                              options.model_dump(mode="json"))
+            state["id"] = store.begin_episode(row["id"], item, attempt, seeds, version_id, episode.task, options.model_dump(mode="json"))
             self._status(block=item.block, condition=item.condition, episode=number, step=0, state="playing")
 
         encode = plugin.codec.encode
@@ -284,8 +284,15 @@ class SessionRunner:
 
         try:
             episode = run_episode(
-                env, assistant, self.participant, seed=seeds["env"], options=plugin.reset_options(options, item.practice),
-                clock=_PausableClock(clock, self.control), measure=plugin.measures, on_start=on_start, on_step=on_step,
+                env,
+                assistant,
+                self.participant,
+                seed=seeds["env"],
+                options=plugin.reset_options(options, item.practice),
+                clock=_PausableClock(clock, self.control),
+                measure=plugin.measures,
+                on_start=on_start,
+                on_step=on_step,
                 on_show=on_show,
             )
             question = plugin.task_question(episode.task, np.random.default_rng(seeds["env"]), options)
@@ -321,8 +328,9 @@ class SessionRunner:
                 retrainer.submit(self._ensure_row(), nxt, nxt.retrain_before)
 
 
-def episode_assistant(plugin: DomainPlugin, user_models: UserModels, condition: str, assistant_seed: int,
-                      version_id: int | None, options: DomainOptions):
+def episode_assistant(
+    plugin: DomainPlugin, user_models: UserModels, condition: str, assistant_seed: int, version_id: int | None, options: DomainOptions
+):
     """The assistant of one episode, from what the store records about it (condition,
     seed, user-model version). The runner and replay both build it here, so a replay gets
     exactly the assistant the episode had."""

@@ -65,8 +65,11 @@ def init_study(folder: str | Path, source: str = "gridnav") -> list[Path]:
         raise ValueError(info["error"])
     text = path.read_text(encoding="utf-8")
     out.mkdir(parents=True, exist_ok=True)
-    files = {"protocol.yaml": text, "README.md": README.format(name=out.resolve().name, domain=info["domain"], source=source),
-             ".gitignore": GITIGNORE}
+    files = {
+        "protocol.yaml": text,
+        "README.md": README.format(name=out.resolve().name, domain=info["domain"], source=source),
+        ".gitignore": GITIGNORE,
+    }
     written = []
     for name, content in files.items():
         (out / name).write_text(content, encoding="utf-8")

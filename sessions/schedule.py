@@ -32,8 +32,9 @@ def balanced_latin_square(n: int) -> list[list[int]]:
     return rows
 
 
-def episode_seeds(study_seed: int, participant_index: int, schedule_index: int, attempt: int = 0,
-                  task: tuple[str, int] | None = None) -> dict[str, int]:
+def episode_seeds(
+    study_seed: int, participant_index: int, schedule_index: int, attempt: int = 0, task: tuple[str, int] | None = None
+) -> dict[str, int]:
     """Seeds of one episode, derived from (study, participant, episode[, attempt]).
 
     ``task`` = (tasks name, k) gives the env seed of the k-th task of that name instead,
@@ -129,8 +130,10 @@ def orders_needed(protocol: Protocol) -> int:
 
 
 def format_plan(protocol: Protocol, participants: int) -> str:
-    lines = [f"protocol {protocol.name!r} (domain {protocol.domain}), {participants} participants; "
-             f"counterbalancing repeats every {orders_needed(protocol)} participants"]
+    lines = [
+        f"protocol {protocol.name!r} (domain {protocol.domain}), {participants} participants; "
+        f"counterbalancing repeats every {orders_needed(protocol)} participants"
+    ]
     for p in range(participants):
         sched = build_schedule(protocol, p)
         n_eps = sum(1 for it in sched if it.kind == "episode")

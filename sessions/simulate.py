@@ -38,8 +38,9 @@ from sessions.simulation_report import simulation_of, simulation_report
 from sessions.store import Store
 
 
-def run_participants(study: Study, participants: int, *, pace: float = 0.0, progress: bool | None = None,
-                     prefix: str = "sim", batched: bool = True) -> dict:
+def run_participants(
+    study: Study, participants: int, *, pace: float = 0.0, progress: bool | None = None, prefix: str = "sim", batched: bool = True
+) -> dict:
     """Run (or resume) ``participants`` simulated participants ``<prefix>-000``, ``-001``, ...
 
     They are flagged as simulated in the store. Participants already finished are skipped;
@@ -77,8 +78,9 @@ def _run_one_by_one(study: Study, participants: int, *, pace: float, progress: b
         if existing and existing["status"] == "finished":
             skipped += 1
             continue
-        runner = SessionRunner(study, pid, SimulatedParticipant(study, existing["idx"] if existing else k, pace),
-                               wait_for_retraining=True, simulated=True)
+        runner = SessionRunner(
+            study, pid, SimulatedParticipant(study, existing["idx"] if existing else k, pace), wait_for_retraining=True, simulated=True
+        )
         resumed += bool(existing)
         runner.run()
         ran += 1
@@ -95,8 +97,10 @@ def dry_run_store(db: str | Path, study_name: str, batch_steps: bool = False):
         row = store.study(study_name)
         real = store.participants(row["id"], simulated=False) if row else []
         if real:
-            raise ValueError(f"{store.path} holds {len(real)} real participant(s) of study {study_name!r}; a dry run must "
-                             f"not join it: use another --db, or --study NAME to run the dry run as a separate study")
+            raise ValueError(
+                f"{store.path} holds {len(real)} real participant(s) of study {study_name!r}; a dry run must "
+                f"not join it: use another --db, or --study NAME to run the dry run as a separate study"
+            )
         yield store
     except BaseException:
         if not store.memory and not store.query("SELECT 1 FROM participants LIMIT 1"):
@@ -107,8 +111,15 @@ def dry_run_store(db: str | Path, study_name: str, batch_steps: bool = False):
         store.close()
 
 
-def simulate_study(protocol_path: str | Path, participants: int, db: str | Path, progress: bool | None = None,
-                   pace: float = 0.0, pid_prefix: str = "sim", study_name: str | None = None) -> dict:
+def simulate_study(
+    protocol_path: str | Path,
+    participants: int,
+    db: str | Path,
+    progress: bool | None = None,
+    pace: float = 0.0,
+    pid_prefix: str = "sim",
+    study_name: str | None = None,
+) -> dict:
     """A dry run of a protocol file (``ase-study simulate-study``); ``pace`` seconds per
     simulated step slow it down to watch it live. ``study_name`` runs it as a study of
     that name instead of the protocol's (a dry run beside a live study on one database)."""
@@ -190,14 +201,19 @@ def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlug
     default_user = spec.get("name") or plugin.default_user
     users = plugin.simulated_users()
     taken = {"--episodes", "--seed", "--user", "--protocol", "--db", "--json", "-h", "--help"}
-    parser.add_argument("--episodes", type=arg_type(int), default=sim.episodes,
-                        help=f"episodes per condition in every block (default {sim.episodes})")
-    parser.add_argument("--seed", type=arg_type(int), default=argparse.SUPPRESS,
-                        help=f"the study's seed (default {shipped.get('seed', 0)}, the protocol's)")
+    parser.add_argument(
+        "--episodes", type=arg_type(int), default=sim.episodes, help=f"episodes per condition in every block (default {sim.episodes})"
+    )
+    parser.add_argument(
+        "--seed", type=arg_type(int), default=argparse.SUPPRESS, help=f"the study's seed (default {shipped.get('seed', 0)}, the protocol's)"
+    )
     if users:
-        parser.add_argument("--user", choices=tuple(users), default=argparse.SUPPRESS,
-                            help="simulated user: " + "; ".join(f"{n}: {u.description}" for n, u in users.items())
-                            + f" (default {default_user})")
+        parser.add_argument(
+            "--user",
+            choices=tuple(users),
+            default=argparse.SUPPRESS,
+            help="simulated user: " + "; ".join(f"{n}: {u.description}" for n, u in users.items()) + f" (default {default_user})",
+        )
 
     def add(flag: str, dest: str, f, text: str) -> None:
         if flag not in taken:  # a field whose flag is taken (by a generic flag or an earlier field) gets none
@@ -213,9 +229,12 @@ def add_simulation_arguments(parser: argparse.ArgumentParser, plugin: DomainPlug
     for name, f in flaggable(plugin.Options).items():
         if name not in sim.exclude:
             add(flag_name(name), OPTION + name, f, describe(f, defaults.get(name, ...)))
-    parser.add_argument("--protocol", default=None, type=protocol_argument,
-                        help=f"simulation protocol, a file or a shipped protocol's name (default {_shown(sim)}); "
-                        "the flags above apply to it")
+    parser.add_argument(
+        "--protocol",
+        default=None,
+        type=protocol_argument,
+        help=f"simulation protocol, a file or a shipped protocol's name (default {_shown(sim)}); the flags above apply to it",
+    )
     parser.add_argument("--db", default=None, help="keep the store here (default: an in-memory one)")
 
 
@@ -227,12 +246,20 @@ def simulation_parser(plugin: DomainPlugin) -> argparse.ArgumentParser:
 
 def simulation_values(plugin: DomainPlugin, args: argparse.Namespace) -> SimulateValues:
     """The parsed flags, validated by their models (a refusal names the flag)."""
-    run = parse(RunFlags, {"episodes": args.episodes, **({"seed": args.seed} if "seed" in args else {})},
-                   {"episodes": "--episodes", "seed": "--seed"})
+    run = parse(
+        RunFlags,
+        {"episodes": args.episodes, **({"seed": args.seed} if "seed" in args else {})},
+        {"episodes": "--episodes", "seed": "--seed"},
+    )
     flags = given(args, FLAG)
-    return SimulateValues(episodes=run.episodes, seed=run.seed, user=getattr(args, "user", None),
-                          options=given(args, OPTION), user_options=given(args, USER),
-                          flags=parse(simulation_of(plugin).Flags, flags, {k: flag_name(k) for k in flags}))
+    return SimulateValues(
+        episodes=run.episodes,
+        seed=run.seed,
+        user=getattr(args, "user", None),
+        options=given(args, OPTION),
+        user_options=given(args, USER),
+        flags=parse(simulation_of(plugin).Flags, flags, {k: flag_name(k) for k in flags}),
+    )
 
 
 def configure_simulation(plugin: DomainPlugin, data: dict, values: SimulateValues) -> dict:
@@ -258,8 +285,9 @@ def configure_simulation(plugin: DomainPlugin, data: dict, values: SimulateValue
         model = users[name].Options
         for key in values.user_options:
             if key not in model.model_fields:
-                raise ValueError(f"{flag_name(key, 'user-')} is not an option of --user {name} "
-                                 f"(its options: {', '.join(model.model_fields) or 'none'})")
+                raise ValueError(
+                    f"{flag_name(key, 'user-')} is not an option of --user {name} (its options: {', '.join(model.model_fields) or 'none'})"
+                )
         check(model, user_options, {k: flag_name(k, "user-") for k in values.user_options})
     data["simulated_user"] = {**spec, "name": name, "options": user_options}
     configure = simulation_of(plugin).configure

@@ -53,11 +53,18 @@ def simulation_report(plugin: DomainPlugin, analysis: StudyAnalysis) -> dict:
     for key, step in sim.curves.items():
         for c in present:
             table[c][key], table[c][f"{key}_se"] = _curve(analysis.episodes(c, blocks.get(c)), step)
-    report: dict = {"user": analysis.simulated_user, "seed": int(analysis.study["seed"]),
-                    "episodes": table[present[0]]["n"] if present else 0, "conditions": table}
+    report: dict = {
+        "user": analysis.simulated_user,
+        "seed": int(analysis.study["seed"]),
+        "episodes": table[present[0]]["n"] if present else 0,
+        "conditions": table,
+    }
     if sim.paired:
-        report["comparisons"] = {p.name: analysis.paired(p.measure, p.a, p.b, blocks.get(p.a), blocks.get(p.b))
-                                 for p in sim.paired if p.a in present and p.b in present}
+        report["comparisons"] = {
+            p.name: analysis.paired(p.measure, p.a, p.b, blocks.get(p.a), blocks.get(p.b))
+            for p in sim.paired
+            if p.a in present and p.b in present
+        }
     if sim.fitted:
         params = analysis.final_params() or {}
         report.update({f"{name}_hat": params.get(name) for name in sim.fitted})

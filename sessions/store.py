@@ -52,8 +52,18 @@ step timing field, simulated participants, leases; 4: participant events (consen
 refusal, screening figures, crowdsourcing ids) and the per-study key of signed links;
 5: the provenance of every run of a study (``study_runs``)."""
 
-STEP_TIMING_FIELDS = ("frame", "frame_sent", "action_at", "lag_steps", "encode_ms", "frame_bytes",
-                      "key_events", "stale_presses", "wait_ms", "paused_s")
+STEP_TIMING_FIELDS = (
+    "frame",
+    "frame_sent",
+    "action_at",
+    "lag_steps",
+    "encode_ms",
+    "frame_bytes",
+    "key_events",
+    "stale_presses",
+    "wait_ms",
+    "paused_s",
+)
 """What a participant's ``step_timing()`` reports, each kept in its own column of ``steps``
 (see `study_app.frames.StepTiming` for what they mean)."""
 
@@ -204,8 +214,15 @@ def _migrate_1_to_2(db: sqlite3.Connection) -> None:
 
 
 def _migrate_2_to_3(db: sqlite3.Connection) -> None:
-    for column, kind in (("frame", "INTEGER"), ("encode_ms", "REAL"), ("frame_bytes", "INTEGER"), ("key_events", "INTEGER"),
-                         ("stale_presses", "INTEGER"), ("wait_ms", "REAL"), ("paused_s", "REAL")):
+    for column, kind in (
+        ("frame", "INTEGER"),
+        ("encode_ms", "REAL"),
+        ("frame_bytes", "INTEGER"),
+        ("key_events", "INTEGER"),
+        ("stale_presses", "INTEGER"),
+        ("wait_ms", "REAL"),
+        ("paused_s", "REAL"),
+    ):
         db.execute(f"ALTER TABLE steps ADD COLUMN {column} {kind}")
     # participants gain the simulated flag, and indices count real and simulated people apart
     # (a table rebuild: SQLite cannot change a UNIQUE constraint in place). The release
@@ -234,8 +251,10 @@ def _migrate_4_to_5(db: sqlite3.Connection) -> None:
 MIGRATIONS = {1: _migrate_1_to_2, 2: _migrate_2_to_3, 3: _migrate_3_to_4, 4: _migrate_4_to_5}
 """version -> the step to version + 1, run in one transaction with the new user_version."""
 
-_INSERT_STEP = (f"INSERT INTO steps (episode_id, t, ambient, shown, action, reward, measures, logged, "
-                f"{', '.join(STEP_TIMING_FIELDS)}) VALUES ({', '.join('?' * (8 + len(STEP_TIMING_FIELDS)))})")
+_INSERT_STEP = (
+    f"INSERT INTO steps (episode_id, t, ambient, shown, action, reward, measures, logged, "
+    f"{', '.join(STEP_TIMING_FIELDS)}) VALUES ({', '.join('?' * (8 + len(STEP_TIMING_FIELDS)))})"
+)
 
 LEASE_TTL_S = 30.0
 """A lease not renewed for this long is free; the holder renews it every third of this."""
@@ -317,8 +336,9 @@ class Store:
     ``owner``: who holds the leases taken through this store (default: this process).
     """
 
-    def __init__(self, path: str | Path, durable: bool = False, batch_steps: bool = False, *,
-                 read_only: bool = False, owner: str | None = None):
+    def __init__(
+        self, path: str | Path, durable: bool = False, batch_steps: bool = False, *, read_only: bool = False, owner: str | None = None
+    ):
         self.postgres = is_postgres_url(path)
         self.url = str(path)
         self.path = redact(self.url) if self.postgres else Path(path)  # what messages name
@@ -403,7 +423,9 @@ class Store:
         version = db.version() if "ase_schema" in db.tables() else SCHEMA_VERSION
         if version > SCHEMA_VERSION:
             db.close()
-            raise StoreError(f"{self.path} was written by a newer ase-study (schema {version}); this one reads schemas up to {SCHEMA_VERSION}")
+            raise StoreError(
+                f"{self.path} was written by a newer ase-study (schema {version}); this one reads schemas up to {SCHEMA_VERSION}"
+            )
         if version < SCHEMA_VERSION:
             if version < 3:
                 db.close()
@@ -463,7 +485,9 @@ class Store:
             cols = {r[1] for r in db.execute("PRAGMA table_info(model_versions)")}
             version = 2 if "artifact" in cols else 1
         if version > SCHEMA_VERSION:
-            raise StoreError(f"{self.path} was written by a newer ase-study (schema {version}); this one reads schemas up to {SCHEMA_VERSION}")
+            raise StoreError(
+                f"{self.path} was written by a newer ase-study (schema {version}); this one reads schemas up to {SCHEMA_VERSION}"
+            )
         return version
 
     def _create(self, db: sqlite3.Connection) -> None:
@@ -521,8 +545,9 @@ class Store:
             now = None
         if now != self._identity:
             what = "removed" if now is None else "replaced by another file"
-            raise StoreVanished(f"the database {self.path} was {what} while the study ran; "
-                                f"stopped so that nothing more is written where it cannot be kept")
+            raise StoreVanished(
+                f"the database {self.path} was {what} while the study ran; stopped so that nothing more is written where it cannot be kept"
+            )
 
     def discard(self) -> None:
         """Remove the file this store created (and its WAL files), after a failed start."""
@@ -634,8 +659,10 @@ class Store:
 
     def record_run(self, study_id: int, provenance: dict) -> None:
         """Append this run's provenance (`sessions.provenance.collect`) to the study's runs."""
-        self._exec("INSERT INTO study_runs (study_id, started, provenance) VALUES (?, ?, ?)",
-                   (study_id, time.time(), json.dumps(provenance, sort_keys=True)))
+        self._exec(
+            "INSERT INTO study_runs (study_id, started, provenance) VALUES (?, ?, ?)",
+            (study_id, time.time(), json.dumps(provenance, sort_keys=True)),
+        )
 
     def runs(self, study_id: int | None = None) -> list[dict]:
         """The study's runs (all studies' without ``study_id``), oldest first, each with its
@@ -653,8 +680,9 @@ class Store:
 
     def next_index(self, study_id: int, simulated: bool = False) -> int:
         """The counterbalancing index the next new participant of this kind would get."""
-        row = self._one("SELECT COALESCE(MAX(idx) + 1, 0) AS n FROM participants WHERE study_id = ? AND simulated = ?",
-                        (study_id, int(simulated)))
+        row = self._one(
+            "SELECT COALESCE(MAX(idx) + 1, 0) AS n FROM participants WHERE study_id = ? AND simulated = ?", (study_id, int(simulated))
+        )
         assert row is not None  # an aggregate has one row
         return int(row["n"])
 
@@ -668,8 +696,10 @@ class Store:
         with self._lock, self._transaction(immediate=True):  # the index is read and taken under one write lock
             row = self.participant(study_id, pid)
             if row is None:
-                self._db.execute("INSERT INTO participants (study_id, pid, idx, created, simulated) VALUES (?, ?, ?, ?, ?)",
-                                 (study_id, pid, self.next_index(study_id, simulated), time.time(), int(simulated)))
+                self._db.execute(
+                    "INSERT INTO participants (study_id, pid, idx, created, simulated) VALUES (?, ?, ?, ?, ?)",
+                    (study_id, pid, self.next_index(study_id, simulated), time.time(), int(simulated)),
+                )
                 row = self.participant(study_id, pid)
                 assert row is not None  # just written, in this transaction
             elif bool(row["simulated"]) != simulated:
@@ -692,16 +722,19 @@ class Store:
             if row is not None and row["owner"] != self.owner and row["expires"] > now:
                 dead = row["host"] == self.host and not _process_alive(int(row["process"]))
                 if not dead:
-                    raise LeaseHeld(f"participant {pid!r} is already being run by {row['owner']} "
-                                    f"(last heartbeat {now - row['heartbeat']:.0f} s ago); "
-                                    f"wait for it to end, stop it, or use another participant id")
+                    raise LeaseHeld(
+                        f"participant {pid!r} is already being run by {row['owner']} "
+                        f"(last heartbeat {now - row['heartbeat']:.0f} s ago); "
+                        f"wait for it to end, stop it, or use another participant id"
+                    )
             self._db.execute(
                 """INSERT INTO leases (study_id, pid, owner, host, process, acquired, heartbeat, expires)
                    VALUES (?, ?, ?, ?, ?, ?, ?, ?)
                    ON CONFLICT (study_id, pid) DO UPDATE SET owner = excluded.owner, host = excluded.host,
                        process = excluded.process, acquired = excluded.acquired, heartbeat = excluded.heartbeat,
                        expires = excluded.expires""",
-                (study_id, pid, self.owner, self.host, os.getpid(), now, now, now + ttl_s))
+                (study_id, pid, self.owner, self.host, os.getpid(), now, now, now + ttl_s),
+            )
             self._leases.add((study_id, pid))
         self._start_heartbeat(ttl_s)
 
@@ -728,8 +761,10 @@ class Store:
                 now = time.time()
                 with contextlib.suppress(sqlite3.Error):
                     for study_id, pid in list(self._leases):
-                        self._db.execute("UPDATE leases SET heartbeat = ?, expires = ? WHERE study_id = ? AND pid = ? AND owner = ?",
-                                         (now, now + ttl_s, study_id, pid, self.owner))
+                        self._db.execute(
+                            "UPDATE leases SET heartbeat = ?, expires = ? WHERE study_id = ? AND pid = ? AND owner = ?",
+                            (now, now + ttl_s, study_id, pid, self.owner),
+                        )
 
     def participants(self, study_id: int, simulated: bool | None = None) -> list[dict]:
         """Real participants first, then simulated ones, each by index (``simulated``: only
@@ -745,25 +780,47 @@ class Store:
         self._exec("UPDATE participants SET status = ?, finished = ? WHERE id = ?", (status, finished, participant_id))
 
     # -- episodes and steps -----------------------------------------------------
-    def begin_episode(self, participant_id: int, item, attempt: int, seeds: dict, model_version_id: int | None, task: Any,
-                      options: dict | None = None) -> int:
+    def begin_episode(
+        self, participant_id: int, item, attempt: int, seeds: dict, model_version_id: int | None, task: Any, options: dict | None = None
+    ) -> int:
         """``options``: the episode's complete domain options (defaults filled in), so that
         a later release's defaults never change what a replay runs (default: the item's)."""
         return self._insert(
             """INSERT INTO episodes (participant_id, schedule_index, attempt, block, condition, practice, options,
                    env_seed, assistant_seed, user_seed, model_version_id, task, started)
                VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)""",
-            (participant_id, item.index, attempt, item.block, item.condition, int(item.practice),
-             dumps(item.options if options is None else options),
-             seeds["env"], seeds["assistant"], seeds["user"], model_version_id, dumps(task), time.time()),
+            (
+                participant_id,
+                item.index,
+                attempt,
+                item.block,
+                item.condition,
+                int(item.practice),
+                dumps(item.options if options is None else options),
+                seeds["env"],
+                seeds["assistant"],
+                seeds["user"],
+                model_version_id,
+                dumps(task),
+                time.time(),
+            ),
         )
 
     def append_step(self, episode_id: int, step, timing: dict | None = None) -> None:
         """Commit one step (its own transaction): durable before the next frame is shown.
         ``timing``: the participant's `STEP_TIMING_FIELDS` for this step (None for simulations)."""
         timing = timing or {}
-        row = (episode_id, step.t, dumps(step.ambient), dumps(step.shown), dumps(step.action), step.reward,
-               dumps(step.measures), time.time(), *(timing.get(k) for k in STEP_TIMING_FIELDS))
+        row = (
+            episode_id,
+            step.t,
+            dumps(step.ambient),
+            dumps(step.shown),
+            dumps(step.action),
+            step.reward,
+            dumps(step.measures),
+            time.time(),
+            *(timing.get(k) for k in STEP_TIMING_FIELDS),
+        )
         if self.batch_steps:
             self._pending_steps.setdefault(episode_id, []).append(row)
         else:
@@ -786,7 +843,9 @@ class Store:
     def abort_episode(self, episode_id: int) -> None:
         with self._lock, self._transaction():
             self._flush_steps(episode_id)
-            self._db.execute("UPDATE episodes SET status = 'aborted', ended = ? WHERE id = ? AND status = 'running'", (time.time(), episode_id))
+            self._db.execute(
+                "UPDATE episodes SET status = 'aborted', ended = ? WHERE id = ? AND status = 'running'", (time.time(), episode_id)
+            )
 
     @contextlib.contextmanager
     def _transaction(self, immediate: bool = False):
@@ -822,7 +881,9 @@ class Store:
         return self.query("SELECT * FROM steps WHERE episode_id = ? ORDER BY t", (episode_id,))
 
     def attempts(self, participant_id: int, schedule_index: int) -> int:
-        row = self._one("SELECT COUNT(*) AS n FROM episodes WHERE participant_id = ? AND schedule_index = ?", (participant_id, schedule_index))
+        row = self._one(
+            "SELECT COUNT(*) AS n FROM episodes WHERE participant_id = ? AND schedule_index = ?", (participant_id, schedule_index)
+        )
         assert row is not None  # an aggregate has one row
         return int(row["n"])
 
@@ -853,8 +914,9 @@ class Store:
                 )
 
     # -- user-model versions ------------------------------------------------------
-    def add_model_version(self, study_id: int, for_participant: int | None, version: ModelVersion, trained_on: list[int],
-                          started: float) -> int:
+    def add_model_version(
+        self, study_id: int, for_participant: int | None, version: ModelVersion, trained_on: list[int], started: float
+    ) -> int:
         """Store a fitted user model: its params, artifact (with its hash), losses, the
         episodes it was trained on and how long the fit took."""
         finished = time.time()
@@ -862,8 +924,18 @@ class Store:
             """INSERT INTO model_versions (study_id, for_participant, params, trained_on, losses, artifact,
                    artifact_sha256, fit_seconds, started, finished)
                VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)""",
-            (study_id, for_participant, dumps(version.params), dumps(trained_on), dumps(list(version.losses)),
-             version.artifact, version.sha256, finished - started, started, finished),
+            (
+                study_id,
+                for_participant,
+                dumps(version.params),
+                dumps(trained_on),
+                dumps(list(version.losses)),
+                version.artifact,
+                version.sha256,
+                finished - started,
+                started,
+                finished,
+            ),
         )
 
     def load_model_version(self, version_id: int) -> ModelVersion:
@@ -893,8 +965,10 @@ class Store:
         """Record what happened to ``pid`` outside episodes (consent, consent_declined,
         screening, crowdsourcing, ...), with its figures as JSON; one committed row."""
         # RETURNING id (`_insert`): a psycopg cursor has no lastrowid
-        return self._insert("INSERT INTO participant_events (study_id, pid, kind, data, at) VALUES (?, ?, ?, ?, ?)",
-                            (study_id, pid, kind, dumps(data or {}), time.time()))
+        return self._insert(
+            "INSERT INTO participant_events (study_id, pid, kind, data, at) VALUES (?, ?, ?, ?, ?)",
+            (study_id, pid, kind, dumps(data or {}), time.time()),
+        )
 
     def participant_events(self, study_id: int, pid: str | None = None, kind: str | None = None) -> list[dict]:
         """Events of a study, oldest first (``data`` decoded); [] for a store older than schema 4."""
@@ -921,8 +995,10 @@ class Store:
             row = self._one("SELECT link_key FROM link_keys WHERE study_id = ?", (study_id,))
             if row is None:
                 # another process may make it at the same moment: the first one stays, both use it
-                self._exec("INSERT INTO link_keys (study_id, link_key, created) VALUES (?, ?, ?) ON CONFLICT (study_id) DO NOTHING",
-                           (study_id, secrets.token_hex(32), time.time()))
+                self._exec(
+                    "INSERT INTO link_keys (study_id, link_key, created) VALUES (?, ?, ?) ON CONFLICT (study_id) DO NOTHING",
+                    (study_id, secrets.token_hex(32), time.time()),
+                )
                 row = self._one("SELECT link_key FROM link_keys WHERE study_id = ?", (study_id,))
                 assert row is not None  # ours, or the one another process made first
         return bytes.fromhex(row["link_key"])

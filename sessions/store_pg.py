@@ -90,7 +90,9 @@ class PgConnection:
     def columns(self, table: str) -> list[str]:
         rows = self._conn.execute(
             "SELECT column_name FROM information_schema.columns WHERE table_schema = current_schema() AND table_name = %s "
-            "ORDER BY ordinal_position", (table,))
+            "ORDER BY ordinal_position",
+            (table,),
+        )
         return [r["column_name"] for r in rows]
 
     def version(self) -> int:

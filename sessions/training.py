@@ -38,11 +38,13 @@ class Retrainer:
         blocks = set(spec.data_blocks) | ({item.block} if spec.include_block else set())
         # pooled: every participant of the same kind who came before (a real participant's
         # model never learns from dry-run participants, nor the reverse)
-        people = [p for p in store.participants(self.study.study_id)
-                  if p["id"] == participant_row["id"]
-                  or (spec.pool == "study" and p["simulated"] == participant_row["simulated"] and p["idx"] < participant_row["idx"])]
-        return [ep for p in people for ep in store.episodes(p["id"], status="finished")
-                if not ep["practice"] and ep["block"] in blocks]
+        people = [
+            p
+            for p in store.participants(self.study.study_id)
+            if p["id"] == participant_row["id"]
+            or (spec.pool == "study" and p["simulated"] == participant_row["simulated"] and p["idx"] < participant_row["idx"])
+        ]
+        return [ep for p in people for ep in store.episodes(p["id"], status="finished") if not ep["practice"] and ep["block"] in blocks]
 
     def demos(self, episodes: list[dict]) -> list[Demo]:
         """What the user-model fit trains on: shown observations (decoded by the domain's
@@ -51,8 +53,11 @@ class Retrainer:
         out = []
         for ep in episodes:
             steps = self.study.store.steps(ep["id"])
-            out.append(Demo([decode(json.loads(s["shown"])) for s in steps], [json.loads(s["action"]) for s in steps],
-                            json.loads(ep["answer_task"])))
+            out.append(
+                Demo(
+                    [decode(json.loads(s["shown"])) for s in steps], [json.loads(s["action"]) for s in steps], json.loads(ep["answer_task"])
+                )
+            )
         return out
 
     def submit(self, participant_row: dict, item, spec) -> Future:

@@ -38,11 +38,15 @@ from study_app.participant import ParticipantAborted, ParticipantDisconnected
 from study_app.server import StudyServer
 
 FINISHED_TITLE = "You have finished"
-FINISHED_TEXT = ("You have already taken part in this study, and your answers are saved. Thank you! There is "
-                 "nothing more to do; you may close this window.")
+FINISHED_TEXT = (
+    "You have already taken part in this study, and your answers are saved. Thank you! There is "
+    "nothing more to do; you may close this window."
+)
 USED_TITLE = "This link has been used"
-USED_TEXT = ("This link cannot be used for this study any more. If you think this is a mistake, please tell the "
-             "experimenter (and give them your link).")
+USED_TEXT = (
+    "This link cannot be used for this study any more. If you think this is a mistake, please tell the "
+    "experimenter (and give them your link)."
+)
 
 
 def log(message: str) -> None:
@@ -55,9 +59,20 @@ class StudyApp:
     or replaced database stops the study: every session ends, the experimenter's page says
     why, and `serve_forever` raises the error (``ase-study serve`` exits non-zero)."""
 
-    def __init__(self, protocol_path: str | Path, db: str | Path, *, host: str = "127.0.0.1", port: int = 0,
-                 token: str | None = None, require_start: bool = False, reconnect_grace_s: float = 60.0,
-                 participant_options: dict | None = None, watch_s: float = 2.0, public_url: str | None = None):
+    def __init__(
+        self,
+        protocol_path: str | Path,
+        db: str | Path,
+        *,
+        host: str = "127.0.0.1",
+        port: int = 0,
+        token: str | None = None,
+        require_start: bool = False,
+        reconnect_grace_s: float = 60.0,
+        participant_options: dict | None = None,
+        watch_s: float = 2.0,
+        public_url: str | None = None,
+    ):
         path = Path(protocol_path)
         text = read_protocol_text(path)
         self.protocol = parse_protocol(text, path)
@@ -70,9 +85,18 @@ class StudyApp:
             options = {"reconnect_grace_s": reconnect_grace_s, **(participant_options or {})}
             signer = LinkSigner(self.store.link_key(self.study.study_id), self.protocol.name)
             exp_title = f"{self.protocol.name}: experimenter" + (f" ({self.protocol.description})" if self.protocol.description else "")
-            self.server = StudyServer(host, port, title=self.protocol.title, token=token, participant_options=options,
-                                      pid_allowed=self.protocol.allows, links=self.protocol.links, signer=signer,
-                                      experimenter_title=exp_title, show_start=require_start)
+            self.server = StudyServer(
+                host,
+                port,
+                title=self.protocol.title,
+                token=token,
+                participant_options=options,
+                pid_allowed=self.protocol.allows,
+                links=self.protocol.links,
+                signer=signer,
+                experimenter_title=exp_title,
+                show_start=require_start,
+            )
             self.server.public_url = public_url
         except BaseException:
             self.store.close()
@@ -142,8 +166,11 @@ class StudyApp:
             self._preparing = (fraction, stage)
             for p in self.server.participants():
                 if p.page_id == "busy" and p.connected:
-                    p.show_busy("The study is being prepared and will start by itself.", fraction=fraction,
-                                estimate=f"{stage}: {(fraction or 0.0) * 100:.0f}% done")
+                    p.show_busy(
+                        "The study is being prepared and will start by itself.",
+                        fraction=fraction,
+                        estimate=f"{stage}: {(fraction or 0.0) * 100:.0f}% done",
+                    )
 
         try:
             self.study.plugin.prepare(self.study.options(self.protocol.options), progress)
@@ -207,23 +234,31 @@ class StudyApp:
             return
         except LeaseHeld as exc:
             self.registry.update(pid, state="refused", note=str(exc))
-            participant.show_message("This participant ID is in use in another session right now. "
-                                     "Please close this tab, or tell the experimenter.", title="Already open")
+            participant.show_message(
+                "This participant ID is in use in another session right now. Please close this tab, or tell the experimenter.",
+                title="Already open",
+            )
             return
         position["episodes"] = sum(1 for it in runner.schedule if it.kind == "episode")
         try:
             if participant.aborted or (runner.row is not None and runner.row["status"] == "aborted"):
                 self.registry.update(pid, state="aborted")
-                participant.show_refusal("Session ended", "The experimenter has ended this session. If you think this "
-                                         "is a mistake, please tell the experimenter.", page_id="aborted")
+                participant.show_refusal(
+                    "Session ended",
+                    "The experimenter has ended this session. If you think this is a mistake, please tell the experimenter.",
+                    page_id="aborted",
+                )
                 return
             if runner.recovered:
                 self.registry.update(pid, note=f"{runner.recovered} interrupted episode(s) kept as aborted")
             runner.watch = lambda assistant, t, info, options: self._on_show(runner, assistant, t, info, options)
             if not self._ready.is_set():
                 fraction, stage = getattr(self, "_preparing", (None, ""))
-                participant.show_busy("The study is being prepared and will start by itself.", fraction=fraction,
-                                      estimate=f"{stage}: {(fraction or 0.0) * 100:.0f}% done" if stage else "")
+                participant.show_busy(
+                    "The study is being prepared and will start by itself.",
+                    fraction=fraction,
+                    estimate=f"{stage}: {(fraction or 0.0) * 100:.0f}% done" if stage else "",
+                )
                 self._ready.wait()
             if not self._admit(participant):
                 return
@@ -277,8 +312,9 @@ class StudyApp:
         participant.debrief = proto.debrief
         if proto.completion is not None:
             participant.completion_code = proto.completion.code
-            participant.redirect_url = (completion_url(proto.completion.url, participant.pid, participant.ids)
-                                        if proto.completion.url else None)
+            participant.redirect_url = (
+                completion_url(proto.completion.url, participant.pid, participant.ids) if proto.completion.url else None
+            )
             participant.redirect_after_s = proto.completion.redirect_after_s
 
     def _admit(self, participant) -> bool:
@@ -291,17 +327,21 @@ class StudyApp:
         if consent is not None:
             declined_url = completion_url(consent.declined_url, pid, participant.ids) if consent.declined_url else None
             if "consent_declined" in kinds:
-                participant.show_refusal("Not taking part", "You chose not to take part in this study. Thank you.",
-                                         page_id="declined", url=declined_url)
+                participant.show_refusal(
+                    "Not taking part", "You chose not to take part in this study. Thank you.", page_id="declined", url=declined_url
+                )
                 return False
             if "consent" not in kinds:
                 self.registry.update(pid, state="consent")
                 if not participant.ask_consent(consent.text, title=consent.title, agree=consent.agree, decline=consent.decline):
                     self.store.add_participant_event(sid, pid, "consent_declined")
                     self.registry.update(pid, state="declined consent", ended=time.time())
-                    participant.show_refusal("Thank you", "You chose not to take part. Nothing about you was kept except "
-                                             "that you declined. You may close this window.", page_id="declined",
-                                             url=declined_url)
+                    participant.show_refusal(
+                        "Thank you",
+                        "You chose not to take part. Nothing about you was kept except that you declined. You may close this window.",
+                        page_id="declined",
+                        url=declined_url,
+                    )
                     return False
                 self.store.add_participant_event(sid, pid, "consent", {"text": consent.text})
         if participant.ids and not any(e["kind"] == "crowdsourcing" and e["data"] == participant.ids for e in events):
@@ -316,9 +356,11 @@ class StudyApp:
             figures.update(participant.check_connection(seconds=sc.seconds, rate_hz=sc.rate_hz))
             rtt, fps = figures["rtt_ms"], figures["fps"]
             if sc.max_rtt_ms is not None and (rtt is None or rtt > sc.max_rtt_ms):
-                problems.append("Messages between your browser and the study took "
-                                + ("too long to arrive" if rtt is None else f"{rtt:.0f} ms to go and come back")
-                                + f"; this study needs at most {sc.max_rtt_ms:g} ms.")
+                problems.append(
+                    "Messages between your browser and the study took "
+                    + ("too long to arrive" if rtt is None else f"{rtt:.0f} ms to go and come back")
+                    + f"; this study needs at most {sc.max_rtt_ms:g} ms."
+                )
             if sc.min_fps is not None and fps < sc.min_fps:
                 problems.append(f"Your browser showed {fps:.0f} pictures per second; this study needs at least {sc.min_fps:g}.")
         refused = bool(problems) and (not figures["ok"] or sc.on_fail == "refuse")
@@ -327,19 +369,27 @@ class StudyApp:
         figures.pop("ok", None)
         self.store.add_participant_event(sid, pid, "screening_refused" if refused else "screening", figures)
         rtt_note = "-" if figures.get("rtt_ms") is None else f"{figures['rtt_ms']:.0f} ms"
-        self.registry.update(pid, note=f"screening: round trip {rtt_note}, {figures.get('fps', '-')} frames/s"
-                             + ("" if not problems else f" ({'refused' if refused else 'warned'})"))
+        self.registry.update(
+            pid,
+            note=f"screening: round trip {rtt_note}, {figures.get('fps', '-')} frames/s"
+            + ("" if not problems else f" ({'refused' if refused else 'warned'})"),
+        )
         if refused:
             self.registry.update(pid, state="screened out", ended=time.time())
-            participant.show_refusal("Sorry, this study cannot run here",
-                                     "\n\n".join(problems) + "\n\nPlease try again later on a faster connection or "
-                                     "another computer, or tell the experimenter.", page_id="screening_refused")
+            participant.show_refusal(
+                "Sorry, this study cannot run here",
+                "\n\n".join(problems) + "\n\nPlease try again later on a faster connection or another computer, or tell the experimenter.",
+                page_id="screening_refused",
+            )
             return False
         if problems:
-            participant.show_instructions("\n\n".join(problems) + "\n\nYou may go on, but the study may respond "
-                                          "slowly. If you can, close other programs and downloads first.",
-                                          title="Your connection is slow", button="Continue anyway",
-                                          page_id="screening_warning")
+            participant.show_instructions(
+                "\n\n".join(problems) + "\n\nYou may go on, but the study may respond "
+                "slowly. If you can, close other programs and downloads first.",
+                title="Your connection is slow",
+                button="Continue anyway",
+                page_id="screening_warning",
+            )
         return True
 
     def _feedback(self, pid: str, blocks: set[str]) -> str | None:
@@ -408,8 +458,7 @@ class StudyApp:
             label = f"fitting the user model for {event['pid']} on {event['episodes']} episodes"
             earlier = [v["fit_seconds"] for v in self.store.model_versions(self.study.study_id) if v.get("fit_seconds")]
             expected = float(np.median(earlier)) if earlier else None
-            self._fit = {"started": time.time(), "expected": expected, "reported": False, "label": label,
-                         "pid": event["pid"]}
+            self._fit = {"started": time.time(), "expected": expected, "reported": False, "label": label, "pid": event["pid"]}
             if expected is None:
                 self.registry.set_training(None, label, since=time.time())
                 self._busy_participant(event["pid"], "This usually takes less than a minute.")
@@ -435,8 +484,10 @@ class StudyApp:
             if fit is None or fit["reported"] or not fit["expected"]:
                 continue
             elapsed = time.time() - fit["started"]
-            self.registry.set_training(min(0.95, elapsed / fit["expected"]),
-                                       f"{fit['label']} (estimated from earlier fits: {elapsed:.1f} of about {fit['expected']:.1f} s)")
+            self.registry.set_training(
+                min(0.95, elapsed / fit["expected"]),
+                f"{fit['label']} (estimated from earlier fits: {elapsed:.1f} of about {fit['expected']:.1f} s)",
+            )
             left = max(1.0, fit["expected"] - elapsed)
             self._busy_participant(fit["pid"], f"About {left:.0f} more seconds.", min(0.95, elapsed / fit["expected"]))
 
@@ -460,16 +511,23 @@ class StudyApp:
         beliefs = assistant.beliefs()
         image = None if beliefs is None else self.study.plugin.draw_beliefs(options, *beliefs, info)
         if image is None:
-            why = ("this condition keeps no beliefs" if beliefs is None else "this domain has no belief picture")
-            self.registry.set_belief({"pid": runner.pid, "t": t, "condition": condition, "png_b64": None, "kl": [],
-                                      "note": f"{condition}: {why}."})
+            why = "this condition keeps no beliefs" if beliefs is None else "this domain has no belief picture"
+            self.registry.set_belief(
+                {"pid": runner.pid, "t": t, "condition": condition, "png_b64": None, "kl": [], "note": f"{condition}: {why}."}
+            )
             return
         value = belief_kl(*beliefs)
         buf = io.BytesIO()
         Image.fromarray(np.asarray(image, dtype=np.uint8)).save(buf, format="PNG")
-        self.registry.set_belief({"pid": runner.pid, "t": t, "condition": condition,
-                                  "png_b64": base64.b64encode(buf.getvalue()).decode("ascii"),
-                                  "kl": kl + [value if np.isfinite(value) else None]})
+        self.registry.set_belief(
+            {
+                "pid": runner.pid,
+                "t": t,
+                "condition": condition,
+                "png_b64": base64.b64encode(buf.getvalue()).decode("ascii"),
+                "kl": kl + [value if np.isfinite(value) else None],
+            }
+        )
 
     def _report(self) -> tuple[str, bytes]:
         """The analysis report of the real participants so far (``ase-study analyze``), zipped."""
@@ -531,9 +589,15 @@ class StudyApp:
                     per.setdefault(e["condition"], {}).setdefault(e["participant_id"], []).append(float(v))
             if per:  # a measure nobody has (a person's belief) gets no row
                 measures[plugin.analysis.label(name)] = {
-                    c: round(sum(sum(v) / len(v) for v in by.values()) / len(by), 4) for c, by in per.items()}
-        return {"done": sum(p["status"] == "finished" for p in people.values()), "participants": len(people),
-                "episodes": len(eps), "conditions": conditions, "measures": measures}
+                    c: round(sum(sum(v) / len(v) for v in by.values()) / len(by), 4) for c, by in per.items()
+                }
+        return {
+            "done": sum(p["status"] == "finished" for p in people.values()),
+            "participants": len(people),
+            "episodes": len(eps),
+            "conditions": conditions,
+            "measures": measures,
+        }
 
     # -- lifetime -----------------------------------------------------------------
     def print_urls(self, file=None) -> None:
@@ -541,10 +605,14 @@ class StudyApp:
         print(f"study {self.protocol.name!r} ({self.protocol.domain}), data in {self.store.path}", file=file)
         self.server.print_urls(file=file)
         if not is_loopback(self.host):
-            print(f"ase-study serve: warning: --host {self.host} serves plain HTTP to other machines: links, the "
-                  "experimenter token and every answer cross the network unencrypted. Serve behind TLS (a reverse "
-                  "proxy such as Caddy or nginx on this machine, --host 127.0.0.1; see the README, \"Serving beyond "
-                  "this machine\").", file=sys.stderr, flush=True)
+            print(
+                f"ase-study serve: warning: --host {self.host} serves plain HTTP to other machines: links, the "
+                "experimenter token and every answer cross the network unencrypted. Serve behind TLS (a reverse "
+                'proxy such as Caddy or nginx on this machine, --host 127.0.0.1; see the README, "Serving beyond '
+                'this machine").',
+                file=sys.stderr,
+                flush=True,
+            )
 
     def close(self) -> None:
         self._closed.set()
@@ -587,8 +655,9 @@ def check_can_listen(host: str, port: int) -> None:
         except OSError as exc:
             if exc.errno == errno.EADDRINUSE:
                 raise OSError(f"--port {port} is already in use on {host}; choose another with --port") from None
-            raise OSError(f"--host {host}: cannot listen on {host}:{port} ({exc.strerror}); "
-                          f"use an address of this machine, e.g. 127.0.0.1 or 0.0.0.0") from None
+            raise OSError(
+                f"--host {host}: cannot listen on {host}:{port} ({exc.strerror}); use an address of this machine, e.g. 127.0.0.1 or 0.0.0.0"
+            ) from None
 
 
 def wait_prepared(app: StudyApp, poll_s: float = 0.5) -> None:

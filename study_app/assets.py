@@ -36,8 +36,7 @@ def paragraphs(text) -> Markup:
         if not lines:
             continue
         if all(ln[:2] in ("- ", "* ") for ln in lines):
-            out.append(Markup("<ul>") + Markup("").join(Markup("<li>%s</li>") % ln[2:].strip() for ln in lines)
-                       + Markup("</ul>"))
+            out.append(Markup("<ul>") + Markup("").join(Markup("<li>%s</li>") % ln[2:].strip() for ln in lines) + Markup("</ul>"))
         else:
             out.append(Markup("<p>%s</p>") % " ".join(lines))
     return Markup("").join(out)
@@ -45,8 +44,13 @@ def paragraphs(text) -> Markup:
 
 @lru_cache(maxsize=1)
 def environment() -> jinja2.Environment:
-    env = jinja2.Environment(loader=jinja2.FunctionLoader(_template_source), autoescape=True,
-                             trim_blocks=True, lstrip_blocks=True, undefined=jinja2.StrictUndefined)
+    env = jinja2.Environment(
+        loader=jinja2.FunctionLoader(_template_source),
+        autoescape=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        undefined=jinja2.StrictUndefined,
+    )
     env.filters["paragraphs"] = paragraphs
     return env
 

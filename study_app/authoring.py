@@ -14,8 +14,13 @@ from importlib.util import find_spec
 from pathlib import Path
 
 TEMPLATE = ("pyproject.toml", "README.md", "{name}/__init__.py", "{name}/plugin.py", "{name}/study.yaml", "tests/test_{name}.py")
-SOURCES = {"{name}/plugin.py": "plugin.py", "{name}/study.yaml": "study.yaml", "tests/test_{name}.py": "test_domain.py",
-           "pyproject.toml": "pyproject.toml", "README.md": "README.md"}
+SOURCES = {
+    "{name}/plugin.py": "plugin.py",
+    "{name}/study.yaml": "study.yaml",
+    "tests/test_{name}.py": "test_domain.py",
+    "pyproject.toml": "pyproject.toml",
+    "README.md": "README.md",
+}
 
 
 def _options(text: str) -> dict:
@@ -80,8 +85,13 @@ def add_parsers(sub) -> None:
     """The authoring subcommands, on ``ase-study``'s subparsers."""
     check = sub.add_parser("check-domain", help="check a domain against the contract (exit 1 and one line per problem when it fails)")
     check.add_argument("name", metavar="NAME", help="an installed domain (see ase-study domains)")
-    check.add_argument("--options", type=_options, default=None, metavar="JSON",
-                       help="the domain's options for the check, as a JSON object (default: its defaults)")
+    check.add_argument(
+        "--options",
+        type=_options,
+        default=None,
+        metavar="JSON",
+        help="the domain's options for the check, as a JSON object (default: its defaults)",
+    )
     check.set_defaults(func=_cmd_check_domain)
     new = sub.add_parser("new-domain", help="write a new, installable domain package (tabular kind) to start from")
     new.add_argument("name", metavar="NAME", help="the domain's name: a lower-case Python identifier, not installed yet")

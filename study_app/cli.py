@@ -176,9 +176,16 @@ def _cmd_serve(args: argparse.Namespace) -> int:
 
     path = args.protocol or str(shipped_protocol("gridnav"))
     _runnable_protocol(path)
-    app = StudyApp(path, args.db, host=args.host, port=args.port, token=args.token,
-                   require_start=args.require_start, reconnect_grace_s=args.reconnect_grace,
-                   public_url=args.public_url)
+    app = StudyApp(
+        path,
+        args.db,
+        host=args.host,
+        port=args.port,
+        token=args.token,
+        require_start=args.require_start,
+        reconnect_grace_s=args.reconnect_grace,
+        public_url=args.public_url,
+    )
     serve_forever(app)  # raises when the database vanished while serving
     return 0
 
@@ -187,12 +194,19 @@ def _is_base_url(text: str) -> bool:
     from urllib.parse import urlsplit
 
     parts = urlsplit(text)
-    return parts.scheme in ("http", "https") and bool(parts.netloc) and not parts.query and not parts.fragment \
+    return (
+        parts.scheme in ("http", "https")
+        and bool(parts.netloc)
+        and not parts.query
+        and not parts.fragment
         and not any(c.isspace() for c in text)
+    )
 
 
-_base_url = arg_type(Annotated[str, _check(_is_base_url), AfterValidator(lambda t: t if t.endswith("/") else t + "/")],
-                     "the study's address, http(s)://HOST[:PORT]/[PATH/] without ? or #")
+_base_url = arg_type(
+    Annotated[str, _check(_is_base_url), AfterValidator(lambda t: t if t.endswith("/") else t + "/")],
+    "the study's address, http(s)://HOST[:PORT]/[PATH/] without ? or #",
+)
 
 
 def _cmd_links(args: argparse.Namespace) -> int:
@@ -203,13 +217,15 @@ def _cmd_links(args: argparse.Namespace) -> int:
 
     protocol = _runnable_protocol(args.protocol)
     if protocol.links != "signed":
-        raise ValueError(f"{args.protocol}: links: {protocol.links} gives no links to hand out; "
-                         "signed links need 'links: signed' (the default)")
+        raise ValueError(
+            f"{args.protocol}: links: {protocol.links} gives no links to hand out; signed links need 'links: signed' (the default)"
+        )
     ids = list(protocol.participants or [])[: args.participants]
     if len(ids) < args.participants:
         if protocol.participants:
-            raise ValueError(f"{args.protocol}: participants lists {len(protocol.participants)} ids; "
-                             f"--participants {args.participants} asks for more")
+            raise ValueError(
+                f"{args.protocol}: participants lists {len(protocol.participants)} ids; --participants {args.participants} asks for more"
+            )
         width = max(2, len(str(args.participants)))
         ids = [f"P{i:0{width}d}" for i in range(1, args.participants + 1)]
     store = Store(args.db)
@@ -230,11 +246,12 @@ def _cmd_simulate_study(args: argparse.Namespace) -> int:
     from sessions.simulate import simulate_study
 
     _runnable_protocol(args.protocol)
-    summary = simulate_study(args.protocol, args.participants, args.db, pace=args.pace, pid_prefix=args.pid_prefix,
-                             study_name=args.study)
+    summary = simulate_study(args.protocol, args.participants, args.db, pace=args.pace, pid_prefix=args.pid_prefix, study_name=args.study)
     eps = summary["episodes"]
-    print(f"{args.db}: ran {summary['ran']} participants ({summary['resumed']} resumed, {summary['skipped']} already finished); "
-          f"episodes finished {eps.get('finished', 0)}, aborted {eps.get('aborted', 0)}")
+    print(
+        f"{args.db}: ran {summary['ran']} participants ({summary['resumed']} resumed, {summary['skipped']} already finished); "
+        f"episodes finished {eps.get('finished', 0)}, aborted {eps.get('aborted', 0)}"
+    )
     return 0
 
 
@@ -288,8 +305,9 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     if args.out:
         check_export_target(args.out)
     with _existing_store(args.db) as store:
-        analysis = StudyAnalysis(store, args.study, args.simulated, include_practice=args.include_practice,
-                                 include_aborted=args.include_aborted)
+        analysis = StudyAnalysis(
+            store, args.study, args.simulated, include_practice=args.include_practice, include_aborted=args.include_aborted
+        )
         report = build_report(analysis)
         if args.out:
             with atomic_folder(args.out) as folder:
@@ -305,19 +323,22 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
 
 def format_report(report: dict) -> str:
     """The report's measures as a short text table."""
-    lines = [f"{report['study']} ({report['domain']}): {report['participants']} "
-             f"{'simulated ' if report['simulated'] else ''}participants, {report['counts']['analysed']} episodes"]
+    lines = [
+        f"{report['study']} ({report['domain']}): {report['participants']} "
+        f"{'simulated ' if report['simulated'] else ''}participants, {report['counts']['analysed']} episodes"
+    ]
     for m in report["measures"].values():
-        cells = ", ".join(f"{c} {m['means'][c]:.3g} ± {m['se'][c] or 0:.2g}" for c in report["conditions"]
-                          if m["means"].get(c) is not None)
+        cells = ", ".join(f"{c} {m['means'][c]:.3g} ± {m['se'][c] or 0:.2g}" for c in report["conditions"] if m["means"].get(c) is not None)
         a = m.get("anova")
         test = f"; F({a['df'][0]}, {a['df'][1]}) = {a['F']:.2f}, p = {a['p']:.3g}" if a and a.get("F") is not None else ""
         lines.append(f"  {m['label']}: {cells}{test}")
     for p in report["paper"]:
         ours = (p.get("ours") or {}).get("anova") or {}
         mine = f"F({ours['df'][0]}, {ours['df'][1]}) = {ours['F']:.2f}" if ours.get("F") is not None else "-"
-        lines.append(f"  paper, {p['measure']} ({' vs '.join(p['conditions'])}): F({p['paper']['df'][0]}, "
-                     f"{p['paper']['df'][1]}) = {p['paper']['F']}; here {mine}")
+        lines.append(
+            f"  paper, {p['measure']} ({' vs '.join(p['conditions'])}): F({p['paper']['df'][0]}, "
+            f"{p['paper']['df'][1]}) = {p['paper']['F']}; here {mine}"
+        )
     return "\n".join(lines)
 
 
@@ -331,9 +352,13 @@ def _png_path(path: Path) -> Path:
     return path
 
 
-_sizes = arg_type(Annotated[list[int], _check(lambda v: min(v) >= 2 and len(set(v)) == len(v),
-                                              "expected different participant counts of at least 2 each, got {value}")],
-                  "participant counts separated by commas (4,8,12,16)")
+_sizes = arg_type(
+    Annotated[
+        list[int],
+        _check(lambda v: min(v) >= 2 and len(set(v)) == len(v), "expected different participant counts of at least 2 each, got {value}"),
+    ],
+    "participant counts separated by commas (4,8,12,16)",
+)
 _names = arg_type(Annotated[list[str], _check(all)], "names separated by commas")
 _alpha = arg_type(Annotated[float, Field(gt=0, lt=1)], "a significance level between 0 and 1")
 _seed = arg_type(Annotated[int, Field(ge=0, le=MAX_SEED)], f"a seed 0-{MAX_SEED}")
@@ -350,9 +375,18 @@ def _cmd_power(args: argparse.Namespace) -> int:
     if args.pilot is not None and not Path(args.pilot).is_file():
         raise ValueError(f"--pilot: no database at {args.pilot}")
     try:
-        result = power_analysis(protocol, args.participants, args.studies, args.seed, alpha=args.alpha,
-                                measures=args.measure, conditions=args.conditions, workers=args.workers,
-                                ray_address=args.ray_address, pilot=args.pilot)
+        result = power_analysis(
+            protocol,
+            args.participants,
+            args.studies,
+            args.seed,
+            alpha=args.alpha,
+            measures=args.measure,
+            conditions=args.conditions,
+            workers=args.workers,
+            ray_address=args.ray_address,
+            pilot=args.pilot,
+        )
     except TaskFailed as exc:
         raise ValueError(str(exc)) from exc
     if args.plot:
@@ -402,8 +436,13 @@ def build_parser() -> argparse.ArgumentParser:
     protos.set_defaults(func=_cmd_protocols)
     init = sub.add_parser("init", help="make a study folder: a shipped protocol to edit, a README of the next commands, a .gitignore")
     init.add_argument("folder", metavar="DIR", help="a new (or empty) folder")
-    init.add_argument("--from", dest="source", default="gridnav", metavar="NAME",
-                      help="the shipped protocol to start from (default gridnav; see ase-study protocols)")
+    init.add_argument(
+        "--from",
+        dest="source",
+        default="gridnav",
+        metavar="NAME",
+        help="the shipped protocol to start from (default gridnav; see ase-study protocols)",
+    )
     init.set_defaults(func=_cmd_init)
     proto = sub.add_parser("protocol", help="check a protocol file or print its schedules")
     proto_sub = proto.add_subparsers(dest="protocol_command", required=True, metavar="ACTION")
@@ -416,26 +455,42 @@ def build_parser() -> argparse.ArgumentParser:
     plan.set_defaults(func=_cmd_protocol_plan)
 
     serve = sub.add_parser("serve", help="serve a study to browsers (default: the shipped gridnav study)")
-    serve.add_argument("protocol", nargs="?", type=protocol_argument,
-                       help="protocol file or a shipped protocol's name (default: the shipped gridnav)")
+    serve.add_argument(
+        "protocol", nargs="?", type=protocol_argument, help="protocol file or a shipped protocol's name (default: the shipped gridnav)"
+    )
     serve.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
     serve.add_argument("--port", type=_port, default=8080, help="port (default 8080; 0 picks a free one)")
     serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1; 0.0.0.0 for other machines)")
     serve.add_argument("--token", help="experimenter token (default: a random one, printed)")
     serve.add_argument("--require-start", action="store_true", help="participants wait until the experimenter starts them")
-    serve.add_argument("--reconnect-grace", type=_seconds, default=60.0,
-                       help="seconds a closed tab may take to come back and continue the same step (default 60)")
-    serve.add_argument("--public-url", type=_base_url, default=None,
-                       help="the address participants use (e.g. https://study.example.org/ behind a TLS proxy), for the printed links")
+    serve.add_argument(
+        "--reconnect-grace",
+        type=_seconds,
+        default=60.0,
+        help="seconds a closed tab may take to come back and continue the same step (default 60)",
+    )
+    serve.add_argument(
+        "--public-url",
+        type=_base_url,
+        default=None,
+        help="the address participants use (e.g. https://study.example.org/ behind a TLS proxy), for the printed links",
+    )
     serve.set_defaults(func=_cmd_serve)
 
     links = sub.add_parser("links", help="print one signed participant link per participant (protocols with links: signed)")
     links.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
     links.add_argument("--participants", type=_count, default=12)
-    links.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store whose study key signs the links (default {DEFAULT_DB}); "
-                       "serve the study with the same --db")
-    links.add_argument("--base-url", type=_base_url, default="http://localhost:8080/",
-                       help="the address participants open (default http://localhost:8080/)")
+    links.add_argument(
+        "--db",
+        default=DEFAULT_DB,
+        help=f"SQLite store whose study key signs the links (default {DEFAULT_DB}); serve the study with the same --db",
+    )
+    links.add_argument(
+        "--base-url",
+        type=_base_url,
+        default="http://localhost:8080/",
+        help="the address participants open (default http://localhost:8080/)",
+    )
     links.set_defaults(func=_cmd_links)
 
     sim_study = sub.add_parser("simulate-study", help="run a whole protocol with simulated participants (a dry run)")
@@ -443,11 +498,18 @@ def build_parser() -> argparse.ArgumentParser:
     sim_study.add_argument("--participants", type=_count, default=12)
     sim_study.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
     sim_study.add_argument("--pace", type=_seconds, default=0.0, help="seconds per simulated step, to watch a dry run live")
-    sim_study.add_argument("--pid-prefix", type=_pid_prefix, default="sim",
-                           help="simulated participants are PREFIX-000, PREFIX-001, ... (default sim); "
-                                "runs with different prefixes can share a database")
-    sim_study.add_argument("--study", type=_study_name, default=None,
-                           help="run as a study of this name instead of the protocol's (a dry run beside a live study)")
+    sim_study.add_argument(
+        "--pid-prefix",
+        type=_pid_prefix,
+        default="sim",
+        help="simulated participants are PREFIX-000, PREFIX-001, ... (default sim); runs with different prefixes can share a database",
+    )
+    sim_study.add_argument(
+        "--study",
+        type=_study_name,
+        default=None,
+        help="run as a study of this name instead of the protocol's (a dry run beside a live study)",
+    )
     sim_study.set_defaults(func=_cmd_simulate_study)
 
     rep = sub.add_parser("replay", help="re-run stored episodes with their logged actions; non-zero exit on any mismatch")
@@ -462,38 +524,65 @@ def build_parser() -> argparse.ArgumentParser:
     ana.add_argument("--out", help="write report.html, report.json and the figures (PNG, SVG) into this new folder")
     ana.add_argument("--json", action="store_true", help="print the report as one JSON object")
     kind = ana.add_mutually_exclusive_group()
-    kind.add_argument("--simulated", dest="simulated", action="store_true", default=None,
-                      help="analyse the simulated participants (default: the real ones when there are any)")
+    kind.add_argument(
+        "--simulated",
+        dest="simulated",
+        action="store_true",
+        default=None,
+        help="analyse the simulated participants (default: the real ones when there are any)",
+    )
     kind.add_argument("--real", dest="simulated", action="store_false", help="analyse the real participants")
     ana.add_argument("--include-practice", action="store_true", help="analyse practice episodes too")
     ana.add_argument("--include-aborted", action="store_true", help="analyse aborted episodes too (their steps so far)")
     ana.set_defaults(func=_cmd_analyze)
 
     pw = sub.add_parser(
-        "power", help="power of a protocol per sample size, from simulated studies or a pilot study",
+        "power",
+        help="power of a protocol per sample size, from simulated studies or a pilot study",
         description="Simulate whole studies of PROTOCOL (a fresh seed per study) with its simulated participants, "
         "their options drawn per participant as simulated_user.vary says, analyse each as analyze does "
         "(repeated-measures ANOVA of the measure over the compared conditions) and report the fraction with "
         "p < alpha per sample size, with a 95% Wilson interval. Sample sizes must be whole counterbalancing "
         "cycles (a multiple of the protocol's number of orders, see protocol plan): an incomplete cycle is not "
-        "the design a careful experimenter runs, so such counts are refused rather than warned about.")
+        "the design a careful experimenter runs, so such counts are refused rather than warned about.",
+    )
     pw.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
-    pw.add_argument("--participants", type=_sizes, required=True, metavar="N,N,...",
-                    help="sample sizes, e.g. 4,8,12,16 (each a multiple of the counterbalancing cycle)")
+    pw.add_argument(
+        "--participants",
+        type=_sizes,
+        required=True,
+        metavar="N,N,...",
+        help="sample sizes, e.g. 4,8,12,16 (each a multiple of the counterbalancing cycle)",
+    )
     pw.add_argument("--studies", type=_count, default=200, help="studies per sample size (default 200)")
     pw.add_argument("--seed", type=_seed, default=0, help="seed of the whole analysis; study k of size n gets its own (default 0)")
-    pw.add_argument("--measure", type=_names, default=None, metavar="M[,M...]",
-                    help="measures to test (default: the domain's paper measure, e.g. gridnav time_to_goal)")
-    pw.add_argument("--conditions", type=_names, default=None, metavar="A,B[,...]",
-                    help="conditions compared (default: the paper's for its measure, otherwise every condition run)")
+    pw.add_argument(
+        "--measure",
+        type=_names,
+        default=None,
+        metavar="M[,M...]",
+        help="measures to test (default: the domain's paper measure, e.g. gridnav time_to_goal)",
+    )
+    pw.add_argument(
+        "--conditions",
+        type=_names,
+        default=None,
+        metavar="A,B[,...]",
+        help="conditions compared (default: the paper's for its measure, otherwise every condition run)",
+    )
     pw.add_argument("--alpha", type=_alpha, default=0.05, help="significance level (default 0.05)")
     where = pw.add_mutually_exclusive_group()
     where.add_argument("--workers", type=_count, default=1, help="local Ray workers (default 1: no Ray, this process)")
-    where.add_argument("--ray-address", default=None, metavar="ADDR",
-                       help="run on an existing Ray cluster (ray://HOST:10001, HOST:6379 or auto)")
-    pw.add_argument("--pilot", default=None, metavar="DB",
-                    help="instead of simulating, bootstrap from a pilot study's store (read-only): participants drawn "
-                    "from a normal with the pilot's per-condition means and covariance")
+    where.add_argument(
+        "--ray-address", default=None, metavar="ADDR", help="run on an existing Ray cluster (ray://HOST:10001, HOST:6379 or auto)"
+    )
+    pw.add_argument(
+        "--pilot",
+        default=None,
+        metavar="DB",
+        help="instead of simulating, bootstrap from a pilot study's store (read-only): participants drawn "
+        "from a normal with the pilot's per-condition means and covariance",
+    )
     pw.add_argument("--json", action="store_true", help="print the result as one JSON object")
     pw.add_argument("--plot", type=_png, default=None, metavar="FILE.png", help="draw the power curve into this PNG")
     pw.set_defaults(func=_cmd_power)

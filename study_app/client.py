@@ -52,8 +52,10 @@ _build_dir: Path | None = None
 def guarded_index(original: str) -> str:
     """viser's index.html with the CSP and the URL guard first in ``<head>``."""
     guard = static_text("url_guard.js").replace("__KEEP__", json.dumps(list(KEPT_PARAMS)))
-    head = (f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
-            f"<script>{guard}</script><script>{study_js()}</script><style>{static_text('study.css')}</style>")
+    head = (
+        f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
+        f"<script>{guard}</script><script>{study_js()}</script><style>{static_text('study.css')}</style>"
+    )
     if "<head>" not in original:
         raise RuntimeError("viser's index.html has no <head>; the URL guard cannot be installed (viser changed?)")
     return original.replace("<head>", "<head>" + head, 1)

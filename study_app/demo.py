@@ -20,12 +20,16 @@ from study_app.participant import BrowserParticipant, ParticipantDisconnected
 from study_app.server import StudyServer
 
 INSTRUCTIONS = {
-    "gridnav": ("You will find your way to a goal in a 5x5 grid. The goal pose is the green triangle.\n\n"
-                "You never see where you are: each step you are told one object in front of you, and the "
-                "orange circles show where your map puts it.\n\n"
-                "Keys: W moves forward, A and D turn, S stays and looks again. Each press is one step."),
-    "dot": ("Hold the arrow keys (or A and D) to move the blue dot. It moves while a key is held and "
-            "stops when you let go.\n\nThe episode starts with your first key press."),
+    "gridnav": (
+        "You will find your way to a goal in a 5x5 grid. The goal pose is the green triangle.\n\n"
+        "You never see where you are: each step you are told one object in front of you, and the "
+        "orange circles show where your map puts it.\n\n"
+        "Keys: W moves forward, A and D turn, S stays and looks again. Each press is one step."
+    ),
+    "dot": (
+        "Hold the arrow keys (or A and D) to move the blue dot. It moves while a key is held and "
+        "stops when you let go.\n\nThe episode starts with your first key press."
+    ),
 }
 ITEMS = ["The task was easy.", "I felt in control of what happened.", "The screen was easy to read."]
 
@@ -35,8 +39,12 @@ def _episode_setup(p: BrowserParticipant, realtime: bool, index: int, total: int
         from study_app import synthetic
 
         env = synthetic.DotEnv(max_steps=200)
-        p.configure(controls=synthetic.controls(20.0), screen=synthetic.make_screen(max_steps=200),
-                    max_steps=200, label=f"Episode {index + 1} of {total}")
+        p.configure(
+            controls=synthetic.controls(20.0),
+            screen=synthetic.make_screen(max_steps=200),
+            max_steps=200,
+            label=f"Episode {index + 1} of {total}",
+        )
         return env, RealTimeClock(20.0)
     from domains.registry import get_plugin
 
@@ -49,8 +57,7 @@ def _episode_setup(p: BrowserParticipant, realtime: bool, index: int, total: int
         screen.reset(goal)
         return screen.frame
 
-    p.configure(controls=plugin.controls, max_steps=env.max_steps, label=f"Episode {index + 1} of {total}",
-                screen_for_task=screen_for_task)
+    p.configure(controls=plugin.controls, max_steps=env.max_steps, label=f"Episode {index + 1} of {total}", screen_for_task=screen_for_task)
     return env, None
 
 
@@ -81,12 +88,16 @@ class Demo:
                 reg.update(p.pid, block="demo", condition="unassisted", episode=f"{i + 1}/{total}")
                 env, clock = _episode_setup(p, self.realtime, i, total)
                 ep = run_episode(env, Unassisted(), p, seed=1000 + i, clock=clock, measure=p.timing_measure)
-                p.answer_task({"prompt": "Did you reach the goal?" if not self.realtime else "How did it go?",
-                               "options": ["Yes", "No", "Not sure"]})
+                p.answer_task(
+                    {"prompt": "Did you reach the goal?" if not self.realtime else "How did it go?", "options": ["Yes", "No", "Not sure"]}
+                )
                 self.done[p.pid] = i + 1
                 lags = [s.measures["browser_lag_steps"] for s in ep.steps if s.measures["browser_lag_steps"] is not None]
-                print(f"[demo] {p.pid}: episode {i + 1} done, {len(ep.steps)} steps, "
-                      f"median lag {sorted(lags)[len(lags) // 2] if lags else '-'} steps", flush=True)
+                print(
+                    f"[demo] {p.pid}: episode {i + 1} done, {len(ep.steps)} steps, "
+                    f"median lag {sorted(lags)[len(lags) // 2] if lags else '-'} steps",
+                    flush=True,
+                )
             p.show_progress(total, total + 1, "Questionnaire")
             answers = p.answer_questionnaire("A few questions", ITEMS)
             print(f"[demo] {p.pid}: questionnaire {answers}", flush=True)
@@ -106,8 +117,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=2)
     ap.add_argument("--realtime", action="store_true", help="the synthetic held-key domain at 20 steps/s")
     args = ap.parse_args(argv)
-    server = StudyServer(args.host, args.port, title="ASE study (demo)",
-                         participant_options={"reconnect_grace_s": 30.0})
+    server = StudyServer(args.host, args.port, title="ASE study (demo)", participant_options={"reconnect_grace_s": 30.0})
     demo = Demo(server, args.episodes, args.realtime)
     server.on_participant(demo.on_participant)
     server.print_urls()

@@ -42,8 +42,13 @@ def episode_feedback(episode: dict, last_measures: dict) -> str | None:
         return f"Not this time: you answered {options[answer]}" + (f"; it was {truth}." if truth else ".")
     if "label" in last_measures and "correct" in last_measures:
         score = float(last_measures["correct"])
-        verdict = ("Your last answer was right." if score >= 1.0 else
-                   "Your last answer was \"not sure\"." if score > 0 else "Your last answer was not right.")
+        verdict = (
+            "Your last answer was right."
+            if score >= 1.0
+            else 'Your last answer was "not sure".'
+            if score > 0
+            else "Your last answer was not right."
+        )
         return f"It was a {last_measures['label']}. {verdict}"
     for key, text in OUTCOMES.items():
         if last_measures.get(key):

@@ -35,8 +35,18 @@ def consent(tab: TabController, text: str, *, title: str, agree: str, decline: s
                 return False
 
 
-def form(tab: TabController, during: str, title: str, intro: str, items: list[str], options: list[str], *,
-         kind: str, anchors: tuple[str, str] | None = None, confirm: bool = True) -> list[int]:
+def form(
+    tab: TabController,
+    during: str,
+    title: str,
+    intro: str,
+    items: list[str],
+    options: list[str],
+    *,
+    kind: str,
+    anchors: tuple[str, str] | None = None,
+    confirm: bool = True,
+) -> list[int]:
     """Run a form until every item has an answer (and, with ``confirm``, the participant
     confirms); the option index of each item. What was answered survives a refusal."""
     n, k = len(items), len(options)
@@ -46,8 +56,12 @@ def form(tab: TabController, during: str, title: str, intro: str, items: list[st
         while True:
             rid = tab.new_rid("f")
             vals, miss = list(values), list(missing)
-            shown_at = tab.show(during, lambda rid=rid, vals=vals, miss=miss: pages.form_body(
-                rid, title, intro, items, options, vals, miss, kind=kind, anchors=anchors))
+            shown_at = tab.show(
+                during,
+                lambda rid=rid, vals=vals, miss=miss: pages.form_body(
+                    rid, title, intro, items, options, vals, miss, kind=kind, anchors=anchors
+                ),
+            )
             ev = tab.await_ui({rid}, during, shown_at)
             if ev.data.get("a") != "submit":
                 continue
@@ -59,14 +73,21 @@ def form(tab: TabController, during: str, title: str, intro: str, items: list[st
                 continue
             if confirm:
                 rid2 = tab.new_rid("c")
-                rows = [(items[i], options[v] + (f" ({anchors[0]})" if anchors and v == 0 else "")
-                         + (f" ({anchors[1]})" if anchors and v == k - 1 else ""))
-                        for i, v in enumerate(values)]
+                rows = [
+                    (
+                        items[i],
+                        options[v]
+                        + (f" ({anchors[0]})" if anchors and v == 0 else "")
+                        + (f" ({anchors[1]})" if anchors and v == k - 1 else ""),
+                    )
+                    for i, v in enumerate(values)
+                ]
                 shown_at = tab.show(during + "_confirm", lambda rid2=rid2, rows=rows: pages.confirm_body(rid2, title, rows))
                 ev = tab.await_ui({rid2}, during, shown_at)
                 if ev.data.get("a") != "confirm":
                     continue
             # what follows may take a moment (the next episode, or a refit of the user model)
-            tab.show("saved", lambda: pages.message_body("Thank you", "Your answers were saved. The next part "
-                                                         "is being prepared.", busy=True))
+            tab.show(
+                "saved", lambda: pages.message_body("Thank you", "Your answers were saved. The next part is being prepared.", busy=True)
+            )
             return [int(v) for v in values]

@@ -74,8 +74,7 @@ class TurnBased:
         tab.set_banner("Paused by the experimenter")
         while tab.paused and not tab.aborted and tab.view is not None:
             if any(p.key in self.keymap for p in tab.presses):
-                tab.set_banner("Paused by the experimenter. That key press was not used: "
-                               "press it again when the game continues.")
+                tab.set_banner("Paused by the experimenter. That key press was not used: press it again when the game continues.")
             tab.wait()
         dropped = sum(p.key in self.keymap for p in tab.presses)
         self.dropped_in_pause += dropped

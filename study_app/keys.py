@@ -54,11 +54,18 @@ PREFIX = "ase-chan:"
 GIF_1PX = "data:image/gif;base64,R0lGODlhAQABAIAAAAAAAP///yH5BAEAAAAALAAAAAABAAEAAAIBRAA7"
 
 # viser's camera moves with these (event.code); we swallow them while a task view is up.
-CAMERA_CODES = ("KeyW", "KeyA", "KeyS", "KeyD", "KeyQ", "KeyE",
-                "ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "Space")
+CAMERA_CODES = ("KeyW", "KeyA", "KeyS", "KeyD", "KeyQ", "KeyE", "ArrowUp", "ArrowDown", "ArrowLeft", "ArrowRight", "Space")
 
-_KEY_ALIASES = {" ": "space", "spacebar": "space", "up": "arrowup", "down": "arrowdown",
-                "left": "arrowleft", "right": "arrowright", "esc": "escape", "return": "enter"}
+_KEY_ALIASES = {
+    " ": "space",
+    "spacebar": "space",
+    "up": "arrowup",
+    "down": "arrowdown",
+    "left": "arrowleft",
+    "right": "arrowright",
+    "esc": "escape",
+    "return": "enter",
+}
 
 
 def normalize_key(name: str) -> str:
@@ -84,15 +91,21 @@ def study_js() -> str:
     return static_text("study.js").replace("__CONST__", json.dumps(script_constants()))
 
 
-def boot_html(nonce: str, keys: list[str] | tuple[str, ...] = (), ack: int = 0, *,
-              url: str | None = None, title: str | None = None, dwell_ms: int = 0,
-              go: tuple[str, float] | None = None) -> str:
+def boot_html(
+    nonce: str,
+    keys: list[str] | tuple[str, ...] = (),
+    ack: int = 0,
+    *,
+    url: str | None = None,
+    title: str | None = None,
+    dwell_ms: int = 0,
+    go: tuple[str, float] | None = None,
+) -> str:
     """Hidden ``<img>`` whose onload (re)boots the channel with this page's config
     (``__ase.boot``). ``go``: (URL, seconds) to send the browser on (an http(s) URL from the protocol)."""
     from study_app.assets import render
 
-    cfg: dict[str, Any] = {"n": nonce, "keys": [normalize_key(k) for k in keys], "a": int(ack),
-                           "dwell": int(dwell_ms)}
+    cfg: dict[str, Any] = {"n": nonce, "keys": [normalize_key(k) for k in keys], "a": int(ack), "dwell": int(dwell_ms)}
     if go and go[0]:
         if not go[0].startswith(("http://", "https://")):
             raise ValueError(f"a redirect must be an http(s) URL, got {go[0]!r}")
@@ -180,7 +193,7 @@ def parse_value(value: str, nonce: str) -> list[dict]:
     if not isinstance(value, str) or not value.startswith(head):
         return []
     try:
-        raw = json.loads(value[len(head):])
+        raw = json.loads(value[len(head) :])
     except ValueError:
         return []
     if not isinstance(raw, list):
@@ -192,8 +205,9 @@ def parse_value(value: str, nonce: str) -> list[dict]:
 
 def decode_event(e: dict, received: float) -> Event:
     if "k" in e:
-        return KeyEvent(key=str(e["k"]), down=bool(e.get("d")), frame=_int(e.get("f"), -1),
-                        browser_ms=float(e.get("t") or 0.0), received=received)
+        return KeyEvent(
+            key=str(e["k"]), down=bool(e.get("d")), frame=_int(e.get("f"), -1), browser_ms=float(e.get("t") or 0.0), received=received
+        )
     data = {k: v for k, v in e.items() if k not in ("e", "s")}
     return BrowserEvent(kind=str(e.get("e", "")), data=data, received=received)
 
@@ -256,15 +270,14 @@ class HeldKeys:
 
 def keymap_of(controls) -> dict[str, Any]:
     """``Controls.keys`` with names normalised the way the browser sends them."""
-    return {"+".join(normalize_key(p) for p in k.split("+")) if k != "+" else "+": v
-            for k, v in controls.keys.items()}
+    return {"+".join(normalize_key(p) for p in k.split("+")) if k != "+" else "+": v for k, v in controls.keys.items()}
 
 
 def capture_keys(keymap: dict[str, Any]) -> list[str]:
     """Single keys the browser must capture for this keymap (combos contribute their parts)."""
     out: list[str] = []
     for k in keymap:
-        for p in (k.split("+") if len(k) > 1 else [k]):
+        for p in k.split("+") if len(k) > 1 else [k]:
             if p and p not in out:
                 out.append(p)
     return out

@@ -48,8 +48,7 @@ def _question_parts(question: Any) -> tuple[str, str, list[tuple[Any, str]]]:
     Accepted: an object or dict with ``prompt`` (or ``text``), ``options`` and optional
     ``title``; options a sequence of values, of (value, label) pairs, or a dict value -> label.
     """
-    get = (lambda k, d=None: question.get(k, d)) if isinstance(question, dict) else (
-        lambda k, d=None: getattr(question, k, d))
+    get = (lambda k, d=None: question.get(k, d)) if isinstance(question, dict) else (lambda k, d=None: getattr(question, k, d))
     prompt = get("prompt") or get("text") or "What was your task?"
     title = get("title") or "Question"
     raw = get("options")
@@ -93,16 +92,30 @@ class BrowserParticipant:
     ``feedback`` (called after each episode; a text to show, or None).
     """
 
-    def __init__(self, pid: str, *, registry: StatusRegistry | None = None, title: str = "Study",
-                 controls=None, screen: Callable[[Any], np.ndarray] | None = None,
-                 screen_for_task: Callable[[Any], Callable[[Any], np.ndarray]] | None = None,
-                 max_steps: int | None = None, label: str = "", image_format: str | None = None,
-                 reconnect_grace_s: float = 0.0, min_dwell_s: float = 0.4, start_on_key: bool = True,
-                 accept_stale_presses: bool = False, confirm_task: bool = False, confirm_questionnaire: bool = True,
-                 clock: Clock | None = None):
+    def __init__(
+        self,
+        pid: str,
+        *,
+        registry: StatusRegistry | None = None,
+        title: str = "Study",
+        controls=None,
+        screen: Callable[[Any], np.ndarray] | None = None,
+        screen_for_task: Callable[[Any], Callable[[Any], np.ndarray]] | None = None,
+        max_steps: int | None = None,
+        label: str = "",
+        image_format: str | None = None,
+        reconnect_grace_s: float = 0.0,
+        min_dwell_s: float = 0.4,
+        start_on_key: bool = True,
+        accept_stale_presses: bool = False,
+        confirm_task: bool = False,
+        confirm_questionnaire: bool = True,
+        clock: Clock | None = None,
+    ):
         self.pid = pid
-        self.tab = TabController(pid, registry=registry, title=title, reconnect_grace_s=reconnect_grace_s,
-                                 min_dwell_s=min_dwell_s, clock=clock)
+        self.tab = TabController(
+            pid, registry=registry, title=title, reconnect_grace_s=reconnect_grace_s, min_dwell_s=min_dwell_s, clock=clock
+        )
         self.timer = StepTimer(self.tab.clock)
         self.secret: str | None = None  # what a second tab needs to take over a live session (see StudyServer)
         self.ids: dict = {}  # crowdsourcing ids from the link (platform, PROLIFIC_PID, ...)
@@ -136,16 +149,19 @@ class BrowserParticipant:
             self.configure(controls=controls)
 
     # -- configuration --------------------------------------------------------------------
-    def configure(self, *, controls=_UNSET, screen=_UNSET, screen_for_task=_UNSET, max_steps=_UNSET,
-                  label=_UNSET, image_format=_UNSET) -> None:
+    def configure(
+        self, *, controls=_UNSET, screen=_UNSET, screen_for_task=_UNSET, max_steps=_UNSET, label=_UNSET, image_format=_UNSET
+    ) -> None:
         """Set what the next episodes use (any subset); the runner calls this per episode."""
         with self.tab.cv:
             if controls is not _UNSET:
                 self.controls = controls
                 self._keymap = keymap_of(controls)
-                self.policy = (RealTime(self._keymap, controls.idle_action, start_on_key=self.start_on_key)
-                               if controls.realtime else
-                               TurnBased(self._keymap, accept_stale_presses=self.accept_stale_presses))
+                self.policy = (
+                    RealTime(self._keymap, controls.idle_action, start_on_key=self.start_on_key)
+                    if controls.realtime
+                    else TurnBased(self._keymap, accept_stale_presses=self.accept_stale_presses)
+                )
                 self.tab.capture = self.policy.capture(capture_keys(self._keymap))
             if screen is not _UNSET:
                 self._screen = screen
@@ -316,21 +332,27 @@ class BrowserParticipant:
             label = f"Episode {number} of {total}"
         else:
             label = ""
-        self.configure(controls=context.controls, screen=context.screen, screen_for_task=None,
-                       max_steps=getattr(context, "max_steps", None), label=label)
+        self.configure(
+            controls=context.controls,
+            screen=context.screen,
+            screen_for_task=None,
+            max_steps=getattr(context, "max_steps", None),
+            label=label,
+        )
 
     def _between_episodes(self, block: str | None) -> None:
         if self._episodes and self.feedback is not None:
             self.show_feedback()
         new_block = block is not None and block != self._block
-        if (self.break_every and self._episodes_since_break >= self.break_every and not new_block):
+        if self.break_every and self._episodes_since_break >= self.break_every and not new_block:
             self.show_instructions(self.break_text, title="Time for a break", button="Continue", page_id="break")
             self._episodes_since_break = 0
         if new_block:
             intro = self.block_intros.get(block)
             if intro:
-                self.show_instructions(intro, title="Next part" if self._block is not None else "Before you start",
-                                       button="Start", page_id="transition")
+                self.show_instructions(
+                    intro, title="Next part" if self._block is not None else "Before you start", button="Start", page_id="transition"
+                )
             self._block = block
             self._episodes_since_break = 0
         self._episodes += 1
@@ -350,14 +372,19 @@ class BrowserParticipant:
             return None
         return {k.removeprefix("browser_"): v for k, v in t.measures().items()}
 
-    def show_instructions(self, text: str, *, title: str = "Instructions", button: str = "Continue",
-                          page_id: str = "instructions") -> None:
+    def show_instructions(self, text: str, *, title: str = "Instructions", button: str = "Continue", page_id: str = "instructions") -> None:
         """Show the instructions; block until the participant clicks ``button`` (or presses Enter)."""
         forms.continue_page(self.tab, text, title=title, button=button, page_id=page_id)
 
-    def answer_questionnaire(self, title: str, items: Sequence[str], scale: int = 7, *,
-                             anchors: tuple[str, str] = ("Strongly disagree", "Strongly agree"),
-                             intro: str = "") -> list[int]:
+    def answer_questionnaire(
+        self,
+        title: str,
+        items: Sequence[str],
+        scale: int = 7,
+        *,
+        anchors: tuple[str, str] = ("Strongly disagree", "Strongly agree"),
+        intro: str = "",
+    ) -> list[int]:
         """A Likert questionnaire: every item needs an answer (then, by default, a confirm
         step). Returns one int in 1..scale per item."""
         if scale < 2:
@@ -365,8 +392,17 @@ class BrowserParticipant:
         if not items:
             return []
         intro = intro or f"For each statement, choose from 1 ({anchors[0]}) to {scale} ({anchors[1]})."
-        idx = forms.form(self.tab, "answer_questionnaire", title, intro, list(items), [str(i + 1) for i in range(scale)],
-                         kind="likert", anchors=anchors, confirm=self.confirm_questionnaire)
+        idx = forms.form(
+            self.tab,
+            "answer_questionnaire",
+            title,
+            intro,
+            list(items),
+            [str(i + 1) for i in range(scale)],
+            kind="likert",
+            anchors=anchors,
+            confirm=self.confirm_questionnaire,
+        )
         return [i + 1 for i in idx]
 
     def show_progress(self, done: int, total: int, label: str = "") -> None:
@@ -374,17 +410,23 @@ class BrowserParticipant:
         with self.tab.cv:
             self.tab.set_progress(done, total, label)
 
-    def show_message(self, text: str, *, title: str = "Please wait", busy: bool | None = None,
-                     estimate: str = "", fraction: float | None = None, page_id: str = "message") -> None:
+    def show_message(
+        self,
+        text: str,
+        *,
+        title: str = "Please wait",
+        busy: bool | None = None,
+        estimate: str = "",
+        fraction: float | None = None,
+        page_id: str = "message",
+    ) -> None:
         """An interstitial page; does not block. ``busy`` (default: when the title is "Please
         wait"): with a spinner, an ``estimate`` and a measured ``fraction`` done."""
         busy = (title == "Please wait") if busy is None else busy
         with self.tab.cv:
-            self.tab.show(page_id, lambda: pages.message_body(title, text, busy=busy, estimate=estimate,
-                                                               fraction=fraction))
+            self.tab.show(page_id, lambda: pages.message_body(title, text, busy=busy, estimate=estimate, fraction=fraction))
 
-    def show_busy(self, text: str, *, estimate: str = "", fraction: float | None = None,
-                  title: str = "Please wait") -> None:
+    def show_busy(self, text: str, *, estimate: str = "", fraction: float | None = None, title: str = "Please wait") -> None:
         """A busy page (spinner): something is being prepared for this participant."""
         self.show_message(text, title=title, busy=True, estimate=estimate, fraction=fraction, page_id="busy")
 
@@ -405,18 +447,17 @@ class BrowserParticipant:
             self.tab.show("closing", lambda: pages.closing_body(title, text, code, url, after), redirect=(url, after))
 
     # -- before the instructions: consent and screening -------------------------------------------
-    def ask_consent(self, text: str, *, title: str = "Consent to take part", agree: str = "I agree to take part",
-                    decline: str = "I do not agree") -> bool:
+    def ask_consent(
+        self, text: str, *, title: str = "Consent to take part", agree: str = "I agree to take part", decline: str = "I do not agree"
+    ) -> bool:
         """The consent page: True when the participant agrees; False after they decline and
         confirm it (a "go back" returns to the consent page)."""
         return forms.consent(self.tab, text, title=title, agree=agree, decline=decline)
 
-    def show_refusal(self, title: str, text: str, *, page_id: str = "refused", url: str | None = None,
-                     after_s: float = 5.0) -> None:
+    def show_refusal(self, title: str, text: str, *, page_id: str = "refused", url: str | None = None, after_s: float = 5.0) -> None:
         """A page that ends the session (declined, screened out); optionally sends the browser on."""
         with self.tab.cv:
-            self.tab.show(page_id, lambda: pages.closing_body(title, text, None, url, after_s),
-                          redirect=(url, after_s) if url else None)
+            self.tab.show(page_id, lambda: pages.closing_body(title, text, None, url, after_s), redirect=(url, after_s) if url else None)
 
     def check_device(self, *, keyboard: bool = True, min_width: int = 0, min_height: int = 0) -> dict:
         """`study_app.screening.check_device` on this participant's tab."""
@@ -488,7 +529,6 @@ class BrowserParticipant:
         if tab.page_id != "task":
             legend = dict(self.controls.legend) if self.controls is not None else {}
             tab.frame_url = url
-            tab.show("task", lambda: pages.task_body(tab.status_text, legend, tab.frame_url, tab.banner),
-                     keys=tab.capture)
+            tab.show("task", lambda: pages.task_body(tab.status_text, legend, tab.frame_url, tab.banner), keys=tab.capture)
         tab.push_frame(url, fid, speech)
         return fid

@@ -26,23 +26,33 @@ def check_device(tab: TabController, *, keyboard: bool = True, min_width: int = 
         tab.require_view("check_device")
         info = {"touch": bool(tab.client.get("touch")), "keyboard": None}
         if keyboard and tab.client.get("touch"):
-            return {**info, **_size(tab), "ok": False,
-                    "problem": "This study needs a computer with a physical keyboard; it cannot be done on a "
-                               "phone or tablet. Please open your link on a computer."}
+            return {
+                **info,
+                **_size(tab),
+                "ok": False,
+                "problem": "This study needs a computer with a physical keyboard; it cannot be done on a "
+                "phone or tablet. Please open your link on a computer.",
+            }
         if _too_small(tab, min_width, min_height):
-            tab.show("screening_window", lambda: pages.message_body(
-                "Please make the window larger",
-                f"This study needs a browser window of at least {min_width} x {min_height} pixels; yours is "
-                f"{tab.client.get('w')} x {tab.client.get('h')}. Please enlarge the window (or leave full-screen "
-                "zoom); the study continues by itself."))
+            tab.show(
+                "screening_window",
+                lambda: pages.message_body(
+                    "Please make the window larger",
+                    f"This study needs a browser window of at least {min_width} x {min_height} pixels; yours is "
+                    f"{tab.client.get('w')} x {tab.client.get('h')}. Please enlarge the window (or leave full-screen "
+                    "zoom); the study continues by itself.",
+                ),
+            )
             while _too_small(tab, min_width, min_height):
                 tab.require_view("check_device")
                 tab.wait()
         if keyboard:
             tab.probe_keys.clear()
-            tab.show("screening_key", lambda: pages.message_body(
-                "Keyboard check", "This study is played with the keyboard. Please press the space bar now."),
-                keys=("space",))
+            tab.show(
+                "screening_key",
+                lambda: pages.message_body("Keyboard check", "This study is played with the keyboard. Please press the space bar now."),
+                keys=("space",),
+            )
             while not any(k.key == "space" for k in tab.probe_keys):
                 tab.require_view("check_device")
                 tab.wait()
@@ -50,8 +60,7 @@ def check_device(tab: TabController, *, keyboard: bool = True, min_width: int = 
         return {**info, **_size(tab), "ok": True, "problem": ""}
 
 
-def check_connection(tab: TabController, *, seconds: float = 3.0, rate_hz: float = 30.0,
-                     size: tuple[int, int] = (360, 480)) -> dict:
+def check_connection(tab: TabController, *, seconds: float = 3.0, rate_hz: float = 30.0, size: tuple[int, int] = (360, 480)) -> dict:
     """Measure the link for ``seconds``: frames of ``size`` (H, W) sent at ``rate_hz``; each
     frame the browser shows is answered through the channel. Returns the median and
     90th-percentile round trip (frame sent -> its answer received, including the channel's
@@ -79,7 +88,12 @@ def check_connection(tab: TabController, *, seconds: float = 3.0, rate_hz: float
             tab.cv.wait(0.05)
         rtts = sorted((tab.probe_got[i] - tab.probe_sent[i]) * 1000.0 for i in tab.probe_got)
     shown = len(rtts)
-    return {"frames_sent": n, "frames_shown": shown, "seconds": round(seconds, 3), "rate_hz": rate_hz,
-            "fps": round(shown / seconds, 2),
-            "rtt_ms": round(rtts[len(rtts) // 2], 1) if rtts else None,
-            "rtt_p90_ms": round(rtts[min(len(rtts) - 1, int(0.9 * len(rtts)))], 1) if rtts else None}
+    return {
+        "frames_sent": n,
+        "frames_shown": shown,
+        "seconds": round(seconds, 3),
+        "rate_hz": rate_hz,
+        "fps": round(shown / seconds, 2),
+        "rtt_ms": round(rtts[len(rtts) // 2], 1) if rtts else None,
+        "rtt_p90_ms": round(rtts[min(len(rtts) - 1, int(0.9 * len(rtts)))], 1) if rtts else None,
+    }

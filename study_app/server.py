@@ -57,13 +57,23 @@ class StudyServer:
     ``participant_options`` are passed to every new `BrowserParticipant`.
     """
 
-    def __init__(self, host: str = "127.0.0.1", port: int = 0, *, title: str = "ASE study",
-                 token: str | None = None, registry: StatusRegistry | None = None,
-                 on_participant: ParticipantCallback | None = None,
-                 participant_options: dict | None = None, refresh_s: float = 0.5,
-                 pid_allowed: Callable[[str], bool] | None = None, links: str = "typed",
-                 signer: LinkSigner | None = None, experimenter_title: str | None = None,
-                 show_start: bool = True):
+    def __init__(
+        self,
+        host: str = "127.0.0.1",
+        port: int = 0,
+        *,
+        title: str = "ASE study",
+        token: str | None = None,
+        registry: StatusRegistry | None = None,
+        on_participant: ParticipantCallback | None = None,
+        participant_options: dict | None = None,
+        refresh_s: float = 0.5,
+        pid_allowed: Callable[[str], bool] | None = None,
+        links: str = "typed",
+        signer: LinkSigner | None = None,
+        experimenter_title: str | None = None,
+        show_start: bool = True,
+    ):
         """``pid_allowed``: the ids this study accepts (default: any well-formed id).
         ``links``: signed, typed, prolific or mturk (`study_app.links`); ``signer`` signs
         and checks signed links. ``title`` is what participants see; ``experimenter_title``
@@ -74,8 +84,7 @@ class StudyServer:
         if links == "signed" and signer is None:
             raise ValueError("signed links need a LinkSigner (the study's key)")
         if token is not None and len(token) < MIN_TOKEN_LENGTH:
-            raise ValueError(f"--token: at least {MIN_TOKEN_LENGTH} characters (got {len(token)}); "
-                             "leave it out for a random one")
+            raise ValueError(f"--token: at least {MIN_TOKEN_LENGTH} characters (got {len(token)}); leave it out for a random one")
         self.title = title
         self.public_url: str | None = None  # the address participants use (a TLS proxy's), for printed links
         self.experimenter_title = experimenter_title or f"{title}: experimenter"
@@ -138,11 +147,17 @@ class StudyServer:
     def print_urls(self, file=None) -> None:
         base = self.public_url or self.url
         if self.links == "signed":
-            print(f"participants: {self.participant_url('P01', base)}  (P01's signed link; every participant's: "
-                  f"ase-study links PROTOCOL --participants N --db DB --base-url {base})", file=file)
+            print(
+                f"participants: {self.participant_url('P01', base)}  (P01's signed link; every participant's: "
+                f"ase-study links PROTOCOL --participants N --db DB --base-url {base})",
+                file=file,
+            )
         elif self.links == "prolific":
-            print(f"participants (Prolific study URL): {base}?PROLIFIC_PID={{{{%PROLIFIC_PID%}}}}"
-                  f"&STUDY_ID={{{{%STUDY_ID%}}}}&SESSION_ID={{{{%SESSION_ID%}}}}", file=file)
+            print(
+                f"participants (Prolific study URL): {base}?PROLIFIC_PID={{{{%PROLIFIC_PID%}}}}"
+                f"&STUDY_ID={{{{%STUDY_ID%}}}}&SESSION_ID={{{{%SESSION_ID%}}}}",
+                file=file,
+            )
         elif self.links == "mturk":
             print(f"participants (MTurk external URL): {base}", file=file)
         else:
@@ -165,6 +180,7 @@ class StudyServer:
 
     def wait_for_participant(self, pid: str | None = None, timeout: float | None = 30.0) -> BrowserParticipant:
         """Block until a tab is attached for ``pid`` (any pid when None); TimeoutError otherwise."""
+
         def ready():
             if pid is None:
                 return next((p for p in self._participants.values() if p.connected), None)
@@ -230,9 +246,14 @@ class StudyServer:
         raw = str(ev.data.get("q", ""))
         if len(raw) > MAX_QUERY:
             view.role = "invalid"
-            view.set_page(pages.message_body("This link is not valid",
-                                             f"The link is {len(raw):,} characters long, far longer than a study link. "
-                                             "Please check that you opened the link you were given."), page_id="invalid")
+            view.set_page(
+                pages.message_body(
+                    "This link is not valid",
+                    f"The link is {len(raw):,} characters long, far longer than a study link. "
+                    "Please check that you opened the link you were given.",
+                ),
+                page_id="invalid",
+            )
             return
         q = query_of(raw)
         token = q.get("token")
@@ -318,9 +339,14 @@ class StudyServer:
             if live and p.secret is not None and not hmac.compare_digest((who.secret or "").encode(), p.secret.encode()):
                 view.role = "refused"
                 self.registry.update(pid, note="a second tab without this session's secret was refused")
-                view.set_page(pages.message_body(
-                    "Already open", "This session is open in another window right now. Please go back to that window. "
-                    "If you opened the study from your own link or your platform, use that same link."), page_id="refused")
+                view.set_page(
+                    pages.message_body(
+                        "Already open",
+                        "This session is open in another window right now. Please go back to that window. "
+                        "If you opened the study from your own link or your platform, use that same link.",
+                    ),
+                    page_id="refused",
+                )
                 return
             if p is None:
                 p = BrowserParticipant(pid, registry=self.registry, title=self.title, **self.participant_options)
@@ -333,14 +359,12 @@ class StudyServer:
                 p.secret = who.secret
             if who.ids:
                 p.ids = dict(who.ids)
-            old = next((v for v in self._views.values()
-                        if v is not view and v.role == "participant" and v.pid == pid), None)
+            old = next((v for v in self._views.values() if v is not view and v.role == "participant" and v.pid == pid), None)
             view.role, view.pid = "participant", pid
         if old is not None:
             p.detach(old, "replaced")
             old.role = "replaced"
-            old.set_page(pages.message_body("Opened elsewhere", "This session continues in another window."),
-                         page_id="replaced")
+            old.set_page(pages.message_body("Opened elsewhere", "This session continues in another window."), page_id="replaced")
         if url:
             view.url = url
         if p.page_id is None:
@@ -349,8 +373,7 @@ class StudyServer:
         with self._cond:
             self._cond.notify_all()
         for cb in list(self._callbacks):
-            threading.Thread(target=self._call, args=(cb, p, resumed), name=f"ase-on-participant-{pid}",
-                             daemon=True).start()
+            threading.Thread(target=self._call, args=(cb, p, resumed), name=f"ase-on-participant-{pid}", daemon=True).start()
 
     @staticmethod
     def _call(cb: ParticipantCallback, p: BrowserParticipant, resumed: bool) -> None:
@@ -367,12 +390,19 @@ class StudyServer:
         {"start": p.start, "pause": p.pause, "resume": p.resume, "abort": p.abort, "unabort": p.unabort}[command]()
 
     def _render_experimenter(self, view: ClientView) -> None:
-        body = pages.experimenter_body(self.registry.snapshot(), self.registry.training,
-                                       self.registry.param_history, download=self.registry.download is not None,
-                                       show_start=self.show_start,
-                                       message=self._exp_message.get(view.client_id, ""), alert=self.registry.alert,
-                                       summary=self.registry.summary, report=self.registry.report is not None,
-                                       belief=self.registry.belief, watched=self.registry.watched)
+        body = pages.experimenter_body(
+            self.registry.snapshot(),
+            self.registry.training,
+            self.registry.param_history,
+            download=self.registry.download is not None,
+            show_start=self.show_start,
+            message=self._exp_message.get(view.client_id, ""),
+            alert=self.registry.alert,
+            summary=self.registry.summary,
+            report=self.registry.report is not None,
+            belief=self.registry.belief,
+            watched=self.registry.watched,
+        )
         if body != getattr(view, "last_body", None):  # re-render only on change: clicks are not lost
             view.last_body = body
             view.set_page(body, page_id="experimenter")

@@ -20,7 +20,9 @@ def controls(rate_hz: float = 20.0) -> Controls:
     return Controls(
         keys={"arrowleft": LEFT, "arrowright": RIGHT, "a": LEFT, "d": RIGHT},
         legend={"\u2190 / A": "move left", "\u2192 / D": "move right"},
-        realtime=True, rate_hz=rate_hz, idle_action=IDLE,
+        realtime=True,
+        rate_hz=rate_hz,
+        idle_action=IDLE,
     )
 
 
@@ -55,11 +57,11 @@ def make_screen(width: int = 40, max_steps: int = 100, size: tuple[int, int] = (
     def screen(shown) -> np.ndarray:
         x, t = int(shown[0]), int(shown[1])
         img = np.full((h, w, 3), 245, dtype=np.uint8)
-        img[h // 2 - 2:h // 2 + 2, :] = 200
+        img[h // 2 - 2 : h // 2 + 2, :] = 200
         cx = int((x + 0.5) / width * w)
         r = max(4, h // 20)
-        img[h // 2 - r:h // 2 + r, max(0, cx - r):cx + r] = (40, 110, 220)
-        img[h - 12:h - 4, 4:4 + int((w - 8) * min(1.0, t / max_steps))] = (46, 160, 80)
+        img[h // 2 - r : h // 2 + r, max(0, cx - r) : cx + r] = (40, 110, 220)
+        img[h - 12 : h - 4, 4 : 4 + int((w - 8) * min(1.0, t / max_steps))] = (46, 160, 80)
         return img
 
     return screen

@@ -50,8 +50,16 @@ POLL_S = 0.25
 
 
 class TabController:
-    def __init__(self, pid: str, *, registry: StatusRegistry | None = None, title: str = "Study",
-                 reconnect_grace_s: float = 0.0, min_dwell_s: float = 0.4, clock: Clock | None = None):
+    def __init__(
+        self,
+        pid: str,
+        *,
+        registry: StatusRegistry | None = None,
+        title: str = "Study",
+        reconnect_grace_s: float = 0.0,
+        min_dwell_s: float = 0.4,
+        clock: Clock | None = None,
+    ):
         self.pid = pid
         self.registry = registry
         self.title = title
@@ -100,8 +108,9 @@ class TabController:
         self.request = f"{kind}{self._rid}"
         return self.request
 
-    def show(self, page_id: str, render: Callable[[], str], keys: Sequence[str] = (),
-             redirect: tuple[str | None, float] | None = None) -> float:
+    def show(
+        self, page_id: str, render: Callable[[], str], keys: Sequence[str] = (), redirect: tuple[str | None, float] | None = None
+    ) -> float:
         """Draw a page (now, and on every tab that attaches later); the clock's time."""
         self.page = (page_id, render, tuple(keys), redirect)
         self._ui.clear()
@@ -179,8 +188,7 @@ class TabController:
                 self.status(paused=False)
             elif command == "abort":
                 self.aborted = True
-                self.show("aborted", lambda: pages.message_body(
-                    "Session ended", "The session has ended. Thank you for taking part."))
+                self.show("aborted", lambda: pages.message_body("Session ended", "The session has ended. Thank you for taking part."))
                 self.status(note="aborted")
             elif command == "unabort":
                 self.aborted = False

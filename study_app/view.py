@@ -38,19 +38,27 @@ class ClientView:
     def ack(self) -> int:
         return self.channel.last_seq
 
-    def set_header(self, done: int | None = None, total: int | None = None, label: str = "",
-                   title: str | None = None) -> None:
+    def set_header(self, done: int | None = None, total: int | None = None, label: str = "", title: str | None = None) -> None:
         with self._lock:
             if self.connected:
                 self._header.content = pages.header_html(title or self.title, done, total, label)
 
-    def set_page(self, body: str, *, keys: Sequence[str] = (), url: str | None = None, page_id: str = "",
-                 dwell_ms: int = 0, go: tuple[str, float] | None = None) -> None:
+    def set_page(
+        self,
+        body: str,
+        *,
+        keys: Sequence[str] = (),
+        url: str | None = None,
+        page_id: str = "",
+        dwell_ms: int = 0,
+        go: tuple[str, float] | None = None,
+    ) -> None:
         """``go``: (URL, seconds): the browser is sent to URL after that long (crowdsourcing)."""
         with self._lock:
             if self.connected:
-                self._page.content = pages.page(self.nonce, self.ack, body, keys=keys, url=url or self.url,
-                                                page_id=page_id, dwell_ms=dwell_ms, go=go)
+                self._page.content = pages.page(
+                    self.nonce, self.ack, body, keys=keys, url=url or self.url, page_id=page_id, dwell_ms=dwell_ms, go=go
+                )
                 self.client.flush()
 
     def push_probe(self, data_url: str, probe_id: int) -> None:

@@ -25,8 +25,10 @@ def find_bin_dir() -> Path:
     initdb = shutil.which("initdb")
     if initdb:
         return Path(initdb).resolve().parent
-    raise RuntimeError("PostgreSQL's binaries (initdb, postgres) were not found; install Debian's postgresql package "
-                       "(scripts/test.sh does so when run as root)")
+    raise RuntimeError(
+        "PostgreSQL's binaries (initdb, postgres) were not found; install Debian's postgresql package "
+        "(scripts/test.sh does so when run as root)"
+    )
 
 
 def _free_port() -> int:
@@ -52,12 +54,32 @@ class PostgresServer:
         if self.root:
             shutil.chown(self.dir, "postgres")
             os.chmod(self.dir, 0o755)
-        subprocess.run([*self._run_as(), str(self.bin / "initdb"), "-D", str(data), "-U", "postgres", "--auth=trust",
-                        "--no-sync", "-E", "UTF8"], check=True, capture_output=True, timeout=120)
+        subprocess.run(
+            [*self._run_as(), str(self.bin / "initdb"), "-D", str(data), "-U", "postgres", "--auth=trust", "--no-sync", "-E", "UTF8"],
+            check=True,
+            capture_output=True,
+            timeout=120,
+        )
         self.proc = subprocess.Popen(
-            [*self._run_as(), str(self.bin / "postgres"), "-D", str(data), "-p", str(self.port), "-k", str(self.dir),
-             "-c", "listen_addresses=127.0.0.1", "-c", "fsync=off", "-c", "max_connections=200"],
-            stdout=subprocess.DEVNULL, stderr=open(self.dir / "server.log", "wb"))
+            [
+                *self._run_as(),
+                str(self.bin / "postgres"),
+                "-D",
+                str(data),
+                "-p",
+                str(self.port),
+                "-k",
+                str(self.dir),
+                "-c",
+                "listen_addresses=127.0.0.1",
+                "-c",
+                "fsync=off",
+                "-c",
+                "max_connections=200",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=open(self.dir / "server.log", "wb"),
+        )
         deadline = time.time() + 60
         while time.time() < deadline:
             try:

@@ -32,8 +32,10 @@ def _alias_bomb() -> str:
     lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
     for k in range(1, 9):
         lines.append(f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * 10) + "]")
-    return GOOD.replace("options:\n  dyn_smoothing: 0.1", "bomb:\n" + "\n".join("  " + ln for ln in lines)
-                        + "\noptions:\n  dyn_smoothing: 0.1\n  extra: *a8")
+    return GOOD.replace(
+        "options:\n  dyn_smoothing: 0.1",
+        "bomb:\n" + "\n".join("  " + ln for ln in lines) + "\noptions:\n  dyn_smoothing: 0.1\n  extra: *a8",
+    )
 
 
 def _unreadable(tmp: Path) -> Path:
@@ -60,10 +62,16 @@ def _text_file(tmp: Path) -> Path:
 CASES = [
     ("port-too-big", ["serve", "{good}", "--db", "{db}", "--port", "99999"], "--port: expected a port number 0-65535, got 99999"),
     ("port-negative", ["serve", "{good}", "--db", "{db}", "--port", "-1"], "expected a port number 0-65535"),
-    ("host-not-here", ["serve", "{good}", "--db", "{db}", "--port", "0", "--host", "203.0.113.7"],
-     "--host 203.0.113.7: cannot listen on 203.0.113.7:0"),
-    ("host-unknown", ["serve", "{good}", "--db", "{db}", "--port", "0", "--host", "no-such-host.invalid"],
-     "--host no-such-host.invalid: not a known host name"),
+    (
+        "host-not-here",
+        ["serve", "{good}", "--db", "{db}", "--port", "0", "--host", "203.0.113.7"],
+        "--host 203.0.113.7: cannot listen on 203.0.113.7:0",
+    ),
+    (
+        "host-unknown",
+        ["serve", "{good}", "--db", "{db}", "--port", "0", "--host", "no-such-host.invalid"],
+        "--host no-such-host.invalid: not a known host name",
+    ),
     ("reconnect-grace-negative", ["serve", "{good}", "--db", "{db}", "--reconnect-grace", "-1"], "--reconnect-grace: expected seconds"),
     ("reconnect-grace-nan", ["serve", "{good}", "--db", "{db}", "--reconnect-grace", "nan"], "--reconnect-grace: expected seconds"),
     ("db-is-a-directory", ["simulate-study", "{good}", "--db", "{tmp}"], "is a directory, not a database file"),
@@ -73,8 +81,11 @@ CASES = [
     ("db-folder-missing", ["simulate-study", "{good}", "--db", "{tmp}/no/such/folder/s.sqlite"], "does not exist"),
     ("replay-no-db", ["replay", "--db", "{tmp}/missing.sqlite"], "no database at"),
     ("export-out-is-a-file", ["export", "--db", "{study}", "--out", _text_file], "already exists and is a file"),
-    ("participants-negative", ["simulate-study", "{good}", "--db", "{db}", "--participants", "-2"],
-     "--participants: expected a whole number >= 1, got -2"),
+    (
+        "participants-negative",
+        ["simulate-study", "{good}", "--db", "{db}", "--participants", "-2"],
+        "--participants: expected a whole number >= 1, got -2",
+    ),
     ("participants-zero-plan", ["protocol", "plan", "{good}", "--participants", "0"], "--participants: expected a whole number >= 1"),
     ("pace-negative", ["simulate-study", "{good}", "--db", "{db}", "--pace", "-1"], "--pace: expected seconds"),
     ("pid-prefix-bad", ["simulate-study", "{good}", "--db", "{db}", "--pid-prefix", "a b"], "--pid-prefix: expected letters"),
@@ -82,20 +93,34 @@ CASES = [
     ("protocol-binary", ["simulate-study", lambda t: _protocol(t, os.urandom(64) + b"\xff\xfe"), "--db", "{db}"], "bad.yaml"),
     ("protocol-nesting", ["simulate-study", lambda t: _protocol(t, "x: " + "[" * 5000 + "]" * 5000), "--db", "{db}"], "nest"),
     ("protocol-alias-bomb", ["simulate-study", lambda t: _protocol(t, _alias_bomb()), "--db", "{db}"], "alias"),
-    ("seed-huge", ["simulate-study", lambda t: _protocol(t, GOOD.replace("seed: 7", "seed: 99999999999999999999999999")),
-                   "--db", "{db}"], "seed"),
+    (
+        "seed-huge",
+        ["simulate-study", lambda t: _protocol(t, GOOD.replace("seed: 7", "seed: 99999999999999999999999999")), "--db", "{db}"],
+        "seed",
+    ),
     ("seed-negative", ["simulate-study", lambda t: _protocol(t, GOOD.replace("seed: 7", "seed: -5")), "--db", "{db}"], "seed"),
-    ("episodes-bool", ["simulate-study", lambda t: _protocol(t, GOOD.replace("episodes: 1", "episodes: true")), "--db", "{db}"],
-     "blocks[0].episodes"),
-    ("duplicate-key", ["simulate-study", lambda t: _protocol(t, GOOD.replace("seed: 7", "seed: 7\nseed: 8")), "--db", "{db}"],
-     "seed"),
-    ("unknown-domain-option", ["simulate-study", lambda t: _protocol(t, GOOD.replace("dyn_smoothing: 0.1", "warp_speed: 9")),
-                               "--db", "{db}"], "options.warp_speed: unknown option"),
+    (
+        "episodes-bool",
+        ["simulate-study", lambda t: _protocol(t, GOOD.replace("episodes: 1", "episodes: true")), "--db", "{db}"],
+        "blocks[0].episodes",
+    ),
+    ("duplicate-key", ["simulate-study", lambda t: _protocol(t, GOOD.replace("seed: 7", "seed: 7\nseed: 8")), "--db", "{db}"], "seed"),
+    (
+        "unknown-domain-option",
+        ["simulate-study", lambda t: _protocol(t, GOOD.replace("dyn_smoothing: 0.1", "warp_speed: 9")), "--db", "{db}"],
+        "options.warp_speed: unknown option",
+    ),
     # (every shipped domain is built: tests/test_protocols.py checks "not built yet" with one made unbuilt)
-    ("domain-unknown", ["simulate-study", lambda t: _protocol(t, GOOD.replace("domain: gridnav", "domain: spaceship")),
-                        "--db", "{db}"], "domain: unknown domain 'spaceship'"),
-    ("retrain-on-practice-only", ["simulate-study", lambda t: _protocol(t, GOOD.replace("data_blocks: [baseline]", "data_blocks: [practice]")),
-                                  "--db", "{db}"], "blocks[2].retrain.data_blocks: only practice blocks"),
+    (
+        "domain-unknown",
+        ["simulate-study", lambda t: _protocol(t, GOOD.replace("domain: gridnav", "domain: spaceship")), "--db", "{db}"],
+        "domain: unknown domain 'spaceship'",
+    ),
+    (
+        "retrain-on-practice-only",
+        ["simulate-study", lambda t: _protocol(t, GOOD.replace("data_blocks: [baseline]", "data_blocks: [practice]")), "--db", "{db}"],
+        "blocks[2].retrain.data_blocks: only practice blocks",
+    ),
     ("study-empty-name", ["simulate-study", "{good}", "--db", "{db}", "--study", " "], "--study: expected a study name"),
     ("dry-run-on-live-study", ["simulate-study", "{good}", "--db", "{live}"], "real participant(s) of study 'gridnav-small'"),
 ]
@@ -153,8 +178,13 @@ def test_protocol_check_reports_every_file(tmp_path):
     """Binary garbage in one file does not stop the others from being checked."""
     garbage = _protocol(tmp_path, os.urandom(64) + b"\xff", "garbage.yaml")
     dup = _protocol(tmp_path, GOOD.replace("seed: 7", "seed: 7\nseed: 8"), "dup.yaml")
-    r = subprocess.run([sys.executable, "-m", "study_app.cli", "protocol", "check", str(garbage), str(SMALL), str(dup)],
-                       capture_output=True, text=True, timeout=60, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "study_app.cli", "protocol", "check", str(garbage), str(SMALL), str(dup)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=ROOT,
+    )
     assert r.returncode != 0 and "Traceback" not in r.stderr
     assert "garbage.yaml" in r.stderr and "dup.yaml" in r.stderr and f"{SMALL}: ok" in r.stdout
 

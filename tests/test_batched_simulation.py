@@ -21,8 +21,23 @@ from sessions.runner import Study
 from sessions.simulate import run_participants
 from sessions.store import Store
 
-IGNORED = {"id", "participant_id", "episode_id", "model_version_id", "started", "ended", "created", "started_iso",
-           "ended_iso", "trained_at", "fit_started", "fit_finished", "seconds", "logged", "logged_iso"}
+IGNORED = {
+    "id",
+    "participant_id",
+    "episode_id",
+    "model_version_id",
+    "started",
+    "ended",
+    "created",
+    "started_iso",
+    "ended_iso",
+    "trained_at",
+    "fit_started",
+    "fit_finished",
+    "seconds",
+    "logged",
+    "logged_iso",
+}
 
 
 def _dump(store: Store, study_name: str) -> dict:
@@ -33,11 +48,14 @@ def _dump(store: Store, study_name: str) -> dict:
         episodes = {}
         for ep in store.episodes(p["id"]):
             version = store.load_model_version(ep["model_version_id"]).params if ep["model_version_id"] else None
-            steps = [{k: (json.loads(v) if k == "measures" else v) for k, v in s.items() if k not in IGNORED}
-                     for s in store.steps(ep["id"])]
+            steps = [
+                {k: (json.loads(v) if k == "measures" else v) for k, v in s.items() if k not in IGNORED} for s in store.steps(ep["id"])
+            ]
             episodes[ep["schedule_index"]] = ({k: v for k, v in ep.items() if k not in IGNORED}, version, steps)
-        answers = store.query("SELECT schedule_index, item, answer FROM questionnaire_answers WHERE participant_id = ? "
-                              "ORDER BY schedule_index, item", (p["id"],))
+        answers = store.query(
+            "SELECT schedule_index, item, answer FROM questionnaire_answers WHERE participant_id = ? ORDER BY schedule_index, item",
+            (p["id"],),
+        )
         out[p["pid"]] = (p["idx"], p["status"], episodes, [tuple(a.values()) for a in answers])
     return out
 
@@ -64,10 +82,16 @@ CASES = {
     # the paper's study: practice, counterbalanced baseline, questionnaires, pooled fits before ASE
     "shipped study": ("gridnav", {}, 4),
     # users outside the model family, with lapses, on the sparse layout, and an ablation block
-    "forgetful, lapses, sparse": ("gridnav_sim", {"simulated_user": {"name": "forgetful", "options": {"lapse": 0.1}},
-                                                  "options": {"layout": "sparse", "dyn_smoothing": 0.2}}, 2),
-    "temperature, full episodes": ("gridnav_sim", {"simulated_user": {"name": "temperature", "options": {"theta": 0.4}},
-                                                   "options": {"end_at_goal": False, "dyn_smoothing": 0.2}}, 2),
+    "forgetful, lapses, sparse": (
+        "gridnav_sim",
+        {"simulated_user": {"name": "forgetful", "options": {"lapse": 0.1}}, "options": {"layout": "sparse", "dyn_smoothing": 0.2}},
+        2,
+    ),
+    "temperature, full episodes": (
+        "gridnav_sim",
+        {"simulated_user": {"name": "temperature", "options": {"theta": 0.4}}, "options": {"end_at_goal": False, "dyn_smoothing": 0.2}},
+        2,
+    ),
 }
 
 

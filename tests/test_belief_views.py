@@ -94,8 +94,10 @@ def test_mnist_f_theta_has_no_decoder_and_the_view_says_so(mnist_weights):
     assert user.space == "f_theta:policy"
     plugin = get_plugin("mnist")
     assert plugin.decode_belief(plugin.options({"weights": mnist_weights}), user) is None
-    assert get_plugin("mnist").conditions()["unassisted"].make(
-        AssistantContext(plugin.options({}), np.random.default_rng(0))).beliefs() is None
+    assert (
+        get_plugin("mnist").conditions()["unassisted"].make(AssistantContext(plugin.options({}), np.random.default_rng(0))).beliefs()
+        is None
+    )
 
 
 def test_carracing_belief_view_decodes_the_world_models_latent():
@@ -105,12 +107,13 @@ def test_carracing_belief_view_decodes_the_world_models_latent():
     options = plugin.options({"weights": tiny_weights(), "delay": 3, "max_steps": 20})
     family = plugin.user_model
     assistant = plugin.conditions()["ase"].make(
-        AssistantContext(options, np.random.default_rng(0), family.load(family.initial(options), options)))
+        AssistantContext(options, np.random.default_rng(0), family.load(family.initial(options), options))
+    )
     env = plugin.make_env(options)
     obs, info = env.reset(seed=0)
     assistant.reset(obs, info)
     images = []
-    for t in range(8):
+    for _ in range(8):
         obs, _, _, _, info = env.step(0)
         assistant.step(0, obs, info)
         own, user = assistant.beliefs()

@@ -71,8 +71,23 @@ def test_ablation_showing_the_stale_frame_loses_the_effect(weights, small_sweep,
 
 def test_replay_reproduces_every_shown_frame(weights, tmp_path):
     db = tmp_path / "cr.sqlite"
-    run_simulation("carracing", ["--weights", weights, "--delay", "3", "--episodes", "1", "--max-steps", "30",
-                                 "--conditions", "unassisted,ase,random", "--db", str(db)])
+    run_simulation(
+        "carracing",
+        [
+            "--weights",
+            weights,
+            "--delay",
+            "3",
+            "--episodes",
+            "1",
+            "--max-steps",
+            "30",
+            "--conditions",
+            "unassisted,ase,random",
+            "--db",
+            str(db),
+        ],
+    )
     store = Store(db, read_only=True)
     results = replay(store)
     assert len(results) == 3 and all(r.ok for r in results), [(r.mismatches, r.error) for r in results]
@@ -127,17 +142,20 @@ def test_codec_keeps_latents_exactly_and_frames_by_reference():
     assert codec.describe(ref) == "frame of step 7 (delayed)"
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["simulate", "carracing", "--episodes", "0"], "--episodes must be at least 1"),
-    (["simulate", "carracing", "--delay", "-1"], "--delay must not be negative"),
-    (["simulate", "carracing", "--conditions", "ase,bogus"], "--conditions: expected names from"),
-    (["simulate", "carracing", "--weights", "/nonexistent.pt"], "--weights: no weights file"),
-    (["sweep", "carracing", "--delays", "2,x"], "expected comma-separated whole numbers"),
-    (["sweep", "carracing", "--delays", "2,2"], "expected distinct delays"),
-    (["sweep", "carracing", "--workers", "0"], "expected a whole number >= 1"),
-    (["sweep", "carracing", "--plot", "out.pdf"], "--plot: expected a .png file name"),
-    (["train", "carracing", "--preset", "huge"], "invalid choice"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["simulate", "carracing", "--episodes", "0"], "--episodes must be at least 1"),
+        (["simulate", "carracing", "--delay", "-1"], "--delay must not be negative"),
+        (["simulate", "carracing", "--conditions", "ase,bogus"], "--conditions: expected names from"),
+        (["simulate", "carracing", "--weights", "/nonexistent.pt"], "--weights: no weights file"),
+        (["sweep", "carracing", "--delays", "2,x"], "expected comma-separated whole numbers"),
+        (["sweep", "carracing", "--delays", "2,2"], "expected distinct delays"),
+        (["sweep", "carracing", "--workers", "0"], "expected a whole number >= 1"),
+        (["sweep", "carracing", "--plot", "out.pdf"], "--plot: expected a .png file name"),
+        (["train", "carracing", "--preset", "huge"], "invalid choice"),
+    ],
+)
 def test_bad_flags_are_one_line_errors(argv, message, capsys):
     from study_app.cli import main
 
@@ -163,8 +181,24 @@ def test_q5_sweep_with_the_default_world_model(tmp_path):
     its state error below unassisted for every d >= 2; oracle and random as bounds."""
     p = argparse.ArgumentParser()
     add_sweep_arguments(p, PLUGIN)
-    args = p.parse_args(["--delays", "0,2,5,10,15,20", "--seeds", "5", "--episodes", "1", "--max-steps", "400",
-                         "--preset", "default", "--workers", "2", "--plot", str(tmp_path / "q5.png")])
+    args = p.parse_args(
+        [
+            "--delays",
+            "0,2,5,10,15,20",
+            "--seeds",
+            "5",
+            "--episodes",
+            "1",
+            "--max-steps",
+            "400",
+            "--preset",
+            "default",
+            "--workers",
+            "2",
+            "--plot",
+            str(tmp_path / "q5.png"),
+        ]
+    )
     r = run_sweep(PLUGIN, args)
     c, delays = r["conditions"], r["delays"]
     for k, d in enumerate(delays):

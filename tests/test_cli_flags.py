@@ -64,26 +64,32 @@ def _configured(plugin, argv: list[str]) -> dict:
 
 def test_flags_land_in_the_protocol_and_are_validated_by_the_models():
     toy = Toy()
-    data = _configured(toy, ["--new-option", "7", "--episodes", "3", "--seed", "9", "--no-end-at-goal", "--user", "shy",
-                             "--user-shyness", "0.25"])
+    data = _configured(
+        toy, ["--new-option", "7", "--episodes", "3", "--seed", "9", "--no-end-at-goal", "--user", "shy", "--user-shyness", "0.25"]
+    )
     assert data["options"]["new_option"] == 7 and data["options"]["end_at_goal"] is False and data["seed"] == 9
     assert data["simulated_user"] == {"name": "shy", "options": {"shyness": 0.25}}  # another user: its own defaults
     assert [b["episodes"] for b in data["blocks"]] == [3 * len(b["conditions"]) for b in data["blocks"]]
-    for argv, line in [(["--new-option", "0"], "--new-option must be at least 1"),
-                       (["--user-shyness", "2"], "--user-shyness is not an option of --user bayes"),
-                       (["--user", "shy", "--user-shyness", "2"], "--user-shyness must be at most 1"),
-                       (["--episodes", "0"], "--episodes must be at least 1"),
-                       (["--dyn-smoothing", "-0.5"], "--dyn-smoothing must not be negative")]:
+    for argv, line in [
+        (["--new-option", "0"], "--new-option must be at least 1"),
+        (["--user-shyness", "2"], "--user-shyness is not an option of --user bayes"),
+        (["--user", "shy", "--user-shyness", "2"], "--user-shyness must be at most 1"),
+        (["--episodes", "0"], "--episodes must be at least 1"),
+        (["--dyn-smoothing", "-0.5"], "--dyn-smoothing must not be negative"),
+    ]:
         with pytest.raises(ValueError, match=line):
             _configured(toy, argv)
 
 
-@pytest.mark.parametrize("argv, line", [
-    (["simulate", "gridnav", "--layout-seed", "-1"], "ase-study simulate: error: --layout-seed must not be negative"),
-    (["simulate", "gridnav", "--user-lapse", "1.5"], "ase-study simulate: error: --user-lapse must be at most 1.0"),
-    (["simulate", "gridnav", "--episodes", "x"], "argument --episodes: expected a whole number, got 'x'"),
-    (["simulate", "gridnav", "--layout", "round"], "argument --layout: invalid choice: 'round'"),
-])
+@pytest.mark.parametrize(
+    "argv, line",
+    [
+        (["simulate", "gridnav", "--layout-seed", "-1"], "ase-study simulate: error: --layout-seed must not be negative"),
+        (["simulate", "gridnav", "--user-lapse", "1.5"], "ase-study simulate: error: --user-lapse must be at most 1.0"),
+        (["simulate", "gridnav", "--episodes", "x"], "argument --episodes: expected a whole number, got 'x'"),
+        (["simulate", "gridnav", "--layout", "round"], "argument --layout: invalid choice: 'round'"),
+    ],
+)
 def test_a_bad_flag_value_is_one_line_naming_the_flag(argv, line, capsys):
     from study_app.cli import main
 
@@ -115,7 +121,8 @@ def test_an_installed_domain_gets_its_options_as_flags_without_cli_code(tmp_path
         "    name = 'toy'\n"
         "    Options = ToyOptions\n"
         "    simulation = replace(GridNavPlugin.simulation, protocol=str(Path(__file__).with_name('toy_sim.yaml')))\n"
-        "PLUGIN = Toy()\n")
+        "PLUGIN = Toy()\n"
+    )
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(ROOT)])}
     ase = [sys.executable, "-m", "study_app.cli", "simulate", "toy"]
     out = subprocess.run([*ase, "--help"], capture_output=True, text=True, env=env, cwd=tmp_path)
@@ -123,8 +130,9 @@ def test_an_installed_domain_gets_its_options_as_flags_without_cli_code(tmp_path
     bad = subprocess.run([*ase, "--new-option", "0"], capture_output=True, text=True, env=env, cwd=tmp_path)
     assert bad.returncode == 2 and bad.stderr.strip() == "ase-study simulate: error: --new-option must be at least 1"
     db = tmp_path / "toy.sqlite"  # its own protocol file, the flag applied to it
-    run = subprocess.run([*ase, "--episodes", "1", "--new-option", "5", "--db", str(db), "--json"], capture_output=True, text=True,
-                         env=env, cwd=tmp_path)
+    run = subprocess.run(
+        [*ase, "--episodes", "1", "--new-option", "5", "--db", str(db), "--json"], capture_output=True, text=True, env=env, cwd=tmp_path
+    )
     assert run.returncode == 0 and set(json.loads(run.stdout)["conditions"]) == {"unassisted", "naive_ase", "ase"}, run.stderr
     with contextlib.closing(sqlite3.connect(db)) as con:
         assert "new_option: 5" in con.execute("SELECT protocol_yaml FROM studies").fetchone()[0]
@@ -135,8 +143,13 @@ def test_no_domain_imports_argparse():
     offenders = []
     for path in sorted((ROOT / "domains").rglob("*.py")):
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
-                [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            names = (
+                [a.name for a in node.names]
+                if isinstance(node, ast.Import)
+                else [node.module or ""]
+                if isinstance(node, ast.ImportFrom)
+                else []
+            )
             offenders += [f"{path.relative_to(ROOT)}:{node.lineno}" for n in names if n.split(".")[0] == "argparse"]
     assert offenders == []
 
@@ -147,10 +160,25 @@ def test_the_report_table_comes_from_the_declaration():
     class Declared(GridNavPlugin):
         simulation = sim
 
-    report = {"user": "bayes", "seed": 3, "episodes": 2, "theta_hat": 0.25, "note": "kept", "long": list(range(50)),
-              "conditions": {"unassisted": {"n": 2, "success": 0.5, "success_se": 0.5, "time_to_goal": 12.0,
-                                            "time_to_goal_se": None, "shown": {"a": 0.1, "b": 0.9}},
-                             "ase": {"n": 2, "success": 1.0, "success_se": 0.0, "time_to_goal": 7.5, "time_to_goal_se": 1.5}}}
+    report = {
+        "user": "bayes",
+        "seed": 3,
+        "episodes": 2,
+        "theta_hat": 0.25,
+        "note": "kept",
+        "long": list(range(50)),
+        "conditions": {
+            "unassisted": {
+                "n": 2,
+                "success": 0.5,
+                "success_se": 0.5,
+                "time_to_goal": 12.0,
+                "time_to_goal_se": None,
+                "shown": {"a": 0.1, "b": 0.9},
+            },
+            "ase": {"n": 2, "success": 1.0, "success_se": 0.0, "time_to_goal": 7.5, "time_to_goal_se": 1.5},
+        },
+    }
     lines = format_simulation(Declared(), report).splitlines()
     assert lines[0] == "gridnav: bayes user, 2 episodes per condition, seed 3"
     assert lines[1].split() == ["condition", "success", "time_to_goal"]
@@ -186,7 +214,9 @@ def test_arg_type_is_the_one_validator_factory():
 
 def test_building_every_domains_flags_stays_light():
     """The flags come from the users' and domains' option models, read without torch or Box2D."""
-    code = ("import sys; from study_app.cli import build_parser; build_parser(); "
-            "print(sorted(m for m in ('Box2D', 'torch', 'PIL', 'matplotlib') if m in sys.modules))")
+    code = (
+        "import sys; from study_app.cli import build_parser; build_parser(); "
+        "print(sorted(m for m in ('Box2D', 'torch', 'PIL', 'matplotlib') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
     assert out.strip() == "[]"

@@ -52,7 +52,7 @@ def test_shipped_domains_pass(name, tmp_path):
     assert check_domain(registry.get_plugin(name), SHIPPED[name](tmp_path)) == []
 
 
-BROKEN = '''
+BROKEN = """
 import itertools
 import numpy as np
 from pydantic import ConfigDict
@@ -94,7 +94,7 @@ class Broken(TabularDomain):
         return Flat()
 
 PLUGIN = Broken()
-'''
+"""
 
 
 @pytest.fixture
@@ -116,8 +116,13 @@ def test_the_example_passes(site):
 
 def test_a_broken_plugin_gets_its_problems_named(site):
     problems = check_domain(registry.get_plugin("broken_toy"))
-    expected = ("Options: an unknown key was accepted", "env: gymnasium's check_env fails", "frame: got float64 (40, 40)",
-                "codec: the ambient observation of step 0 does not round-trip", "replay: episode")
+    expected = (
+        "Options: an unknown key was accepted",
+        "env: gymnasium's check_env fails",
+        "frame: got float64 (40, 40)",
+        "codec: the ambient observation of step 0 does not round-trip",
+        "replay: episode",
+    )
     for text in expected:
         assert any(text in p for p in problems), (text, problems)
     assert len(problems) == len(expected), problems
@@ -125,8 +130,12 @@ def test_a_broken_plugin_gets_its_problems_named(site):
 
 def test_cli_exit_codes(site):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(EXAMPLE), str(ROOT)])}
-    run = lambda *a: subprocess.run([sys.executable, "-m", "study_app.cli", "check-domain", *a], env=env,  # noqa: E731
-                                    capture_output=True, text=True, timeout=300)
+
+    def run(*a):
+        return subprocess.run(
+            [sys.executable, "-m", "study_app.cli", "check-domain", *a], env=env, capture_output=True, text=True, timeout=300
+        )
+
     ok = run("frozenlake_fog", "--options", '{"fog": 0.3}')
     assert ok.returncode == 0 and ok.stdout.strip() == "frozenlake_fog: ok", ok.stderr
     bad = run("broken_toy")

@@ -75,8 +75,9 @@ def _episode(plugin, options, condition, seed, user_model=None):
     assistant = cond.make(AssistantContext(options, np.random.default_rng(seed), user_model if cond.learns else None))
     env = plugin.make_env(options)
     try:
-        return run_episode(env, assistant, _user(plugin, options, seed), seed=seed,
-                           options=plugin.reset_options(options, False), measure=plugin.measures)
+        return run_episode(
+            env, assistant, _user(plugin, options, seed), seed=seed, options=plugin.reset_options(options, False), measure=plugin.measures
+        )
     finally:
         env.close()
 
@@ -140,8 +141,7 @@ def test_fit_store_load_round_trip(case, tmp_path):
     demos = []
     for seed in range(3):
         ep = _episode(plugin, options, "unassisted", seed=seed)
-        demos.append(Demo([plugin.codec.decode(json.loads(json.dumps(plugin.codec.encode(o)))) for o in ep.shown],
-                          ep.actions, ep.task))
+        demos.append(Demo([plugin.codec.decode(json.loads(json.dumps(plugin.codec.encode(o)))) for o in ep.shown], ep.actions, ep.task))
     version = family.fit(demos, options, seed=1)
     assert isinstance(version, ModelVersion)
     store = Store(tmp_path / "s.sqlite")
@@ -162,7 +162,10 @@ def test_two_episode_dry_run_replays_exactly(case, tmp_path):
     plugin, options = case
     learner = plugin.learning_conditions()[0]
     data = {
-        "name": f"contract-{plugin.name}", "domain": plugin.name, "seed": 3, "instructions": "go",
+        "name": f"contract-{plugin.name}",
+        "domain": plugin.name,
+        "seed": 3,
+        "instructions": "go",
         "options": json.loads(options.model_dump_json()),
         "blocks": [
             {"name": "base", "conditions": ["unassisted"], "episodes": 1},
@@ -185,8 +188,10 @@ def test_two_episode_dry_run_replays_exactly(case, tmp_path):
 
 def test_unknown_option_refused_by_protocol_check(case):
     plugin, _ = case
-    text = (f"name: t\ndomain: {plugin.name}\ninstructions: go\noptions: {{warp_speed: 9}}\n"
-            "blocks:\n  - name: a\n    conditions: [unassisted]\n    episodes: 1\n")
+    text = (
+        f"name: t\ndomain: {plugin.name}\ninstructions: go\noptions: {{warp_speed: 9}}\n"
+        "blocks:\n  - name: a\n    conditions: [unassisted]\n    episodes: 1\n"
+    )
     with pytest.raises(ProtocolError) as err:
         parse_protocol(text, "p.yaml")
     assert any("options.warp_speed" in line for line in err.value.errors), err.value.errors

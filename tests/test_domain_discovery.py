@@ -44,14 +44,20 @@ PLUGIN = MyGrid()
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
     site = tmp_path_factory.mktemp("site")
-    _install(site, "broken-domains", "0.3", {
-        "crashing": "crashing_domain:PLUGIN",
-        "notaplugin": "notaplugin_domain:PLUGIN",
-        "misnamed": "mygrid_domain:PLUGIN",
-    }, {
-        "crashing_domain": "raise RuntimeError('this package is broken on import')\n",
-        "notaplugin_domain": "PLUGIN = object()\n",
-    })
+    _install(
+        site,
+        "broken-domains",
+        "0.3",
+        {
+            "crashing": "crashing_domain:PLUGIN",
+            "notaplugin": "notaplugin_domain:PLUGIN",
+            "misnamed": "mygrid_domain:PLUGIN",
+        },
+        {
+            "crashing_domain": "raise RuntimeError('this package is broken on import')\n",
+            "notaplugin_domain": "PLUGIN = object()\n",
+        },
+    )
     _install(site, "mygrid-domain", "1.2.3", {"mygrid": "mygrid_domain:PLUGIN"}, {"mygrid_domain": MYGRID})
     return site
 

@@ -34,8 +34,12 @@ def test_ase_helps_a_user_outside_the_family(user):
 
 
 def test_sparse_layout_fitted_beats_fixed_for_a_forgetful_user():
-    runs = [run_simulation("gridnav", ["--episodes", "10", "--seed", str(s), "--layout", "sparse", "--user", "forgetful",
-                                       "--fixed-theta", "0.5"]) for s in range(5)]
+    runs = [
+        run_simulation(
+            "gridnav", ["--episodes", "10", "--seed", str(s), "--layout", "sparse", "--user", "forgetful", "--fixed-theta", "0.5"]
+        )
+        for s in range(5)
+    ]
     ase, fixed = per_seed(runs, "ase"), per_seed(runs, "ase_fixed")
     p = stats.ttest_rel(ase, fixed, alternative="less").pvalue
     print(f"\nsparse, forgetful user: ASE {ase.mean():.2f}, theta fixed at 0.5 {fixed.mean():.2f}, paired p = {p:.2g}")

@@ -79,8 +79,7 @@ def cycles(graph: dict[str, set[str]], known: set[tuple[str, str]] = frozenset()
 
 
 def upward(graph: dict[str, set[str]]) -> list[str]:
-    return sorted(f"{m} imports {t}" for m, ts in graph.items() for t in ts
-                  if LAYER[t.partition(".")[0]] > LAYER[m.partition(".")[0]])
+    return sorted(f"{m} imports {t}" for m, ts in graph.items() for t in ts if LAYER[t.partition(".")[0]] > LAYER[m.partition(".")[0]])
 
 
 def test_no_import_cycle():
@@ -97,8 +96,12 @@ def test_kinds_build_on_the_method_and_the_contract_only():
     graph = import_graph()
     kinds = [m for m in graph if m.startswith("domains.kinds")]
     assert kinds
-    bad = sorted(f"{m} imports {t}" for m in kinds for t in graph[m]
-                 if not (t.startswith("assistant") or t == "domains.base" or t.startswith("domains.kinds")))
+    bad = sorted(
+        f"{m} imports {t}"
+        for m in kinds
+        for t in graph[m]
+        if not (t.startswith("assistant") or t == "domains.base" or t.startswith("domains.kinds"))
+    )
     assert bad == []
 
 
@@ -123,18 +126,28 @@ def tree(tmp_path):
 
 
 def test_a_circle_through_a_function_level_import_is_found(tree):
-    _write(tree, {"domains/x/__init__.py": "",
-                  "domains/x/env.py": "from domains.x.render import draw\n",
-                  "domains/x/render.py": "def f():\n    from domains.x import env\n    return env\n"})
+    _write(
+        tree,
+        {
+            "domains/x/__init__.py": "",
+            "domains/x/env.py": "from domains.x.render import draw\n",
+            "domains/x/render.py": "def f():\n    from domains.x import env\n    return env\n",
+        },
+    )
     found = cycles(import_graph(tree))
     assert len(found) == 1 and set(found[0]) == {"domains.x.env", "domains.x.render"}
 
 
 def test_relative_imports_and_upward_imports_are_seen(tree):
-    _write(tree, {"sessions/a.py": "from . import b\n",
-                  "sessions/b.py": "from .a import thing\n",
-                  "assistant/low.py": "def f():\n    import study_app.server\n",
-                  "study_app/server.py": "import assistant.low\n"})
+    _write(
+        tree,
+        {
+            "sessions/a.py": "from . import b\n",
+            "sessions/b.py": "from .a import thing\n",
+            "assistant/low.py": "def f():\n    import study_app.server\n",
+            "study_app/server.py": "import assistant.low\n",
+        },
+    )
     graph = import_graph(tree)
     assert {"sessions.a", "sessions.b"} in [set(c) for c in cycles(graph)]
     assert upward(graph) == ["assistant.low imports study_app.server"]

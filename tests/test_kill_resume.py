@@ -22,8 +22,9 @@ def command(db, *extra):
 def snapshot(db):
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
     try:
-        return dict(con.execute("SELECT e.id, COUNT(s.t) FROM episodes e LEFT JOIN steps s ON s.episode_id = e.id GROUP BY e.id").fetchall()), \
-            con.execute("SELECT id FROM episodes WHERE status = 'running'").fetchall()
+        return dict(
+            con.execute("SELECT e.id, COUNT(s.t) FROM episodes e LEFT JOIN steps s ON s.episode_id = e.id GROUP BY e.id").fetchall()
+        ), con.execute("SELECT id FROM episodes WHERE status = 'running'").fetchall()
     except sqlite3.OperationalError:
         return {}, []
     finally:

@@ -66,8 +66,10 @@ def test_half_angle_user_ase_exaggerates_and_lowers_tilt(runs):
     assert np.all(np.abs(ratios - 2.0) < 0.3), ratios
     una, ase = seed_means(res, "unassisted"), seed_means(res, "ase")
     test = stats.ttest_rel(ase, una, alternative="less")
-    print(f"\nhalf user: mean tilt unassisted {una.mean():.4f} ± {stats.sem(una):.4f}, ASE {ase.mean():.4f} ± {stats.sem(ase):.4f}, "
-          f"paired t over {len(res)} seeds p = {test.pvalue:.2g}; exaggeration {ratios.mean():.3f} ± {stats.sem(ratios):.3f}")
+    print(
+        f"\nhalf user: mean tilt unassisted {una.mean():.4f} ± {stats.sem(una):.4f}, ASE {ase.mean():.4f} ± {stats.sem(ase):.4f}, "
+        f"paired t over {len(res)} seeds p = {test.pvalue:.2g}; exaggeration {ratios.mean():.3f} ± {stats.sem(ratios):.3f}"
+    )
     assert test.pvalue < 0.01
     assert ase.mean() < 0.85 * una.mean()
     at80_una, at80_ase = seed_means(res, "unassisted", "tilt_at_80"), seed_means(res, "ase", "tilt_at_80")
@@ -80,13 +82,16 @@ def test_half_angle_user_ase_exaggerates_and_lowers_tilt(runs):
 def test_unbiased_user_ase_changes_nothing(runs):
     res = runs("unbiased")
     ratios = np.array([r["exaggeration"] for r in res])
-    print(f"\nunbiased user: exaggeration {ratios.mean():.3f} ± {stats.sem(ratios):.3f}, theta1 "
-          f"{np.mean([r['theta_hat'][1] for r in res]):.4f} (identity {2 / math.pi:.4f})")
+    print(
+        f"\nunbiased user: exaggeration {ratios.mean():.3f} ± {stats.sem(ratios):.3f}, theta1 "
+        f"{np.mean([r['theta_hat'][1] for r in res]):.4f} (identity {2 / math.pi:.4f})"
+    )
     assert np.all(np.abs(ratios - 1.0) < 0.1), ratios
     assert all(abs(r["shown_at_level"]) < 0.01 for r in res)
     una, ase = seed_means(res, "unassisted"), seed_means(res, "ase")
-    print(f"unbiased user: mean tilt unassisted {una.mean():.4f}, ASE {ase.mean():.4f}, "
-          f"paired t p = {stats.ttest_rel(ase, una).pvalue:.2g}")
+    print(
+        f"unbiased user: mean tilt unassisted {una.mean():.4f}, ASE {ase.mean():.4f}, paired t p = {stats.ttest_rel(ase, una).pvalue:.2g}"
+    )
     assert abs(ase.mean() - una.mean()) < 0.15 * una.mean()
 
 
@@ -98,8 +103,10 @@ def test_offset_user_ase_learns_the_offset_and_lowers_tilt(runs):
     assert np.all(np.abs(perceived_at_zero - OFFSET) < 0.03), perceived_at_zero
     una, ase = seed_means(res, "unassisted"), seed_means(res, "ase")
     test = stats.ttest_rel(ase, una, alternative="less")
-    print(f"\noffset user: shown when level {level.mean():+.4f}; mean tilt unassisted {una.mean():.4f}, "
-          f"ASE {ase.mean():.4f}, p = {test.pvalue:.2g}")
+    print(
+        f"\noffset user: shown when level {level.mean():+.4f}; mean tilt unassisted {una.mean():.4f}, "
+        f"ASE {ase.mean():.4f}, p = {test.pvalue:.2g}"
+    )
     assert test.pvalue < 0.01
 
 
@@ -136,8 +143,10 @@ def test_a_noisy_user_who_slips_is_still_helped():
     ratios = np.array([r["exaggeration"] for r in res])
     una, ase = seed_means(res, "unassisted"), seed_means(res, "ase")
     p = stats.ttest_rel(ase, una, alternative="less").pvalue
-    print(f"\nnoisy half user, 10 seeds: exaggeration {ratios.mean():.3f} ± {stats.sem(ratios):.3f}; "
-          f"mean tilt unassisted {una.mean():.4f}, ASE {ase.mean():.4f}, p = {p:.2g}")
+    print(
+        f"\nnoisy half user, 10 seeds: exaggeration {ratios.mean():.3f} ± {stats.sem(ratios):.3f}; "
+        f"mean tilt unassisted {una.mean():.4f}, ASE {ase.mean():.4f}, p = {p:.2g}"
+    )
     assert np.all(np.abs(ratios - 2.0) < 0.3), ratios
     assert p < 0.01 and ase.mean() < 0.9 * una.mean()
 

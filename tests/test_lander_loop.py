@@ -81,5 +81,7 @@ def test_real_time_episode_at_15_steps_per_second_with_held_keys():
     assert np.all(gaps > 1 / 15 - 0.01)
     # the same seed and keys headless give the same trajectory: the clock only paces the loop
     replay = HeldKeys(plugin.controls, player.schedule)
-    again = run_episode(TiltLanderEnv(max_steps=9), _assistant(plugin, "ase"), replay, seed=1, clock=VirtualClock(), measure=plugin.measures)
+    again = run_episode(
+        TiltLanderEnv(max_steps=9), _assistant(plugin, "ase"), replay, seed=1, clock=VirtualClock(), measure=plugin.measures
+    )
     assert [s.measures["angle"] for s in again.steps] == [s.measures["angle"] for s in ep.steps]

@@ -127,8 +127,17 @@ def test_ase_shows_the_inverse_of_the_model_it_is_given():
 def test_fit_reports_progress():
     shown, actions = _synthetic((0.0, 1 / math.pi), 500, seed=5)
     seen = []
-    fit = fit_perception_model(user_model(), ThrusterPolicy(), shown, actions, n_actions=N_ACTIONS, lr=5e-2,
-                               iterations=250, rel_tol=0.0, progress=lambda f, m: seen.append((f, m)))
+    fit = fit_perception_model(
+        user_model(),
+        ThrusterPolicy(),
+        shown,
+        actions,
+        n_actions=N_ACTIONS,
+        lr=5e-2,
+        iterations=250,
+        rel_tol=0.0,
+        progress=lambda f, m: seen.append((f, m)),
+    )
     assert fit.iterations == 250 and [f for f, _ in seen] == [0.4, 0.8] and "loss" in seen[0][1]
 
 

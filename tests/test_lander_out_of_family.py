@@ -18,8 +18,12 @@ from sessions.simulate import run_simulation
 
 
 def runs(user, dead_zone, seeds):
-    return [run_simulation("lander", ["--episodes", "5", "--train-episodes", "2", "--seed", str(s), "--user", user,
-                                      "--dead-zone", str(dead_zone)]) for s in seeds]
+    return [
+        run_simulation(
+            "lander", ["--episodes", "5", "--train-episodes", "2", "--seed", str(s), "--user", user, "--dead-zone", str(dead_zone)]
+        )
+        for s in seeds
+    ]
 
 
 def tilt(results, cond):
@@ -32,8 +36,10 @@ def test_ase_lowers_tilt_for_a_user_outside_the_family(user, dead_zone):
     una, ase = tilt(res, "unassisted"), tilt(res, "ase")
     p = stats.ttest_rel(ase, una, alternative="less").pvalue
     ratio = np.array([r["exaggeration"] for r in res])
-    print(f"\n{user} (display dead zone {dead_zone}): tilt unassisted {una.mean():.4f}, ASE {ase.mean():.4f}, p = {p:.2g}; "
-          f"exaggeration {ratio.mean():.2f}")
+    print(
+        f"\n{user} (display dead zone {dead_zone}): tilt unassisted {una.mean():.4f}, ASE {ase.mean():.4f}, p = {p:.2g}; "
+        f"exaggeration {ratio.mean():.2f}"
+    )
     assert p < 0.05 and ase.mean() < 0.85 * una.mean(), (una, ase, p)
     assert np.all(ratio > 1.2), ratio  # each of them acts as if it saw less tilt than there is
 

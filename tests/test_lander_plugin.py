@@ -42,8 +42,9 @@ def _episodes(condition, user, seeds, model=None, user_seed=0):
     out = []
     for s in seeds:
         assistant = PLUGIN.conditions()[condition].make(_ctx(model))
-        out.append(run_episode(env, assistant, user_for(user, rng), seed=s, measure=PLUGIN.measures,
-                               options=PLUGIN.reset_options(OPTIONS, False)))
+        out.append(
+            run_episode(env, assistant, user_for(user, rng), seed=s, measure=PLUGIN.measures, options=PLUGIN.reset_options(OPTIONS, False))
+        )
     return out
 
 
@@ -67,9 +68,11 @@ def test_registered_plugin_and_light_import():
     assert PLUGIN.env_id == "ase/TiltLander-v0" and PLUGIN.default_user == "half"
     assert PLUGIN.condition_names() == ("unassisted", "ase") and PLUGIN.learning_conditions() == ("ase",)
     assert PLUGIN.simulation.protocol == "lander_sim" and (ROOT / "protocols" / "lander_sim.yaml").exists()
-    code = ("import sys, domains.lander, domains.lander.plugin as p; from sessions.simulate import simulation_parser; "
-            "simulation_parser(p.PLUGIN); p.PLUGIN.simulated_users(); p.PLUGIN.options({}); "
-            "print(sorted(m for m in ('Box2D', 'torch', 'PIL') if m in sys.modules))")
+    code = (
+        "import sys, domains.lander, domains.lander.plugin as p; from sessions.simulate import simulation_parser; "
+        "simulation_parser(p.PLUGIN); p.PLUGIN.simulated_users(); p.PLUGIN.options({}); "
+        "print(sorted(m for m in ('Box2D', 'torch', 'PIL') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT).stdout
     assert out.strip() == "[]"
 
@@ -78,8 +81,14 @@ def test_options_refuse_unknown_keys_and_loose_types():
     o = PLUGIN.options({"scale": 0.5, "fit": {"iterations": 300}})
     assert isinstance(o, LanderOptions) and o.scale == 0.5 and o.fit.iterations == 300 and o.fit.lr == 5e-2
     assert PLUGIN.options(o) is o and OPTIONS.max_steps == 150 and PLUGIN.options({}).dead_zone == 0.1  # the original's
-    for bad in ({"scael": 1.0}, {"fit": {"lr": 0.1, "momentum": 0.9}}, {"fit": {"iterations": 2.0}},
-                {"max_steps": "150"}, {"scale": 0}, {"dead_zone": -0.1}):
+    for bad in (
+        {"scael": 1.0},
+        {"fit": {"lr": 0.1, "momentum": 0.9}},
+        {"fit": {"iterations": 2.0}},
+        {"max_steps": "150"},
+        {"scale": 0},
+        {"dead_zone": -0.1},
+    ):
         with pytest.raises(ValidationError):
             PLUGIN.options(bad)
 
@@ -106,8 +115,11 @@ def test_env_reset_options_and_screen():
 def test_measures_and_episode_measures():
     m = PLUGIN.measures({"angle": -0.3, "airborne": True, "t": 4}, 1, {"angle": -0.28, "airborne": True, "t": 5})
     assert m == {"angle": -0.3, "tilt": 0.3, "airborne": True}
-    end = PLUGIN.measures({"angle": 0.1, "airborne": True}, 0,
-                          {"angle": 0.1, "airborne": False, "landed": True, "crashed": False, "touchdown": True, "out_of_bounds": False})
+    end = PLUGIN.measures(
+        {"angle": 0.1, "airborne": True},
+        0,
+        {"angle": 0.1, "airborne": False, "landed": True, "crashed": False, "touchdown": True, "out_of_bounds": False},
+    )
     assert end["landed"] and end["touchdown"] and not end["crashed"] and "perceived" not in end
     steps = [{"tilt": 0.1 * k, "airborne": k < 90} for k in range(100)] + [{"tilt": 0.5, "airborne": False, "landed": True}]
     got = PLUGIN.episode_measures(steps)
@@ -191,13 +203,16 @@ def test_ase_from_the_fit_lowers_tilt_and_the_initial_model_does_not(half_demos)
     family, seeds = LanderFamily(), range(10)
     fitted = family.load(family.fit(half_demos, OPTIONS, seed=0), OPTIONS)
     initial = family.load(family.initial(OPTIONS), OPTIONS)
-    una, ase, ablated = (_episodes(c, "half", seeds, m, user_seed=1)
-                         for c, m in (("unassisted", None), ("ase", fitted), ("ase", initial)))
+    una, ase, ablated = (_episodes(c, "half", seeds, m, user_seed=1) for c, m in (("unassisted", None), ("ase", fitted), ("ase", initial)))
     tilt = {k: np.array([_summary(e)["tilt_mean"] for e in eps]) for k, eps in (("una", una), ("ase", ase), ("abl", ablated))}
-    ratio = {k: exaggeration_ratio([s.measures["angle"] for e in eps for s in e.steps], [x for e in eps for x in e.shown])
-             for k, eps in (("ase", ase), ("abl", ablated))}
-    print(f"\nhalf user, 10 paired starts: mean tilt unassisted {tilt['una'].mean():.4f}, ASE {tilt['ase'].mean():.4f}, "
-          f"ASE with the initial model {tilt['abl'].mean():.4f}; exaggeration {ratio['ase']:.3f} vs {ratio['abl']:.3f}")
+    ratio = {
+        k: exaggeration_ratio([s.measures["angle"] for e in eps for s in e.steps], [x for e in eps for x in e.shown])
+        for k, eps in (("ase", ase), ("abl", ablated))
+    }
+    print(
+        f"\nhalf user, 10 paired starts: mean tilt unassisted {tilt['una'].mean():.4f}, ASE {tilt['ase'].mean():.4f}, "
+        f"ASE with the initial model {tilt['abl'].mean():.4f}; exaggeration {ratio['ase']:.3f} vs {ratio['abl']:.3f}"
+    )
     assert ratio["ase"] > 1.5 and abs(ratio["abl"] - 1.0) < 0.02
     assert stats.ttest_rel(tilt["ase"], tilt["una"], alternative="less").pvalue < 0.01
     # with the same user noise, b_init's inverse is so close to the identity that the

@@ -83,11 +83,14 @@ def test_links_command_prints_signed_links_from_the_stores_key(tmp_path):
     assert signer.verify(pid, url.rsplit("k=", 1)[1])
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--participants", "0"], "--participants"),
-    (["--base-url", "ftp://x/"], "--base-url"),
-    (["--base-url", "https://x/?a=1"], "--base-url"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--participants", "0"], "--participants"),
+        (["--base-url", "ftp://x/"], "--base-url"),
+        (["--base-url", "https://x/?a=1"], "--base-url"),
+    ],
+)
 def test_links_command_refuses_bad_values_in_one_line(tmp_path, args, message):
     db = tmp_path / "never.sqlite"
     out = _cli("links", str(SMALL), "--db", str(db), *args)
@@ -129,7 +132,13 @@ def test_retraining_progress_is_estimated_from_earlier_fits_when_the_domain_repo
         app._on_training({"state": "started", "pid": "P01", "episodes": 4})
         t = app.registry.training
         assert t.fraction is None and t.since is not None  # first fit: how long it has run, no fake 0%
-        app.store.add_model_version(app.study.study_id, None, __import__("domains.base", fromlist=["ModelVersion"]).ModelVersion({"theta": 0.1}), [], time.time() - 2.0)
+        app.store.add_model_version(
+            app.study.study_id,
+            None,
+            __import__("domains.base", fromlist=["ModelVersion"]).ModelVersion({"theta": 0.1}),
+            [],
+            time.time() - 2.0,
+        )
         app._on_training({"state": "started", "pid": "P02", "episodes": 4})
         time.sleep(1.2)
         t = app.registry.training
@@ -138,14 +147,17 @@ def test_retraining_progress_is_estimated_from_earlier_fits_when_the_domain_repo
         assert app.registry.training.fraction == 0.5  # a domain's own progress wins
 
 
-@pytest.mark.parametrize("extra, key", [
-    ("screening: {min_fps: 40, rate_hz: 30}\n", "screening"),
-    ("completion: {redirect_after_s: 3}\n", "completion"),
-    ("completion: {url: 'https://x.org/{nope}'}\n", "completion.url"),
-    ("consent: {text: ''}\n", "consent.text"),
-    ("links: open\n", "links"),
-    ("screening: {seconds: true}\n", "screening.seconds"),
-])
+@pytest.mark.parametrize(
+    "extra, key",
+    [
+        ("screening: {min_fps: 40, rate_hz: 30}\n", "screening"),
+        ("completion: {redirect_after_s: 3}\n", "completion"),
+        ("completion: {url: 'https://x.org/{nope}'}\n", "completion.url"),
+        ("consent: {text: ''}\n", "consent.text"),
+        ("links: open\n", "links"),
+        ("screening: {seconds: true}\n", "screening.seconds"),
+    ],
+)
 def test_new_protocol_keys_refused_in_one_line_naming_the_key(tmp_path, extra, key):
     bad = tmp_path / "bad.yaml"
     bad.write_text(SMALL.read_text() + extra)

@@ -105,7 +105,7 @@ def test_ase_picks_the_row_that_lands_closest_to_the_full_image_state(weights):
         assert decode_row(naive.reset(obs, info))[0] == first
         rows = np.asarray([np.r_[np.eye(28)[r], info["image"][r]] for r in range(28)], dtype=float)
         target = enc.mean(enc.run(rows))[0]
-        dist = [np.sum((enc.mean(enc.run(rows[r:r + 1]))[0] - target) ** 2) for r in range(28)]
+        dist = [np.sum((enc.mean(enc.run(rows[r : r + 1]))[0] - target) ** 2) for r in range(28)]
         assert first == int(np.argmin(dist))
 
 

@@ -38,8 +38,16 @@ def test_table_output(weights, capsys):
     assert "auc_1_10" in text and "ase_vs_random" in text and "unassisted" in text and "seed 0" in text
 
 
-@pytest.mark.parametrize("args", [["--episodes", "0"], ["--weights", "/nonexistent/w.pt"], ["--data-dir", "/nonexistent"],
-                                  ["--rounds", "-1"], ["--fit-iterations", "0"]])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--episodes", "0"],
+        ["--weights", "/nonexistent/w.pt"],
+        ["--data-dir", "/nonexistent"],
+        ["--rounds", "-1"],
+        ["--fit-iterations", "0"],
+    ],
+)
 def test_bad_arguments_give_a_clear_error(args, capsys):
     assert main(["simulate", "mnist", *args]) == 2
     assert "error" in capsys.readouterr().err

@@ -229,8 +229,9 @@ def test_screen_shows_the_rows_so_far_at_their_positions_and_the_answer():
     np.testing.assert_array_equal(screen.frame(row_observation(image, 5)), frame)  # drawn again: the same
     screen.observe_action(NOT_SURE)
     assert not np.array_equal(screen.frame(row_observation(image, 5)), frame)  # "your answer: not sure"
-    np.testing.assert_array_equal(screen.frame(row_observation(image, 5)),
-                                  render_screen({20: image[20], 5: image[5]}, latest=5, answer="not sure"))
+    np.testing.assert_array_equal(
+        screen.frame(row_observation(image, 5)), render_screen({20: image[20], 5: image[5]}, latest=5, answer="not sure")
+    )
     screen.reset(None)
     np.testing.assert_array_equal(screen.frame(row_observation(image, 0)), render_screen({0: image[0]}, latest=0))
     assert frame.dtype == np.uint8 and frame.shape[2] == 3
@@ -244,6 +245,8 @@ def test_registry_entry_controls_and_light_import():
     assert set(plugin.condition_names()) == {"unassisted", "random", "naive_ase", "ase"}
     assert plugin.learning_conditions() == ("ase",) and set(plugin.simulated_users()) == {"bandwidth", "q4", "independent"}
     assert plugin.task_question(None, np.random.default_rng(0), plugin.options({})) is None
-    code = ("import sys, domains.mnist.plugin as p; p.PLUGIN.options({}); p.PLUGIN.codec.encode([0.0] * 56); "
-            "sys.exit(int(any(m in sys.modules for m in ('torch', 'mlxtend', 'PIL', 'scipy'))))")
+    code = (
+        "import sys, domains.mnist.plugin as p; p.PLUGIN.options({}); p.PLUGIN.codec.encode([0.0] * 56); "
+        "sys.exit(int(any(m in sys.modules for m in ('torch', 'mlxtend', 'PIL', 'scipy'))))"
+    )
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0

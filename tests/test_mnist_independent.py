@@ -38,7 +38,10 @@ def test_the_independent_user_is_trained_apart_cached_and_answers_differently(we
     assert user.net.rnn.hidden_size == 64 and len(user.net.head) == 3  # not f, not f_theta's LSTM(32) + linear head
     assert independent_user_for("tiny", cache) is user
     assert independent_cache_path(load_digits(), IndependentConfig.preset("tiny"), cache).is_file()
-    assert IndependentConfig.preset("full").seed != 0 and IndependentConfig.preset("full").iterations > IndependentConfig.preset("tiny").iterations
+    assert (
+        IndependentConfig.preset("full").seed != 0
+        and IndependentConfig.preset("full").iterations > IndependentConfig.preset("tiny").iterations
+    )
     options = PLUGIN.options({"weights": weights, "cache_dir": cache})
     users = PLUGIN.simulated_users()
     ind = users["independent"].make(options, users["independent"].Options(preset="tiny"), None)
@@ -55,8 +58,26 @@ def test_the_independent_user_is_trained_apart_cached_and_answers_differently(we
 
 
 def test_q1_with_an_independent_user_ase_still_beats_random_and_unassisted(weights, cache):
-    results = [run_simulation("mnist", ["--episodes", "100", "--seed", str(s), "--weights", weights, "--cache-dir", cache,
-                                        "--user", "independent", "--user-preset", "tiny"]) for s in SEEDS]
+    results = [
+        run_simulation(
+            "mnist",
+            [
+                "--episodes",
+                "100",
+                "--seed",
+                str(s),
+                "--weights",
+                weights,
+                "--cache-dir",
+                cache,
+                "--user",
+                "independent",
+                "--user-preset",
+                "tiny",
+            ],
+        )
+        for s in SEEDS
+    ]
     diffs = {"random": [], "unassisted": []}
     for r in results:
         assert r["user"] == "independent" and r["design"] == "q1"

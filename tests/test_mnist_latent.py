@@ -36,7 +36,7 @@ def test_numpy_lstm_matches_torch():
     state = npl.run(x[:4])
     batch = npl.step(state, x[4:9])
     for k in range(5):
-        alone = npl.step(state, x[4 + k:5 + k])
+        alone = npl.step(state, x[4 + k : 5 + k])
         assert np.allclose(batch[0][k], alone[0][0]) and np.allclose(batch[1][k], alone[1][0])
 
 

@@ -107,7 +107,8 @@ def test_the_encoder_family_is_the_singleton_f(weights):
     v = family.fit(_demos(_episodes(options, "random", 2, 0)), options, seed=0)
     assert v == family.initial(options) == ModelVersion({"kind": "encoder"})
     assert family.load(v, options) is tiny_models().np_encoder or np.array_equal(
-        family.load(v, options).w_ih, tiny_models().np_encoder.w_ih)
+        family.load(v, options).w_ih, tiny_models().np_encoder.w_ih
+    )
 
 
 def test_q4_user_is_not_the_assistants_encoder(weights):
@@ -145,10 +146,15 @@ def test_q4_schedule_as_blocks_fits_once_per_round_on_everything_so_far():
     by = {b["name"]: b for b in blocks}
     assert "retrain" not in by["eval_0"] and by["initial"]["episodes"] == 20
     assert [by[f"eval_{k}"]["retrain"]["data_blocks"] for k in (1, 2, 3)] == [
-        ["initial"], ["initial", "round_1"], ["initial", "round_1", "round_2"]]
+        ["initial"],
+        ["initial", "round_1"],
+        ["initial", "round_1", "round_2"],
+    ]
     for k in range(4):
         b = by[f"eval_{k}"]
-        assert b["conditions"] == ["ase"] and b["episodes"] == 7 and b["tasks"] == by["final"]["tasks"] and b["options"] == {"split": "test"}
+        assert (
+            b["conditions"] == ["ase"] and b["episodes"] == 7 and b["tasks"] == by["final"]["tasks"] and b["options"] == {"split": "test"}
+        )
     assert all("retrain" not in by[f"round_{r}"] and by[f"round_{r}"]["options"] == {"split": "train"} for r in (1, 2))
     assert by["final"]["conditions"] == ["unassisted", "random", "naive_ase"] and by["final"]["episodes"] == 21
     # no initial episodes: round 1 plays the initial f_theta; no rounds: one fit on the initial episodes
@@ -162,8 +168,26 @@ def test_small_q4_simulation_through_the_store(weights, tmp_path):
     from sessions.store import Store
 
     db = tmp_path / "q4.sqlite"
-    args = ["--user", "q4", "--episodes", "4", "--seed", "1", "--weights", weights, "--initial-episodes", "10",
-            "--rounds", "1", "--round-episodes", "10", "--fit-iterations", "5", "--db", str(db)]
+    args = [
+        "--user",
+        "q4",
+        "--episodes",
+        "4",
+        "--seed",
+        "1",
+        "--weights",
+        weights,
+        "--initial-episodes",
+        "10",
+        "--rounds",
+        "1",
+        "--round-episodes",
+        "10",
+        "--fit-iterations",
+        "5",
+        "--db",
+        str(db),
+    ]
     out = run_simulation("mnist", args)
     assert out["user"] == "q4" and set(out["conditions"]) == {"unassisted", "random", "naive_ase", "ase"}
     assert [n for n, _ in out["learning_curve"]] == [0, 20, 30]

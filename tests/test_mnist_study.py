@@ -161,8 +161,14 @@ def test_shipped_protocols_validate_and_a_live_refit_takes_seconds(weights):
     rng = np.random.default_rng(0)
     codec = RowCodec()
     image = rng.integers(0, 2, (28, 28))
-    demos = [Demo([codec.encode(np.r_[np.eye(28)[r], image[r]].astype(np.float32)) for r in rng.permutation(28)],
-                  list(rng.integers(0, 11, 28)), None) for _ in range(120)]  # ten people's worth of D
+    demos = [
+        Demo(
+            [codec.encode(np.r_[np.eye(28)[r], image[r]].astype(np.float32)) for r in rng.permutation(28)],
+            list(rng.integers(0, 11, 28)),
+            None,
+        )
+        for _ in range(120)
+    ]  # ten people's worth of D
     t0 = time.perf_counter()
     PLUGIN.user_model.fit(demos, options, seed=0)
     assert time.perf_counter() - t0 < 10.0

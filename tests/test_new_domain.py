@@ -11,8 +11,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def ase(*args, env=None, cwd=None):
-    return subprocess.run([sys.executable, "-m", "study_app.cli", *args], env=env, cwd=cwd, capture_output=True,
-                          text=True, timeout=300)
+    return subprocess.run([sys.executable, "-m", "study_app.cli", *args], env=env, cwd=cwd, capture_output=True, text=True, timeout=300)
 
 
 def test_generated_package_installs_checks_simulates_and_analyzes(tmp_path):
@@ -34,16 +33,26 @@ def test_generated_package_installs_checks_simulates_and_analyzes(tmp_path):
     assert sim.returncode == 0 and "ran 4 participants" in sim.stdout and "finished 36" in sim.stdout, sim.stderr
     report = ase("analyze", "--db", str(db), env=env)
     assert report.returncode == 0 and "4 simulated participants, 36 episodes" in report.stdout, report.stderr
-    own = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(out / "tests")], env=env, cwd=out,
-                         capture_output=True, text=True, timeout=300)
+    own = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(out / "tests")],
+        env=env,
+        cwd=out,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert own.returncode == 0, own.stdout[-2000:]
 
 
 def test_bad_names_and_folders_are_refused_in_one_line(tmp_path):
     (tmp_path / "full").mkdir()
     (tmp_path / "full" / "x").write_text("")
-    cases = {("9lives", "a"): "not a lower-case Python identifier", ("gridnav", "b"): "already installed",
-             ("json", "c"): "already importable", ("fine_name", "full"): "is not an empty folder"}
+    cases = {
+        ("9lives", "a"): "not a lower-case Python identifier",
+        ("gridnav", "b"): "already installed",
+        ("json", "c"): "already importable",
+        ("fine_name", "full"): "is not an empty folder",
+    }
     for (name, folder), text in cases.items():
         r = ase("new-domain", name, "--out", str(tmp_path / folder))
         assert r.returncode == 2 and text in r.stderr and r.stderr.count("\n") == 1, r.stderr

@@ -26,8 +26,9 @@ PROTOCOLS = sorted(p.stem for p in (ROOT / "protocols").glob("*.yaml"))
 def _cli(args: list[str], cwd: Path, shim: str = "", env: dict | None = None, timeout: float = 300):
     """``ase-study ARGS`` in a fresh interpreter; ``shim`` runs first (e.g. makes a module unimportable)."""
     code = f"import sys\n{shim}\nfrom study_app.cli import main\nsys.exit(main(sys.argv[1:]))"
-    return subprocess.run([sys.executable, "-c", code, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout,
-                          env={**os.environ, **(env or {})})
+    return subprocess.run(
+        [sys.executable, "-c", code, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout, env={**os.environ, **(env or {})}
+    )
 
 
 def _main(args: list[str], capsys) -> tuple[int, str, str]:
@@ -55,26 +56,43 @@ def _files(site: Path, tops: list[str]) -> dict[str, str]:
 
 def test_the_wheel_installed_elsewhere_runs_a_study_from_an_empty_folder_and_writes_nothing_into_itself(tmp_path):
     src = tmp_path / "src"  # a copy: the build writes build/ and egg-info beside the sources
-    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", ".venv*", "__pycache__", "build", "dist", "*.egg-info",
-                                                             ".cache", "tests", "*.sqlite*", "site"))
+    shutil.copytree(
+        ROOT,
+        src,
+        ignore=shutil.ignore_patterns(
+            ".git", ".venv*", "__pycache__", "build", "dist", "*.egg-info", ".cache", "tests", "*.sqlite*", "site"
+        ),
+    )
     wheels = tmp_path / "wheels"
-    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(wheels), str(src)],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(wheels), str(src)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     (wheel,) = wheels.glob("ase_study-*.whl")
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
     python = venv / "bin" / "python"
-    site = Path(subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                               capture_output=True, text=True, check=True).stdout.strip())
+    site = Path(
+        subprocess.run(
+            [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], capture_output=True, text=True, check=True
+        ).stdout.strip()
+    )
     # the dependencies come from this environment's site-packages (a .pth line adds a path and
     # runs none of that folder's own .pth files, so the checkout's editable finder stays out)
     (site / "ase-deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
-    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "-q", "--no-deps", str(wheel)],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "pip", "--python", str(python), "install", "-q", "--no-deps", str(wheel)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
-    tops = sorted({p.name for p in site.iterdir() if p.name in ("assistant", "domains", "sessions", "study_app")
-                   or p.name.startswith("ase_study-")})
+    tops = sorted(
+        {p.name for p in site.iterdir() if p.name in ("assistant", "domains", "sessions", "study_app") or p.name.startswith("ase_study-")}
+    )
     assert len(tops) == 5, tops
     before = _files(site, tops)
     assert {f"sessions/shipped_protocols/{name}.yaml" for name in PROTOCOLS} <= set(before)
@@ -91,8 +109,9 @@ def test_the_wheel_installed_elsewhere_runs_a_study_from_an_empty_folder_and_wri
         return r.stdout
 
     code = "import json, sys, sessions, study_app; print(json.dumps([sessions.__file__, study_app.__file__, sys.path]))"
-    *files, path = json.loads(subprocess.run([str(python), "-c", code], cwd=work, capture_output=True, text=True, env=env,
-                                             check=True).stdout)
+    *files, path = json.loads(
+        subprocess.run([str(python), "-c", code], cwd=work, capture_output=True, text=True, env=env, check=True).stdout
+    )
     assert all(f.startswith(str(site)) for f in files)  # the installed copy
     deps = sysconfig.get_paths()["purelib"]  # the checkout is not on sys.path (only this environment's dependencies)
     assert not [p for p in path if p != deps and (p == str(ROOT) or p.startswith(f"{ROOT}{os.sep}"))], path
@@ -118,8 +137,11 @@ def test_pyproject_lists_every_package_on_disk():
     from setuptools import find_namespace_packages
 
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
-    found = {p for p in find_namespace_packages(str(ROOT), include=["assistant*", "domains*", "sessions*", "study_app*"])
-             if "__pycache__" not in p}
+    found = {
+        p
+        for p in find_namespace_packages(str(ROOT), include=["assistant*", "domains*", "sessions*", "study_app*"])
+        if "__pycache__" not in p
+    }
     assert set(config["packages"]) == found | {"sessions.shipped_protocols"}
     assert config["package-dir"] == {"sessions.shipped_protocols": "protocols"}
 
@@ -152,11 +174,16 @@ def test_an_existing_path_wins_over_a_shipped_name(tmp_path, monkeypatch, capsys
 def test_an_unknown_name_gets_one_line_listing_the_shipped_ones(tmp_path, monkeypatch, capsys):
     with pytest.raises(ProtocolError) as info:
         resolve_protocol("gridnab")
-    assert info.value.errors == [f"gridnab: no such protocol file, and no shipped protocol of that name "
-                                 f"(shipped: {', '.join(PROTOCOLS)})"]
+    assert info.value.errors == [f"gridnab: no such protocol file, and no shipped protocol of that name (shipped: {', '.join(PROTOCOLS)})"]
     monkeypatch.chdir(tmp_path)
-    for args in (["serve", "gridnab", "--port", "0"], ["simulate-study", "gridnab"], ["protocol", "check", "gridnab"],
-                 ["links", "gridnab"], ["power", "gridnab", "--participants", "4,8"], ["simulate", "gridnav", "--protocol", "gridnab"]):
+    for args in (
+        ["serve", "gridnab", "--port", "0"],
+        ["simulate-study", "gridnab"],
+        ["protocol", "check", "gridnab"],
+        ["links", "gridnab"],
+        ["power", "gridnab", "--participants", "4,8"],
+        ["simulate", "gridnav", "--protocol", "gridnab"],
+    ):
         code, _, err = _main(args, capsys)
         lines = err.strip().splitlines()
         assert code == 2 and len(lines) == 1 and "no shipped protocol of that name (shipped: carracing," in lines[0], (args, err)
@@ -196,8 +223,11 @@ def test_init_refuses_in_one_line(tmp_path, monkeypatch, capsys, case):
     code, _, err = _main(["init", "s", *args], capsys)
     lines = err.strip().splitlines()
     assert code == 2 and len(lines) == 1 and lines[0].startswith("ase-study init: error: ")
-    assert {"not empty": "s: exists and is not empty", "a file": "s: exists and is a file",
-            "unknown --from": "gridnab: no such protocol file, and no shipped protocol"}[case] in lines[0]
+    assert {
+        "not empty": "s: exists and is not empty",
+        "a file": "s: exists and is a file",
+        "unknown --from": "gridnab: no such protocol file, and no shipped protocol",
+    }[case] in lines[0]
     assert not (tmp_path / "s").is_dir() or [p.name for p in (tmp_path / "s").iterdir()] == ["notes.txt"]
 
 
@@ -229,17 +259,32 @@ def test_caches_live_in_the_user_cache_folder_or_ase_study_cache(tmp_path, monke
 PG = "postgresql://nobody@127.0.0.1:1/none"
 
 
-@pytest.mark.parametrize("args, shim, message", [
-    (["serve", "gridnav", "--port", "0", "--db", PG], "psycopg",
-     "--db postgresql://... needs the postgres extra: pip install 'ase-study[postgres]'"),
-    (["simulate-study", "gridnav_sim", "--participants", "1", "--db", PG], "psycopg",
-     "--db postgresql://... needs the postgres extra: pip install 'ase-study[postgres]'"),
-    (["power", "gridnav", "--participants", "4,8", "--studies", "2", "--workers", "2"], "ray",
-     "--workers 2 needs the ray extra: pip install 'ase-study[ray]'"),
-    (["power", "gridnav", "--participants", "4,8", "--studies", "2", "--ray-address", "127.0.0.1:1"], "ray",
-     "--ray-address 127.0.0.1:1 needs the ray extra: pip install 'ase-study[ray]'"),
-    (["sweep", "carracing", "--workers", "3"], "ray", "--workers 3 needs the ray extra: pip install 'ase-study[ray]'"),
-])
+@pytest.mark.parametrize(
+    "args, shim, message",
+    [
+        (
+            ["serve", "gridnav", "--port", "0", "--db", PG],
+            "psycopg",
+            "--db postgresql://... needs the postgres extra: pip install 'ase-study[postgres]'",
+        ),
+        (
+            ["simulate-study", "gridnav_sim", "--participants", "1", "--db", PG],
+            "psycopg",
+            "--db postgresql://... needs the postgres extra: pip install 'ase-study[postgres]'",
+        ),
+        (
+            ["power", "gridnav", "--participants", "4,8", "--studies", "2", "--workers", "2"],
+            "ray",
+            "--workers 2 needs the ray extra: pip install 'ase-study[ray]'",
+        ),
+        (
+            ["power", "gridnav", "--participants", "4,8", "--studies", "2", "--ray-address", "127.0.0.1:1"],
+            "ray",
+            "--ray-address 127.0.0.1:1 needs the ray extra: pip install 'ase-study[ray]'",
+        ),
+        (["sweep", "carracing", "--workers", "3"], "ray", "--workers 3 needs the ray extra: pip install 'ase-study[ray]'"),
+    ],
+)
 def test_a_missing_extra_is_named_in_one_line(tmp_path, args, shim, message):
     r = _cli(args, tmp_path, shim=f"sys.modules[{shim!r}] = None  # as if the extra were not installed")
     lines = r.stderr.strip().splitlines()
@@ -254,8 +299,13 @@ def test_without_either_extra_serve_and_a_dry_run_work(tmp_path):
     r = _cli(["simulate-study", "gridnav_sim", "--participants", "1", "--db", "d.sqlite"], tmp_path, shim=shim)
     assert r.returncode == 0, r.stderr
     code = f"import sys\n{shim}\nfrom study_app.cli import main\nsys.exit(main(sys.argv[1:]))"
-    proc = subprocess.Popen([sys.executable, "-c", code, "serve", "gridnav", "--db", "s.sqlite", "--port", "0"], cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, "serve", "gridnav", "--db", "s.sqlite", "--port", "0"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         lines = [proc.stdout.readline() for _ in range(3)]
         assert any(line.startswith("participants: ") for line in lines), lines
@@ -284,14 +334,18 @@ def test_every_third_party_import_is_a_declared_dependency():
     for package in sorted(ours):
         for f in sorted((ROOT / package).rglob("*.py")):
             for node in ast.walk(ast.parse(f.read_text(), str(f))):
-                names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
-                         [node.module] if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module else [])
+                names = (
+                    [a.name for a in node.names]
+                    if isinstance(node, ast.Import)
+                    else [node.module]
+                    if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module
+                    else []
+                )
                 for name in names:
                     top = name.split(".")[0]
                     if top not in ours and top not in sys.stdlib_module_names:
                         imported.setdefault(top, str(f.relative_to(ROOT)))
     dists = metadata.packages_distributions()
     assert {"pandas", "markupsafe", "websockets", "platformdirs", "psycopg", "ray"} <= set(imported)
-    undeclared = {top: where for top, where in imported.items()
-                  if not {canonicalize_name(d) for d in dists.get(top, [top])} & declared}
+    undeclared = {top: where for top, where in imported.items() if not {canonicalize_name(d) for d in dists.get(top, [top])} & declared}
     assert not undeclared, f"imported but not declared in pyproject.toml: {undeclared}"

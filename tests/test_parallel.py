@@ -24,6 +24,7 @@ TASKS = [(s, 1 + s % 3) for s in range(8)]
 def ray_stopped():
     """No Ray before the test and none left after it."""
     import ray  # a dependency: missing, the test fails (it must not skip in CI)
+
     assert not ray.is_initialized()
     yield ray
     if ray.is_initialized():

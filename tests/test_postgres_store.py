@@ -89,21 +89,51 @@ def test_an_unrelated_postgres_database_is_refused(postgres_url):
         con.execute("CREATE TABLE notes (x int)")
     with pytest.raises(NotAStudyDatabase, match="is not an ase-study database"):
         Store(postgres_url)
-    r = subprocess.run([sys.executable, "-m", "study_app.cli", "replay", "--db", postgres_url.rsplit("/", 1)[0] + "/nosuchdb"],
-                       capture_output=True, text=True, timeout=60, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "study_app.cli", "replay", "--db", postgres_url.rsplit("/", 1)[0] + "/nosuchdb"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=ROOT,
+    )
     assert r.returncode == 2 and "cannot connect to" in r.stderr and "Traceback" not in r.stderr
 
 
 def _servers_and_a_dry_run(url: str, n: int) -> list[dict]:
     """Two study servers (processes) and a simulate-study run on one database at once."""
     worker = ROOT / "tests" / "postgres_worker.py"
-    procs = [subprocess.Popen([sys.executable, str(worker), url, str(SMALL), prefix, str(n)], cwd=ROOT,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env={**__import__("os").environ,
-                                                                                             "PYTHONPATH": str(ROOT)})
-             for prefix in ("A", "B")]
-    procs.append(subprocess.Popen([sys.executable, "-m", "study_app.cli", "simulate-study", str(SMALL), "--participants", str(n),
-                                   "--db", url, "--study", "gridnav-small-dry"], cwd=ROOT,
-                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+    procs = [
+        subprocess.Popen(
+            [sys.executable, str(worker), url, str(SMALL), prefix, str(n)],
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**__import__("os").environ, "PYTHONPATH": str(ROOT)},
+        )
+        for prefix in ("A", "B")
+    ]
+    procs.append(
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "study_app.cli",
+                "simulate-study",
+                str(SMALL),
+                "--participants",
+                str(n),
+                "--db",
+                url,
+                "--study",
+                "gridnav-small-dry",
+            ],
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+    )
     outs = [p.communicate(timeout=900) for p in procs]
     assert [p.returncode for p in procs] == [0, 0, 0], outs
     results = [json.loads(out.strip().splitlines()[-1]) for out, _ in outs[:2]]
@@ -125,8 +155,9 @@ def _check_shared_database(url: str, n: int) -> dict:
     for p in real:
         eps = store.episodes(p["id"], status="finished")
         assert len(eps) == 7 and len({(e["schedule_index"], e["attempt"]) for e in eps}) == 7
-        assert [e["condition"] for e in eps if e["block"] == "baseline"] == \
-            [it.condition for it in build_schedule(protocol, p["idx"]) if it.kind == "episode" and it.block == "baseline"]
+        assert [e["condition"] for e in eps if e["block"] == "baseline"] == [
+            it.condition for it in build_schedule(protocol, p["idx"]) if it.kind == "episode" and it.block == "baseline"
+        ]
         orders[tuple(e["condition"] for e in eps if e["block"] == "baseline")] += 1
         for e in eps:  # no step missing or doubled
             assert [s["t"] for s in store.steps(e["id"])] == list(range(25))

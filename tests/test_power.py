@@ -61,8 +61,9 @@ def test_a_participants_draws_are_reproducible_alone_and_follow_the_distribution
 
 
 def test_normal_is_clipped_and_uniform_stays_in_its_range(tmp_path):
-    spec = load_protocol(with_user(SMALL, tmp_path, vary={"theta": {"normal": [0.9, 0.5], "clip": [0, 1]},
-                                                          "dyn_smoothing": {"uniform": [0.1, 0.2]}})).simulated_user
+    spec = load_protocol(
+        with_user(SMALL, tmp_path, vary={"theta": {"normal": [0.9, 0.5], "clip": [0, 1]}, "dyn_smoothing": {"uniform": [0.1, 0.2]}})
+    ).simulated_user
     draws = [spec.draw(0, i) for i in range(500)]
     theta = np.array([d["theta"] for d in draws])
     assert theta.max() == 1.0 and 0 <= theta.min() and (theta == 1.0).mean() > 0.2
@@ -71,7 +72,10 @@ def test_normal_is_clipped_and_uniform_stays_in_its_range(tmp_path):
 
 
 BAD_VARY = [
-    ({"theta": {"gamma": [2, 5]}}, "simulated_user.vary.theta: unknown distribution 'gamma'; expected one of beta, uniform, normal, choice"),
+    (
+        {"theta": {"gamma": [2, 5]}},
+        "simulated_user.vary.theta: unknown distribution 'gamma'; expected one of beta, uniform, normal, choice",
+    ),
     ({"thta": {"beta": [2, 5]}}, "simulated_user.vary.thta: simulated user 'bayes' has no option 'thta' to vary; expected one of"),
     ({"theta": {"beta": [2, -1]}}, "simulated_user.vary.theta.beta[1]: Input should be greater than 0 (got -1)"),
     ({"theta": {"beta": [2]}}, "simulated_user.vary.theta.beta[1]: Field required"),
@@ -81,7 +85,10 @@ BAD_VARY = [
     ({"theta": {"normal": [0.5, 0.2]}}, "simulated_user.vary.theta: normal [0.5, 0.2] is unbounded and the option is not"),
     ({"theta": {"normal": [0.5, 0.2], "clip": [0, 2]}}, "normal [0.5, 0.2] clipped to [0.0, 2.0] can draw 2.0, which the option refuses"),
     ({"theta": {"beta": [2, 5], "clip": [0, 1]}}, "simulated_user.vary.theta: clip goes with normal only, not beta"),
-    ({"theta": {"beta": [2, 5], "uniform": [0, 1]}}, "expected exactly one distribution (beta, uniform, normal, choice), got beta, uniform"),
+    (
+        {"theta": {"beta": [2, 5], "uniform": [0, 1]}},
+        "expected exactly one distribution (beta, uniform, normal, choice), got beta, uniform",
+    ),
     ({"theta": {"choice": []}}, "simulated_user.vary.theta.choice: List should have at least 1 item"),
     ({"theta": {"choice": [0.2, 2]}}, "simulated_user.vary.theta: choice [0.2, 2] can draw 2, which the option refuses"),
     ({"theta": 0.5}, "simulated_user.vary.theta: expected a distribution such as {beta: [2, 5]}"),
@@ -120,8 +127,9 @@ SUBPROCESS = {0, 1, 8}  # a few rows as a separate process (the installed comman
 
 def refusal(argv: list[str], capsys, subprocess_: bool) -> tuple[int, str, str]:
     if subprocess_:
-        proc = subprocess.run([sys.executable, "-m", "study_app.cli", "power", *argv], capture_output=True, text=True,
-                              cwd=ROOT, timeout=120)
+        proc = subprocess.run(
+            [sys.executable, "-m", "study_app.cli", "power", *argv], capture_output=True, text=True, cwd=ROOT, timeout=120
+        )
         return proc.returncode, proc.stdout, proc.stderr
     try:
         code = main(["power", *argv])
@@ -149,6 +157,7 @@ def power_json(capsys, *argv) -> dict:
 
 def test_the_power_curve_is_the_same_with_one_and_two_ray_workers(capsys, tmp_path):
     import ray  # a dependency: missing, the test fails (it must not skip in CI)
+
     argv = (SMALL, "--participants", "2,4", "--studies", "2", "--seed", "5")
     one = power_json(capsys, *argv)
     two = power_json(capsys, *argv, "--workers", "2", "--plot", tmp_path / "curve.png")
@@ -173,8 +182,7 @@ def test_power_is_high_where_ase_helps_and_near_alpha_where_it_cannot(tmp_path):
 
     studies, n = 16, 6
     effect = power_analysis(load_protocol(POWER), [n], studies, 1, progress=False)
-    null = power_analysis(load_protocol(with_user(POWER, tmp_path, vary={"theta": {"choice": [1.0]}})), [n], studies, 1,
-                          progress=False)
+    null = power_analysis(load_protocol(with_user(POWER, tmp_path, vary={"theta": {"choice": [1.0]}})), [n], studies, 1, progress=False)
     k_effect, k_null = effect["significant"]["time_to_goal"][0], null["significant"]["time_to_goal"][0]
     assert k_effect > k_null
     assert k_effect >= studies // 2

@@ -44,8 +44,10 @@ def replace(old: str, new: str) -> str:
     return GOOD.replace(old, new)
 
 
-BOMB = add("options:\n  l0: &l0 [x, x, x, x, x, x, x, x, x]\n" + "".join(
-    f"  l{i}: &l{i} [{', '.join([f'*l{i - 1}'] * 9)}]\n" for i in range(1, 10)))
+BOMB = add(
+    "options:\n  l0: &l0 [x, x, x, x, x, x, x, x, x]\n"
+    + "".join(f"  l{i}: &l{i} [{', '.join([f'*l{i - 1}'] * 9)}]\n" for i in range(1, 10))
+)
 
 # (name, file content as bytes or str, substrings every one of which must be in one error line)
 CASES = [
@@ -56,56 +58,104 @@ CASES = [
     ("control", add("description: a\x07b\n"), [":9:15: malformed YAML: character #x0007 is not allowed"]),
     # 3. duplicate keys, anywhere
     ("dup_top", add("name: u\n"), [":9:1: name: duplicate key 'name' (first at line 1, column 1); expected each key once"]),
-    ("dup_block", replace("    episodes: 4\n", "    episodes: 4\n    episodes: 2\n"),
-     [":9:5: blocks[0].episodes: duplicate key 'episodes' (first at line 8, column 5)"]),
+    (
+        "dup_block",
+        replace("    episodes: 4\n", "    episodes: 4\n    episodes: 2\n"),
+        [":9:5: blocks[0].episodes: duplicate key 'episodes' (first at line 8, column 5)"],
+    ),
     ("dup_flow", add("options: {fit: {lr: 0.1, lr: 0.2}}\n"), [":9:26: options.fit.lr: duplicate key 'lr'"]),
     # 4. nesting depth
     ("deep_lists", add("options: " + "[" * 5000 + "]" * 5000 + "\n"), [f"nesting deeper than {MAX_DEPTH} levels"]),
-    ("deep_maps", add("options:\n" + "".join("  " * i + f"k{i}:\n" for i in range(1, 200)) + "  " * 200 + "v: 1\n"),
-     [f"nesting deeper than {MAX_DEPTH} levels"]),
-    ("deep_aliases", add("".join(f"a{i}: &a{i} [[[[[[[[[[ *a{i - 1} ]]]]]]]]]]\n" if i else "a0: &a0 x\n" for i in range(20))),
-     [f"nesting deeper than {MAX_DEPTH} levels (aliases expanded)"]),
+    (
+        "deep_maps",
+        add("options:\n" + "".join("  " * i + f"k{i}:\n" for i in range(1, 200)) + "  " * 200 + "v: 1\n"),
+        [f"nesting deeper than {MAX_DEPTH} levels"],
+    ),
+    (
+        "deep_aliases",
+        add("".join(f"a{i}: &a{i} [[[[[[[[[[ *a{i - 1} ]]]]]]]]]]\n" if i else "a0: &a0 x\n" for i in range(20))),
+        [f"nesting deeper than {MAX_DEPTH} levels (aliases expanded)"],
+    ),
     # 5. alias expansion
     ("alias_bomb", BOMB, [f"the YAML expands to more than {MAX_VALUES} values (aliases); write it out or use fewer aliases"]),
     ("recursive_alias", add("options: &o {self: *o}\n"), ["options.self: an alias refers to a list or mapping that holds it"]),
-    ("too_many_values", add("options: {many: [" + "1," * (MAX_VALUES + 10) + "]}\n"),
-     [f"the YAML holds more than {MAX_VALUES} values; a protocol is expected to be far smaller"]),
+    (
+        "too_many_values",
+        add("options: {many: [" + "1," * (MAX_VALUES + 10) + "]}\n"),
+        [f"the YAML holds more than {MAX_VALUES} values; a protocol is expected to be far smaller"],
+    ),
     # 6. strict integers
     ("episodes_true", replace("episodes: 4", "episodes: true"), ["blocks[0].episodes: Input should be a valid integer (got True)"]),
     ("episodes_float", replace("episodes: 4", "episodes: 4.0"), ["blocks[0].episodes: Input should be a valid integer (got 4.0)"]),
     ("seed_float", add("seed: 1.5\n"), ["seed: Input should be a valid integer (got 1.5)"]),
     ("seed_string", add('seed: "3"\n'), ["seed: Input should be a valid integer (got '3')"]),
-    ("scale_bool", replace("    episodes: 4\n", "    episodes: 4\n    questionnaire: {items: [q], scale: yes}\n"),
-     ["blocks[0].questionnaire.scale: Input should be a valid integer (got True)"]),
-    ("practice_int", replace("    episodes: 4\n", "    episodes: 4\n    practice: 1\n"),
-     ["blocks[0].practice: Input should be a valid boolean (got 1)"]),
+    (
+        "scale_bool",
+        replace("    episodes: 4\n", "    episodes: 4\n    questionnaire: {items: [q], scale: yes}\n"),
+        ["blocks[0].questionnaire.scale: Input should be a valid integer (got True)"],
+    ),
+    (
+        "practice_int",
+        replace("    episodes: 4\n", "    episodes: 4\n    practice: 1\n"),
+        ["blocks[0].practice: Input should be a valid boolean (got 1)"],
+    ),
     # 7. seeds
     ("seed_negative", add("seed: -5\n"), ["seed: Input should be greater than or equal to 0 (got -5)"]),
-    ("seed_huge", add("seed: 99999999999999999999999999\n"),
-     ["seed: Input should be less than or equal to 9223372036854775807 (got 99999999999999999999999999)"]),
+    (
+        "seed_huge",
+        add("seed: 99999999999999999999999999\n"),
+        ["seed: Input should be less than or equal to 9223372036854775807 (got 99999999999999999999999999)"],
+    ),
     # 8. episode and questionnaire caps
-    ("episodes_huge", replace("episodes: 4", "episodes: 100000000"),
-     ["blocks[0].episodes: Input should be less than or equal to 10000 (got 100000000)"]),
-    ("episodes_total", "name: t\ndomain: gridnav\ninstructions: go\nblocks:\n" + "".join(
-        f"  - {{name: b{i}, conditions: [unassisted], episodes: 10000}}\n" for i in range(11)),
-     ["blocks: 110000 episodes per participant in all; expected at most 100000"]),
-    ("items_many", replace("    episodes: 4\n", "    episodes: 4\n    questionnaire: {items: [" + ", ".join(["q"] * 500) + "]}\n"),
-     ["blocks[0].questionnaire.items: List should have at most 100 items"]),
+    (
+        "episodes_huge",
+        replace("episodes: 4", "episodes: 100000000"),
+        ["blocks[0].episodes: Input should be less than or equal to 10000 (got 100000000)"],
+    ),
+    (
+        "episodes_total",
+        "name: t\ndomain: gridnav\ninstructions: go\nblocks:\n"
+        + "".join(f"  - {{name: b{i}, conditions: [unassisted], episodes: 10000}}\n" for i in range(11)),
+        ["blocks: 110000 episodes per participant in all; expected at most 100000"],
+    ),
+    (
+        "items_many",
+        replace("    episodes: 4\n", "    episodes: 4\n    questionnaire: {items: [" + ", ".join(["q"] * 500) + "]}\n"),
+        ["blocks[0].questionnaire.items: List should have at most 100 items"],
+    ),
     # 9. participant ids
     ("pid_newline", add('participants: [P01, "P01\\n"]\n'), ["participants[1]: not a valid participant id; expected 1-64 letters"]),
     ("pid_space", add("participants: [P 01]\n"), ["participants[0]: not a valid participant id", "(got 'P 01')"]),
     ("pid_number", add("participants: [7]\n"), ["participants[0]: Input should be a valid string (got 7)"]),
-    ("pid_twice", add("participants: [P01, P02, P01]\n"), ["participants[2]: participant id 'P01' is listed twice (first at participants[0])"]),
+    (
+        "pid_twice",
+        add("participants: [P01, P02, P01]\n"),
+        ["participants[2]: participant id 'P01' is listed twice (first at participants[0])"],
+    ),
     ("pid_empty_list", add("participants: []\n"), ["participants: List should have at least 1 item"]),
     # 10. domain options: bools, strings and decimals where a number is expected
     ("option_bool_int", add("options: {layout_seed: true}\n"), ["options.layout_seed: expected an integer, not a boolean (got True)"]),
-    ("option_bool_float", add("options: {dyn_smoothing: false}\n"), ["options.dyn_smoothing: expected a number, not a boolean (got False)"]),
+    (
+        "option_bool_float",
+        add("options: {dyn_smoothing: false}\n"),
+        ["options.dyn_smoothing: expected a number, not a boolean (got False)"],
+    ),
     ("option_string", add('options: {fit: {lr: "0.1"}}\n'), ["options.fit.lr: expected a number, not a string (got '0.1')"]),
-    ("option_decimal", add("options: {fit: {iterations: 2.0}}\n"), ["options.fit.iterations: expected an integer, not a decimal number (got 2.0)"]),
-    ("block_option_bool", replace("    episodes: 4\n", "    episodes: 4\n    options: {layout_seed: false}\n"),
-     ["blocks[0].options.layout_seed: expected an integer, not a boolean (got False)"]),
-    ("user_option_bool", add("simulated_user: {name: bayes, options: {theta: true}}\n"),
-     ["simulated_user.options.theta: expected a number, not a boolean (got True)"]),
+    (
+        "option_decimal",
+        add("options: {fit: {iterations: 2.0}}\n"),
+        ["options.fit.iterations: expected an integer, not a decimal number (got 2.0)"],
+    ),
+    (
+        "block_option_bool",
+        replace("    episodes: 4\n", "    episodes: 4\n    options: {layout_seed: false}\n"),
+        ["blocks[0].options.layout_seed: expected an integer, not a boolean (got False)"],
+    ),
+    (
+        "user_option_bool",
+        add("simulated_user: {name: bayes, options: {theta: true}}\n"),
+        ["simulated_user.options.theta: expected a number, not a boolean (got True)"],
+    ),
     # 11. the top level
     ("empty", "", ["(top level): the file is empty; expected a mapping of protocol keys"]),
     ("only_comments", "# nothing here\n", ["(top level): the file is empty"]),
@@ -169,8 +219,10 @@ def test_permission_denied(tmp_path, monkeypatch):
     path.write_text(GOOD)
     path.chmod(0)
     if os.geteuid() == 0:  # root reads it anyway: make open() refuse as it would for a user
+
         def refuse(*args, **kwargs):
             raise PermissionError(13, "Permission denied", str(path))
+
         monkeypatch.setattr(protocol_mod, "open", refuse, raising=False)
     with pytest.raises(ProtocolError) as info:
         load_protocol(path)

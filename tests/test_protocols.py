@@ -33,7 +33,10 @@ def test_the_four_studies_ship_and_validate():
 def test_shipped_numbers_match_the_paper():
     g = load_protocol(ROOT / "protocols/gridnav.yaml")
     assert [(b.name, b.episodes, b.ordering) for b in g.blocks] == [
-        ("practice", 3, "fixed"), ("baseline", 10, "counterbalanced"), ("assisted", 5, "fixed")]
+        ("practice", 3, "fixed"),
+        ("baseline", 10, "counterbalanced"),
+        ("assisted", 5, "fixed"),
+    ]
     assert g.blocks[2].retrain.pool == "study" and g.blocks[2].retrain.data_blocks == ["baseline"]
     assert len(g.blocks[1].questionnaire.items) == 4
     m = load_protocol(ROOT / "protocols/mnist.yaml")
@@ -58,8 +61,14 @@ def errors_of(text: str, name="bad.yaml") -> list[str]:
         (("episodes: 4", "episodes: -2"), ["bad.yaml: blocks[0].episodes: Input should be greater than 0 (got -2)"]),
         (("    episodes: 4\n", ""), ["bad.yaml: blocks[0].episodes: Field required"]),
         (("episodes: 4", "episodes: 3"), ["multiple of the number of conditions"]),
-        (("    episodes: 4\n", "    episodes: 4\n    questionnaire:\n      items: []\n"), ["bad.yaml: blocks[0].questionnaire.items: List should have at least 1 item"]),
-        (("    episodes: 4\n", "    episodes: 4\n    retrain: {data_blocks: [later]}\n"), ["blocks[0].retrain.data_blocks[0]: 'later' is not an earlier block"]),
+        (
+            ("    episodes: 4\n", "    episodes: 4\n    questionnaire:\n      items: []\n"),
+            ["bad.yaml: blocks[0].questionnaire.items: List should have at least 1 item"],
+        ),
+        (
+            ("    episodes: 4\n", "    episodes: 4\n    retrain: {data_blocks: [later]}\n"),
+            ["blocks[0].retrain.data_blocks[0]: 'later' is not an earlier block"],
+        ),
         (("instructions: go", "instructions: go\ncolour: red"), ["bad.yaml: colour: Extra inputs are not permitted"]),
     ],
 )
@@ -75,16 +84,21 @@ def test_retraining_a_domain_without_a_user_model_is_refused(monkeypatch):
     from domains.gridnav.plugin import GridNavPlugin
 
     monkeypatch.setattr(GridNavPlugin, "user_model", None)
-    text = GOOD.replace("    episodes: 4\n", "    episodes: 4\n  - name: b\n    conditions: [ase]\n    episodes: 2\n    retrain: {data_blocks: [a]}\n")
+    text = GOOD.replace(
+        "    episodes: 4\n", "    episodes: 4\n  - name: b\n    conditions: [ase]\n    episodes: 2\n    retrain: {data_blocks: [a]}\n"
+    )
     errors = errors_of(text)
     assert any("blocks[1].retrain: domain 'gridnav' has no user model to retrain" in e for e in errors), errors
 
 
-@pytest.mark.parametrize("options, where", [
-    ("{warp_speed: 9}", "options.warp_speed: unknown option (got 9)"),
-    ("{dyn_smoothing: banana}", "options.dyn_smoothing"),
-    ("{fit: {lr: -1}}", "options.fit.lr"),
-])
+@pytest.mark.parametrize(
+    "options, where",
+    [
+        ("{warp_speed: 9}", "options.warp_speed: unknown option (got 9)"),
+        ("{dyn_smoothing: banana}", "options.dyn_smoothing"),
+        ("{fit: {lr: -1}}", "options.fit.lr"),
+    ],
+)
 def test_domain_options_are_checked_with_their_key_path(options, where):
     errors = errors_of(GOOD.replace("instructions: go\n", f"instructions: go\noptions: {options}\n"))
     assert any(where in e for e in errors), errors

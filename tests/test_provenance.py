@@ -22,8 +22,21 @@ from sessions.store import SCHEMA_VERSION, Store
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ROOT / "tests" / "data" / "gridnav_small.yaml"
-FIELDS = {"ase_study", "git_commit", "git_dirty", "python", "numpy", "torch", "gymnasium", "viser", "platform",
-          "domain", "domain_distribution", "domain_version", "command"}
+FIELDS = {
+    "ase_study",
+    "git_commit",
+    "git_dirty",
+    "python",
+    "numpy",
+    "torch",
+    "gymnasium",
+    "viser",
+    "platform",
+    "domain",
+    "domain_distribution",
+    "domain_version",
+    "command",
+}
 
 
 @pytest.fixture(scope="module")
@@ -55,8 +68,11 @@ def test_each_run_is_recorded_with_the_versions_that_ran_it(study_db):
         assert p["gymnasium"] == metadata.version("gymnasium") and p["viser"] == metadata.version("viser")
         assert p["domain"] == "gridnav" and p["domain_distribution"] == "ase-study" and p["python"].count(".") == 2
     git = shutil.which("git")
-    tracked = git and subprocess.run([git, "-C", str(ROOT), "ls-files", "--error-unmatch", "sessions/provenance.py"],
-                                     capture_output=True).returncode == 0
+    tracked = (
+        git
+        and subprocess.run([git, "-C", str(ROOT), "ls-files", "--error-unmatch", "sessions/provenance.py"], capture_output=True).returncode
+        == 0
+    )
     if tracked:  # run from this checkout: its commit
         head = subprocess.run([git, "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
         assert runs[0]["provenance"]["git_commit"] == head and isinstance(runs[0]["provenance"]["git_dirty"], bool)
@@ -138,8 +154,7 @@ def test_replay_notes_each_version_that_differs_and_still_replays(study_db, tmp_
     assert "note:" not in capsys.readouterr().err  # the same versions: nothing to note
     con = sqlite3.connect(db)
     record = json.loads(con.execute("SELECT provenance FROM study_runs WHERE id = 1").fetchone()[0])
-    con.execute("UPDATE study_runs SET provenance = ? WHERE id = 1",
-                (json.dumps({**record, "torch": "1.0.0", "ase_study": "0.0.1"}),))
+    con.execute("UPDATE study_runs SET provenance = ? WHERE id = 1", (json.dumps({**record, "torch": "1.0.0", "ase_study": "0.0.1"}),))
     con.commit()
     con.close()
     assert main(["replay", "--db", str(db)]) == 0

@@ -106,8 +106,7 @@ def test_the_report_is_what_the_store_holds(dry_run):
     assert report["measures"]["time_to_goal"]["anova"]["df"] == [2, 6]
     assert report["measures"]["time_to_goal"]["anova"] == anova_rm(table, report["conditions"])
     # the questionnaire: 2 items after the baseline's conditions, 1 after ASE
-    assert set(report["likert"]) == {"I was often able to infer my current position and orientation",
-                                     "I often found the guidance helpful"}
+    assert set(report["likert"]) == {"I was often able to infer my current position and orientation", "I often found the guidance helpful"}
     helpful = report["likert"]["I often found the guidance helpful"]
     assert set(helpful["means"]) == {"unassisted", "naive_ase", "ase"} and helpful["anova"]["n"] == 4
     assert report["counts"]["episodes"] and report["counts"]["analysed"] == 4 * 6
@@ -122,8 +121,13 @@ def test_practice_and_aborted_episodes_are_left_out_unless_asked(dry_run, tmp_pa
 
 def test_analyze_writes_a_report_folder_with_every_figure_and_table(dry_run, tmp_path):
     out = tmp_path / "report"
-    r = subprocess.run([sys.executable, "-m", "study_app.cli", "analyze", "--db", str(dry_run), "--out", str(out), "--json"],
-                       capture_output=True, text=True, timeout=300, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "study_app.cli", "analyze", "--db", str(dry_run), "--out", str(out), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+    )
     assert r.returncode == 0, r.stderr
     report = json.loads(r.stdout)
     assert set(report) >= {"study", "participants", "measures", "likert"}
@@ -135,7 +139,7 @@ def test_analyze_writes_a_report_folder_with_every_figure_and_table(dry_run, tmp
     for anchor in ('id="metadata"', 'id="episode-counts"', 'id="measures"', 'id="likert"', 'id="learning"', 'id="codebook"'):
         assert anchor in page
     assert page.count("data:image/png;base64,") == len(report["measures"]) + len(report["curves"]) + 1
-    assert "src=\"http" not in page  # self-contained
+    assert 'src="http' not in page  # self-contained
 
 
 def test_analyze_refuses_a_store_with_several_studies_until_one_is_named(dry_run, tmp_path):
@@ -144,11 +148,17 @@ def test_analyze_refuses_a_store_with_several_studies_until_one_is_named(dry_run
     db = tmp_path / "two.sqlite"
     shutil.copy(dry_run, db)
     simulate_study(SMALL, 1, db, progress=False, study_name="second")
-    r = subprocess.run([sys.executable, "-m", "study_app.cli", "analyze", "--db", str(db)], capture_output=True, text=True,
-                       timeout=120, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "study_app.cli", "analyze", "--db", str(db)], capture_output=True, text=True, timeout=120, cwd=ROOT
+    )
     assert r.returncode == 2 and "name one study to analyse (--study NAME)" in r.stderr
-    r = subprocess.run([sys.executable, "-m", "study_app.cli", "analyze", "--db", str(db), "--study", "second"],
-                       capture_output=True, text=True, timeout=120, cwd=ROOT)
+    r = subprocess.run(
+        [sys.executable, "-m", "study_app.cli", "analyze", "--db", str(db), "--study", "second"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=ROOT,
+    )
     assert r.returncode == 0 and "1 simulated participants" in r.stdout
 
 

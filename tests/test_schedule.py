@@ -46,7 +46,9 @@ def block_order(schedule):
     return tuple(seen)
 
 
-@pytest.mark.parametrize("conditions", [["unassisted", "naive_ase"], ["unassisted", "random", "ase"], ["unassisted", "random", "naive_ase", "ase"]])
+@pytest.mark.parametrize(
+    "conditions", [["unassisted", "naive_ase"], ["unassisted", "random", "ase"], ["unassisted", "random", "naive_ase", "ase"]]
+)
 @pytest.mark.parametrize("cycles", [1, 3])
 def test_counterbalancing_is_exact_over_multiples_of_the_orders(conditions, cycles):
     p = protocol_with(conditions, "counterbalanced", 2 * len(conditions))

@@ -23,11 +23,13 @@ def test_terminal_goal_by_hand():
     trans, reward = chain()
     q = soft_q_iteration(trans, reward, horizon=2, terminal=np.array([False, False, True]))
     v1 = np.array([np.log(2.0), np.log(1.0 + np.e), 0.0])
-    expected = np.array([
-        [v1[1], v1[0]],  # from 0: RIGHT arrives in 1 (no reward), STAY stays in 0
-        [1.0 + v1[2], v1[1]],  # from 1: RIGHT earns the goal's 1 and nothing after
-        [0.0, 0.0],  # the goal itself: frozen
-    ])
+    expected = np.array(
+        [
+            [v1[1], v1[0]],  # from 0: RIGHT arrives in 1 (no reward), STAY stays in 0
+            [1.0 + v1[2], v1[1]],  # from 1: RIGHT earns the goal's 1 and nothing after
+            [0.0, 0.0],  # the goal itself: frozen
+        ]
+    )
     np.testing.assert_allclose(q, expected, rtol=1e-12)
 
 

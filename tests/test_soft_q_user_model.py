@@ -88,8 +88,9 @@ def test_likelihood_gradient_flows_to_theta():
 def test_numpy_likelihood_matches_the_torch_one():
     rng = np.random.default_rng(3)
     model = small_model(rng, theta=0.3)
-    demos = [Demonstration(rng.integers(0, 5, size=t), rng.integers(0, 2, size=t), np.log(rng.dirichlet(np.ones(2), size=6)))
-             for t in (7, 3, 5)]  # ragged: padding must not count
+    demos = [
+        Demonstration(rng.integers(0, 5, size=t), rng.integers(0, 2, size=t), np.log(rng.dirichlet(np.ones(2), size=6))) for t in (7, 3, 5)
+    ]  # ragged: padding must not count
     torch_ll = action_log_likelihood(model, *_pad(demos)).detach().numpy()
     np.testing.assert_allclose(sequence_log_likelihood(model.matrices(), PaddedDemos.of(demos)), torch_ll, rtol=1e-10)
 
@@ -112,7 +113,9 @@ def test_the_bounded_fit_finds_the_optimum_adam_approaches(user_theta):
     for i in range(30):
         user = users.make(options, users.Options(theta=user_theta), np.random.default_rng(100 + i))
         cond = conds["unassisted" if i % 2 else "naive_ase"]
-        ep = run_episode(env, cond.make(AssistantContext(options, np.random.default_rng(i), initial if cond.learns else None)), user, seed=i)
+        ep = run_episode(
+            env, cond.make(AssistantContext(options, np.random.default_rng(i), initial if cond.learns else None)), user, seed=i
+        )
         data.append(Demonstration(np.asarray(ep.shown), np.asarray(ep.actions), models.log_policies[int(ep.task)]))
     padded = PaddedDemos.of(data)
 

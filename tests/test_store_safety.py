@@ -30,8 +30,7 @@ OLD_DUMP = DATA / "store_release1_gridnav.sql"
 
 
 def cli(*args, timeout=300, **kw):
-    return subprocess.run([sys.executable, "-m", "study_app.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout, **kw)
+    return subprocess.run([sys.executable, "-m", "study_app.cli", *map(str, args)], capture_output=True, text=True, timeout=timeout, **kw)
 
 
 def digest(path: Path) -> str:
@@ -50,8 +49,12 @@ def test_simulate_study_stops_when_the_database_folder_is_removed(tmp_path):
     folder = tmp_path / "run"
     folder.mkdir()
     db = folder / "study.sqlite"
-    proc = subprocess.Popen([sys.executable, "-m", "study_app.cli", "simulate-study", str(SMALL), "--participants", "2",
-                             "--db", str(db), "--pace", "0.01"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "study_app.cli", "simulate-study", str(SMALL), "--participants", "2", "--db", str(db), "--pace", "0.01"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 60
     while not db.exists() and time.time() < deadline:
         time.sleep(0.05)
@@ -77,8 +80,12 @@ def test_serve_stops_and_tells_the_experimenter_when_the_database_is_removed(tmp
 
 def test_serve_command_exits_non_zero_when_the_database_is_replaced(tmp_path):
     db = tmp_path / "study.sqlite"
-    proc = subprocess.Popen([sys.executable, "-m", "study_app.cli", "serve", str(SMALL), "--db", str(db), "--port", "0"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "study_app.cli", "serve", str(SMALL), "--db", str(db), "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.time() + 60
         while not db.exists() and time.time() < deadline:
@@ -114,9 +121,29 @@ def test_a_second_runner_for_a_live_participant_is_refused(tmp_path):
 
 def test_two_dry_runs_with_different_prefixes_share_a_database(tmp_path):
     db = tmp_path / "shared.sqlite"
-    runs = [subprocess.Popen([sys.executable, "-m", "study_app.cli", "simulate-study", str(SMALL), "--participants", "2",
-                              "--db", str(db), "--pid-prefix", prefix, "--pace", "0.002"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for prefix in ("A", "B")]
+    runs = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "study_app.cli",
+                "simulate-study",
+                str(SMALL),
+                "--participants",
+                "2",
+                "--db",
+                str(db),
+                "--pid-prefix",
+                prefix,
+                "--pace",
+                "0.002",
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for prefix in ("A", "B")
+    ]
     outs = [p.communicate(timeout=300) for p in runs]
     assert [p.returncode for p in runs] == [0, 0], outs
     store = Store(db, read_only=True)
@@ -138,8 +165,12 @@ def test_two_dry_runs_with_different_prefixes_share_a_database(tmp_path):
 
 def test_two_dry_runs_with_the_same_prefix_the_second_is_refused(tmp_path):
     db = tmp_path / "same.sqlite"
-    first = subprocess.Popen([sys.executable, "-m", "study_app.cli", "simulate-study", str(SMALL), "--participants", "1",
-                              "--db", str(db), "--pace", "0.05"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = subprocess.Popen(
+        [sys.executable, "-m", "study_app.cli", "simulate-study", str(SMALL), "--participants", "1", "--db", str(db), "--pace", "0.05"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.time() + 60
         while time.time() < deadline:  # until the first run holds sim-000

@@ -126,8 +126,9 @@ def _press(p, view, key, frame, down=True):
 
 
 def _participant(realtime=False, **kw):
-    c = Controls(keys={"a": 0, "d": 1}, legend={"A": "left", "D": "right"}, realtime=realtime,
-                 rate_hz=20 if realtime else None, idle_action=-1)
+    c = Controls(
+        keys={"a": 0, "d": 1}, legend={"A": "left", "D": "right"}, realtime=realtime, rate_hz=20 if realtime else None, idle_action=-1
+    )
     p = BrowserParticipant("u", controls=c, screen=lambda s: np.zeros((4, 4, 3), np.uint8), **kw)
     v = _View()
     p.attach(v)

@@ -58,8 +58,9 @@ def key(p, view, name, frame, received=None, down=True):
 
 # -- wording -------------------------------------------------------------------------------
 def test_protocol_line_wraps_become_spaces_paragraphs_and_lists_stay_and_text_is_escaped():
-    html = str(paragraphs("You are somewhere in a\nbuilding, facing north, east, south or west, but\non the map.\n\n"
-                          "- W moves\n- A <turns>"))
+    html = str(
+        paragraphs("You are somewhere in a\nbuilding, facing north, east, south or west, but\non the map.\n\n- W moves\n- A <turns>")
+    )
     assert "<br" not in html and "but on the map." in html
     assert html.count("<p>") == 1 and "<li>W moves</li>" in html and "&lt;turns&gt;" in html
 
@@ -75,8 +76,17 @@ def test_gridnav_instructions_say_what_the_circles_and_the_lit_border_mean():
 def test_a_pages_main_button_takes_the_focus_and_likert_columns_are_equal():
     body = pages.instructions_body("i1", "How it works", "Press Enter.", "Continue")
     assert "data-primary" in body
-    form = pages.form_body("f1", "Q", "", ["a", "b"], [str(i) for i in range(1, 8)], [None, None], [], kind="likert",
-                           anchors=("Strongly disagree", "Strongly agree"))
+    form = pages.form_body(
+        "f1",
+        "Q",
+        "",
+        ["a", "b"],
+        [str(i) for i in range(1, 8)],
+        [None, None],
+        [],
+        kind="likert",
+        anchors=("Strongly disagree", "Strongly agree"),
+    )
     assert form.count("<col>") == 7 and 'class="item"' in form  # every option column alike: table-layout fixed
     from study_app.assets import static_text
 
@@ -86,8 +96,7 @@ def test_a_pages_main_button_takes_the_focus_and_likert_columns_are_equal():
 
 
 def test_busy_pages_have_a_spinner_an_estimate_and_progress():
-    body = pages.message_body("Please wait", "The next part is being prepared.", busy=True, estimate="About 7 seconds.",
-                              fraction=0.4)
+    body = pages.message_body("Please wait", "The next part is being prepared.", busy=True, estimate="About 7 seconds.", fraction=0.4)
     assert "ase-spinner" in body and "About 7 seconds." in body and "width:40%" in body and 'aria-live="polite"' in body
     assert "ase-spinner" not in pages.message_body("Thank you", "Saved.")
 
@@ -111,9 +120,9 @@ def test_gridnav_map_numbers_its_rows_and_columns():
     ink = img.sum(axis=2) < 300
     for i in range(5):
         mid = LABELS + MARGIN + int((i + 0.5) * CELL)
-        assert ink[2:LABELS, mid - 8:mid + 8].any(), f"column {i + 1} has no number"
-        assert ink[mid - 8:mid + 8, 2:LABELS].any(), f"row {i + 1} has no number"
-    assert not ink[2:LABELS, LABELS + MARGIN + 20:LABELS + MARGIN + 30].any()  # between the numbers: nothing
+        assert ink[2:LABELS, mid - 8 : mid + 8].any(), f"column {i + 1} has no number"
+        assert ink[mid - 8 : mid + 8, 2:LABELS].any(), f"row {i + 1} has no number"
+    assert not ink[2:LABELS, LABELS + MARGIN + 20 : LABELS + MARGIN + 30].any()  # between the numbers: nothing
 
 
 def test_lander_flame_shows_the_held_thruster_and_not_the_tilt():
@@ -188,8 +197,7 @@ def test_transitions_breaks_and_feedback_come_from_the_protocol_between_episodes
     def run():
         for i, b in enumerate(blocks):
             item = SimpleNamespace(practice=b == "practice", block=b, condition="unassisted")
-            p.begin_episode(SimpleNamespace(item=item, number=i + 1, total=5, screen=p._screen, controls=p.controls,
-                                            max_steps=3))
+            p.begin_episode(SimpleNamespace(item=item, number=i + 1, total=5, screen=p._screen, controls=p.controls, max_steps=3))
         done.set()
 
     threading.Thread(target=run, daemon=True).start()
@@ -368,8 +376,14 @@ def test_a_missing_browser_fails_in_ci_instead_of_skipping(required, tmp_path):
     env.pop("ASE_STUDY_REQUIRE_BROWSER", None)
     if required:
         env["ASE_STUDY_REQUIRE_BROWSER"] = "1"
-    r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                        "tests/browser/test_reconnect.py"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "tests/browser/test_reconnect.py"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     if required:
         assert r.returncode == 1 and "may not be skipped" in r.stdout
     else:

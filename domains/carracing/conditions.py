@@ -106,8 +106,9 @@ def _random(ctx: AssistantContext) -> RandomLatent:
 
 CONDITIONS = {
     "unassisted": Condition(lambda ctx: Unassisted(), description="the ambient frame: the stale one during a delay"),
-    "ase": Condition(_ase, learns=True,
-                     description="during a delay, the VAE decoding of the world model's prediction of the current frame"),
+    "ase": Condition(
+        _ase, learns=True, description="during a delay, the VAE decoding of the world model's prediction of the current frame"
+    ),
     "random": Condition(_random, description="during a delay, the decoding of a random latent"),
     "oracle": Condition(lambda ctx: Oracle(), description="the live frame always: no delay (simulations only)"),
 }

@@ -37,11 +37,13 @@ ROAD_HALF_WIDTH = TRACK_WIDTH
 
 
 def observation_space() -> spaces.Dict:
-    return spaces.Dict({
-        "frame": spaces.Box(0, 255, (FRAME, FRAME, 3), dtype=np.uint8),
-        "frame_t": spaces.Box(0, MAX_T, (1,), dtype=np.int64),
-        "delayed": spaces.Discrete(2),
-    })
+    return spaces.Dict(
+        {
+            "frame": spaces.Box(0, 255, (FRAME, FRAME, 3), dtype=np.uint8),
+            "frame_t": spaces.Box(0, MAX_T, (1,), dtype=np.int64),
+            "delayed": spaces.Discrete(2),
+        }
+    )
 
 
 def observation(frame: np.ndarray, frame_t: int, delayed: bool) -> dict:
@@ -115,8 +117,14 @@ class CarRacingTask(CarRacing):
 
     def _info(self, reward: float) -> dict:
         v = self.car.hull.linearVelocity
-        return {"t": self.steps, "reward": reward, "frame": self.state, "offroad": self.offroad, "centre_distance": self.centre_distance(),
-                "speed": float(math.hypot(v[0], v[1]))}
+        return {
+            "t": self.steps,
+            "reward": reward,
+            "frame": self.state,
+            "offroad": self.offroad,
+            "centre_distance": self.centre_distance(),
+            "speed": float(math.hypot(v[0], v[1])),
+        }
 
 
 class ObservationDelay(gym.Wrapper):

@@ -74,8 +74,9 @@ class TrainConfig:
         if name == "default":
             return replace(cls(), **kw)
         if name == "tiny":  # for tests: a couple of minutes at most on two loaded cores
-            return replace(cls(rollouts=8, rollout_steps=200, vae_epochs=8, vae_lr=2e-3, rnn_iterations=400, rnn_seq=48,
-                               policy_iterations=600), **kw)
+            return replace(
+                cls(rollouts=8, rollout_steps=200, vae_epochs=8, vae_lr=2e-3, rnn_iterations=400, rnn_seq=48, policy_iterations=600), **kw
+            )
         raise ValueError(f"unknown preset {name!r}; expected one of {', '.join(PRESETS)}")
 
 
@@ -84,14 +85,29 @@ class VAE(nn.Module):
     def __init__(self, z: int = Z):
         super().__init__()
         self.enc = nn.Sequential(
-            nn.Conv2d(3, 32, 4, 2), nn.ReLU(), nn.Conv2d(32, 64, 4, 2), nn.ReLU(),
-            nn.Conv2d(64, 128, 4, 2), nn.ReLU(), nn.Conv2d(128, 256, 4, 2), nn.ReLU(), nn.Flatten())
+            nn.Conv2d(3, 32, 4, 2),
+            nn.ReLU(),
+            nn.Conv2d(32, 64, 4, 2),
+            nn.ReLU(),
+            nn.Conv2d(64, 128, 4, 2),
+            nn.ReLU(),
+            nn.Conv2d(128, 256, 4, 2),
+            nn.ReLU(),
+            nn.Flatten(),
+        )
         self.mu = nn.Linear(1024, z)
         self.logvar = nn.Linear(1024, z)
         self.fc = nn.Linear(z, 1024)
         self.dec = nn.Sequential(
-            nn.ConvTranspose2d(1024, 128, 5, 2), nn.ReLU(), nn.ConvTranspose2d(128, 64, 5, 2), nn.ReLU(),
-            nn.ConvTranspose2d(64, 32, 6, 2), nn.ReLU(), nn.ConvTranspose2d(32, 3, 6, 2), nn.Sigmoid())
+            nn.ConvTranspose2d(1024, 128, 5, 2),
+            nn.ReLU(),
+            nn.ConvTranspose2d(128, 64, 5, 2),
+            nn.ReLU(),
+            nn.ConvTranspose2d(64, 32, 6, 2),
+            nn.ReLU(),
+            nn.ConvTranspose2d(32, 3, 6, 2),
+            nn.Sigmoid(),
+        )
 
     def encode(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         e = self.enc(x)
@@ -136,8 +152,16 @@ class Controller(nn.Module):
 class WorldModel:
     """The trained networks, with the single-step operations the assistant and the driver use."""
 
-    def __init__(self, vae: VAE, rnn: MDNRNN, controller: Controller, config: TrainConfig, metrics: dict,
-                 path: Path | None = None, from_cache: bool = False):
+    def __init__(
+        self,
+        vae: VAE,
+        rnn: MDNRNN,
+        controller: Controller,
+        config: TrainConfig,
+        metrics: dict,
+        path: Path | None = None,
+        from_cache: bool = False,
+    ):
         # The step loop's convolutions run on one torch thread (bit-identical results in a
         # replay, and no pool to wake per frame). Switching the thread count around every
         # call costs more than the convolution, so a process that steps a world model keeps
@@ -162,8 +186,14 @@ class WorldModel:
         return _state_sha(self.state_dict())
 
     def state_dict(self) -> dict:
-        return {"version": WEIGHTS_VERSION, "config": asdict(self.config), "metrics": self.metrics,
-                "vae": self.vae.state_dict(), "rnn": self.rnn.state_dict(), "controller": self.controller.state_dict()}
+        return {
+            "version": WEIGHTS_VERSION,
+            "config": asdict(self.config),
+            "metrics": self.metrics,
+            "vae": self.vae.state_dict(),
+            "rnn": self.rnn.state_dict(),
+            "controller": self.controller.state_dict(),
+        }
 
     @classmethod
     def from_state_dict(cls, sd: dict, path: Path | None = None) -> WorldModel:
@@ -206,7 +236,7 @@ class WorldModel:
     def predict(self, state) -> np.ndarray:
         """The mixture mode of z_{t+1} from the RNN state: each dimension's most probable component's mean."""
         out = (state[0] @ self._head_w + self._head_b).reshape(Z, 3 * MIX)
-        logpi, mu = out[:, :MIX], out[:, MIX:2 * MIX]
+        logpi, mu = out[:, :MIX], out[:, MIX : 2 * MIX]
         return mu[np.arange(Z), logpi.argmax(axis=1)]
 
     def policy_logits(self, z: np.ndarray, state) -> np.ndarray:
@@ -259,7 +289,7 @@ def collect_rollouts(config: TrainConfig, tick: Callable[[], None]) -> Rollouts:
             off += bool(info["offroad"])
             tick()
             if terminated:  # left the playfield: repeat the last frame (rare; the expert stays on)
-                frames[i, t + 1:] = frames[i, t]
+                frames[i, t + 1 :] = frames[i, t]
                 break
         env.close()
     return Rollouts(frames, keys, labels, actions, off / (n * T))
@@ -279,11 +309,21 @@ def _train(config: TrainConfig, progress: Progress | None, show_bar: bool | None
     n_frames = config.rollouts * config.rollout_steps
     vae_batches = config.vae_epochs * -(-n_frames // config.vae_batch)
     # a rollout step costs about as much as a VAE batch; the weights only steer the bar
-    units = {"rollouts": n_frames / 10, "vae": vae_batches, "encode": n_frames / 500,
-             "rnn": config.rnn_iterations / 2, "policy": config.policy_iterations / 10}
+    units = {
+        "rollouts": n_frames / 10,
+        "vae": vae_batches,
+        "encode": n_frames / 500,
+        "rnn": config.rnn_iterations / 2,
+        "policy": config.policy_iterations / 10,
+    }
     total = sum(units.values())
-    bar = tqdm(total=100, desc="train carracing", disable=None if show_bar is None else not show_bar, leave=False,
-               bar_format="{l_bar}{bar}| {n:.0f}/{total} [{elapsed}<{remaining}{postfix}]")
+    bar = tqdm(
+        total=100,
+        desc="train carracing",
+        disable=None if show_bar is None else not show_bar,
+        leave=False,
+        bar_format="{l_bar}{bar}| {n:.0f}/{total} [{elapsed}<{remaining}{postfix}]",
+    )
     state = {"done": 0.0, "shown": 0.0}
 
     def tick(stage: str, weight: float) -> None:
@@ -310,7 +350,7 @@ def _train(config: TrainConfig, progress: Progress | None, show_bar: bool | None
     for _ in range(config.vae_epochs):
         order = rng.permutation(n_frames)
         for b in range(0, n_frames, config.vae_batch):
-            x = torch.from_numpy(flat[order[b:b + config.vae_batch]].astype(np.float32) / 255.0)
+            x = torch.from_numpy(flat[order[b : b + config.vae_batch]].astype(np.float32) / 255.0)
             mu, logvar = vae.encode(x)
             zs = mu + torch.randn_like(mu) * (0.5 * logvar).exp()
             rec = ((vae.decode(zs) - x) ** 2).sum(dim=(1, 2, 3)).mean()
@@ -325,11 +365,18 @@ def _train(config: TrainConfig, progress: Progress | None, show_bar: bool | None
 
     s = time.perf_counter()
     with torch.no_grad():
-        z = np.concatenate([vae.encode(torch.from_numpy(flat[b:b + 500].astype(np.float32) / 255.0))[0].numpy()
-                            for b in range(0, n_frames, 500)])
+        z = np.concatenate(
+            [vae.encode(torch.from_numpy(flat[b : b + 500].astype(np.float32) / 255.0))[0].numpy() for b in range(0, n_frames, 500)]
+        )
         tick("encoding", n_frames / 500)
-        vae_mse = float(np.mean([((vae.decode(torch.from_numpy(z[b:b + 500])) .numpy() - flat[b:b + 500] / 255.0) ** 2).mean()
-                                 for b in range(0, n_frames, 2000)]))
+        vae_mse = float(
+            np.mean(
+                [
+                    ((vae.decode(torch.from_numpy(z[b : b + 500])).numpy() - flat[b : b + 500] / 255.0) ** 2).mean()
+                    for b in range(0, n_frames, 2000)
+                ]
+            )
+        )
     z = z.reshape(config.rollouts, config.rollout_steps, Z)
     timings["encode_s"] = time.perf_counter() - s
 
@@ -381,9 +428,15 @@ def _train(config: TrainConfig, progress: Progress | None, show_bar: bool | None
         agree = float((ctl(feats).argmax(-1) == labels).float().mean())
     timings["policy_s"] = time.perf_counter() - s
     bar.close()
-    metrics = {"vae_mse": round(vae_mse, 5), "rnn_one_step_error": round(one_step, 4), "still_frame_error": round(still, 4),
-               "driver_agreement": round(agree, 4), "expert_offroad": round(data.offroad, 4),
-               **{k: round(v, 2) for k, v in timings.items()}, "train_s": round(time.perf_counter() - t0, 2)}
+    metrics = {
+        "vae_mse": round(vae_mse, 5),
+        "rnn_one_step_error": round(one_step, 4),
+        "still_frame_error": round(still, 4),
+        "driver_agreement": round(agree, 4),
+        "expert_offroad": round(data.offroad, 4),
+        **{k: round(v, 2) for k, v in timings.items()},
+        "train_s": round(time.perf_counter() - t0, 2),
+    }
     return WorldModel(vae, rnn, ctl, config, metrics)
 
 
@@ -412,8 +465,14 @@ def load_weights(path: Path | str) -> WorldModel:
     return WorldModel.from_state_dict(sd, path)
 
 
-def load_or_train(config: TrainConfig, cache_dir: Path | str | None = None, *, retrain: bool = False,
-                  progress: Progress | None = None, show_bar: bool | None = None) -> WorldModel:
+def load_or_train(
+    config: TrainConfig,
+    cache_dir: Path | str | None = None,
+    *,
+    retrain: bool = False,
+    progress: Progress | None = None,
+    show_bar: bool | None = None,
+) -> WorldModel:
     """The cached world model of ``config``, trained (and cached) on first use."""
     path = cache_path(config, cache_dir)
     if not retrain and path.is_file():
@@ -431,12 +490,16 @@ _lock = threading.Lock()  # one load (or first-use training) at a time; sessions
 _loaded: dict[tuple, WorldModel] = {}
 
 
-def world_model_for(preset: str = "default", cache_dir: str | None = None, weights: str | None = None,
-                    progress: Progress | None = None) -> WorldModel:
+def world_model_for(
+    preset: str = "default", cache_dir: str | None = None, weights: str | None = None, progress: Progress | None = None
+) -> WorldModel:
     """The world model a study's options name (a weights file, or a preset's cached
     networks, trained on first use), loaded once per process."""
-    key = ("file", str(Path(weights).expanduser().resolve())) if weights else \
-        ("cache", preset, str(Path(cache_dir).expanduser().resolve()) if cache_dir else None)
+    key = (
+        ("file", str(Path(weights).expanduser().resolve()))
+        if weights
+        else ("cache", preset, str(Path(cache_dir).expanduser().resolve()) if cache_dir else None)
+    )
     with _lock:
         if key not in _loaded:
             _loaded[key] = load_weights(weights) if weights else load_or_train(TrainConfig.preset(preset), cache_dir, progress=progress)

@@ -51,7 +51,9 @@ class CarRacingOptions(DomainOptions):
     delay: int = Field(5, ge=0, le=200, strict=True, description="steps per live and per delayed phase (0: no delay)")
     max_steps: int = Field(1000, ge=1, strict=True, description="steps before an episode is cut off (50 s at 20 steps/s)")
     preset: Literal["tiny", "default"] = Field("default", description="the world model's training preset (tiny: for tests)")
-    cache_dir: str | None = Field(None, description="where the trained world model is cached (default: the user cache folder, or $ASE_STUDY_CACHE, /carracing)")
+    cache_dir: str | None = Field(
+        None, description="where the trained world model is cached (default: the user cache folder, or $ASE_STUDY_CACHE, /carracing)"
+    )
     weights: str | None = Field(None, description="a weights file (`ase-study train carracing` writes one) instead of the cache")
     scale: int = Field(6, ge=1, le=10, strict=True, description="the 96x96 frame enlarged this many times on screen")
 
@@ -75,7 +77,11 @@ class CarCodec(ObservationCodec):
         if "z" in obs:
             return {"z": [float(v) for v in np.asarray(obs["z"], dtype=np.float32)], "delayed": int(obs["delayed"])}
         if "frame" in obs:
-            return {"frame_t": int(np.asarray(obs["frame_t"]).reshape(-1)[0]), "delayed": int(obs["delayed"]), "sha": frame_digest(obs["frame"])}
+            return {
+                "frame_t": int(np.asarray(obs["frame_t"]).reshape(-1)[0]),
+                "delayed": int(obs["delayed"]),
+                "sha": frame_digest(obs["frame"]),
+            }
         return {k: obs[k] for k in sorted(obs)}  # already compact (decoded from the store)
 
     def describe(self, stored: Any) -> str | None:
@@ -101,9 +107,13 @@ class CarRacingPlugin(LatentPlugin):
     codec = CarCodec()
     analysis = AnalysisSpec(
         measures=("return", "offroad", "centre_distance", "state_error", "steps"),
-        labels={"return": "return", "offroad": "fraction of steps off the road",
-                "centre_distance": "mean distance to the track centre", "state_error": "driver's RNN state error (simulated)",
-                "steps": "episode length (steps)"},
+        labels={
+            "return": "return",
+            "offroad": "fraction of steps off the road",
+            "centre_distance": "mean distance to the track centre",
+            "state_error": "driver's RNN state error (simulated)",
+            "steps": "episode length (steps)",
+        },
         curves={"centre_distance": "distance to the track centre"},
     )
 
@@ -149,8 +159,11 @@ class CarRacingPlugin(LatentPlugin):
     def measures(self, info: dict, action: Any, next_info: dict) -> dict:
         """The step's reward (gym's: +1000/N per new tile, -0.1 a step), whether the car is off
         the road and its distance to the track centre after the action."""
-        return {"reward": float(next_info["reward"]), "offroad": bool(next_info["offroad"]),
-                "centre_distance": float(next_info["centre_distance"])}
+        return {
+            "reward": float(next_info["reward"]),
+            "offroad": bool(next_info["offroad"]),
+            "centre_distance": float(next_info["centre_distance"]),
+        }
 
     def episode_measures(self, steps: list[dict]) -> dict[str, float]:
         """Return (summed reward), the fraction of steps off the road, the mean distance to the
@@ -198,21 +211,33 @@ def _configure(data: dict, values: SimulateValues) -> None:
 
 def _extra_report(analysis, report: dict) -> dict:
     """The delay, and every episode's measures (a sweep pools them over seeds)."""
-    return {"delay": int(analysis.protocol_options.get("delay", 0)),
-            "per_episode": {c: {m: [float(e.measures[m]) for e in analysis.episodes(c)] for m in SUMMARY} for c in report["conditions"]}}
+    return {
+        "delay": int(analysis.protocol_options.get("delay", 0)),
+        "per_episode": {c: {m: [float(e.measures[m]) for e in analysis.episodes(c)] for m in SUMMARY} for c in report["conditions"]},
+    }
 
 
 CarRacingPlugin.simulation = Simulation(
-    protocol="carracing_sim", episodes=4, Flags=SimulationFlags, configure=_configure, summary=SUMMARY,
-    paired=tuple(Paired(m, "ase", b, key=None if m == "return" else f"ase_vs_{b}_{m}")
-                 for m in ("return", "state_error") for b in ("unassisted", "random")),
-    extra_report=_extra_report)
+    protocol="carracing_sim",
+    episodes=4,
+    Flags=SimulationFlags,
+    configure=_configure,
+    summary=SUMMARY,
+    paired=tuple(
+        Paired(m, "ase", b, key=None if m == "return" else f"ase_vs_{b}_{m}")
+        for m in ("return", "state_error")
+        for b in ("unassisted", "random")
+    ),
+    extra_report=_extra_report,
+)
 
 
 # -- ase-study train carracing ----------------------------------------------------------------
 class TrainOptions(DomainOptions):
     preset: Literal["tiny", "default"] = Field("default", description="default: the study's world model; tiny: a small one for tests")
-    cache_dir: str | None = Field(None, description="where the world model is cached (default: the user cache folder, or $ASE_STUDY_CACHE, /carracing)")
+    cache_dir: str | None = Field(
+        None, description="where the world model is cached (default: the user cache folder, or $ASE_STUDY_CACHE, /carracing)"
+    )
     force: bool = Field(False, description="train again even when a cached world model exists")
 
 
@@ -223,11 +248,17 @@ def _train(options: TrainOptions) -> dict:
 
     t0 = time.perf_counter()
     model = load_or_train(TrainConfig.preset(options.preset), options.cache_dir, retrain=options.force)
-    return {"weights": str(model.path), "preset": options.preset, "from_cache": model.from_cache,
-            "seconds": round(time.perf_counter() - t0, 2), **model.metrics}
+    return {
+        "weights": str(model.path),
+        "preset": options.preset,
+        "from_cache": model.from_cache,
+        "seconds": round(time.perf_counter() - t0, 2),
+        **model.metrics,
+    }
 
 
 CarRacingPlugin.train_command = TrainCommand(Options=TrainOptions, run=_train)
-CarRacingPlugin.sweep_command = SweepCommand(Options=sweep.SweepOptions, points=sweep.points, aggregate=sweep.result_of,
-                                             format=sweep.format_sweep, prepare=sweep.prepare)  # paper Q5
+CarRacingPlugin.sweep_command = SweepCommand(
+    Options=sweep.SweepOptions, points=sweep.points, aggregate=sweep.result_of, format=sweep.format_sweep, prepare=sweep.prepare
+)  # paper Q5
 PLUGIN = CarRacingPlugin()

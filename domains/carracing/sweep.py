@@ -52,8 +52,12 @@ class SweepOptions(DomainOptions):
 
 def point_argv(delay: int, seed: int, options: SweepOptions) -> list[str]:
     argv = ["--delay", str(delay), "--seed", str(seed), "--episodes", str(options.episodes)]
-    for flag, value in (("--max-steps", options.max_steps), ("--preset", options.preset),
-                        ("--cache-dir", options.cache_dir), ("--weights", options.weights)):
+    for flag, value in (
+        ("--max-steps", options.max_steps),
+        ("--preset", options.preset),
+        ("--cache-dir", options.cache_dir),
+        ("--weights", options.weights),
+    ):
         if value is not None:
             argv += [flag, str(value)]
     if options.conditions is not None:
@@ -144,7 +148,9 @@ def format_sweep(result: dict) -> str:
         lines.append(f"{m} (mean ± SE) by delay:")
         lines.append(f"{'condition':<11} " + " ".join(f"{'d=' + str(d):>16}" for d in result["delays"]))
         for c, row in result["conditions"].items():
-            cells = [("-" if v is None else f"{v:.{digits}f}" + ("" if s is None else f" ± {s:.{digits}f}"))
-                     for v, s in zip(row[m], row[f"{m}_se"])]
+            cells = [
+                ("-" if v is None else f"{v:.{digits}f}" + ("" if s is None else f" ± {s:.{digits}f}"))
+                for v, s in zip(row[m], row[f"{m}_se"])
+            ]
             lines.append(f"{c:<11} " + " ".join(f"{x:>16}" for x in cells))
     return "\n".join(lines)

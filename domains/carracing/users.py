@@ -70,6 +70,7 @@ def _make(options, user: DriverOptions, rng: np.random.Generator) -> Driver:
 
 
 SIMULATED_USERS = {
-    "driver": SimulatedUser(DriverOptions, _make,
-                            "a controller on the world model's (z, h) cloned from the expert; takes every frame as live"),
+    "driver": SimulatedUser(
+        DriverOptions, _make, "a controller on the world model's (z, h) cloned from the expert; takes every frame as live"
+    ),
 }

@@ -34,8 +34,10 @@ FILTERING = ("naive_ase", "ase", "ase_fixed")
 
 def supports(jobs: list[EpisodeJob]) -> bool:
     """Jobs this module can step: the domain's own conditions and Bayes-filter users."""
-    return all(j.condition in BATCHED_CONDITIONS and j.user.make is make_bayes_user
-               and any(j.user is u for u in SIMULATED_USERS.values()) for j in jobs)
+    return all(
+        j.condition in BATCHED_CONDITIONS and j.user.make is make_bayes_user and any(j.user is u for u in SIMULATED_USERS.values())
+        for j in jobs
+    )
 
 
 @dataclass
@@ -198,9 +200,16 @@ def _run_group(jobs: list[EpisodeJob]) -> list[BatchedEpisode]:
     # -- the simulated users -------------------------------------------------------------------
     u_rng = [np.random.default_rng(j.seeds["user"]) for j in jobs]
     uu = _Models()
-    u_model = np.array([uu.index(("user", j.user_options.theta, j.user_options.dyn_smoothing),
-                                 partial(models.user_matrices, j.user_options.theta, j.user_options.dyn_smoothing))
-                        for j in jobs], dtype=int)
+    u_model = np.array(
+        [
+            uu.index(
+                ("user", j.user_options.theta, j.user_options.dyn_smoothing),
+                partial(models.user_matrices, j.user_options.theta, j.user_options.dyn_smoothing),
+            )
+            for j in jobs
+        ],
+        dtype=int,
+    )
     lapse = np.array([j.user_options.lapse for j in jobs])
     forget = np.array([getattr(j.user_options, "forget", 0.0) for j in jobs])
     temperature = np.array([getattr(j.user_options, "temperature", 1.0) for j in jobs])
@@ -241,10 +250,17 @@ def _run_group(jobs: list[EpisodeJob]) -> list[BatchedEpisode]:
         t += 1
         done = np.zeros(active.size, dtype=bool)
         for r, i in enumerate(active):
-            measures = {"distance": float(distance[r]), "at_goal": bool(at_goal[r]),
-                        "belief_true": float(u_belief[i, before[r]])}
-            episodes[i].steps.append(Step(t=t - 1, ambient=int(obs[i]), shown=int(shown[i]), action=int(acts[r]),
-                                          reward=float(GOAL_REWARD if at_goal[r] else 0.0), measures=measures))
+            measures = {"distance": float(distance[r]), "at_goal": bool(at_goal[r]), "belief_true": float(u_belief[i, before[r]])}
+            episodes[i].steps.append(
+                Step(
+                    t=t - 1,
+                    ambient=int(obs[i]),
+                    shown=int(shown[i]),
+                    action=int(acts[r]),
+                    reward=float(GOAL_REWARD if at_goal[r] else 0.0),
+                    measures=measures,
+                )
+            )
             terminated = jobs[i].options.end_at_goal and bool(at_goal[r])
             done[r] = terminated or t >= EPISODE_STEPS
         obs[active] = new_obs

@@ -22,5 +22,7 @@ CONDITIONS = {
     "random": replace(_STANDARD["random"], description="a random object in front (the same as unassisted here)"),
     "naive_ase": _STANDARD["naive_ase"],
     "ase": _STANDARD["ase"],
-    "ase_fixed": Condition(_ase_fixed, description="an ablation: ASE with theta held at the option fixed_theta (default 0.5), never fitted"),
+    "ase_fixed": Condition(
+        _ase_fixed, description="an ablation: ASE with theta held at the option fixed_theta (default 0.5), never fitted"
+    ),
 }

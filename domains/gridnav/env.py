@@ -29,8 +29,9 @@ class GridNavEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, render_mode: str | None = None, world: GridWorld | None = None, max_steps: int = EPISODE_STEPS,
-                 end_at_goal: bool = False):
+    def __init__(
+        self, render_mode: str | None = None, world: GridWorld | None = None, max_steps: int = EPISODE_STEPS, end_at_goal: bool = False
+    ):
         self.world = world or GridWorld()
         self.max_steps = max_steps
         self.end_at_goal = bool(end_at_goal)

@@ -35,7 +35,9 @@ class FitOptions(DomainOptions):
     ``auto`` searches [0, 1] directly; ``adam`` (the earlier fit) steps through the
     unrolled filter with ``lr``, ``iterations`` and the two tolerances."""
 
-    method: Literal["auto", "adam", "bounded"] = Field("auto", description="auto: a bounded 1-D search for one scalar; adam: gradient steps")
+    method: Literal["auto", "adam", "bounded"] = Field(
+        "auto", description="auto: a bounded 1-D search for one scalar; adam: gradient steps"
+    )
     lr: float = Field(5e-2, gt=0)
     iterations: int = Field(1000, ge=1, strict=True)
     rel_tol: float = Field(1e-6, ge=0)
@@ -45,12 +47,18 @@ class FitOptions(DomainOptions):
 class GridNavOptions(DomainOptions):
     dyn_smoothing: float = Field(0.1, ge=0.0, le=1.0, description="the user model's dynamics noise (0.1 in the study, 0.2 in simulation)")
     layout: Literal["paper", "sparse"] = Field(
-        "paper", description="paper: every cell has a unique known landmark (set (c)); sparse: only some do, so learning theta matters")
+        "paper", description="paper: every cell has a unique known landmark (set (c)); sparse: only some do, so learning theta matters"
+    )
     layout_seed: int = Field(0, ge=0, strict=True, description="where set (b)'s extra copies (and, sparse, set (c)'s landmarks) stand")
     absent_means: ClassVar[dict] = {"end_at_goal": False}  # episodes stored before the option ran all 25 steps
     end_at_goal: bool = Field(True, description="the episode ends on reaching the goal pose (the original's); false: it runs all 25 steps")
-    fixed_theta: float = Field(0.5, ge=0.0, le=1.0, description="theta of the ase_fixed condition (an ablation: ASE that never learns); "
-                               "given to simulate, it also runs ase_fixed on the same tasks")
+    fixed_theta: float = Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="theta of the ase_fixed condition (an ablation: ASE that never learns); "
+        "given to simulate, it also runs ase_fixed on the same tasks",
+    )
     fit: FitOptions = FitOptions()
 
 
@@ -96,8 +104,11 @@ class GridNavPlugin(TabularDomain):
     default_user = "bayes"
     analysis = AnalysisSpec(
         measures=("time_to_goal", "success", "distance", "belief_true"),
-        labels={"time_to_goal": "time to goal (steps)", "distance": "final distance (normalised)",
-                "belief_true": "log-belief in the true pose (simulated users)"},
+        labels={
+            "time_to_goal": "time to goal (steps)",
+            "distance": "final distance (normalised)",
+            "belief_true": "log-belief in the true pose (simulated users)",
+        },
         curves={"distance": "distance to the goal (normalised)"},
         paper=(PaperResult("time_to_goal", ("unassisted", "ase"), 18.02, (1, 11), "2D navigation, 12 people", participants=12),),
     )
@@ -181,7 +192,8 @@ def _configure(data: dict, values: SimulateValues) -> None:
     """--fixed-theta T also runs ASE with theta held at T: a block of ase_fixed on the same tasks."""
     if "fixed_theta" in values.options:
         data["blocks"] = [b for b in data["blocks"] if b["name"] != "fixed"] + [
-            {"name": "fixed", "conditions": ["ase_fixed"], "tasks": "gridnav-tasks", "episodes": values.episodes}]
+            {"name": "fixed", "conditions": ["ase_fixed"], "tasks": "gridnav-tasks", "episodes": values.episodes}
+        ]
 
 
 def _shown_sets(analysis, report: dict) -> dict:
@@ -196,6 +208,12 @@ def _shown_sets(analysis, report: dict) -> dict:
 
 
 GridNavPlugin.simulation = Simulation(
-    protocol="gridnav_sim", episodes=10, configure=_configure, summary=SUMMARY, fitted=("theta",),
-    paired=(Paired("time_to_goal", "ase", "ase_fixed", key="ase_vs_fixed"),), extra_report=_shown_sets)
+    protocol="gridnav_sim",
+    episodes=10,
+    configure=_configure,
+    summary=SUMMARY,
+    fitted=("theta",),
+    paired=(Paired("time_to_goal", "ase", "ase_fixed", key="ase_vs_fixed"),),
+    extra_report=_shown_sets,
+)
 PLUGIN = GridNavPlugin()

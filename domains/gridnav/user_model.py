@@ -33,10 +33,20 @@ class GridNavModels(TabularModels):
         self.world = w = world or GridWorld()
         self.dyn_smoothing = dyn_smoothing
         self._visible = w.visible_mask
-        super().__init__(TabularSpec(
-            w.trans_prob, w.obs_prob, reward_table(w), horizon=EPISODE_STEPS, initial=np.full(w.n_states, 1.0 / w.n_states),
-            weighted=w.observation_indices(UNKNOWN), evidence=self._evidence, admissible=lambda info: info["visible"],
-            xy=np.asarray([w.pose(s)[:2] for s in range(w.n_states)]), dyn_smoothing=dyn_smoothing))
+        super().__init__(
+            TabularSpec(
+                w.trans_prob,
+                w.obs_prob,
+                reward_table(w),
+                horizon=EPISODE_STEPS,
+                initial=np.full(w.n_states, 1.0 / w.n_states),
+                weighted=w.observation_indices(UNKNOWN),
+                evidence=self._evidence,
+                admissible=lambda info: info["visible"],
+                xy=np.asarray([w.pose(s)[:2] for s in range(w.n_states)]),
+                dyn_smoothing=dyn_smoothing,
+            )
+        )
 
     def _evidence(self, obs, info) -> np.ndarray:
         """The assistant sees everything in front: states with exactly that visible set."""

@@ -58,13 +58,17 @@ def make_bayes_user(options, user: BayesUserOptions, rng: np.random.Generator) -
 
 
 SIMULATED_USERS = {
-    "bayes": SimulatedUser(BayesUserOptions, make_bayes_user,
-                           "a Bayes-filter user inside the model family: knows fraction theta of set (a)"),
-    "dynamics": SimulatedUser(DynamicsUserOptions, make_bayes_user,
-                              "outside the family: its own dynamics noise (0.05) is not the one the model assumes"),
-    "forgetful": SimulatedUser(ForgetfulUserOptions, make_bayes_user,
-                               "outside the family: loses its belief (back to uniform) with probability forget per step"),
-    "temperature": SimulatedUser(TemperatureUserOptions, make_bayes_user,
-                                 "outside the family: acts with its policy's logits divided by temperature (2)"),
+    "bayes": SimulatedUser(
+        BayesUserOptions, make_bayes_user, "a Bayes-filter user inside the model family: knows fraction theta of set (a)"
+    ),
+    "dynamics": SimulatedUser(
+        DynamicsUserOptions, make_bayes_user, "outside the family: its own dynamics noise (0.05) is not the one the model assumes"
+    ),
+    "forgetful": SimulatedUser(
+        ForgetfulUserOptions, make_bayes_user, "outside the family: loses its belief (back to uniform) with probability forget per step"
+    ),
+    "temperature": SimulatedUser(
+        TemperatureUserOptions, make_bayes_user, "outside the family: acts with its policy's logits divided by temperature (2)"
+    ),
 }
 USERS = tuple(SIMULATED_USERS)

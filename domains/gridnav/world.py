@@ -45,18 +45,86 @@ SET_NAMES = ("unique, unknown", "known, not unique", "unique, known")
 
 _NAMES = (
     # set (a): unique, location unknown to the participant (j = 25 is the fence on the border)
-    "statue", "aquarium", "piano", "telescope", "harp", "globe", "clock tower", "fountain", "totem",
-    "anvil", "chandelier", "gong", "sundial", "loom", "organ", "easel", "kiln", "birdbath", "canoe",
-    "printing press", "spinning wheel", "sextant", "weathervane", "wishing well", "orrery", "fence",
+    "statue",
+    "aquarium",
+    "piano",
+    "telescope",
+    "harp",
+    "globe",
+    "clock tower",
+    "fountain",
+    "totem",
+    "anvil",
+    "chandelier",
+    "gong",
+    "sundial",
+    "loom",
+    "organ",
+    "easel",
+    "kiln",
+    "birdbath",
+    "canoe",
+    "printing press",
+    "spinning wheel",
+    "sextant",
+    "weathervane",
+    "wishing well",
+    "orrery",
+    "fence",
     # set (b): known, two locations each (j = 25 is the wall)
-    "plant", "chair", "lamp", "bench", "rug", "bin", "shelf", "stool", "vase", "crate", "mirror",
-    "poster", "basket", "cushion", "candle", "bucket", "ladder", "barrel", "coat rack", "umbrella",
-    "kettle", "radio", "fan", "broom", "cabinet", "wall",
+    "plant",
+    "chair",
+    "lamp",
+    "bench",
+    "rug",
+    "bin",
+    "shelf",
+    "stool",
+    "vase",
+    "crate",
+    "mirror",
+    "poster",
+    "basket",
+    "cushion",
+    "candle",
+    "bucket",
+    "ladder",
+    "barrel",
+    "coat rack",
+    "umbrella",
+    "kettle",
+    "radio",
+    "fan",
+    "broom",
+    "cabinet",
+    "wall",
     # set (c): unique and known (j = 25 is the wall)
-    "bathtub", "computer", "fireplace", "bookcase", "bed", "sofa", "armchair", "painting", "window",
-    "door", "fridge", "oven", "sink", "wardrobe", "desk", "television", "dresser", "bunk bed",
-    "treadmill", "pool table", "drum kit", "coffee machine", "grandfather clock", "trophy case",
-    "washing machine", "wall",
+    "bathtub",
+    "computer",
+    "fireplace",
+    "bookcase",
+    "bed",
+    "sofa",
+    "armchair",
+    "painting",
+    "window",
+    "door",
+    "fridge",
+    "oven",
+    "sink",
+    "wardrobe",
+    "desk",
+    "television",
+    "dresser",
+    "bunk bed",
+    "treadmill",
+    "pool table",
+    "drum kit",
+    "coffee machine",
+    "grandfather clock",
+    "trophy case",
+    "washing machine",
+    "wall",
 )
 
 
@@ -88,8 +156,10 @@ class GridWorld:
                 keep = np.sort(rng.choice(cells, size=SPARSE_KNOWN, replace=False))
                 object.__setattr__(self, "known_landmarks", tuple(int(c) for c in keep))
             # every set (b) object gets SPARSE_COPIES - 1 extra cells, all different from its own
-            more = tuple(tuple(int(c) for c in rng.choice([c for c in range(cells) if c != j], size=SPARSE_COPIES - 1, replace=False))
-                         for j in range(cells))
+            more = tuple(
+                tuple(int(c) for c in rng.choice([c for c in range(cells) if c != j], size=SPARSE_COPIES - 1, replace=False))
+                for j in range(cells)
+            )
             object.__setattr__(self, "_copies", more)
         else:
             if not self.known_landmarks:

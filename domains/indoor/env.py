@@ -12,6 +12,8 @@ from domains.indoor.world import N_ACTIONS, IndoorWorld
 
 EPISODE_STEPS = 100  # the paper's T for Habitat navigation
 OBS_EVERY = 5  # one report every 5 actions (the original code; the paper does not say)
+
+
 class IndoorNavEnv(gym.Env):
     """The true world of the paper's Q3 experiment, on a generated floor.
 
@@ -36,13 +38,14 @@ class IndoorNavEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, render_mode: str | None = None, world: IndoorWorld | None = None,
-                 max_steps: int = EPISODE_STEPS, obs_every: int = OBS_EVERY):
+    def __init__(
+        self, render_mode: str | None = None, world: IndoorWorld | None = None, max_steps: int = EPISODE_STEPS, obs_every: int = OBS_EVERY
+    ):
         self.world = world or IndoorWorld()
         self.max_steps = int(max_steps)
         self.obs_every = int(obs_every)
         self.render_mode = render_mode
-        self.observation_space = spaces.Discrete(2 ** N_CATEGORIES)
+        self.observation_space = spaces.Discrete(2**N_CATEGORIES)
         self.action_space = spaces.Discrete(N_ACTIONS)
         self.state = self.goal = self.start = self.t = 0
         self.last_obs = NOTHING
@@ -99,4 +102,3 @@ class IndoorNavEnv(gym.Env):
         if self.render_mode == "rgb_array":
             return render_screen(self.world, self.goal, self.last_obs)
         return None
-

@@ -26,37 +26,102 @@ OUTSIDE, WALL, FREE, DOOR, FURNITURE = range(5)
 
 # The 34 categories: structure first, then furniture by the room type it stands in.
 CATEGORIES = (
-    "wall", "floor", "ceiling", "door", "window",
-    "bed", "wardrobe", "nightstand", "dresser",                       # bedroom
-    "toilet", "shower", "bathtub", "sink",                            # bathroom
-    "refrigerator", "oven", "kitchen counter", "dishwasher", "dining table",  # kitchen
-    "sofa", "television", "armchair", "fireplace", "bookshelf",       # living room
-    "desk", "office chair", "filing cabinet", "printer",              # office
-    "treadmill", "exercise bike",                                     # gym
-    "coat rack", "shoe rack",                                         # hall
-    "plant", "painting", "lamp",                                      # anywhere
+    "wall",
+    "floor",
+    "ceiling",
+    "door",
+    "window",
+    "bed",
+    "wardrobe",
+    "nightstand",
+    "dresser",  # bedroom
+    "toilet",
+    "shower",
+    "bathtub",
+    "sink",  # bathroom
+    "refrigerator",
+    "oven",
+    "kitchen counter",
+    "dishwasher",
+    "dining table",  # kitchen
+    "sofa",
+    "television",
+    "armchair",
+    "fireplace",
+    "bookshelf",  # living room
+    "desk",
+    "office chair",
+    "filing cabinet",
+    "printer",  # office
+    "treadmill",
+    "exercise bike",  # gym
+    "coat rack",
+    "shoe rack",  # hall
+    "plant",
+    "painting",
+    "lamp",  # anywhere
 )
 CAT = {name: i for i, name in enumerate(CATEGORIES)}
 N_CATEGORIES = len(CATEGORIES)
 
 # How tall each category stands, as a fraction of the wall (what it hides of the view).
-HEIGHT = {"wall": 1.0, "window": 1.0, "painting": 1.0, "door": 1.0, "wardrobe": 0.9, "refrigerator": 0.85,
-          "bookshelf": 0.85, "shower": 0.9, "coat rack": 0.7, "plant": 0.5, "lamp": 0.6, "bed": 0.25,
-          "nightstand": 0.25, "dresser": 0.4, "toilet": 0.2, "bathtub": 0.25, "sink": 0.4, "oven": 0.4,
-          "kitchen counter": 0.4, "dishwasher": 0.4, "dining table": 0.35, "sofa": 0.3, "television": 0.5,
-          "armchair": 0.3, "fireplace": 0.5, "desk": 0.35, "office chair": 0.4, "filing cabinet": 0.45,
-          "printer": 0.4, "treadmill": 0.5, "exercise bike": 0.45, "shoe rack": 0.25}
+HEIGHT = {
+    "wall": 1.0,
+    "window": 1.0,
+    "painting": 1.0,
+    "door": 1.0,
+    "wardrobe": 0.9,
+    "refrigerator": 0.85,
+    "bookshelf": 0.85,
+    "shower": 0.9,
+    "coat rack": 0.7,
+    "plant": 0.5,
+    "lamp": 0.6,
+    "bed": 0.25,
+    "nightstand": 0.25,
+    "dresser": 0.4,
+    "toilet": 0.2,
+    "bathtub": 0.25,
+    "sink": 0.4,
+    "oven": 0.4,
+    "kitchen counter": 0.4,
+    "dishwasher": 0.4,
+    "dining table": 0.35,
+    "sofa": 0.3,
+    "television": 0.5,
+    "armchair": 0.3,
+    "fireplace": 0.5,
+    "desk": 0.35,
+    "office chair": 0.4,
+    "filing cabinet": 0.45,
+    "printer": 0.4,
+    "treadmill": 0.5,
+    "exercise bike": 0.45,
+    "shoe rack": 0.25,
+}
 
 # Room types and the furniture each gets: (category, length along the wall, depth).
 FURNISHING = {
-    "living room": [("sofa", 3, 1), ("television", 1, 1), ("armchair", 1, 1), ("fireplace", 2, 1),
-                    ("bookshelf", 2, 1), ("lamp", 1, 1), ("plant", 1, 1)],
-    "kitchen": [("refrigerator", 1, 1), ("oven", 1, 1), ("kitchen counter", 3, 1), ("dishwasher", 1, 1),
-                ("dining table", 2, 2), ("plant", 1, 1)],
+    "living room": [
+        ("sofa", 3, 1),
+        ("television", 1, 1),
+        ("armchair", 1, 1),
+        ("fireplace", 2, 1),
+        ("bookshelf", 2, 1),
+        ("lamp", 1, 1),
+        ("plant", 1, 1),
+    ],
+    "kitchen": [
+        ("refrigerator", 1, 1),
+        ("oven", 1, 1),
+        ("kitchen counter", 3, 1),
+        ("dishwasher", 1, 1),
+        ("dining table", 2, 2),
+        ("plant", 1, 1),
+    ],
     "bedroom": [("bed", 2, 2), ("wardrobe", 2, 1), ("nightstand", 1, 1), ("dresser", 2, 1), ("lamp", 1, 1)],
     "bathroom": [("toilet", 1, 1), ("shower", 1, 1), ("bathtub", 2, 1), ("sink", 1, 1)],
-    "office": [("desk", 2, 1), ("office chair", 1, 1), ("filing cabinet", 1, 1), ("printer", 1, 1),
-               ("bookshelf", 2, 1), ("plant", 1, 1)],
+    "office": [("desk", 2, 1), ("office chair", 1, 1), ("filing cabinet", 1, 1), ("printer", 1, 1), ("bookshelf", 2, 1), ("plant", 1, 1)],
     "gym": [("treadmill", 2, 1), ("exercise bike", 1, 1), ("plant", 1, 1)],
     "hall": [("coat rack", 1, 1), ("shoe rack", 2, 1), ("plant", 1, 1), ("lamp", 1, 1)],
 }

@@ -53,14 +53,17 @@ PAPER = {
 class IndoorOptions(DomainOptions):
     floor_seed: int = Field(0, ge=0, strict=True, description="the generated floor (0: 1,640 poses)")
     max_steps: int = Field(100, ge=1, le=1000, strict=True, description="steps per episode (the paper: 100)")
-    obs_every: int = Field(1, ge=1, strict=True,
-                           description="a report every this many steps, nothing said between (1: the paper's table; the notes: 5)")
+    obs_every: int = Field(
+        1, ge=1, strict=True, description="a report every this many steps, nothing said between (1: the paper's table; the notes: 5)"
+    )
     dyn_smoothing: float = Field(0.2, ge=0.0, le=1.0, description="the user model's dynamics noise (the paper's simulations: 0.2)")
     step_cost: float = Field(3.0, gt=0.0, description="the soft-optimal policy's cost per step (above log 4 for shortest paths)")
     ambient: Literal["share", "uniform"] = Field(
-        "share", description="the ambient report: a visible category by its share of the view (the notes) or uniformly (the paper's figure)")
+        "share", description="the ambient report: a visible category by its share of the view (the notes) or uniformly (the paper's figure)"
+    )
     user_model: Literal["known", "fit"] = Field(
-        "known", description="ASE's user model: b_H itself (the paper's Q3) or theta fitted from demonstrations")
+        "known", description="ASE's user model: b_H itself (the paper's Q3) or theta fitted from demonstrations"
+    )
     speak: bool = Field(False, description="the browser says each report aloud (speech synthesis)")
 
 
@@ -101,8 +104,11 @@ class IndoorPlugin(DomainPlugin):
     default_user = "bandwidth"
     analysis = AnalysisSpec(
         measures=("success", "time_to_goal", "distance", "belief_true"),
-        labels={"time_to_goal": "time to goal (steps)", "distance": "final distance (normalised)",
-                "belief_true": "log-belief in the true pose"},
+        labels={
+            "time_to_goal": "time to goal (steps)",
+            "distance": "final distance (normalised)",
+            "belief_true": "log-belief in the true pose",
+        },
         curves={"distance": "distance to the goal (normalised)"},
     )
 
@@ -150,8 +156,9 @@ class IndoorPlugin(DomainPlugin):
         others = [int(s) for s in rng.choice(world.n_states, size=8, replace=False) if int(s) != goal][:3]
         values = [goal, *others]
         values = tuple(values[i] for i in rng.permutation(len(values)))
-        return TaskQuestion(prompt="Which pose was your goal (the green arrow)?",
-                            options=tuple(describe_pose(world, s) for s in values), values=values)
+        return TaskQuestion(
+            prompt="Which pose was your goal (the green arrow)?", options=tuple(describe_pose(world, s) for s in values), values=values
+        )
 
     def measures(self, info: dict, action: Any, next_info: dict) -> dict:
         """Floor distance to the goal after the action (over the start's), and whether it is the goal pose."""
@@ -210,10 +217,16 @@ def _extra_report(analysis, report: dict) -> dict:
     rows = {c: {"shown": _shown_kinds(analysis.episodes(c))} for c in report["conditions"]}
     for c in rows.keys() & PAPER.keys():
         rows[c]["paper"] = {k: list(v) for k, v in PAPER[c].items()}
-    return {"states": models_of(options).world.n_states, "objects": N_CATEGORIES, "obs_every": options.obs_every,
-            "user_model": options.user_model, "conditions": rows}
+    return {
+        "states": models_of(options).world.n_states,
+        "objects": N_CATEGORIES,
+        "obs_every": options.obs_every,
+        "user_model": options.user_model,
+        "conditions": rows,
+    }
 
 
-IndoorPlugin.simulation = Simulation(protocol="indoor_sim", episodes=20, configure=_configure, summary=SUMMARY, fitted=("theta",),
-                                     extra_report=_extra_report)
+IndoorPlugin.simulation = Simulation(
+    protocol="indoor_sim", episodes=20, configure=_configure, summary=SUMMARY, fitted=("theta",), extra_report=_extra_report
+)
 PLUGIN = IndoorPlugin()

@@ -31,17 +31,53 @@ GOAL = (40, 160, 70)
 LIT = (245, 140, 20)
 INK = (30, 32, 38)
 FAINT = (120, 124, 134)
-ROOM_TINT = {"living room": (244, 236, 222), "kitchen": (236, 244, 226), "bedroom": (236, 234, 248),
-             "bathroom": (224, 240, 246), "office": (246, 240, 226), "gym": (240, 230, 234), "hall": (236, 236, 236)}
-PIECE_FILL = {"living room": (208, 180, 140), "kitchen": (160, 196, 130), "bedroom": (170, 160, 214),
-              "bathroom": (130, 190, 210), "office": (214, 190, 130), "gym": (206, 150, 170), "hall": (170, 170, 170)}
+ROOM_TINT = {
+    "living room": (244, 236, 222),
+    "kitchen": (236, 244, 226),
+    "bedroom": (236, 234, 248),
+    "bathroom": (224, 240, 246),
+    "office": (246, 240, 226),
+    "gym": (240, 230, 234),
+    "hall": (236, 236, 236),
+}
+PIECE_FILL = {
+    "living room": (208, 180, 140),
+    "kitchen": (160, 196, 130),
+    "bedroom": (170, 160, 214),
+    "bathroom": (130, 190, 210),
+    "office": (214, 190, 130),
+    "gym": (206, 150, 170),
+    "hall": (170, 170, 170),
+}
 CODES = {
-    "bed": "Bd", "wardrobe": "Wd", "nightstand": "Ns", "dresser": "Dr", "toilet": "To", "shower": "Sh",
-    "bathtub": "Bt", "sink": "Si", "refrigerator": "Fr", "oven": "Ov", "kitchen counter": "Kc",
-    "dishwasher": "Dw", "dining table": "Dt", "sofa": "So", "television": "Tv", "armchair": "Ac",
-    "fireplace": "Fp", "bookshelf": "Bs", "desk": "De", "office chair": "Oc", "filing cabinet": "Fc",
-    "printer": "Pr", "treadmill": "Tm", "exercise bike": "Eb", "coat rack": "Cr", "shoe rack": "Sr",
-    "plant": "Pl", "lamp": "La",
+    "bed": "Bd",
+    "wardrobe": "Wd",
+    "nightstand": "Ns",
+    "dresser": "Dr",
+    "toilet": "To",
+    "shower": "Sh",
+    "bathtub": "Bt",
+    "sink": "Si",
+    "refrigerator": "Fr",
+    "oven": "Ov",
+    "kitchen counter": "Kc",
+    "dishwasher": "Dw",
+    "dining table": "Dt",
+    "sofa": "So",
+    "television": "Tv",
+    "armchair": "Ac",
+    "fireplace": "Fp",
+    "bookshelf": "Bs",
+    "desk": "De",
+    "office chair": "Oc",
+    "filing cabinet": "Fc",
+    "printer": "Pr",
+    "treadmill": "Tm",
+    "exercise bike": "Eb",
+    "coat rack": "Cr",
+    "shoe rack": "Sr",
+    "plant": "Pl",
+    "lamp": "La",
 }
 EVERYWHERE = {CAT["wall"], CAT["floor"], CAT["ceiling"]}
 
@@ -90,8 +126,13 @@ def _pieces(world: IndoorWorld) -> list[tuple[int, int, int, int, int]]:
                 cells.append((cx, cy))
                 for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
                     nx, ny = cx + dx, cy + dy
-                    if (0 <= nx < plan.width and 0 <= ny < plan.height and not seen[ny, nx]
-                            and plan.kind[ny, nx] == FURNITURE and plan.category[ny, nx] == c):
+                    if (
+                        0 <= nx < plan.width
+                        and 0 <= ny < plan.height
+                        and not seen[ny, nx]
+                        and plan.kind[ny, nx] == FURNITURE
+                        and plan.category[ny, nx] == c
+                    ):
                         seen[ny, nx] = True
                         stack.append((nx, ny))
             xs, ys = [p[0] for p in cells], [p[1] for p in cells]
@@ -102,8 +143,12 @@ def _pieces(world: IndoorWorld) -> list[tuple[int, int, int, int, int]]:
 def _box(x0, y0, x1=None, y1=None, inset=0):
     x1 = x0 if x1 is None else x1
     y1 = y0 if y1 is None else y1
-    return [MARGIN + x0 * CELL + inset, MARGIN + y0 * CELL + inset,
-            MARGIN + (x1 + 1) * CELL - 1 - inset, MARGIN + (y1 + 1) * CELL - 1 - inset]
+    return [
+        MARGIN + x0 * CELL + inset,
+        MARGIN + y0 * CELL + inset,
+        MARGIN + (x1 + 1) * CELL - 1 - inset,
+        MARGIN + (y1 + 1) * CELL - 1 - inset,
+    ]
 
 
 @lru_cache(maxsize=4)
@@ -128,8 +173,7 @@ def _base(world: IndoorWorld) -> Image.Image:
                 draw.rectangle(_box(x, y), fill=ROOM_TINT.get(plan.room_name(x, y), (238, 238, 238)))
     for c, x0, y0, x1, y1 in _pieces(world):
         room = plan.room_name(x0, y0)
-        draw.rounded_rectangle(_box(x0, y0, x1, y1, inset=2), radius=4, fill=PIECE_FILL.get(room, (180, 180, 180)),
-                               outline=INK, width=1)
+        draw.rounded_rectangle(_box(x0, y0, x1, y1, inset=2), radius=4, fill=PIECE_FILL.get(room, (180, 180, 180)), outline=INK, width=1)
         cx, cy = MARGIN + (x0 + x1 + 1) * CELL / 2, MARGIN + (y0 + y1 + 1) * CELL / 2
         draw.text((cx, cy), CODES.get(CATEGORIES[c], "?"), fill=INK, font=_font(13), anchor="mm")
     for r in plan.rooms:  # the room's name in its middle, over a light band
@@ -158,8 +202,7 @@ def _arrow(x: int, y: int, heading: int) -> list[tuple[float, float]]:
     cx, cy = MARGIN + (x + 0.5) * CELL, MARGIN + (y + 0.5) * CELL
     dx, dy = DELTAS[heading]
     r = CELL / 2 - 3
-    return [(cx + dx * r, cy + dy * r), (cx - dx * r - dy * r, cy - dy * r + dx * r),
-            (cx - dx * r + dy * r, cy - dy * r - dx * r)]
+    return [(cx + dx * r, cy + dy * r), (cx - dx * r - dy * r, cy - dy * r + dx * r), (cx - dx * r + dy * r, cy - dy * r - dx * r)]
 
 
 def render_screen(world: IndoorWorld, goal: int, obs: int | None) -> np.ndarray:
@@ -188,6 +231,5 @@ def render_screen(world: IndoorWorld, goal: int, obs: int | None) -> np.ndarray:
     headline, note = report_text(obs or NOTHING)
     top = 2 * MARGIN + plan.height * CELL
     draw.text((MARGIN, top + 4), headline, fill=INK, font=_font(26))
-    draw.text((MARGIN, top + 42), note + "   ·   green arrow: your goal (stand there, facing that way)", fill=FAINT,
-              font=_font(16))
+    draw.text((MARGIN, top + 42), note + "   ·   green arrow: your goal (stand there, facing that way)", fill=FAINT, font=_font(16))
     return np.asarray(img, dtype=np.uint8)

@@ -55,8 +55,7 @@ class IndoorModels:
     """Tables derived once from a floor: the assistant's filter, its evidence, the
     candidates it may show, b_theta, and soft-Q policies for the goals asked for (cached)."""
 
-    def __init__(self, world: IndoorWorld, dyn_smoothing: float = 0.2, step_cost: float = 3.0,
-                 horizon: int = 100, policy_cache: int = 512):
+    def __init__(self, world: IndoorWorld, dyn_smoothing: float = 0.2, step_cost: float = 3.0, horizon: int = 100, policy_cache: int = 512):
         self.world = world
         self.dyn_smoothing = float(dyn_smoothing)
         self.step_cost = float(step_cost)
@@ -85,8 +84,9 @@ class IndoorModels:
         """b_theta with dynamics smoothed by ``dyn_smoothing`` (default: the model's)."""
         eps = self.dyn_smoothing if dyn_smoothing is None else float(dyn_smoothing)
         theta = float(theta)
-        return SparseBeliefModel(self.log_init, self.world.next_state, eps,
-                                 lambda o: self.log_likelihood(o, theta), params={"theta": theta})
+        return SparseBeliefModel(
+            self.log_init, self.world.next_state, eps, lambda o: self.log_likelihood(o, theta), params={"theta": theta}
+        )
 
     # -- the assistant's side ---------------------------------------------------
     def _evidence(self, obs, info: dict) -> np.ndarray:
@@ -139,15 +139,17 @@ def world_for(floor_seed: int = 0, ambient: str = "share") -> IndoorWorld:
 
 
 @lru_cache(maxsize=8)
-def models_for(floor_seed: int = 0, dyn_smoothing: float = 0.2, step_cost: float = 3.0, horizon: int = 100,
-               ambient: str = "share") -> IndoorModels:
+def models_for(
+    floor_seed: int = 0, dyn_smoothing: float = 0.2, step_cost: float = 3.0, horizon: int = 100, ambient: str = "share"
+) -> IndoorModels:
     """One set of tables per process and setting (the ray cast is the cost, ~0.2 s, once per floor)."""
     return IndoorModels(world_for(floor_seed, ambient), dyn_smoothing, step_cost, horizon)
 
 
 def models_of(options) -> IndoorModels:
-    return models_for(int(options.floor_seed), float(options.dyn_smoothing), float(options.step_cost),
-                      int(options.max_steps), str(options.ambient))
+    return models_for(
+        int(options.floor_seed), float(options.dyn_smoothing), float(options.step_cost), int(options.max_steps), str(options.ambient)
+    )
 
 
 def fit_theta(models: IndoorModels, demos: list[Demo]) -> tuple[float, list[float]]:
@@ -172,4 +174,3 @@ class IndoorFamily(UserModelFamily):
 
     def load(self, version: ModelVersion, options) -> SparseBeliefModel:
         return models_of(options).belief_model(float(version.params["theta"]))
-

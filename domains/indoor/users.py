@@ -53,8 +53,9 @@ class MapUser:
 
 
 class MapUserOptions(DomainOptions):
-    theta: float = Field(0.0, ge=0.0, le=1.0,
-                         description="how much of a multi-object observation the user takes in (0: ignores it, the bandwidth limit)")
+    theta: float = Field(
+        0.0, ge=0.0, le=1.0, description="how much of a multi-object observation the user takes in (0: ignores it, the bandwidth limit)"
+    )
     dyn_smoothing: float = Field(0.2, ge=0.0, le=1.0, description="the user's own dynamics noise")
     lapse: float = Field(0.0, ge=0.0, le=1.0, description="probability of a random key, outside the model family")
 
@@ -67,6 +68,9 @@ def make_map_user(options, user: MapUserOptions, rng: np.random.Generator) -> Ma
 
 
 SIMULATED_USERS = {
-    "bandwidth": SimulatedUser(MapUserOptions, make_map_user,
-                               "knows the map, ignores any observation of more than one object (theta = 0), walks soft-shortest paths"),
+    "bandwidth": SimulatedUser(
+        MapUserOptions,
+        make_map_user,
+        "knows the map, ignores any observation of more than one object (theta = 0), walks soft-shortest paths",
+    ),
 }

@@ -155,8 +155,7 @@ class IndoorWorld:
         return np.flatnonzero(self.visible_mask[int(s)]).tolist()
 
 
-def _cast(plan: FloorPlan, cells: np.ndarray, fov_deg: float, n_rays: int, step: float = 0.05,
-          max_dist: float = 60.0) -> np.ndarray:
+def _cast(plan: FloorPlan, cells: np.ndarray, fov_deg: float, n_rays: int, step: float = 0.05, max_dist: float = 60.0) -> np.ndarray:
     """Shares [4 * C, K] by marching every ray of every pose at once (see the module doc)."""
     n_cells = len(cells)
     offsets = np.deg2rad(np.linspace(-fov_deg / 2, fov_deg / 2, n_rays + 1)[:-1] + fov_deg / n_rays / 2)

@@ -31,8 +31,9 @@ module level.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from pydantic import Field
@@ -104,8 +105,9 @@ class PerceptionFamily(UserModelFamily):
         raise NotImplementedError
 
     def initial(self, options) -> ModelVersion:
-        return ModelVersion({"theta": list(perception_model(self.indicator).identity_theta()),
-                             "policy": self.make_policy().parameters_dict()})
+        return ModelVersion(
+            {"theta": list(perception_model(self.indicator).identity_theta()), "policy": self.make_policy().parameters_dict()}
+        )
 
     def fit(self, demos: list[Demo], options, seed: int, progress: Progress | None = None) -> ModelVersion:
         """Eq. 5 on all the demos' shown values and actions, from b_init and a fresh policy."""
@@ -113,22 +115,26 @@ class PerceptionFamily(UserModelFamily):
 
         model, policy = perception_model(self.indicator), self.make_policy()
         shown = np.concatenate([np.asarray(d.shown, dtype=np.float64).reshape(-1) for d in demos]) if demos else np.zeros(0)
-        actions = np.concatenate([np.asarray(d.actions, dtype=np.int64).reshape(-1) for d in demos]) if demos else np.zeros(0, dtype=np.int64)
-        result = fit_perception_model(model, policy, shown, actions, n_actions=self.n_actions, seed=int(seed),
-                                      progress=progress, **options.fit.model_dump())
+        actions = (
+            np.concatenate([np.asarray(d.actions, dtype=np.int64).reshape(-1) for d in demos]) if demos else np.zeros(0, dtype=np.int64)
+        )
+        result = fit_perception_model(
+            model, policy, shown, actions, n_actions=self.n_actions, seed=int(seed), progress=progress, **options.fit.model_dump()
+        )
         if progress is not None:
             progress(1.0, f"fitted on {len(demos)} episodes ({actions.size} steps)")
-        return ModelVersion({"theta": [float(v) for v in result.params["theta"]], "policy": policy.parameters_dict()},
-                            losses=tuple(result.losses))
+        return ModelVersion(
+            {"theta": [float(v) for v in result.params["theta"]], "policy": policy.parameters_dict()}, losses=tuple(result.losses)
+        )
 
     def load(self, version: ModelVersion, options):
         noise = (version.params.get("policy") or {}).get("temperature")
-        return perception_model(self.indicator, tuple(float(v) for v in version.params["theta"]),
-                                None if noise is None else float(noise))
+        return perception_model(self.indicator, tuple(float(v) for v in version.params["theta"]), None if noise is None else float(noise))
 
 
-def indicator_conditions(indicator: Indicator, family: Callable[[], PerceptionFamily],
-                         names: tuple[str, ...] = CONDITIONS) -> dict[str, Condition]:
+def indicator_conditions(
+    indicator: Indicator, family: Callable[[], PerceptionFamily], names: tuple[str, ...] = CONDITIONS
+) -> dict[str, Condition]:
     """The kind's conditions, those in ``names`` in that order (see the module docstring)."""
     label = indicator.label
 
@@ -194,8 +200,9 @@ class IndicatorScreen(Screen):
         font = ImageFont.load_default()
         draw.text((cx - r - 10, cy + 8), f"{lo:g}", fill="black", font=font)
         draw.text((cx + r - 10, cy + 8), f"{hi:g}", fill="black", font=font)
-        draw.text((cx - 30, cy + 8), self.indicator.label + (f" ({self.indicator.unit})" if self.indicator.unit else ""),
-                  fill="black", font=font)
+        draw.text(
+            (cx - 30, cy + 8), self.indicator.label + (f" ({self.indicator.unit})" if self.indicator.unit else ""), fill="black", font=font
+        )
         return np.asarray(img, dtype=np.uint8)
 
 

@@ -30,7 +30,8 @@ import hashlib
 import io
 import threading
 from collections import OrderedDict
-from typing import Any, Callable, ClassVar, Literal
+from collections.abc import Callable
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
@@ -41,9 +42,14 @@ CONDITIONS = ("unassisted", "random", "naive_ase", "ase")
 
 
 # -- conditions ---------------------------------------------------------------------------
-def candidate_conditions(candidates: Callable, full_observation: Callable, encoder: Callable[[DomainOptions], Any],
-                         random: Callable[[AssistantContext], Any], descriptions: dict[str, str] | None = None,
-                         names: tuple[str, ...] = CONDITIONS) -> dict[str, Condition]:
+def candidate_conditions(
+    candidates: Callable,
+    full_observation: Callable,
+    encoder: Callable[[DomainOptions], Any],
+    random: Callable[[AssistantContext], Any],
+    descriptions: dict[str, str] | None = None,
+    names: tuple[str, ...] = CONDITIONS,
+) -> dict[str, Condition]:
     """The kind's conditions for a domain that shows one of its candidate observations per step.
 
     ``candidates(obs, info, shown_keys) -> (observations [K, D], keys [K])``,
@@ -66,9 +72,13 @@ def candidate_conditions(candidates: Callable, full_observation: Callable, encod
             raise ValueError("the ase condition needs a loaded user model (ctx.user_model)")
         return latent_ase(ctx.user_model, ctx.rng, "ase")
 
-    text = {"unassisted": "the ambient observation, passed through", "random": "a random candidate each step",
-            "naive_ase": "ASE with the assistant's own encoder as the user model throughout",
-            "ase": "ASE with the newest user-model version", **(descriptions or {})}
+    text = {
+        "unassisted": "the ambient observation, passed through",
+        "random": "a random candidate each step",
+        "naive_ase": "ASE with the assistant's own encoder as the user model throughout",
+        "ase": "ASE with the newest user-model version",
+        **(descriptions or {}),
+    }
     every = {
         "unassisted": Condition(unassisted, description=text["unassisted"]),
         "random": Condition(random, description=text["random"]),
@@ -216,10 +226,23 @@ class RNNFamily(UserModelFamily):
                 if done % every == 0 or done == total:
                     progress(done / total, f"fitting f_theta on {len(data)} episodes")
 
-        result = fit_rnn_user_model(net, data, iterations=fit.iterations, lr=fit.lr, batch_size=fit.batch_size,
-                                    seed=int(seed), lr_schedule=fit.lr_schedule, progress=tick)
-        params = {**self._params(options), "episodes": len(data), "iterations": result.iterations,
-                  "lr_schedule": fit.lr_schedule, "final_loss": float(np.mean(result.losses[-50:])) if result.losses else None}
+        result = fit_rnn_user_model(
+            net,
+            data,
+            iterations=fit.iterations,
+            lr=fit.lr,
+            batch_size=fit.batch_size,
+            seed=int(seed),
+            lr_schedule=fit.lr_schedule,
+            progress=tick,
+        )
+        params = {
+            **self._params(options),
+            "episodes": len(data),
+            "iterations": result.iterations,
+            "lr_schedule": fit.lr_schedule,
+            "final_loss": float(np.mean(result.losses[-50:])) if result.losses else None,
+        }
         return ModelVersion(params, artifact=self.to_artifact(net), losses=tuple(result.losses))
 
     def load(self, version: ModelVersion, options):
@@ -259,9 +282,11 @@ class LatentPlugin(DomainPlugin):
             return None
         own = self.decode_belief(options, assistant)
         same = user.space == assistant.space and np.array_equal(user.mean, assistant.mean)  # one decoding (the step waits)
-        panels = [("shown", self.shown_picture(options, user.seen)),
-                  ("assistant's belief (decoded)", own),
-                  ("predicted participant's belief (decoded)", own if same else self.decode_belief(options, user))]
+        panels = [
+            ("shown", self.shown_picture(options, user.seen)),
+            ("assistant's belief (decoded)", own),
+            ("predicted participant's belief (decoded)", own if same else self.decode_belief(options, user)),
+        ]
         return side_by_side(panels, note=f"latent space: {user.space or 'the encoder'}")
 
 

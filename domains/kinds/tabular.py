@@ -34,8 +34,9 @@ from __future__ import annotations
 import math
 import threading
 from abc import abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable, ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import gymnasium as gym
 import numpy as np
@@ -125,10 +126,12 @@ class TabularSpec:
 
 def exact_evidence(n_states: int, key: str = "state") -> Callable[[Any, dict], np.ndarray]:
     """An assistant that sees the true state (``info[key]``): its log-likelihood is 0 there, log FLOOR elsewhere."""
+
     def evidence(obs, info) -> np.ndarray:
         out = np.full(n_states, math.log(FLOOR))
         out[int(info[key])] = 0.0
         return out
+
     return evidence
 
 
@@ -148,10 +151,13 @@ class TabularModels:
         log_obs = np.log(spec.observation + FLOOR)
         admissible = spec.admissible or (lambda info: None)
         self.problem = TabularProblem(
-            log_init=np.log(self.init_prob), log_trans=smooth_log(spec.transition, FLOOR), n_obs=spec.n_obs,
+            log_init=np.log(self.init_prob),
+            log_trans=smooth_log(spec.transition, FLOOR),
+            n_obs=spec.n_obs,
             evidence=spec.evidence or (lambda obs, info: log_obs[:, int(obs)]),
             candidates=lambda info: None if (c := admissible(info)) is None else np.asarray(c, dtype=int),
-            hindsight_log_policy=lambda task: self.log_policies[int(task)])
+            hindsight_log_policy=lambda task: self.log_policies[int(task)],
+        )
         self._matrices: dict[tuple, tuple] = {}
         self._lock = threading.Lock()
 
@@ -161,8 +167,15 @@ class TabularModels:
 
         s = self.spec
         weighted = np.arange(s.n_obs) if s.weighted is None else np.asarray(s.weighted, dtype=int)
-        return ObservationWeighting(s.observation, s.transition, self.init_prob, weighted=weighted, theta=theta,
-                                    dyn_smoothing=s.dyn_smoothing if dyn_smoothing is None else dyn_smoothing, obs_floor=FLOOR)
+        return ObservationWeighting(
+            s.observation,
+            s.transition,
+            self.init_prob,
+            weighted=weighted,
+            theta=theta,
+            dyn_smoothing=s.dyn_smoothing if dyn_smoothing is None else dyn_smoothing,
+            obs_floor=FLOOR,
+        )
 
     def matrices(self, theta: float, dyn_smoothing: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(log_init, log_trans, log_obs) of b_theta, once per value (assistants and users are made per episode)."""
@@ -172,7 +185,7 @@ class TabularModels:
                 self._matrices[key] = self.user_model(theta, dyn_smoothing).matrices()
             return self._matrices[key]
 
-    def belief_model(self, theta: float) -> "LoadedModel":
+    def belief_model(self, theta: float) -> LoadedModel:
         return LoadedModel(float(theta), self.matrices(theta))
 
 
@@ -218,8 +231,9 @@ class TabularFamily(UserModelFamily):
         from assistant.user_model import Demonstration, fit_user_model
 
         models = self.models_of(options)
-        data = [Demonstration(np.asarray(d.shown, dtype=int), np.asarray(d.actions, dtype=int), models.log_policies[int(d.task)])
-                for d in demos]
+        data = [
+            Demonstration(np.asarray(d.shown, dtype=int), np.asarray(d.actions, dtype=int), models.log_policies[int(d.task)]) for d in demos
+        ]
         fit = getattr(options, "fit", None) or FitOptions()
         result = fit_user_model(models.user_model(FIT_START_THETA), data, seed=seed, **fit.model_dump())
         return ModelVersion(result.params, losses=tuple(result.losses))
@@ -245,8 +259,10 @@ def standard_conditions(models_of: Callable[[DomainOptions], TabularModels]) -> 
 
     return {
         "unassisted": Condition(lambda ctx: Unassisted(), description="the ambient observation, passed through"),
-        "random": Condition(lambda ctx: RandomAssistant(models_of(ctx.options).problem, ctx.rng),
-                            description="an admissible observation, uniformly at random"),
+        "random": Condition(
+            lambda ctx: RandomAssistant(models_of(ctx.options).problem, ctx.rng),
+            description="an admissible observation, uniformly at random",
+        ),
         "naive_ase": Condition(naive, description="ASE with the initial user model (theta = 1) throughout"),
         "ase": Condition(ase, learns=True, description="ASE with the newest fitted theta"),
     }
@@ -260,8 +276,15 @@ class BayesFilterUser:
     the model family, as does a ``temperature`` other than 1 (its logits divided by it);
     ``log_belief`` is read for measures only."""
 
-    def __init__(self, matrices: tuple, log_policies: np.ndarray, rng: np.random.Generator,
-                 lapse: float = 0.0, forget: float = 0.0, temperature: float = 1.0):
+    def __init__(
+        self,
+        matrices: tuple,
+        log_policies: np.ndarray,
+        rng: np.random.Generator,
+        lapse: float = 0.0,
+        forget: float = 0.0,
+        temperature: float = 1.0,
+    ):
         self.log_init, self.log_trans, self.log_obs = matrices
         self.log_policies, self.rng, self.lapse, self.forget = log_policies, rng, lapse, forget
         self.temperature = temperature
@@ -297,7 +320,9 @@ class BayesFilterUser:
 
 
 class BayesUserOptions(DomainOptions):
-    theta: float = Field(0.0, ge=0.0, le=1.0, description="how much the user reads the weighted observations (1: their true meaning, 0: none)")
+    theta: float = Field(
+        0.0, ge=0.0, le=1.0, description="how much the user reads the weighted observations (1: their true meaning, 0: none)"
+    )
     dyn_smoothing: float = Field(0.2, ge=0.0, le=1.0, description="the user's own dynamics noise")
     lapse: float = Field(0.0, ge=0.0, le=1.0, description="probability of a random action, outside the model family")
 
@@ -317,8 +342,14 @@ class TemperatureUserOptions(BayesUserOptions):
 def make_bayes_user(models: TabularModels, user: BayesUserOptions, rng: np.random.Generator) -> BayesFilterUser:
     """A Bayes-filter user with ``user``'s theta and dynamics noise (and forget,
     temperature where its options have them)."""
-    return BayesFilterUser(models.matrices(user.theta, user.dyn_smoothing), models.log_policies, rng, lapse=user.lapse,
-                           forget=getattr(user, "forget", 0.0), temperature=getattr(user, "temperature", 1.0))
+    return BayesFilterUser(
+        models.matrices(user.theta, user.dyn_smoothing),
+        models.log_policies,
+        rng,
+        lapse=user.lapse,
+        forget=getattr(user, "forget", 0.0),
+        temperature=getattr(user, "temperature", 1.0),
+    )
 
 
 def standard_users(models_of: Callable[[DomainOptions], TabularModels]) -> dict[str, SimulatedUser]:
@@ -326,10 +357,14 @@ def standard_users(models_of: Callable[[DomainOptions], TabularModels]) -> dict[
         return make_bayes_user(models_of(options), user, rng)
 
     return {
-        "bayes": SimulatedUser(BayesUserOptions, make, "inside the model family: a Bayes filter that reads the weighted observations with theta"),
+        "bayes": SimulatedUser(
+            BayesUserOptions, make, "inside the model family: a Bayes filter that reads the weighted observations with theta"
+        ),
         "forgetful": SimulatedUser(ForgetfulUserOptions, make, "outside the family: loses its belief with probability forget per step"),
         "dynamics": SimulatedUser(DynamicsUserOptions, make, "outside the family: its own dynamics noise (0.02) is not the model's"),
-        "temperature": SimulatedUser(TemperatureUserOptions, make, "outside the family: acts with its policy's logits divided by temperature (2)"),
+        "temperature": SimulatedUser(
+            TemperatureUserOptions, make, "outside the family: acts with its policy's logits divided by temperature (2)"
+        ),
     }
 
 
@@ -353,8 +388,13 @@ class GridScreen(Screen):
     """A map of coloured cells ([rows, columns, 3] uint8 ``colors``) with the cell of the
     shown observation ringed (``cell_of(shown)`` -> (column, row) or None) and a caption."""
 
-    def __init__(self, colors: np.ndarray, cell_of: Callable[[Any], tuple[int, int] | None],
-                 caption: Callable[[Any], str] = lambda shown: "", cell_px: int = 96):
+    def __init__(
+        self,
+        colors: np.ndarray,
+        cell_of: Callable[[Any], tuple[int, int] | None],
+        caption: Callable[[Any], str] = lambda shown: "",
+        cell_px: int = 96,
+    ):
         self.colors, self.cell_of, self.caption, self.cell_px = np.asarray(colors, np.uint8), cell_of, caption, cell_px
 
     def frame(self, shown) -> np.ndarray:
@@ -371,8 +411,11 @@ class GridScreen(Screen):
         cell = self.cell_of(shown)
         if cell is not None:
             x, y = cell
-            draw.ellipse([x * px + px // 5, y * px + px // 5, (x + 1) * px - px // 5, (y + 1) * px - px // 5],
-                         outline=(245, 140, 20), width=max(3, px // 12))
+            draw.ellipse(
+                [x * px + px // 5, y * px + px // 5, (x + 1) * px - px // 5, (y + 1) * px - px // 5],
+                outline=(245, 140, 20),
+                width=max(3, px // 12),
+            )
         draw.text((8, rows * px + 12), self.caption(shown), fill=(30, 32, 38), font=ImageFont.load_default(size=20))
         return np.asarray(img, dtype=np.uint8)
 
@@ -399,8 +442,7 @@ class TabularEnv(gym.Env):
     def _info(self) -> dict:
         done = bool(self._terminal[self.task, self.state])
         success = done and self.tabular.rewards[self.task, self.state] > 0
-        return {"state": int(self.state), "task": int(self.task), "t": self.t, "success": bool(success),
-                "failed": done and not success}
+        return {"state": int(self.state), "task": int(self.task), "t": self.t, "success": bool(success), "failed": done and not success}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -415,8 +457,13 @@ class TabularEnv(gym.Env):
         self.state = int(self.np_random.choice(self.tabular.n_states, p=self.tabular.transition[int(action), self.state]))
         self.t += 1
         terminated = bool(self._terminal[self.task, self.state])
-        return (self._obs(), float(self.tabular.rewards[self.task, self.state]), terminated,
-                (not terminated) and self.t >= self.tabular.horizon, self._info())
+        return (
+            self._obs(),
+            float(self.tabular.rewards[self.task, self.state]),
+            terminated,
+            (not terminated) and self.t >= self.tabular.horizon,
+            self._info(),
+        )
 
 
 # -- the plugin base ----------------------------------------------------------------------
@@ -483,5 +530,9 @@ class TabularDomain(DomainPlugin):
         """success (reached the task's goal), failed (another terminal state), steps (to
         the end), and the mean log-belief in the true state (simulated users)."""
         beliefs = [m["belief_true"] for m in steps if "belief_true" in m]
-        return {"success": float(any(m["success"] for m in steps)), "failed": float(any(m["failed"] for m in steps)),
-                "steps": float(len(steps)), "belief_true": float(np.mean(beliefs)) if beliefs else float("nan")}
+        return {
+            "success": float(any(m["success"] for m in steps)),
+            "failed": float(any(m["failed"] for m in steps)),
+            "steps": float(len(steps)),
+            "belief_true": float(np.mean(beliefs)) if beliefs else float("nan"),
+        }

@@ -30,7 +30,12 @@ LEVEL_RANGE = 0.2  # rad: the exaggeration is the shown/true slope for |true| be
 class LanderOptions(DomainOptions):
     scale: float = Field(1.0, gt=0, le=4, description="the participant's frame size, relative to gym's 600x400 viewport (plus sky)")
     absent_means: ClassVar[dict] = {"dead_zone": 0.0}  # episodes stored before the option had none
-    dead_zone: float = Field(0.1, ge=0, le=1, description="rad: the indicator drawn shrunk toward level by this much (0.1 as in the original study; simulated users see it too)")
+    dead_zone: float = Field(
+        0.1,
+        ge=0,
+        le=1,
+        description="rad: the indicator drawn shrunk toward level by this much (0.1 as in the original study; simulated users see it too)",
+    )
     max_steps: int = Field(150, ge=1, strict=True, description="steps before an episode is cut off (10 s at 15 steps/s)")
     fit: PerceptionFitOptions = PerceptionFitOptions()
 
@@ -52,8 +57,7 @@ class LanderScreen(Screen):
             raise RuntimeError("LanderScreen draws the lander's world: bind(env) to the episode's env first")
         from domains.lander.render import render_screen
 
-        return render_screen(self.env, float(shown), practice=self.practice, scale=self.scale, dead_zone=self.dead_zone,
-                             thrust=self.thrust)
+        return render_screen(self.env, float(shown), practice=self.practice, scale=self.scale, dead_zone=self.dead_zone, thrust=self.thrust)
 
     thrust = NOOP  # the action being applied: its side thruster's flame is drawn
 
@@ -72,8 +76,7 @@ class LanderPlugin(IndicatorPlugin):
     env_entry_point = "domains.lander.env:TiltLanderEnv"
     controls = Controls(
         keys={"ArrowLeft": LEFT, "ArrowRight": RIGHT},
-        legend={"← (hold)": "left thruster: turns the lander counter-clockwise",
-                "→ (hold)": "right thruster: turns the lander clockwise"},
+        legend={"← (hold)": "left thruster: turns the lander counter-clockwise", "→ (hold)": "right thruster: turns the lander clockwise"},
         realtime=True,
         rate_hz=15,
         idle_action=NOOP,
@@ -85,8 +88,12 @@ class LanderPlugin(IndicatorPlugin):
     default_user = "half"
     analysis = AnalysisSpec(
         measures=("tilt_mean", "tilt_at_80", "landed", "steps"),
-        labels={"tilt_mean": "mean |tilt| while airborne (rad)", "tilt_at_80": "|tilt| at step 80 (rad)",
-                "landed": "landed", "steps": "episode length (steps)"},
+        labels={
+            "tilt_mean": "mean |tilt| while airborne (rad)",
+            "tilt_at_80": "|tilt| at step 80 (rad)",
+            "landed": "landed",
+            "steps": "episode length (steps)",
+        },
         curves={"tilt": "|tilt| (rad)"},
         last_block=True,  # ASE trains in one block and is evaluated in the next
         paper=(PaperResult("tilt_mean", ("unassisted", "ase"), 6.30, (1, 11), "Lunar Lander, 12 people", participants=12),),
@@ -161,13 +168,22 @@ def _extra_report(analysis, report: dict) -> dict:
         shown += [float(x) for x in ep.shown()]
     # the model the assisted episodes were shown with (None: no fit came before, b_init)
     model = analysis.load_user_model(evaluation[-1].model_version_id if evaluation else None)
-    return {"exaggeration": exaggeration_ratio(true, shown, LEVEL_RANGE) if true else math.nan,
-            "shown_at_level": float(model.inverse(0.0)),
-            "tilt_mean_paired_p": (report["comparisons"].get("ase_vs_unassisted") or {}).get("p"),
-            "theta_history": [[float(t) for t in v["params"]["theta"]] for v in analysis.model_versions() if v.get("trained_on")]}
+    return {
+        "exaggeration": exaggeration_ratio(true, shown, LEVEL_RANGE) if true else math.nan,
+        "shown_at_level": float(model.inverse(0.0)),
+        "tilt_mean_paired_p": (report["comparisons"].get("ase_vs_unassisted") or {}).get("p"),
+        "theta_history": [[float(t) for t in v["params"]["theta"]] for v in analysis.model_versions() if v.get("trained_on")],
+    }
 
 
 LanderPlugin.simulation = Simulation(
-    protocol="lander_sim", episodes=10, Flags=SimulationFlags, configure=_configure, summary=SUMMARY, fitted=("theta",),
-    paired=(Paired("tilt_mean", "ase", "unassisted"),), extra_report=_extra_report)
+    protocol="lander_sim",
+    episodes=10,
+    Flags=SimulationFlags,
+    configure=_configure,
+    summary=SUMMARY,
+    fitted=("theta",),
+    paired=(Paired("tilt_mean", "ase", "unassisted"),),
+    extra_report=_extra_report,
+)
 PLUGIN = LanderPlugin()

@@ -67,8 +67,9 @@ def flame(env, thrust: int) -> list[tuple[float, float]] | None:
     return [(x0, y0 + 0.22), (x0 + out * FLAME_LENGTH, y0), (x0, y0 - 0.22)]
 
 
-def render_screen(env, indicator_angle: float, *, practice: bool = False, scale: float = 1.0, dead_zone: float = 0.0,
-                  thrust: int = NOOP) -> np.ndarray:
+def render_screen(
+    env, indicator_angle: float, *, practice: bool = False, scale: float = 1.0, dead_zone: float = 0.0, thrust: int = NOOP
+) -> np.ndarray:
     """Frame [H, W, 3] uint8 of ``env``'s current world with the indicator at ``indicator_angle``
     (rad) and the flame of the side thruster that ``thrust`` fires."""
     s = SCALE * scale

@@ -58,9 +58,7 @@ class ThrusterPolicy(nn.Module):
 
     def forward(self, perceived: torch.Tensor) -> torch.Tensor:
         tau = self.temperature
-        logits = torch.stack(
-            [torch.zeros_like(perceived), (-perceived - self.threshold) / tau, (perceived - self.threshold) / tau], dim=-1
-        )
+        logits = torch.stack([torch.zeros_like(perceived), (-perceived - self.threshold) / tau, (perceived - self.threshold) / tau], dim=-1)
         logp = torch.log_softmax(logits, dim=-1)
         lapse = self.lapse
         return torch.logaddexp(logp + torch.log1p(-lapse), torch.log(lapse / N_ACTIONS).expand_as(logp))

@@ -117,26 +117,45 @@ class NoisyUserOptions(UserOptions):
 
 def _maker(name: str, perceive: Callable[[DomainOptions], Callable[[float], float]]):
     def make(options, user: UserOptions, rng: np.random.Generator) -> TiltUser:
-        return TiltUser(perceive(user), rng, noise_sd=user.noise_sd, lapse=user.lapse, name=name,
-                        threshold=getattr(user, "threshold", POLICY_THRESHOLD), lapse_steps=getattr(user, "lapse_steps", 1.0),
-                        dead_zone=float(getattr(options, "dead_zone", 0.0) or 0.0))
+        return TiltUser(
+            perceive(user),
+            rng,
+            noise_sd=user.noise_sd,
+            lapse=user.lapse,
+            name=name,
+            threshold=getattr(user, "threshold", POLICY_THRESHOLD),
+            lapse_steps=getattr(user, "lapse_steps", 1.0),
+            dead_zone=float(getattr(options, "dead_zone", 0.0) or 0.0),
+        )
 
     return make
 
 
 SIMULATED_USERS = {
-    "half": SimulatedUser(UserOptions, _maker("half", lambda u: lambda shown: 0.5 * shown),
-                          "perceives half the shown angle (the original study's simulated user)"),
-    "offset": SimulatedUser(OffsetUserOptions, _maker("offset", lambda u: lambda shown: shown + u.offset),
-                            "perceives the shown angle plus a constant offset"),
-    "unbiased": SimulatedUser(UserOptions, _maker("unbiased", lambda u: lambda shown: shown),
-                              "perceives the shown angle as it is"),
-    "late": SimulatedUser(LateUserOptions, _maker("late", lambda u: lambda shown: shown),
-                          "outside the family: perceives the truth but fires late (past 0.12 rad)"),
-    "deadzone": SimulatedUser(DeadZoneUserOptions, _maker("deadzone", lambda u: lambda shown: displayed(shown, u.zone)),
-                              "outside the family: a perceptual dead zone (tilts shrunk toward level by 0.1 rad)"),
-    "noisy": SimulatedUser(NoisyUserOptions, _maker("noisy", lambda u: lambda shown: 0.5 * shown),
-                           "outside the family: half the angle, noisier, with lapses that hold a random key for several steps"),
+    "half": SimulatedUser(
+        UserOptions,
+        _maker("half", lambda u: lambda shown: 0.5 * shown),
+        "perceives half the shown angle (the original study's simulated user)",
+    ),
+    "offset": SimulatedUser(
+        OffsetUserOptions, _maker("offset", lambda u: lambda shown: shown + u.offset), "perceives the shown angle plus a constant offset"
+    ),
+    "unbiased": SimulatedUser(UserOptions, _maker("unbiased", lambda u: lambda shown: shown), "perceives the shown angle as it is"),
+    "late": SimulatedUser(
+        LateUserOptions,
+        _maker("late", lambda u: lambda shown: shown),
+        "outside the family: perceives the truth but fires late (past 0.12 rad)",
+    ),
+    "deadzone": SimulatedUser(
+        DeadZoneUserOptions,
+        _maker("deadzone", lambda u: lambda shown: displayed(shown, u.zone)),
+        "outside the family: a perceptual dead zone (tilts shrunk toward level by 0.1 rad)",
+    ),
+    "noisy": SimulatedUser(
+        NoisyUserOptions,
+        _maker("noisy", lambda u: lambda shown: 0.5 * shown),
+        "outside the family: half the angle, noisier, with lapses that hold a random key for several steps",
+    ),
 }
 USERS = tuple(SIMULATED_USERS)
 

@@ -62,7 +62,14 @@ def _encoder(options):
 
 
 CONDITIONS = candidate_conditions(
-    unshown_rows, full_image, _encoder, lambda ctx: RandomRows(ctx.rng),
-    descriptions={"unassisted": "rows top to bottom", "random": "the unshown rows in a random order",
-                  "naive_ase": "ASE with the assistant's own encoder f as the user model throughout",
-                  "ase": "ASE with the newest user-model version (f itself with user_model: encoder, the fitted f_theta with rnn)"})
+    unshown_rows,
+    full_image,
+    _encoder,
+    lambda ctx: RandomRows(ctx.rng),
+    descriptions={
+        "unassisted": "rows top to bottom",
+        "random": "the unshown rows in a random order",
+        "naive_ase": "ASE with the assistant's own encoder f as the user model throughout",
+        "ase": "ASE with the newest user-model version (f itself with user_model: encoder, the fitted f_theta with rnn)",
+    },
+)

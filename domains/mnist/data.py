@@ -76,7 +76,7 @@ def _read_idx(path: Path) -> np.ndarray:
     zero, dtype_code, ndim = struct.unpack(">HBB", data[:4])
     if zero != 0 or dtype_code != 0x08:
         raise ValueError(f"{path}: not an unsigned-byte IDX file")
-    shape = struct.unpack(">" + "I" * ndim, data[4:4 + 4 * ndim])
+    shape = struct.unpack(">" + "I" * ndim, data[4 : 4 + 4 * ndim])
     return np.frombuffer(data, dtype=np.uint8, offset=4 + 4 * ndim).reshape(shape)
 
 
@@ -124,7 +124,7 @@ def load_digits(data_dir: str | None = None) -> Digits:
     if len(loaded) == 2:
         (xtr, ytr), (xte, yte) = loaded["train"], loaded["test"]
         return Digits(xtr, ytr, xte, yte, f"idx:{d}")
-    (x, y), = loaded.values()
+    ((x, y),) = loaded.values()
     return _seeded_split(x, y, f"idx:{d}")
 
 

@@ -68,8 +68,10 @@ class RowEncoder(nn.Module):
         super().__init__()
         self.rnn = nn.LSTM(OBS_DIM, hidden, batch_first=True)
         self.decoder = nn.Sequential(
-            nn.Linear(hidden, decoder_hidden), nn.ReLU(),
-            nn.Linear(decoder_hidden, decoder_hidden), nn.ReLU(),
+            nn.Linear(hidden, decoder_hidden),
+            nn.ReLU(),
+            nn.Linear(decoder_hidden, decoder_hidden),
+            nn.ReLU(),
             nn.Linear(decoder_hidden, SIDE * SIDE),
         )
 
@@ -290,7 +292,9 @@ def evaluate_models(enc: RowEncoder, clf: LatentClassifier, user: LSTMClassifier
     q4 = _accuracy_by_step(user(obs_t), y_t)
     full = torch.from_numpy(np.stack([all_rows(im) for im in x]))
     hf, rec = enc(full)
-    rec_err = float(((torch.sigmoid(rec[:, -1]) > 0.5).float() != torch.from_numpy(x.reshape(len(x), -1).astype(np.float32))).float().mean())
+    rec_err = float(
+        ((torch.sigmoid(rec[:, -1]) > 0.5).float() != torch.from_numpy(x.reshape(len(x), -1).astype(np.float32))).float().mean()
+    )
     return {
         "bandwidth_user_accuracy_random_order": [round(float(a), 4) for a in bw],
         "q4_user_accuracy_random_order": [round(float(a), 4) for a in q4],
@@ -372,12 +376,16 @@ def networks_key(weights: str | None, cache_dir: str | None, data_dir: str | Non
     """What identifies a set of networks: the weights file, or (cache, data) when trained on first use."""
     if weights:
         return ("file", str(Path(weights).expanduser().resolve()))
-    return ("cache", str(Path(cache_dir).expanduser().resolve()) if cache_dir else None,
-            str(Path(data_dir).expanduser().resolve()) if data_dir else None)
+    return (
+        "cache",
+        str(Path(cache_dir).expanduser().resolve()) if cache_dir else None,
+        str(Path(data_dir).expanduser().resolve()) if data_dir else None,
+    )
 
 
-def networks_for(weights: str | None = None, cache_dir: str | None = None, data_dir: str | None = None,
-                 progress: Progress | None = None) -> MNISTModels:
+def networks_for(
+    weights: str | None = None, cache_dir: str | None = None, data_dir: str | None = None, progress: Progress | None = None
+) -> MNISTModels:
     """The networks for a weights file, or the cached default ones (trained on first use
     on ``data_dir``'s digits, ``progress(fraction, stage)``), loaded once per process."""
     key = networks_key(weights, cache_dir, data_dir)
@@ -463,8 +471,13 @@ def train_independent(digits: Digits, config: IndependentConfig, show_bar: bool 
         ce = nn.CrossEntropyLoss()
         t0 = time.perf_counter()
         xtr, ytr = digits.train_images, digits.train_labels
-        for obs, _, y in tqdm(_batches(xtr, ytr, config.iterations, config.batch_size, rng), total=config.iterations,
-                              desc="train independent mnist user", disable=None if show_bar is None else not show_bar, leave=False):
+        for obs, _, y in tqdm(
+            _batches(xtr, ytr, config.iterations, config.batch_size, rng),
+            total=config.iterations,
+            desc="train independent mnist user",
+            disable=None if show_bar is None else not show_bar,
+            leave=False,
+        ):
             loss = ce(net(obs).reshape(-1, N_CLASSES), y.repeat_interleave(obs.shape[1]))
             opt.zero_grad()
             loss.backward()
@@ -477,8 +490,11 @@ def train_independent(digits: Digits, config: IndependentConfig, show_bar: bool 
             acc = _accuracy_by_step(net(torch.from_numpy(obs)), torch.from_numpy(y))
             full = torch.from_numpy(np.stack([all_rows(im) for im in x]))
             full_acc = float((net(full)[:, -1].argmax(-1) == torch.from_numpy(y)).float().mean())
-        metrics = {"accuracy_random_order": [round(float(a), 4) for a in acc], "accuracy_full": full_acc,
-                   "train_s": round(time.perf_counter() - t0, 3)}
+        metrics = {
+            "accuracy_random_order": [round(float(a), 4) for a in acc],
+            "accuracy_full": full_acc,
+            "train_s": round(time.perf_counter() - t0, 3),
+        }
     return IndependentUser(net, config, metrics)
 
 
@@ -507,8 +523,9 @@ def independent_user_for(preset: str = "full", cache_dir: str | None = None, dat
                 user = train_independent(digits, config)
                 path.parent.mkdir(parents=True, exist_ok=True)
                 tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-                torch.save({"version": INDEPENDENT_VERSION, "config": asdict(config), "metrics": user.metrics,
-                            "net": user.net.state_dict()}, tmp)
+                torch.save(
+                    {"version": INDEPENDENT_VERSION, "config": asdict(config), "metrics": user.metrics, "net": user.net.state_dict()}, tmp
+                )
                 tmp.replace(path)
                 user.path = path
             _independent[key] = user

@@ -45,8 +45,9 @@ def rows_from_observations(shown: Iterable[np.ndarray]) -> dict[int, np.ndarray]
     return out
 
 
-def render_screen(rows: Mapping[int, np.ndarray] | Iterable[np.ndarray], latest: int | None = None,
-                  answer: str | None = None) -> np.ndarray:
+def render_screen(
+    rows: Mapping[int, np.ndarray] | Iterable[np.ndarray], latest: int | None = None, answer: str | None = None
+) -> np.ndarray:
     """Frame [H, W, 3] uint8 of the partial image.
 
     ``rows``: row index -> 28 pixels, or the list of row observations shown so far (then

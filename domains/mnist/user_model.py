@@ -65,7 +65,11 @@ class MNISTFamily(RNNFamily):
         return self.encoder.initial(options) if options.user_model == "encoder" else super().initial(options)
 
     def fit(self, demos, options, seed: int, progress=None):
-        return self.encoder.fit(demos, options, seed, progress) if options.user_model == "encoder" else super().fit(demos, options, seed, progress)
+        return (
+            self.encoder.fit(demos, options, seed, progress)
+            if options.user_model == "encoder"
+            else super().fit(demos, options, seed, progress)
+        )
 
     def load(self, version, options):
         """The latent model an assistant uses: f, or f_theta read out through the options' ``readout``."""

@@ -142,10 +142,15 @@ def make_independent_user(options, user: IndependentUserOptions, rng: np.random.
 
 
 SIMULATED_USERS = {
-    "bandwidth": SimulatedUser(BandwidthUserOptions, _make(bandwidth_user),
-                               "the paper's Q1 user: the assistant's encoder f fed one row per step, labelling from f's latent"),
-    "q4": SimulatedUser(Q4UserOptions, _make(q4_user),
-                        "the Q4 user: a separately trained LSTM classifier whose state ASE does not know"),
-    "independent": SimulatedUser(IndependentUserOptions, make_independent_user,
-                                 "outside every family: a labeller trained apart (own seed, LSTM(64) with an MLP head)"),
+    "bandwidth": SimulatedUser(
+        BandwidthUserOptions,
+        _make(bandwidth_user),
+        "the paper's Q1 user: the assistant's encoder f fed one row per step, labelling from f's latent",
+    ),
+    "q4": SimulatedUser(Q4UserOptions, _make(q4_user), "the Q4 user: a separately trained LSTM classifier whose state ASE does not know"),
+    "independent": SimulatedUser(
+        IndependentUserOptions,
+        make_independent_user,
+        "outside every family: a labeller trained apart (own seed, LSTM(64) with an MLP head)",
+    ),
 }

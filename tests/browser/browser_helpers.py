@@ -24,8 +24,9 @@ def wait_frame(page, frame_id: int, timeout: float = 15000) -> None:
 
 def gridnav_setup(participant, max_steps: int = 25, label: str = "Episode 1 of 1") -> GridNavEnv:
     env = GridNavEnv(max_steps=max_steps)
-    participant.configure(controls=GRIDNAV.controls, max_steps=max_steps, label=label,
-                          screen_for_task=lambda goal: partial(render_screen, env.world, goal))
+    participant.configure(
+        controls=GRIDNAV.controls, max_steps=max_steps, label=label, screen_for_task=lambda goal: partial(render_screen, env.world, goal)
+    )
     return env
 
 
@@ -54,8 +55,7 @@ def play_step(page, presses: int, keys: str = "wasd") -> tuple[str | None, int]:
         # answered); a press then is stale and ignored by design, so wait for the new frame.
         f = page.evaluate("window.__ase.f")
         if f < 0 or page.evaluate("window.__asePressedOn") == f:
-            page.wait_for_function(f"(window.__ase.f >= 0 && window.__ase.f !== window.__asePressedOn)"
-                                   f" || {CURRENT} !== 'task'")
+            page.wait_for_function(f"(window.__ase.f >= 0 && window.__ase.f !== window.__asePressedOn) || {CURRENT} !== 'task'")
             return now, presses
         page.keyboard.press(keys[presses % len(keys)])
         page.evaluate(f"window.__asePressedOn = {f}")

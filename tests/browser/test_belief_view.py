@@ -40,8 +40,7 @@ def test_the_experimenter_watches_a_participants_beliefs_step_by_step(tmp_path, 
         play_step(page, presses)  # past the instructions
         for _ in range(4):
             _, presses = play_step(page, presses)
-        exp.wait_for_function("(document.querySelector('#ase-belief-step') || {}).innerText?.includes('step 5')",
-                              timeout=20000)
+        exp.wait_for_function("(document.querySelector('#ase-belief-step') || {}).innerText?.includes('step 5')", timeout=20000)
         assert "ase, step 5: KL(assistant" in exp.inner_text("#ase-belief-step")
         view = app.registry.belief
         assert view["pid"] == "B1" and len(view["kl"]) == 5 and all(k is not None and k >= 0 for k in view["kl"])

@@ -18,7 +18,9 @@ def _protocol(tmp_path) -> str:
     from domains.carracing.testing import tiny_weights
 
     proto = {
-        "name": "carracing-small", "domain": "carracing", "seed": 5,
+        "name": "carracing-small",
+        "domain": "carracing",
+        "seed": 5,
         "instructions": "Hold the arrow keys to steer.",
         "options": {"weights": tiny_weights(), "delay": 5, "max_steps": 100, "scale": 5},
         "blocks": [{"name": "main", "conditions": ["unassisted", "ase"], "episodes": 2}],
@@ -73,8 +75,10 @@ def test_carracing_held_keys_frames_at_rate_and_lag(open_url, tmp_path, artifact
             got = received[(received[:, 1] >= 1000 * sent[0] - 1) & (received[:, 1] <= 1000 * sent[-1] + 200)]
             browser_rate = (len(got) - 1) / ((got[-1, 1] - got[0, 1]) / 1000) if len(got) > 1 else 0.0
             share = len(got) / len(steps)
-            print(f"{e['condition']}: {len(steps)} steps, sent at {rate:.2f} steps/s; page received {len(got)} frames "
-                  f"({share:.3f} of the steps) at {browser_rate:.2f} frames/s")
+            print(
+                f"{e['condition']}: {len(steps)} steps, sent at {rate:.2f} steps/s; page received {len(got)} frames "
+                f"({share:.3f} of the steps) at {browser_rate:.2f} frames/s"
+            )
             # generous bounds on a loaded 2-core test machine; the measured figures are printed
             assert rate > 0.8 * RATE and share >= 0.8, (rate, share)
             lags = [s["lag_steps"] for s in steps if s["lag_steps"] is not None]

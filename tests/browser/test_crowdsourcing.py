@@ -98,8 +98,12 @@ def test_a_prolific_session_from_its_url_to_the_redirect_with_the_code(make_app,
         kinds = [e["kind"] for e in app.store.participant_events(sid, row["pid"])]
         assert kinds == ["consent", "crowdsourcing"]
         ids = app.store.participant_events(sid, row["pid"], kind="crowdsourcing")[0]["data"]
-        assert ids == {"platform": "prolific", "PROLIFIC_PID": "5f0c1a2b3c4d5e6f7a8b9c0d", "STUDY_ID": "60aa11bb22cc",
-                       "SESSION_ID": "s3ss10n0001"}
+        assert ids == {
+            "platform": "prolific",
+            "PROLIFIC_PID": "5f0c1a2b3c4d5e6f7a8b9c0d",
+            "STUDY_ID": "60aa11bb22cc",
+            "SESSION_ID": "s3ss10n0001",
+        }
         again = open_url(app.server.url + PROLIFIC)  # came back: the code again, not a second session
         wait_page(again, "closing")
         assert again.inner_text("#ase-code") == "C0DE42"

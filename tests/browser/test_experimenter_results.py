@@ -26,8 +26,7 @@ def test_the_experimenter_sees_results_so_far_and_downloads_the_report(tmp_path,
                 docs_screenshot(page, "task_gridnav")
         exp = open_url(app.server.experimenter_url)
         # the summary refreshes every 3 s: wait until it has all four episodes
-        exp.wait_for_function("(document.querySelector('#ase-done') || {}).innerText?.includes('4 episodes analysed')",
-                              timeout=20000)
+        exp.wait_for_function("(document.querySelector('#ase-done') || {}).innerText?.includes('4 episodes analysed')", timeout=20000)
         text = exp.inner_text("#ase-summary")
         assert "time to goal (steps)" in text and "unassisted" in text
         assert "belief true" not in text  # a person's belief is not known: no empty row

@@ -15,8 +15,12 @@ RATE = 20.0
 
 def _setup(p, max_steps):
     env = synthetic.DotEnv(max_steps=max_steps)
-    p.configure(controls=synthetic.controls(RATE), screen=synthetic.make_screen(max_steps=max_steps, size=(120, 160)),
-                max_steps=max_steps, label="Real time")
+    p.configure(
+        controls=synthetic.controls(RATE),
+        screen=synthetic.make_screen(max_steps=max_steps, size=(120, 160)),
+        max_steps=max_steps,
+        label="Real time",
+    )
     return env
 
 
@@ -87,8 +91,9 @@ def test_hidden_tab_pauses_and_resumes(server, open_tab, pool):
     page.keyboard.down("d")
     _wait(lambda: len(p.timings) >= 8)
     # Headless Chromium never hides a tab; fake the page's visibility the way a browser would report it.
-    page.evaluate("Object.defineProperty(document,'hidden',{configurable:true,get:()=>true});"
-                  "document.dispatchEvent(new Event('visibilitychange'))")
+    page.evaluate(
+        "Object.defineProperty(document,'hidden',{configurable:true,get:()=>true});document.dispatchEvent(new Event('visibilitychange'))"
+    )
     _wait(lambda: not p.visible)
     assert p.held_keys == ()
     n = len(p.timings)
@@ -96,8 +101,9 @@ def test_hidden_tab_pauses_and_resumes(server, open_tab, pool):
     assert len(p.timings) <= n + 1  # play is held (at most the step in flight completes)
     assert server.registry.get("rt2").connection == "hidden"
     page.keyboard.up("d")
-    page.evaluate("Object.defineProperty(document,'hidden',{configurable:true,get:()=>false});"
-                  "document.dispatchEvent(new Event('visibilitychange'))")
+    page.evaluate(
+        "Object.defineProperty(document,'hidden',{configurable:true,get:()=>false});document.dispatchEvent(new Event('visibilitychange'))"
+    )
     page.wait_for_selector("#ase-banner:has-text('Press the space bar to continue')")
     page.keyboard.press("a")
     ep = fut.result(timeout=20)

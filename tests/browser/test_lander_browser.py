@@ -57,8 +57,10 @@ def test_lander_session_with_held_keys_logs_rate_and_lag(open_url, tmp_path, art
             assert np.all(np.diff(sent) > 0) and rate < 15.5, rate
             lags = [s["lag_steps"] for s in steps if s["lag_steps"] is not None]
             assert lags and all(0 <= lag <= 10 for lag in lags)  # each key change: steps late it landed
-            print(f"{e['condition']}: {len(steps)} steps at {rate:.2f} steps/s; key changes {len(lags)}, "
-                  f"lag in steps median {np.median(lags):.0f}, max {max(lags)}")
+            print(
+                f"{e['condition']}: {len(steps)} steps at {rate:.2f} steps/s; key changes {len(lags)}, "
+                f"lag in steps median {np.median(lags):.0f}, max {max(lags)}"
+            )
             shown = np.asarray([json.loads(s["shown"]) for s in steps], dtype=float)
             true_angle = np.asarray([json.loads(s["ambient"])[4] for s in steps], dtype=float)
             if e["condition"] == "ase":  # the indicator is no longer at the true angle

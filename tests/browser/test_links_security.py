@@ -49,8 +49,10 @@ def test_a_crafted_websocket_or_playback_link_makes_no_connection_elsewhere(make
     app = make_app()
     other = Listener()
     try:
-        evil = (f"&websocket=ws://127.0.0.1:{other.port}&playbackPath=http://127.0.0.1:{other.port}/rec.viser"
-                "&darkMode=1&dummyWindowTitle=Enter+your+password")
+        evil = (
+            f"&websocket=ws://127.0.0.1:{other.port}&playbackPath=http://127.0.0.1:{other.port}/rec.viser"
+            "&darkMode=1&dummyWindowTitle=Enter+your+password"
+        )
         page = open_url(app.server.participant_url("P07") + evil)
         wait_page(page, "instructions")  # connected to its own server: our page
         exp = open_url(app.server.experimenter_url + f"&websocket=ws://127.0.0.1:{other.port}")
@@ -74,8 +76,11 @@ def test_taking_over_a_live_signed_session_needs_the_link(make_app, open_url):
     link = app.server.participant_url("P01")
     page = open_url(link)
     wait_page(page, "instructions")
-    for bad in (app.server.url + "?pid=P01", link[:-2] + ("AA" if not link.endswith("AA") else "BB"),
-                app.server.url + "?pid=P02&k=" + link.rsplit("k=", 1)[1]):
+    for bad in (
+        app.server.url + "?pid=P01",
+        link[:-2] + ("AA" if not link.endswith("AA") else "BB"),
+        app.server.url + "?pid=P02&k=" + link.rsplit("k=", 1)[1],
+    ):
         other = open_url(bad)
         wait_page(other, "invalid")
         assert "not valid" in other.inner_text("body") or "personal link" in other.inner_text("body")
@@ -124,7 +129,7 @@ def test_a_second_hello_for_another_id_leaves_the_first(server, open_tab):
         time.sleep(0.05)
     assert not u1.connected and server.registry.get("U1").connection == "disconnected"
     u2.show_message("U2's page", title="U2")
-    tab.wait_for_function("document.body.innerText.includes(\"U2's page\")")
+    tab.wait_for_function('document.body.innerText.includes("U2\'s page")')
     u1.pause()  # the experimenter pauses U1: nothing of U1 reaches U2's tab
     u1.show_message("U1 again", title="U1")
     server_barrier(tab, u2)  # everything sent to this tab so far has arrived
@@ -133,8 +138,11 @@ def test_a_second_hello_for_another_id_leaves_the_first(server, open_tab):
 
 def test_participants_see_the_protocols_title_not_its_description(make_app, open_url, tmp_path):
     titled = tmp_path / "titled.yaml"
-    titled.write_text(SMALL.read_text().replace("name: gridnav-small", "name: gridnav-small\ntitle: Finding your way\n"
-                                                "description: with an incomplete mental map"))
+    titled.write_text(
+        SMALL.read_text().replace(
+            "name: gridnav-small", "name: gridnav-small\ntitle: Finding your way\ndescription: with an incomplete mental map"
+        )
+    )
     app = make_app(protocol=titled)
     page = open_url(app.server.participant_url("P01"))
     wait_page(page, "instructions")

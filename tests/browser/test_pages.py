@@ -35,7 +35,10 @@ def test_task_question_needs_an_answer_and_a_confirmation(server, open_tab, pool
     page = open_tab("?pid=q1")
     p = server.wait_for_participant("q1")
     p.confirm_task = True  # the protocol's confirm: {task: true}
-    question = {"prompt": "Which goal were you sent to?", "options": [(3, "the north-east corner"), (7, "the centre"), (9, "the west door")]}
+    question = {
+        "prompt": "Which goal were you sent to?",
+        "options": [(3, "the north-east corner"), (7, "the centre"), (9, "the west door")],
+    }
     fut = pool.submit(p.answer_task, question)
     wait_page(page, "answer_task")
     page.click("#ase-submit")  # nothing chosen: refused, not skipped

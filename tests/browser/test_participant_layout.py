@@ -60,8 +60,12 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
         wait_page(page, shows)
         return fut
 
-    fut = show(p.ask_consent, "consent", "You are invited to take part in a study of how people find their way "
-               "with an assistant. It takes about 20 minutes.\n\nYou may stop at any time.")
+    fut = show(
+        p.ask_consent,
+        "consent",
+        "You are invited to take part in a study of how people find their way "
+        "with an assistant. It takes about 20 minutes.\n\nYou may stop at any time.",
+    )
     _check(page, "consent", width, artifacts, docs="consent")
     page.click("#ase-decline")
     wait_page(page, "consent_confirm")
@@ -88,8 +92,14 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     page.keyboard.press("Enter")  # the main button has the focus: Enter continues
     assert fut.result(10) is None
 
-    fut = show(p.show_instructions, "transition", "Practice is over. From now on the blue shading is gone: you find "
-               "your way with the map and what you are told.", title="Next part", button="Start", page_id="transition")
+    fut = show(
+        p.show_instructions,
+        "transition",
+        "Practice is over. From now on the blue shading is gone: you find your way with the map and what you are told.",
+        title="Next part",
+        button="Start",
+        page_id="transition",
+    )
     _check(page, "transition", width, artifacts)
     page.keyboard.press("Enter")
     fut.result(10)
@@ -111,9 +121,10 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
         page.keyboard.press("w")
     fut.result(20)
 
-    q = {"prompt": "Which goal were you sent to?", "options": [(0, "row 1, column 2, facing north"),
-                                                                 (1, "row 5, column 4, facing west"),
-                                                                 (2, "row 3, column 3, facing south")]}
+    q = {
+        "prompt": "Which goal were you sent to?",
+        "options": [(0, "row 1, column 2, facing north"), (1, "row 5, column 4, facing west"), (2, "row 3, column 3, facing south")],
+    }
     fut = show(p.answer_task, "answer_task", q)
     _check(page, "answer_task", width, artifacts, docs="answer_task")
     page.locator('input[name="ase-q0"]').nth(1).check()
@@ -126,8 +137,12 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     wait_page(page, "busy")
     _check(page, "busy", width, artifacts)
 
-    items = ["I was often able to infer my current position and orientation", "I was often able to move toward the goal",
-             "I often found the guidance helpful", "I often forgot which position and orientation I believed I was in"]
+    items = [
+        "I was often able to infer my current position and orientation",
+        "I was often able to move toward the goal",
+        "I often found the guidance helpful",
+        "I often forgot which position and orientation I believed I was in",
+    ]
     fut = show(p.answer_questionnaire, "answer_questionnaire", "About the last five episodes", items)
     if width == DOCS_WIDTH:
         docs_screenshot(page, "questionnaire")
@@ -135,8 +150,9 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     page.wait_for_selector("#ase-error")
     _check(page, "questionnaire_missing", width, artifacts)
     if width >= 1280:  # equal columns, numbers centred over their radios
-        cols = page.evaluate("[...document.querySelectorAll('table.ase-likert thead tr:last-child th')].slice(1)"
-                             ".map(th => th.getBoundingClientRect().width)")
+        cols = page.evaluate(
+            "[...document.querySelectorAll('table.ase-likert thead tr:last-child th')].slice(1).map(th => th.getBoundingClientRect().width)"
+        )
         assert max(cols) - min(cols) < 1.0, cols
         off = page.evaluate("""[...document.querySelectorAll('table.ase-likert thead tr:last-child th')].slice(1).map((th, j) => {
             const r = document.querySelector('input[name="ase-q0"][value="' + j + '"]').getBoundingClientRect();
@@ -154,8 +170,13 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     _check(page, "feedback", width, artifacts)
     page.keyboard.press("Enter")
     fut.result(10)
-    fut = show(p.show_instructions, "break", "Time for a short break. Rest your eyes for a moment, then continue "
-               "when you are ready.", title="Time for a break", page_id="break")
+    fut = show(
+        p.show_instructions,
+        "break",
+        "Time for a short break. Rest your eyes for a moment, then continue when you are ready.",
+        title="Time for a break",
+        page_id="break",
+    )
     _check(page, "break", width, artifacts)
     page.keyboard.press("Enter")
     fut.result(10)

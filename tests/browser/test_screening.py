@@ -46,8 +46,10 @@ def test_screening_passes_here_and_stores_the_figures(make_app, open_url, tmp_pa
     wait_page(page, "instructions", timeout=20000)
     (ev,) = _screening(app, "S1")
     d = ev["data"]
-    print(f"\nscreening on loopback: rtt median {d['rtt_ms']} ms, p90 {d['rtt_p90_ms']} ms, "
-          f"{d['fps']} frames/s of {d['rate_hz']} sent ({d['frames_shown']}/{d['frames_sent']})")
+    print(
+        f"\nscreening on loopback: rtt median {d['rtt_ms']} ms, p90 {d['rtt_p90_ms']} ms, "
+        f"{d['fps']} frames/s of {d['rate_hz']} sent ({d['frames_shown']}/{d['frames_sent']})"
+    )
     assert ev["kind"] == "screening" and d["passed"] and d["keyboard"] is True and not d["touch"]
     # measured, not judged: how fast loopback is on a loaded machine is no test's business
     assert d["frames_sent"] == 40 and 0 < d["frames_shown"] <= 40 and d["rtt_ms"] > 0 and d["rtt_p90_ms"] >= d["rtt_ms"]
@@ -60,8 +62,10 @@ def _throttle(page, latency_ms: float, kbps: float):
     does not apply it to WebSocket frames: measured, the round trip stayed ~70 ms)."""
     cdp = page.context.new_cdp_session(page)
     cdp.send("Network.enable")
-    cdp.send("Network.emulateNetworkConditions", {"offline": False, "latency": latency_ms,
-                                                  "downloadThroughput": kbps * 1000 / 8, "uploadThroughput": kbps * 1000 / 8})
+    cdp.send(
+        "Network.emulateNetworkConditions",
+        {"offline": False, "latency": latency_ms, "downloadThroughput": kbps * 1000 / 8, "uploadThroughput": kbps * 1000 / 8},
+    )
     return cdp
 
 
@@ -129,8 +133,7 @@ def test_screening_refuses_a_throttled_connection(make_app, open_url, tmp_path, 
         assert "needs at most 250 ms" in page.inner_text("body")
         (ev,) = _screening(app, "S2")
         d = ev["data"]
-        print(f"\nscreening through a 200 ms-each-way link: rtt median {d['rtt_ms']} ms, p90 {d['rtt_p90_ms']} ms, "
-              f"{d['fps']} frames/s")
+        print(f"\nscreening through a 200 ms-each-way link: rtt median {d['rtt_ms']} ms, p90 {d['rtt_p90_ms']} ms, {d['fps']} frames/s")
         assert ev["kind"] == "screening_refused" and not d["passed"] and (d["rtt_ms"] is None or d["rtt_ms"] > 250)
         assert app.store.participants(app.study.study_id) == []
     finally:

@@ -49,6 +49,7 @@ def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts,
     assert all(len(app.store.steps(e["id"])) == 25 for e in eps)
     steps = [s for e in eps for s in app.store.steps(e["id"])]
     from sessions.store import STEP_TIMING_FIELDS
+
     assert all(s[k] is not None for s in steps for k in STEP_TIMING_FIELDS)  # every timing field is kept
     assert all(s["key_events"] == 1 and s["lag_steps"] == 0 and s["wait_ms"] > 0 and s["paused_s"] == 0 for s in steps)
     assert [e["condition"] for e in eps] == ["unassisted"] * 3 + ["naive_ase"] * 2 + ["ase"] * 2
@@ -159,8 +160,12 @@ def test_experimenter_sees_participants_downloads_data_and_a_wrong_token_sees_no
 
 def test_serve_command_prints_urls_and_stops_cleanly(tmp_path, open_url):
     db = tmp_path / "cli.sqlite"
-    proc = subprocess.Popen([sys.executable, "-m", "study_app.cli", "serve", str(SMALL), "--db", str(db), "--port", "0"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "study_app.cli", "serve", str(SMALL), "--db", str(db), "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         lines = [proc.stdout.readline() for _ in range(3)]
         url = re.search(r"participants: (\S+)", "".join(lines)).group(1)  # P01's signed link

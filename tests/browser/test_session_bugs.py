@@ -50,8 +50,9 @@ def test_an_aborted_participant_who_reloads_is_told_so_until_resumed(make_app, o
     assert current_page(page) == "aborted"
     exp.locator('button[data-cmd="unabort"][data-pid="A1"]').wait_for()
     exp.click('button[data-cmd="unabort"][data-pid="A1"]')
-    page.wait_for_function("['instructions', 'task'].includes(document.querySelector('[data-ase-page]').dataset.asePage)",
-                           timeout=20000)  # resumes at the aborted episode (nothing finished yet: instructions first)
+    page.wait_for_function(
+        "['instructions', 'task'].includes(document.querySelector('[data-ase-page]').dataset.asePage)", timeout=20000
+    )  # resumes at the aborted episode (nothing finished yet: instructions first)
     _wait(lambda: app.store.participant(sid, "A1")["status"] == "active")
     _into_task(page)
     play_step(page, 0)
@@ -72,11 +73,13 @@ def test_a_key_pressed_during_a_pause_gets_a_cue_to_press_again(server, open_tab
     p.pause()
     page.wait_for_selector("#ase-banner")
     page.keyboard.press("w")  # dropped: the participant must be told
-    page.wait_for_function("document.getElementById('ase-banner') && "
-                           "document.getElementById('ase-banner').innerText.includes('press it again')")
+    page.wait_for_function(
+        "document.getElementById('ase-banner') && document.getElementById('ase-banner').innerText.includes('press it again')"
+    )
     p.resume()
-    page.wait_for_function("document.getElementById('ase-banner') && "
-                           "document.getElementById('ase-banner').innerText.includes('please press again')")
+    page.wait_for_function(
+        "document.getElementById('ase-banner') && document.getElementById('ase-banner').innerText.includes('please press again')"
+    )
     assert len(p.timings) == 1  # the press in the pause was not an action
     page.keyboard.press("w")
     wait_frame(page, base + 3)
@@ -119,10 +122,11 @@ def test_experimenter_controls_follow_the_participants_state(make_app, open_url,
     assert exp.locator('button[data-cmd="start"]').count() == 0  # no --require-start: no Start
     elapsed = row.locator("td.ase-elapsed")
     first = elapsed.inner_text()
-    exp.wait_for_function(f"document.querySelector('tr[data-pid=\"C1\"] td.ase-elapsed').innerText !== {first!r}",
-                          timeout=5000)  # ticks in the browser
+    exp.wait_for_function(
+        f"document.querySelector('tr[data-pid=\"C1\"] td.ase-elapsed').innerText !== {first!r}", timeout=5000
+    )  # ticks in the browser
     app.registry.update("C1", state="finished")
-    exp.wait_for_function("document.querySelector('button[data-cmd=\"pause\"][data-pid=\"C1\"]').disabled")
+    exp.wait_for_function('document.querySelector(\'button[data-cmd="pause"][data-pid="C1"]\').disabled')
     assert exp.locator('button[data-cmd="abort"][data-pid="C1"]').is_disabled()
     exp.evaluate("window.__ase.ui({r:'exp', a:'abort', pid:'C1'})")  # a forged click does nothing either
     exp.evaluate("window.__ase.ui({r:'exp', a:'watch', pid:'C1'})")  # handled after it, in order

@@ -63,8 +63,7 @@ def test_two_participants_each_get_their_own_frames(server, open_tab, pool):
     tabs = {pid: open_tab(f"?pid={pid}") for pid in ("alice", "bob")}
     ps = {pid: server.wait_for_participant(pid) for pid in tabs}
     envs = {pid: gridnav_setup(ps[pid], max_steps=5, label=f"Episode of {pid}") for pid in tabs}
-    futs = {pid: pool.submit(run_episode, envs[pid], Unassisted(), ps[pid], seed=seed)
-            for pid, seed in (("alice", 1), ("bob", 2))}
+    futs = {pid: pool.submit(run_episode, envs[pid], Unassisted(), ps[pid], seed=seed) for pid, seed in (("alice", 1), ("bob", 2))}
     presses = {"alice": "wwwww", "bob": "adsad"}
     for i in range(5):
         for pid, page in tabs.items():

@@ -27,8 +27,13 @@ class FogOptions(TabularOptions):
     is_slippery: bool = Field(False, description="the ice is slippery: a move may go sideways (gymnasium's default is true)")
     fog: float = Field(0.6, ge=0.0, le=1.0, description="probability that the report names a neighbour of the true cell")
     max_steps: int = Field(30, ge=1, strict=True, description="steps per episode")
-    blind_columns: int = Field(1, ge=0, le=8, strict=True,
-                               description="theta weighs the reports of this many rightmost columns (the part a participant may ignore)")
+    blind_columns: int = Field(
+        1,
+        ge=0,
+        le=8,
+        strict=True,
+        description="theta weighs the reports of this many rightmost columns (the part a participant may ignore)",
+    )
     user_dyn_smoothing: float = Field(0.5, ge=0.0, le=1.0, description="the user model's doubt in its own moves (dynamics noise)")
     start: Literal["corner", "anywhere"] = Field("corner", description="corner: gymnasium's start; anywhere: any frozen cell")
 
@@ -41,7 +46,8 @@ def neighbours(cell: int, side: int) -> list[int]:
 class FoggyLake(gym.Env):
     """FrozenLake whose observation is a foggy report of the cell (``info["state"]`` is the true one)."""
 
-    def __init__(self, options: FogOptions = FogOptions()):
+    def __init__(self, options: FogOptions | None = None):
+        options = options or FogOptions()
         self.lake = FrozenLakeEnv(map_name=options.map_name, is_slippery=options.is_slippery)
         self.fog, self.max_steps, self.side = options.fog, options.max_steps, len(MAPS[options.map_name])
         self.starts = np.flatnonzero(np.isin(self.lake.desc.flatten(), [b"S", b"F"])) if options.start == "anywhere" else [0]
@@ -51,8 +57,14 @@ class FoggyLake(gym.Env):
         near = neighbours(cell, self.side)
         report = int(self.np_random.choice(near)) if self.np_random.random() < self.fog else cell
         kind = self.lake.desc.flat[cell]
-        return report, {"state": cell, "task": 0, "admissible": sorted([cell, *near]), "t": self.t,
-                        "success": kind == b"G", "failed": kind == b"H"}
+        return report, {
+            "state": cell,
+            "task": 0,
+            "admissible": sorted([cell, *near]),
+            "t": self.t,
+            "success": kind == b"G",
+            "failed": kind == b"H",
+        }
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -72,11 +84,11 @@ class FrozenLakeFog(TabularDomain):
     description = "FrozenLake with a foggy position report"
     env_id = "frozenlake_fog/FoggyLake-v0"
     env_entry_point = "frozenlake_fog.plugin:FoggyLake"
-    controls = Controls(keys={"a": LEFT, "s": DOWN, "d": RIGHT, "w": UP},
-                        legend={"W": "up", "A": "left", "S": "down", "D": "right"})
+    controls = Controls(keys={"a": LEFT, "s": DOWN, "d": RIGHT, "w": UP}, legend={"W": "up", "A": "left", "S": "down", "D": "right"})
     Options = FogOptions
-    analysis = AnalysisSpec(measures=("success", "steps", "failed", "belief_true"),
-                            labels={"success": "reached the goal", "failed": "fell into a hole"})
+    analysis = AnalysisSpec(
+        measures=("success", "steps", "failed", "belief_true"), labels={"success": "reached the goal", "failed": "fell into a hole"}
+    )
 
     def spec(self, options: FogOptions) -> TabularSpec:
         lake = FrozenLakeEnv(map_name=options.map_name, is_slippery=options.is_slippery)
@@ -93,11 +105,19 @@ class FrozenLakeFog(TabularDomain):
             observation[s, near] += options.fog / len(near)
         rewards = np.select([kinds == b"G", kinds == b"H"], [30.0, -30.0], -6.0)  # a step cost outweighs wandering's entropy
         starts = np.isin(kinds, [b"S", b"F"]) if options.start == "anywhere" else np.arange(n) == 0
-        return TabularSpec(transition, observation, rewards, horizon=options.max_steps, initial=starts / starts.sum(),
-                           terminal=np.isin(kinds, [b"G", b"H"]), evidence=exact_evidence(n),
-                           weighted=np.flatnonzero(np.arange(n) % side >= side - options.blind_columns),
-                           admissible=lambda info: info["admissible"],
-                           xy=np.array([(s % side, s // side) for s in range(n)]), dyn_smoothing=options.user_dyn_smoothing)
+        return TabularSpec(
+            transition,
+            observation,
+            rewards,
+            horizon=options.max_steps,
+            initial=starts / starts.sum(),
+            terminal=np.isin(kinds, [b"G", b"H"]),
+            evidence=exact_evidence(n),
+            weighted=np.flatnonzero(np.arange(n) % side >= side - options.blind_columns),
+            admissible=lambda info: info["admissible"],
+            xy=np.array([(s % side, s // side) for s in range(n)]),
+            dyn_smoothing=options.user_dyn_smoothing,
+        )
 
     def make_env(self, options: FogOptions):
         return FoggyLake(options)
@@ -106,8 +126,11 @@ class FrozenLakeFog(TabularDomain):
         desc = FrozenLakeEnv(map_name=options.map_name).desc
         side = len(desc)
         colors = np.array([[COLORS[c] for c in row] for row in desc], np.uint8)
-        return GridScreen(colors, lambda shown: (int(shown) % side, int(shown) // side),
-                          lambda shown: "The fog says you are at the orange ring. Reach the green goal.")
+        return GridScreen(
+            colors,
+            lambda shown: (int(shown) % side, int(shown) // side),
+            lambda shown: "The fog says you are at the orange ring. Reach the green goal.",
+        )
 
 
 PLUGIN = FrozenLakeFog()
