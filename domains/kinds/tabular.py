@@ -386,7 +386,11 @@ def _rows(n: int) -> np.ndarray:
 
 class GridScreen(Screen):
     """A map of coloured cells ([rows, columns, 3] uint8 ``colors``) with the cell of the
-    shown observation ringed (``cell_of(shown)`` -> (column, row) or None) and a caption."""
+    shown observation ringed (``cell_of(shown)`` -> (column, row) or None), a caption, and
+    the episode's goal outlined in green (``goal_of(task)`` -> (column, row) or None), so
+    that the participant knows the task they are asked about at the end."""
+
+    task: Any = None
 
     def __init__(
         self,
@@ -394,8 +398,10 @@ class GridScreen(Screen):
         cell_of: Callable[[Any], tuple[int, int] | None],
         caption: Callable[[Any], str] = lambda shown: "",
         cell_px: int = 96,
+        goal_of: Callable[[Any], tuple[int, int] | None] | None = None,
     ):
         self.colors, self.cell_of, self.caption, self.cell_px = np.asarray(colors, np.uint8), cell_of, caption, cell_px
+        self.goal_of = goal_of
 
     def frame(self, shown) -> np.ndarray:
         from PIL import Image, ImageDraw, ImageFont
@@ -408,6 +414,10 @@ class GridScreen(Screen):
             draw.line([(i * px, 0), (i * px, rows * px)], fill=(120, 120, 130))
         for j in range(1, rows):
             draw.line([(0, j * px), (cols * px, j * px)], fill=(120, 120, 130))
+        goal = self.goal_of(self.task) if self.goal_of is not None and self.task is not None else None
+        if goal is not None:
+            gx, gy = goal
+            draw.rectangle([gx * px + 4, gy * px + 4, (gx + 1) * px - 4, (gy + 1) * px - 4], outline=(30, 150, 60), width=max(4, px // 14))
         cell = self.cell_of(shown)
         if cell is not None:
             x, y = cell
