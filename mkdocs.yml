@@ -45,7 +45,8 @@ markdown_extensions:
 plugins:
   - search
   # docs/gen_pages.py writes, at build time only: the protocol reference (from the pydantic
-  # models), the CLI reference (from the argparse parser) and the participant screenshots
+  # models), the CLI reference (from the argparse parser), "Write a domain" (the FrozenLake
+  # example's README, examples/frozenlake/README.md) and the participant screenshots
   # (from the browser tests' artifacts/, or a placeholder where a test has not run)
   - gen-files:
       scripts:
@@ -90,7 +91,9 @@ nav:
       - Indoor navigation (indoor): domains/indoor.md
       - Car Racing with delay (carracing): domains/carracing.md
       - In the model family and outside it: domains/family.md
-  - Domain author's guide: authoring.md
+  - Domain author's guide:
+      - Write a domain: write-a-domain.md
+      - The domain contract: authoring.md
   - Analysis guide: analysis.md
   - Architecture: architecture.md
   - Benchmarks: benchmarks.md

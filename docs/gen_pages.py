@@ -4,6 +4,9 @@
   `sessions.protocol` and each domain's ``Options`` (found through `domains.registry`), so
   the reference cannot drift from what ``protocol check`` accepts.
 - ``reference/cli.md``: every ``ase-study`` command, walked from `study_app.cli.build_parser`.
+- ``write-a-domain.md``: the "Write a domain" walk-through, which is the FrozenLake
+  example's README (``examples/frozenlake/README.md``), so the example and the page are one
+  text; its links, relative to the example's folder, are rewritten for the site.
 - ``screenshots/*.png``: the participant's and experimenter's pages as the browser tests
   last saw them (``artifacts/``, gitignored), or a placeholder naming the test to run.
 """
@@ -15,6 +18,7 @@ import enum
 import io
 import json
 import os
+import re
 import sys
 import types
 import typing
@@ -282,6 +286,42 @@ def cli_reference() -> str:
     return "\n".join(head + cli_section(["ase-study"], "", parser, 2))
 
 
+# -- the FrozenLake example's README, as the page "Write a domain" ------------------------------
+EXAMPLE = ROOT / "examples" / "frozenlake"
+LINK = re.compile(r"(?<!!)\[([^\]]+)\]\(([^)\s]+)\)")
+
+
+def site_link(target: str, folder: Path = EXAMPLE) -> str | None:
+    """Where a link of a README in ``folder`` points on the site (the page is written at the
+    docs root): a page under ``docs/`` becomes that page, a web or in-page link stays, and a
+    link to a file of the repository that is not a page gives None (the text stays, unlinked)."""
+    if target.startswith(("http://", "https://", "mailto:", "#")):
+        return target
+    path, _, anchor = target.partition("#")
+    resolved = (folder / path).resolve()
+    docs = ROOT / "docs"
+    if resolved.suffix == ".md" and resolved.is_relative_to(docs) and resolved.is_file():
+        return resolved.relative_to(docs).as_posix() + (f"#{anchor}" if anchor else "")
+    return None
+
+
+def write_a_domain_page(folder: Path = EXAMPLE) -> str:
+    """The example's README with its links made site links (see `site_link`)."""
+
+    def rewrite(match: re.Match) -> str:
+        text, target = match.groups()
+        link = site_link(target, folder)
+        return f"[{text}]({link})" if link is not None else text
+
+    text = (folder / "README.md").read_text()
+    note = (
+        "\n\n!!! note \"The example\"\n    This page is the README of `examples/frozenlake/` in the repository: "
+        "the package it describes is there, ready to `pip install -e examples/frozenlake`.\n"
+    )
+    head, sep, rest = text.partition("\n\n")  # after the title line
+    return LINK.sub(rewrite, head + note + "\n" + rest if sep else text)
+
+
 # -- screenshots ---------------------------------------------------------------------------------
 SHOTS = ROOT / "artifacts" / "docs"  # tests/browser/browser_helpers.docs_screenshot writes here
 # screenshot name -> the browser test that takes it
@@ -335,6 +375,8 @@ def main() -> None:
         f.write(protocol_reference())
     with mkdocs_gen_files.open("reference/cli.md", "w") as f:
         f.write(cli_reference())
+    with mkdocs_gen_files.open("write-a-domain.md", "w") as f:
+        f.write(write_a_domain_page())
     missing = screenshots()
     if missing:
         print(
