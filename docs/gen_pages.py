@@ -315,7 +315,7 @@ def write_a_domain_page(folder: Path = EXAMPLE) -> str:
 
     text = (folder / "README.md").read_text()
     note = (
-        "\n\n!!! note \"The example\"\n    This page is the README of `examples/frozenlake/` in the repository: "
+        '\n\n!!! note "The example"\n    This page is the README of `examples/frozenlake/` in the repository: '
         "the package it describes is there, ready to `pip install -e examples/frozenlake`.\n"
     )
     head, sep, rest = text.partition("\n\n")  # after the title line
