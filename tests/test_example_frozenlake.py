@@ -58,3 +58,27 @@ def test_no_gain_when_ase_shows_the_ambient_report(fog, tmp_path, monkeypatch):
     monkeypatch.setitem(fog.__dict__, "_conditions", conditions)
     d = study(tmp_path).paired("success", "ase", "unassisted")
     assert not (d["diff"] > 0 and d["p"] < 0.05), d
+
+
+@pytest.mark.parametrize(
+    "user",
+    [
+        {"name": "forgetful", "options": {"theta": 0.0, "forget": 0.1, "lapse": 0.05}},
+        {"name": "temperature", "options": {"theta": 0.0, "temperature": 2.0}},
+    ],
+    ids=["forgetful-with-lapses", "temperature"],
+)
+def test_ase_beats_unassisted_for_users_outside_its_family(fog, tmp_path, user):
+    """Users ASE's family cannot express (a belief lost now and then with random keys, or
+    another policy temperature), each with its own study seed: the learned theta still pays."""
+    import yaml
+
+    data = yaml.safe_load(STUDY.read_text())
+    data.update(seed=11, simulated_user=user)
+    path = tmp_path / "outside.yaml"
+    path.write_text(yaml.safe_dump(data))
+    db = tmp_path / "outside.sqlite"
+    simulate_study(path, PARTICIPANTS, db, progress=False)
+    analysis = StudyAnalysis(Store(db, read_only=True), simulated=True)
+    d = analysis.paired("success", "ase", "unassisted")
+    assert d["diff"] > 0.1 and d["p"] < 0.05, d

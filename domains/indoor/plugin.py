@@ -139,7 +139,7 @@ class IndoorPlugin(DomainPlugin):
 
     def draw_beliefs(self, options: IndoorOptions, assistant: Any, user: Any, info: dict):
         """Heatmaps over the floor plan (each square's belief summed over headings)."""
-        from domains.belief_maps import draw_belief_maps
+        from domains.kinds.belief_maps import draw_belief_maps
         from domains.indoor.user_model import models_of
 
         world = models_of(options).world

@@ -372,7 +372,7 @@ def standard_users(models_of: Callable[[DomainOptions], TabularModels]) -> dict[
 def draw_tabular_beliefs(spec: TabularSpec, assistant: np.ndarray, user: np.ndarray, state: int | None) -> np.ndarray:
     """The assistant's and the predicted participant's belief (log-probabilities over
     states), summed per grid cell of ``spec.xy``; the true cell marked."""
-    from domains.belief_maps import draw_belief_maps
+    from domains.kinds.belief_maps import draw_belief_maps
 
     xy = np.asarray(spec.xy if spec.xy is not None else _rows(spec.n_states), dtype=int)
     true_xy = None if state is None else tuple(int(v) for v in xy[int(state)])
