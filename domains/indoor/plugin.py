@@ -139,8 +139,8 @@ class IndoorPlugin(DomainPlugin):
 
     def draw_beliefs(self, options: IndoorOptions, assistant: Any, user: Any, info: dict):
         """Heatmaps over the floor plan (each square's belief summed over headings)."""
-        from domains.kinds.belief_maps import draw_belief_maps
         from domains.indoor.user_model import models_of
+        from domains.kinds.belief_maps import draw_belief_maps
 
         world = models_of(options).world
         xy = world.cells[np.arange(world.n_states) // 4]
