@@ -1,8 +1,9 @@
-"""The indoor-navigation conditions: each a factory of one episode's assistant.
+"""The indoor-navigation conditions: the sparse tabular kind's (`domains.kinds.sparse_tabular`)
+with indoor's descriptions, and indoor's own random; each a factory of one episode's assistant.
 
 - unassisted: the ambient report (one visible category, by its share of the view) passed through;
 - random: a category drawn uniformly from all 34 on each report step, seen or not (the
-  paper's Random baseline "randomly generates observations");
+  paper's Random baseline "randomly generates observations"), not the kind's admissible one;
 - naive_ase: ASE with b itself as the user model (theta = 1): it does not know the
   bandwidth limit, so it tends to show the whole visible set, which the user ignores (an
   ablation, not in the paper's table);
@@ -13,11 +14,13 @@ On steps without a report every condition shows nothing.
 
 from __future__ import annotations
 
-from assistant.base import Unassisted
-from assistant.sparse import SparseASE, SparseRandom
+from dataclasses import replace
+
+from assistant.sparse import SparseRandom
 from domains.base import AssistantContext, Condition
 from domains.indoor.env import NOTHING
-from domains.indoor.user_model import ALL_SINGLETONS, OWN_THETA, models_of
+from domains.indoor.user_model import ALL_SINGLETONS, models_of
+from domains.kinds.sparse_tabular import sparse_conditions
 
 
 def _any_category(info: dict):
@@ -28,20 +31,10 @@ def _random(ctx: AssistantContext):
     return SparseRandom(_any_category, ctx.rng)
 
 
-def _naive_ase(ctx: AssistantContext):
-    models = models_of(ctx.options)
-    return SparseASE(models.problem, models.belief_model(OWN_THETA), ctx.rng, name="naive_ase")
-
-
-def _ase(ctx: AssistantContext):
-    if ctx.user_model is None:
-        raise ValueError("the ase condition needs a loaded user model (ctx.user_model)")
-    return SparseASE(models_of(ctx.options).problem, ctx.user_model, ctx.rng, name="ase")
-
-
+_KIND = sparse_conditions(models_of)
 CONDITIONS = {
-    "unassisted": Condition(lambda ctx: Unassisted(), description="the ambient report: one visible category, by its share of the view"),
+    "unassisted": replace(_KIND["unassisted"], description="the ambient report: one visible category, by its share of the view"),
     "random": Condition(_random, description="one of the 34 categories uniformly at random, seen or not"),
-    "naive_ase": Condition(_naive_ase, description="ASE with the assistant's own belief update (does not know the bandwidth limit)"),
-    "ase": Condition(_ase, learns=True, description="ASE with the newest user-model version (b_H with user_model: known)"),
+    "naive_ase": replace(_KIND["naive_ase"], description="ASE with the assistant's own belief update (does not know the bandwidth limit)"),
+    "ase": replace(_KIND["ase"], description="ASE with the newest user-model version (b_H with user_model: known)"),
 }

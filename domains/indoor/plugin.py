@@ -36,7 +36,8 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import Field
 
-from domains.base import AnalysisSpec, Controls, DomainOptions, DomainPlugin, Screen, SimulateValues, Simulation, TaskQuestion
+from domains.base import AnalysisSpec, Controls, DomainOptions, Screen, SimulateValues, Simulation, TaskQuestion
+from domains.kinds.sparse_tabular import SparseTabularDomain
 
 # = domains.indoor.world's actions, repeated so that --help needs no numpy tables
 TURN_LEFT, TURN_RIGHT, FORWARD, STAY = range(4)
@@ -91,7 +92,11 @@ class IndoorScreen(Screen):
         return speech_text(int(shown)) if self.speak else None
 
 
-class IndoorPlugin(DomainPlugin):
+class IndoorPlugin(SparseTabularDomain):
+    """On the sparse tabular kind (`domains.kinds.sparse_tabular`): its filter, Eq. 3 search,
+    theta family, ASE conditions, Bayes-filter user and belief map; indoor's own are the
+    floor, the ray cast, the screen, random (any category), b_H as a known model, the measures."""
+
     name = "indoor"
     description = "walk to a goal pose on a floor plan from reports of one thing in view (Q3)"
     env_id = "ase/IndoorNav-v0"
@@ -112,11 +117,15 @@ class IndoorPlugin(DomainPlugin):
         curves={"distance": "distance to the goal (normalised)"},
     )
 
-    def make_env(self, options: IndoorOptions):
-        from domains.indoor.env import IndoorNavEnv
+    def models(self, options: IndoorOptions):
         from domains.indoor.user_model import models_of
 
-        return IndoorNavEnv(world=models_of(options).world, max_steps=options.max_steps, obs_every=options.obs_every)
+        return models_of(options)
+
+    def make_env(self, options: IndoorOptions):
+        from domains.indoor.env import IndoorNavEnv
+
+        return IndoorNavEnv(world=self.models(options).world, max_steps=options.max_steps, obs_every=options.obs_every)
 
     def conditions(self):
         from domains.indoor.conditions import CONDITIONS
@@ -137,21 +146,8 @@ class IndoorPlugin(DomainPlugin):
     def make_screen(self, options: IndoorOptions, practice: bool) -> Screen:
         return IndoorScreen(options)
 
-    def draw_beliefs(self, options: IndoorOptions, assistant: Any, user: Any, info: dict):
-        """Heatmaps over the floor plan (each square's belief summed over headings)."""
-        from domains.belief_maps import draw_belief_maps
-        from domains.indoor.user_model import models_of
-
-        world = models_of(options).world
-        xy = world.cells[np.arange(world.n_states) // 4]
-        x, y, _ = world.pose(info["state"])
-        h, w = world.plan.walkable.shape
-        return draw_belief_maps(xy, w, h, np.exp(assistant), np.exp(user), (x, y), walkable=world.plan.walkable)
-
     def task_question(self, task: Any, rng: np.random.Generator, options: IndoorOptions) -> TaskQuestion:
-        from domains.indoor.user_model import models_of
-
-        world = models_of(options).world
+        world = self.models(options).world
         goal = int(task)
         others = [int(s) for s in rng.choice(world.n_states, size=8, replace=False) if int(s) != goal][:3]
         values = [goal, *others]

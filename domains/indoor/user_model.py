@@ -21,28 +21,26 @@ paper's bandwidth-limited b_H. Two families, by the domain option ``user_model``
   deterministic, no gradients: one scalar).
 
 Dynamics in every user model are the true ones mixed with uniform by ``dyn_smoothing``
-(0.2, the paper's simulations); the assistant's own use 1e-9.
+(0.2, the paper's simulations); the assistant's own use 1e-9. The filter, the policies,
+the fit and the conditions are the sparse tabular kind's (`domains.kinds.sparse_tabular`);
+this module declares the floor's spec.
 """
 
 from __future__ import annotations
 
-import threading
-from collections import OrderedDict
 from functools import lru_cache
 
 import numpy as np
 
-from assistant.scalar_fit import UNIT_GRID, minimise_scalar
-from assistant.sparse import SparseBeliefModel, SparseProblem, log_policy, policy_logits, soft_q_deterministic
-from domains.base import Demo, ModelVersion, Progress, UserModelFamily
+from domains.base import Demo, ModelVersion, Progress
 from domains.indoor.env import NOTHING
 from domains.indoor.floorplan import N_CATEGORIES, generate
 from domains.indoor.world import IndoorWorld
+from domains.kinds.sparse_tabular import SparseTabularFamily, SparseTabularModels, SparseTabularSpec
+from domains.kinds.tabular import FLOOR, INITIAL_THETA
 
-FLOOR = 1e-9  # likelihood floor, and the true env's dynamics smoothing
 BANDWIDTH_THETA = 0.0  # b_H: ignores any observation of more than one object
-OWN_THETA = 1.0  # b: the assistant's own belief update
-FIT_GRID = UNIT_GRID
+OWN_THETA = INITIAL_THETA  # b: the assistant's own belief update
 ALL_SINGLETONS = tuple(1 << k for k in range(N_CATEGORIES))
 
 
@@ -51,26 +49,30 @@ def is_single(obs: int) -> bool:
     return obs != 0 and obs & (obs - 1) == 0
 
 
-class IndoorModels:
-    """Tables derived once from a floor: the assistant's filter, its evidence, the
-    candidates it may show, b_theta, and soft-Q policies for the goals asked for (cached)."""
+class IndoorModels(SparseTabularModels):
+    """A floor's spec on the sparse tabular kind: the observation likelihoods, the
+    assistant's evidence (its camera) and the candidates it may show."""
 
     def __init__(self, world: IndoorWorld, dyn_smoothing: float = 0.2, step_cost: float = 3.0, horizon: int = 100, policy_cache: int = 512):
         self.world = world
         self.dyn_smoothing = float(dyn_smoothing)
         self.step_cost = float(step_cost)
         self.horizon = int(horizon)
-        n = world.n_states
-        self.log_init = np.full(n, -np.log(n))
         self.log_single = np.log(world.obs_prob + FLOOR)  # [S, K]
         self._bits = world.visible_bits
-        self._policies: OrderedDict[int, np.ndarray] = OrderedDict()
-        self._policy_cache = int(policy_cache)
-        self._lock = threading.Lock()
-        self.own = self.belief_model(OWN_THETA, FLOOR)
-        self.problem = SparseProblem(self.own, self._evidence, self.candidates)
+        spec = SparseTabularSpec(
+            world.next_state,
+            self.log_likelihood,
+            self._evidence,
+            self.candidates,
+            horizon=self.horizon,
+            step_cost=self.step_cost,
+            xy=world.cells[np.arange(world.n_states) // 4],
+            walkable=world.plan.walkable,
+            dyn_smoothing=self.dyn_smoothing,
+        )
+        super().__init__(spec, policy_cache)
 
-    # -- observation likelihoods ------------------------------------------------
     def log_likelihood(self, obs: int, theta: float) -> np.ndarray:
         obs = int(obs)
         if obs == NOTHING:
@@ -80,15 +82,6 @@ class IndoorModels:
         match = (self._bits == obs).astype(float)
         return np.log(theta * match + (1.0 - theta) * match.mean() + FLOOR)
 
-    def belief_model(self, theta: float, dyn_smoothing: float | None = None) -> SparseBeliefModel:
-        """b_theta with dynamics smoothed by ``dyn_smoothing`` (default: the model's)."""
-        eps = self.dyn_smoothing if dyn_smoothing is None else float(dyn_smoothing)
-        theta = float(theta)
-        return SparseBeliefModel(
-            self.log_init, self.world.next_state, eps, lambda o: self.log_likelihood(o, theta), params={"theta": theta}
-        )
-
-    # -- the assistant's side ---------------------------------------------------
     def _evidence(self, obs, info: dict) -> np.ndarray:
         """The assistant's camera: exactly the set in view, every step (the report aside)."""
         return np.where(self._bits == int(info["visible_bits"]), 0.0, np.log(FLOOR))
@@ -102,35 +95,6 @@ class IndoorModels:
         if len(out) > 1:
             out.append(int(info["visible_bits"]))
         return out
-
-    # -- the hindsight policy (Eq. 4) ---------------------------------------------
-    def log_policy(self, goal: int) -> np.ndarray:
-        """log pi(a | s; goal) [S, A], soft Q-iteration for this goal only, cached."""
-        goal = int(goal)
-        with self._lock:
-            hit = self._policies.get(goal)
-            if hit is not None:
-                self._policies.move_to_end(goal)
-                return hit
-        q = soft_q_deterministic(self.world.next_state, goal, self.step_cost, self.horizon)
-        pol = log_policy(q)
-        pol.setflags(write=False)
-        with self._lock:
-            self._policies[goal] = pol
-            while len(self._policies) > self._policy_cache:
-                self._policies.popitem(last=False)
-        return pol
-
-    def action_log_likelihood(self, theta: float, demos: list[Demo]) -> float:
-        """Eq. 4 summed over the demonstrations' actions, under b_theta."""
-        model = self.belief_model(theta)
-        total = 0.0
-        for d in demos:
-            pol = self.log_policy(int(d.task))
-            beliefs = model.filter([int(o) for o in d.shown], [int(a) for a in d.actions])
-            for b, a in zip(beliefs, d.actions):
-                total += float(policy_logits(pol, b)[int(a)])
-        return total
 
 
 @lru_cache(maxsize=4)
@@ -152,25 +116,16 @@ def models_of(options) -> IndoorModels:
     )
 
 
-def fit_theta(models: IndoorModels, demos: list[Demo]) -> tuple[float, list[float]]:
-    """Maximum-likelihood theta (Eq. 5) in [0, 1] (`assistant.scalar_fit`); returns
-    (theta, negative log-likelihoods tried)."""
-    if not demos:
-        return OWN_THETA, []
-    return minimise_scalar(lambda t: -models.action_log_likelihood(t, demos), FIT_GRID)
+class IndoorFamily(SparseTabularFamily):
+    """The kind's theta family, or (``user_model: known``) the singleton {b_H} (see the module doc)."""
 
-
-class IndoorFamily(UserModelFamily):
-    """theta in [0, 1], JSON params ``{"theta": float}``, no artifact (see the module doc)."""
+    def __init__(self):
+        super().__init__(models_of)
 
     def initial(self, options) -> ModelVersion:
-        return ModelVersion({"theta": BANDWIDTH_THETA if options.user_model == "known" else OWN_THETA})
+        return ModelVersion({"theta": BANDWIDTH_THETA}) if options.user_model == "known" else super().initial(options)
 
     def fit(self, demos: list[Demo], options, seed: int, progress: Progress | None = None) -> ModelVersion:
         if options.user_model == "known":
             return ModelVersion({"theta": BANDWIDTH_THETA})
-        theta, losses = fit_theta(models_of(options), demos)
-        return ModelVersion({"theta": theta}, losses=tuple(losses))
-
-    def load(self, version: ModelVersion, options) -> SparseBeliefModel:
-        return models_of(options).belief_model(float(version.params["theta"]))
+        return super().fit(demos, options, seed, progress)

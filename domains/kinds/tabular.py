@@ -36,7 +36,7 @@ import threading
 from abc import abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 import gymnasium as gym
 import numpy as np
@@ -54,6 +54,9 @@ from domains.base import (
     TaskQuestion,
     UserModelFamily,
 )
+
+if TYPE_CHECKING:
+    from domains.kinds.sparse_tabular import SparseTabularSpec
 
 INITIAL_THETA = 1.0  # b_init: the assistant's own observation model (what naive ASE keeps)
 FIT_START_THETA = 0.5  # where Adam starts (the bounded search ignores it)
@@ -369,14 +372,17 @@ def standard_users(models_of: Callable[[DomainOptions], TabularModels]) -> dict[
 
 
 # -- what the experimenter and the participant see -----------------------------------------
-def draw_tabular_beliefs(spec: TabularSpec, assistant: np.ndarray, user: np.ndarray, state: int | None) -> np.ndarray:
+def draw_tabular_beliefs(spec: TabularSpec | SparseTabularSpec, assistant: np.ndarray, user: np.ndarray, state: int | None) -> np.ndarray:
     """The assistant's and the predicted participant's belief (log-probabilities over
-    states), summed per grid cell of ``spec.xy``; the true cell marked."""
+    states), summed per grid cell of ``spec.xy``; the true cell marked (and, for a sparse
+    spec with a ``walkable`` map, the closed cells greyed)."""
     from domains.belief_maps import draw_belief_maps
 
     xy = np.asarray(spec.xy if spec.xy is not None else _rows(spec.n_states), dtype=int)
     true_xy = None if state is None else tuple(int(v) for v in xy[int(state)])
-    return draw_belief_maps(xy, int(xy[:, 0].max()) + 1, int(xy[:, 1].max()) + 1, np.exp(assistant), np.exp(user), true_xy)
+    walkable = getattr(spec, "walkable", None)
+    h, w = walkable.shape if walkable is not None else (int(xy[:, 1].max()) + 1, int(xy[:, 0].max()) + 1)
+    return draw_belief_maps(xy, w, h, np.exp(assistant), np.exp(user), true_xy, walkable=walkable)
 
 
 def _rows(n: int) -> np.ndarray:
