@@ -55,9 +55,6 @@ class IndoorModels(SparseTabularModels):
 
     def __init__(self, world: IndoorWorld, dyn_smoothing: float = 0.2, step_cost: float = 3.0, horizon: int = 100, policy_cache: int = 512):
         self.world = world
-        self.dyn_smoothing = float(dyn_smoothing)
-        self.step_cost = float(step_cost)
-        self.horizon = int(horizon)
         self.log_single = np.log(world.obs_prob + FLOOR)  # [S, K]
         self._bits = world.visible_bits
         spec = SparseTabularSpec(
@@ -65,11 +62,11 @@ class IndoorModels(SparseTabularModels):
             self.log_likelihood,
             self._evidence,
             self.candidates,
-            horizon=self.horizon,
-            step_cost=self.step_cost,
+            horizon=int(horizon),
+            step_cost=float(step_cost),
             xy=world.cells[np.arange(world.n_states) // 4],
             walkable=world.plan.walkable,
-            dyn_smoothing=self.dyn_smoothing,
+            dyn_smoothing=float(dyn_smoothing),
         )
         super().__init__(spec, policy_cache)
 
