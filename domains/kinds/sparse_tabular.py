@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from domains.base import Condition, Demo, DomainOptions, DomainPlugin, ModelVersion, Progress, SimulatedUser, UserModelFamily
-from domains.kinds.tabular import FLOOR, INITIAL_THETA, BayesUserOptions, draw_tabular_beliefs
+from domains.kinds.tabular import FLOOR, INITIAL_THETA, BayesUserOptions, conditions_of, draw_tabular_beliefs
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,27 +162,9 @@ class SparseTabularFamily(UserModelFamily):
 
 def sparse_conditions(models_of: Callable[[DomainOptions], SparseTabularModels]) -> dict[str, Condition]:
     """unassisted, random, naive_ase and ase, each a factory of one episode's assistant."""
-    from assistant.base import Unassisted
     from assistant.sparse import SparseASE, SparseRandom
 
-    def naive(ctx):
-        m = models_of(ctx.options)
-        return SparseASE(m.problem, m.belief_model(INITIAL_THETA), ctx.rng, name="naive_ase")
-
-    def ase(ctx):
-        if ctx.user_model is None:
-            raise ValueError("the ase condition needs a loaded user model (ctx.user_model)")
-        return SparseASE(models_of(ctx.options).problem, ctx.user_model, ctx.rng, name="ase")
-
-    return {
-        "unassisted": Condition(lambda ctx: Unassisted(), description="the ambient observation, passed through"),
-        "random": Condition(
-            lambda ctx: SparseRandom(models_of(ctx.options).problem.candidates, ctx.rng),
-            description="an admissible observation, uniformly at random",
-        ),
-        "naive_ase": Condition(naive, description="ASE with the initial user model (theta = 1) throughout"),
-        "ase": Condition(ase, learns=True, description="ASE with the newest fitted theta"),
-    }
+    return conditions_of(models_of, SparseASE, lambda problem, rng: SparseRandom(problem.candidates, rng))
 
 
 class SparseFilterUser:

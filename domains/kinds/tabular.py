@@ -36,7 +36,7 @@ import threading
 from abc import abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import gymnasium as gym
 import numpy as np
@@ -54,9 +54,6 @@ from domains.base import (
     TaskQuestion,
     UserModelFamily,
 )
-
-if TYPE_CHECKING:
-    from domains.kinds.sparse_tabular import SparseTabularSpec
 
 INITIAL_THETA = 1.0  # b_init: the assistant's own observation model (what naive ASE keeps)
 FIT_START_THETA = 0.5  # where Adam starts (the bounded search ignores it)
@@ -248,22 +245,30 @@ class TabularFamily(UserModelFamily):
 
 def standard_conditions(models_of: Callable[[DomainOptions], TabularModels]) -> dict[str, Condition]:
     """unassisted, random, naive_ase and ase, each a factory of one episode's assistant."""
-    from assistant.base import Unassisted
     from assistant.tabular import RandomAssistant, TabularASE
+
+    return conditions_of(models_of, TabularASE, lambda problem, rng: RandomAssistant(problem, rng))
+
+
+def conditions_of(models_of: Callable[[DomainOptions], Any], ase_class: Any, random_of: Callable[[Any, Any], Any]) -> dict[str, Condition]:
+    """The four standard conditions over any backend: ``ase_class(problem, belief_model,
+    rng, name=...)`` (Eq. 3 with a user model) and ``random_of(problem, rng)``; the models
+    give ``problem`` and ``belief_model(theta)`` (`TabularModels`, the sparse kind's)."""
+    from assistant.base import Unassisted
 
     def naive(ctx):
         m = models_of(ctx.options)
-        return TabularASE(m.problem, m.belief_model(INITIAL_THETA), ctx.rng, name="naive_ase")
+        return ase_class(m.problem, m.belief_model(INITIAL_THETA), ctx.rng, name="naive_ase")
 
     def ase(ctx):
         if ctx.user_model is None:
             raise ValueError("the ase condition needs a loaded user model (ctx.user_model)")
-        return TabularASE(models_of(ctx.options).problem, ctx.user_model, ctx.rng, name="ase")
+        return ase_class(models_of(ctx.options).problem, ctx.user_model, ctx.rng, name="ase")
 
     return {
         "unassisted": Condition(lambda ctx: Unassisted(), description="the ambient observation, passed through"),
         "random": Condition(
-            lambda ctx: RandomAssistant(models_of(ctx.options).problem, ctx.rng),
+            lambda ctx: random_of(models_of(ctx.options).problem, ctx.rng),
             description="an admissible observation, uniformly at random",
         ),
         "naive_ase": Condition(naive, description="ASE with the initial user model (theta = 1) throughout"),
@@ -372,7 +377,7 @@ def standard_users(models_of: Callable[[DomainOptions], TabularModels]) -> dict[
 
 
 # -- what the experimenter and the participant see -----------------------------------------
-def draw_tabular_beliefs(spec: TabularSpec | SparseTabularSpec, assistant: np.ndarray, user: np.ndarray, state: int | None) -> np.ndarray:
+def draw_tabular_beliefs(spec: Any, assistant: np.ndarray, user: np.ndarray, state: int | None) -> np.ndarray:
     """The assistant's and the predicted participant's belief (log-probabilities over
     states), summed per grid cell of ``spec.xy``; the true cell marked (and, for a sparse
     spec with a ``walkable`` map, the closed cells greyed)."""
