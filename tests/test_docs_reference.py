@@ -11,8 +11,6 @@ from pathlib import Path
 import pytest
 from pydantic import BaseModel
 
-pytest.importorskip("mkdocs_gen_files", reason="the docs extra is not installed")
-
 ROOT = Path(__file__).resolve().parents[1]
 
 
