@@ -89,7 +89,7 @@ def run_episode(
     store appends it there, before the next frame is shown); ``on_show(t, info, shown)``
     as each observation is chosen, before the participant sees it (the experimenter's
     belief view reads the assistant then). The end-of-episode task
-    question and learning belong to the caller (`sessions.runner`).
+    question and learning belong to the caller (`sessions.run.runner`).
     """
     clock = clock or VirtualClock()
     obs, info = env.reset(seed=seed, options=options)

@@ -54,7 +54,7 @@ class TabularASE(Assistant):
     Keeps the assistant's belief (true models, Eq. 1) and a prediction of the user's
     belief under ``user_model``, and shows the observation of Eq. 3. Which model it gets
     (the initial one for naive ASE, the newest fitted version for ASE) is the session's
-    business (`sessions.training` fits between episodes), not the assistant's.
+    business (`sessions.run.retraining` fits between episodes), not the assistant's.
     """
 
     def __init__(

@@ -21,7 +21,7 @@ from pathlib import Path
 import yaml
 
 from sessions.protocol import parse_protocol
-from sessions.runner import SessionRunner, Study
+from sessions.run.runner import SessionRunner, Study
 from sessions.store import Store
 from study_app.frames import encode_frame
 

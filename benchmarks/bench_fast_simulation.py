@@ -9,7 +9,7 @@ Prints, for gridnav (all on this process, BLAS and torch on one thread where the
   retrainer's ``ensure`` in a one-by-one dry run: the pooled fit on every earlier
   participant's baseline);
 - simulated episodes per second through the whole pipeline (runner, store, fits,
-  `sessions.simulate.run_participants`), batched and one by one, for one simulated
+  `sessions.run.simulate.run_participants`), batched and one by one, for one simulated
   participant playing ``--episodes`` episodes per condition of ``protocols/gridnav_sim.yaml``;
 - a whole simulated 12-participant study of ``protocols/gridnav.yaml``, batched and one by one.
 
@@ -30,8 +30,8 @@ from domains.base import AssistantContext, Demo
 from domains.gridnav.user_model import models_of
 from domains.registry import get_plugin
 from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
-from sessions.runner import Study
-from sessions.simulate import run_participants
+from sessions.run.runner import Study
+from sessions.run.simulate import run_participants
 from sessions.store import Store
 
 

@@ -18,7 +18,7 @@ from assistant.synthesis import synthesize_observation
 from assistant.timing import TimedAssistant
 from domains.base import AssistantContext, Demo
 from domains.registry import get_plugin
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 
 def main() -> None:

@@ -10,7 +10,7 @@
 - real time: 45 ticks of RealTimeClock(15) through `run_episode`, achieved rate and the
   worst lateness against the 1/15 s schedule;
 - the whole pipeline: one `ase-study simulate lander` (10 + 5 + 10 episodes, 6 fits)
-  through the session runner and store, where `sessions.simulate.run_simulation` exists.
+  through the session runner and store, where `sessions.run.simulate.run_simulation` exists.
 
     .venv/bin/python benchmarks/bench_lander.py [--repeats 5]
 """
@@ -142,7 +142,7 @@ def main() -> None:
     )
 
     try:
-        from sessions.simulate import run_simulation
+        from sessions.run.simulate import run_simulation
     except ImportError as exc:
         print(f"simulate lander through the session pipeline: not available ({exc})")
         return

@@ -20,7 +20,7 @@ from assistant.loop import run_episode
 from assistant.timing import TimedAssistant
 from domains.base import AssistantContext, Demo
 from domains.registry import get_plugin
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 
 def _ms(values) -> str:

@@ -1,7 +1,7 @@
 """Power analysis at scale: simulated gridnav studies per second with 1 and 2 workers, and
 the power curve of the paper's 2D-navigation study (time to goal, unassisted vs ASE).
 
-Each worker count runs the same `sessions.power.power_analysis` (``ase-study power``) on
+Each worker count runs the same `sessions.run.power.power_analysis` (``ase-study power``) on
 protocols/gridnav.yaml: ``--studies`` whole simulated studies per sample size, run in
 memory and analysed as ``analyze`` does. Ray is started before the clock (its start-up is
 printed apart) and shut down after. Prints studies/s per worker count, whether the curves
@@ -26,8 +26,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from domains.registry import get_plugin  # noqa: E402
-from sessions.power import format_power, plot_power, power_analysis  # noqa: E402
 from sessions.protocol import protocol_data, read_protocol_text, shipped_protocol, validate_protocol  # noqa: E402
+from sessions.run.power import format_power, plot_power, power_analysis  # noqa: E402
 
 
 def main() -> None:
@@ -65,7 +65,7 @@ def main() -> None:
         if workers > 1:
             import ray
 
-            from sessions.parallel import start_local_ray
+            from sessions.run.parallel import start_local_ray
 
             t0 = time.perf_counter()
             start_local_ray(workers)

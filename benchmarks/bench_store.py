@@ -19,9 +19,9 @@ import numpy as np
 
 from assistant.loop import Step
 from sessions.protocol import load_protocol
-from sessions.runner import Study
-from sessions.schedule import build_schedule
-from sessions.simulate import simulate_study
+from sessions.protocol.schedule import build_schedule
+from sessions.run.runner import Study
+from sessions.run.simulate import simulate_study
 from sessions.store import Store
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -163,7 +163,7 @@ def protocol_reference() -> str:
     parts = [
         "# Protocol reference",
         "",
-        "Every key a protocol file may hold, generated from the pydantic models in `sessions/protocol.py` "
+        "Every key a protocol file may hold, generated from the pydantic models in `sessions/protocol/` "
         "and each domain's options model when the site is built. `ase-study protocol check FILE` validates a "
         "file against exactly these models: unknown keys are refused, and every error names the file, the key "
         "path (`blocks[2].episodes`) and what was expected. *strict* means no conversion: `true`/`false`, not "

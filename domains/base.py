@@ -226,8 +226,8 @@ def _plain(value: Any) -> Any:
 @dataclass
 class EpisodeJob:
     """One simulated episode for `DomainPlugin.run_batch`: everything the one-at-a-time
-    path (`sessions.runner.SessionRunner.run_episode`) would build it from. ``seeds``:
-    `sessions.schedule.episode_seeds`; ``user_model``: the loaded version of a learning
+    path (`sessions.run.runner.SessionRunner.run_episode`) would build it from. ``seeds``:
+    `sessions.protocol.schedule.episode_seeds`; ``user_model``: the loaded version of a learning
     condition (None otherwise); ``user``/``user_options``: the simulated participant."""
 
     condition: str
@@ -364,7 +364,7 @@ class TrainCommand:
 @dataclass(frozen=True)
 class SweepCommand:
     """``ase-study sweep <domain>``: ``ase-study simulate <domain>`` at every point of a
-    grid (`sessions.sweep` runs the points, in parallel with ``--workers``/``--ray-address``).
+    grid (`sessions.run.sweep` runs the points, in parallel with ``--workers``/``--ray-address``).
 
     ``Options`` (a pydantic model) gives the sweep's flags, as for `TrainCommand`;
     ``prepare(options)`` does what every point needs done once (training a network) before

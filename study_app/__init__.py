@@ -15,7 +15,7 @@
 - `demo`: ``python -m study_app.demo``; `synthetic`: a tiny real-time domain for tests.
 """
 
-from sessions.provenance import package_version as _package_version
+from sessions.store.provenance import package_version as _package_version
 
 __version__ = _package_version()
 """From the installed package's metadata: pyproject.toml's version is the one source."""

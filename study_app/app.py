@@ -28,10 +28,10 @@ import numpy as np
 from PIL import Image
 
 from assistant.divergence import belief_kl
-from sessions.export import MANIFEST, write_tables
 from sessions.protocol import parse_protocol, read_protocol_text
-from sessions.runner import SessionAborted, SessionControl, SessionRunner, Study
+from sessions.run.runner import SessionAborted, SessionControl, SessionRunner, Study
 from sessions.store import LeaseHeld, ParticipantIdInUse, Store, StoreVanished
+from sessions.store.export import MANIFEST, write_tables
 from study_app.feedback import episode_feedback
 from study_app.links import LinkSigner, completion_url
 from study_app.participant import ParticipantAborted, ParticipantDisconnected
@@ -531,9 +531,9 @@ class StudyApp:
 
     def _report(self) -> tuple[str, bytes]:
         """The analysis report of the real participants so far (``ase-study analyze``), zipped."""
-        from sessions.analysis import StudyAnalysis
-        from sessions.report import build_report
-        from sessions.report_html import write_report
+        from sessions.analysis.report import build_report
+        from sessions.analysis.report_html import write_report
+        from sessions.analysis.study import StudyAnalysis
 
         analysis = StudyAnalysis(self.store, self.protocol.name, simulated=False)
         if not analysis.episodes():

@@ -37,7 +37,7 @@ def _cmd_check_domain(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
     from domains.registry import get_plugin
-    from sessions.domain_check import check_domain, format_problems
+    from sessions.run.domain_check import check_domain, format_problems
 
     plugin = get_plugin(args.name)
     if args.options is not None:

@@ -18,8 +18,8 @@ from typing import Annotated
 from pydantic import AfterValidator, Field
 
 from domains.registry import DomainNotAvailable, get_plugin, loadable_domains
-from sessions.flags import arg_type, count
 from sessions.protocol import MAX_SEED
+from sessions.run.flags import arg_type, count
 from study_app import __version__
 
 
@@ -56,8 +56,8 @@ _study_name = arg_type(Annotated[str, _check(str.strip)], "a study name")
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from sessions.simulate import simulate
-    from sessions.simulation_report import format_simulation
+    from sessions.analysis.simulation_report import format_simulation
+    from sessions.run.simulate import simulate
 
     plugin = get_plugin(args.domain)
     result = simulate(plugin, args)
@@ -67,7 +67,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from sessions.extras import require_ray
-    from sessions.sweep import run_sweep
+    from sessions.run.sweep import run_sweep
 
     require_ray(args.workers, args.ray_address)
     plugin = get_plugin(args.domain)
@@ -80,7 +80,7 @@ TRAIN = "train:"  # where the parsed flags of `train <domain>` are kept
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from sessions.flags import options_from
+    from sessions.run.flags import options_from
 
     command = get_plugin(args.domain).train_command
     result = command.run(options_from(command.Options, args, TRAIN))
@@ -138,7 +138,7 @@ def _cmd_protocol_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_protocols(args: argparse.Namespace) -> int:
-    from sessions.scaffold import format_protocols, list_protocols
+    from sessions.protocol.scaffold import format_protocols, list_protocols
 
     rows = list_protocols()
     print(json.dumps(rows) if args.json else format_protocols(rows))
@@ -146,7 +146,7 @@ def _cmd_protocols(args: argparse.Namespace) -> int:
 
 
 def _cmd_init(args: argparse.Namespace) -> int:
-    from sessions.scaffold import init_study
+    from sessions.protocol.scaffold import init_study
 
     files = init_study(args.folder, args.source)
     print(f"{args.folder}: wrote {', '.join(f.name for f in files)}; next: cd {args.folder} && ase-study protocol check protocol.yaml")
@@ -155,7 +155,7 @@ def _cmd_init(args: argparse.Namespace) -> int:
 
 def _cmd_protocol_plan(args: argparse.Namespace) -> int:
     from sessions.protocol import load_protocol
-    from sessions.schedule import format_plan
+    from sessions.protocol.schedule import format_plan
 
     print(format_plan(load_protocol(args.file), args.participants))
     return 0
@@ -243,7 +243,7 @@ def _cmd_links(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate_study(args: argparse.Namespace) -> int:
-    from sessions.simulate import simulate_study
+    from sessions.run.simulate import simulate_study
 
     _runnable_protocol(args.protocol)
     summary = simulate_study(args.protocol, args.participants, args.db, pace=args.pace, pid_prefix=args.pid_prefix, study_name=args.study)
@@ -268,7 +268,7 @@ def _existing_store(path: str):
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
-    from sessions.replay import replay, version_notes
+    from sessions.run.replay import replay, version_notes
 
     with _existing_store(args.db) as store:
         for note in version_notes(store):
@@ -287,7 +287,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from sessions.export import check_export_target, export_store
+    from sessions.store.export import check_export_target, export_store
 
     check_export_target(args.out)  # before opening anything
     with _existing_store(args.db) as store:
@@ -297,10 +297,10 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
-    from sessions.analysis import StudyAnalysis
-    from sessions.export import atomic_folder, check_export_target
-    from sessions.report import build_report
-    from sessions.report_html import write_report
+    from sessions.analysis.report import build_report
+    from sessions.analysis.report_html import write_report
+    from sessions.analysis.study import StudyAnalysis
+    from sessions.store.export import atomic_folder, check_export_target
 
     if args.out:
         check_export_target(args.out)
@@ -367,8 +367,8 @@ _png = arg_type(Annotated[Path, AfterValidator(_png_path)], "a .png file name")
 
 def _cmd_power(args: argparse.Namespace) -> int:
     from sessions.extras import require_ray
-    from sessions.parallel import TaskFailed
-    from sessions.power import format_power, plot_power, power_analysis
+    from sessions.run.parallel import TaskFailed
+    from sessions.run.power import format_power, plot_power, power_analysis
 
     require_ray(args.workers, args.ray_address)
     protocol = _runnable_protocol(args.protocol)
@@ -401,10 +401,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"ase-study {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    from sessions.flags import add_model_flags
     from sessions.protocol import protocol_argument
-    from sessions.simulate import add_simulation_arguments
-    from sessions.sweep import add_sweep_arguments
+    from sessions.run.flags import add_model_flags
+    from sessions.run.simulate import add_simulation_arguments
+    from sessions.run.sweep import add_sweep_arguments
 
     sim = sub.add_parser("simulate", help="run a domain's simulation protocol with simulated participants (Algorithm 1)")
     dom_sub = sim.add_subparsers(dest="domain", required=True, metavar="DOMAIN")

@@ -85,7 +85,7 @@ class StatusRegistry:
 
     def on_status(self, status: dict) -> None:
         """Take a runner status dict (``{"pid": ..., "block": ..., ...}``, e.g. from
-        ``sessions.runner.SessionRunner(on_status=...)``); keys that are not status fields
+        ``sessions.run.runner.SessionRunner(on_status=...)``); keys that are not status fields
         are ignored, so this can be passed as the callback directly."""
         names = {f.name for f in fields(ParticipantStatus)} - {"pid", "updated"}
         pid = status.get("pid")

@@ -12,8 +12,8 @@ import json
 import sys
 import threading
 
-from sessions.runner import SessionRunner
-from sessions.simulate import SimulatedParticipant
+from sessions.run.runner import SessionRunner
+from sessions.run.simulate import SimulatedParticipant
 from study_app.app import StudyApp
 
 

@@ -129,7 +129,7 @@ CASES = [
 @pytest.fixture(scope="module")
 def study_db(tmp_path_factory):
     """A finished dry run (the database rows that use an existing store point at a copy)."""
-    from sessions.simulate import simulate_study
+    from sessions.run.simulate import simulate_study
 
     db = tmp_path_factory.mktemp("study") / "study.sqlite"
     simulate_study(SMALL, 1, db, progress=False)
@@ -139,8 +139,8 @@ def study_db(tmp_path_factory):
 @pytest.fixture(scope="module")
 def live_db(tmp_path_factory):
     from sessions.protocol import load_protocol
-    from sessions.runner import SessionRunner, Study
-    from sessions.simulate import SimulatedParticipant
+    from sessions.run.runner import SessionRunner, Study
+    from sessions.run.simulate import SimulatedParticipant
     from sessions.store import Store
 
     db = tmp_path_factory.mktemp("live") / "live.sqlite"
@@ -192,7 +192,7 @@ def test_protocol_check_reports_every_file(tmp_path):
 def test_a_full_disk_is_one_line_and_the_data_so_far_survive(tmp_path, monkeypatch, capsys):
     """SQLite's page limit stands in for a full disk: the run stops with one line, and
     what was committed before is still readable."""
-    import sessions.store as store_module
+    import sessions.store.core as store_module
     from study_app.cli import main
 
     real = store_module.sqlite3.connect

@@ -1,4 +1,4 @@
-"""Simulated participants stepped together (`sessions.batch`, `GridNavPlugin.run_batch`)
+"""Simulated participants stepped together (`sessions.run.batch`, `GridNavPlugin.run_batch`)
 write the store that running them one by one writes, row for row, and it replays.
 
 Every decision is identical: observations shown, actions, rewards, answers, fitted theta.
@@ -16,9 +16,9 @@ import pytest
 import yaml
 
 from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
-from sessions.replay import replay
-from sessions.runner import Study
-from sessions.simulate import run_participants
+from sessions.run.replay import replay
+from sessions.run.runner import Study
+from sessions.run.simulate import run_participants
 from sessions.store import Store
 
 IGNORED = {
@@ -128,7 +128,7 @@ def test_a_batched_store_replays_exactly(tmp_path: Path):
 def test_an_interrupted_batched_run_resumes_to_the_same_store(monkeypatch):
     """A batched dry run that dies after its first wave (a full disk, a kill) and is run
     again ends with the store one uninterrupted run writes."""
-    import sessions.batch as batch
+    import sessions.run.batch as batch
 
     protocol, text = _protocol("gridnav")
     whole, _ = _run(protocol, text, True, 3)

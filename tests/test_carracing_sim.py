@@ -18,10 +18,10 @@ from domains.carracing.plugin import CarCodec, frame_digest
 from domains.carracing.render import CarRacingScreen
 from domains.carracing.testing import tiny_weights
 from domains.registry import get_plugin
-from sessions.replay import replay
-from sessions.simulate import run_simulation
+from sessions.run.replay import replay
+from sessions.run.simulate import run_simulation
+from sessions.run.sweep import add_sweep_arguments, run_sweep
 from sessions.store import Store
-from sessions.sweep import add_sweep_arguments, run_sweep
 
 PLUGIN = get_plugin("carracing")
 

@@ -19,9 +19,9 @@ from pydantic import Field
 from domains.base import DomainOptions, SimulatedUser, Simulation
 from domains.gridnav.plugin import GridNavOptions, GridNavPlugin
 from domains.registry import ENTRY_POINT_GROUP
-from sessions.flags import add_model_flags, arg_type, options_from
-from sessions.simulate import configure_simulation, simulation_parser, simulation_values
-from sessions.simulation_report import format_simulation
+from sessions.analysis.simulation_report import format_simulation
+from sessions.run.flags import add_model_flags, arg_type, options_from
+from sessions.run.simulate import configure_simulation, simulation_parser, simulation_values
 
 ROOT = Path(__file__).resolve().parents[1]
 

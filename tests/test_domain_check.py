@@ -1,4 +1,4 @@
-"""`check_domain` (sessions/domain_check.py) and `ase-study check-domain`: every shipped
+"""`check_domain` (sessions/run/domain_check.py) and `ase-study check-domain`: every shipped
 domain and the example pass it (mnist and carracing with their tiny networks, as in
 tests/test_domain_contract.py); a deliberately broken plugin gets each problem named."""
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from domains import registry
-from sessions.domain_check import check_domain
+from sessions.run.domain_check import check_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "frozenlake"

@@ -17,9 +17,9 @@ from assistant.loop import run_episode
 from domains.base import AssistantContext, Controls, Demo, DomainPlugin, ModelVersion
 from domains.registry import available_domains, get_plugin
 from sessions.protocol import ProtocolError, parse_protocol
-from sessions.replay import replay
-from sessions.runner import Study
-from sessions.simulate import run_participants
+from sessions.run.replay import replay
+from sessions.run.runner import Study
+from sessions.run.simulate import run_participants
 from sessions.store import Store
 
 
@@ -204,7 +204,7 @@ def test_real_time_controls_need_a_rate():
 
 
 def test_a_domain_without_a_sweep_is_named_in_one_line():
-    from sessions.sweep import sweep_command_of
+    from sessions.run.sweep import sweep_command_of
 
     with pytest.raises(ValueError, match="^domain 'gridnav' has no sweep$"):
         sweep_command_of(get_plugin("gridnav"))

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from domains import registry
-from sessions.analysis import StudyAnalysis
-from sessions.simulate import simulate_study
+from sessions.analysis.study import StudyAnalysis
+from sessions.run.simulate import simulate_study
 from sessions.store import Store
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "frozenlake"

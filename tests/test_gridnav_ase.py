@@ -13,7 +13,7 @@ from scipy import stats
 
 from domains.base import ModelVersion
 from domains.gridnav.user_model import GridNavFamily
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 SEEDS = range(5)
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 
 def per_seed(runs, condition):

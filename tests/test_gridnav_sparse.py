@@ -15,7 +15,7 @@ import pytest
 from scipy import stats
 
 from domains.gridnav.world import AMBIGUOUS, KNOWN, SPARSE_COPIES, SPARSE_KNOWN, UNKNOWN, GridWorld
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 SEEDS = range(6)
 
@@ -72,8 +72,8 @@ def test_on_the_paper_layout_theta_fixed_shows_the_same_kind_of_report():
 
 def test_episodes_end_at_the_goal_and_post_goal_steps_stay_out_of_store_fit_and_replay(tmp_path):
     from domains.gridnav.plugin import PLUGIN
-    from sessions.analysis import StudyAnalysis
-    from sessions.replay import replay
+    from sessions.analysis.study import StudyAnalysis
+    from sessions.run.replay import replay
     from sessions.store import Store
 
     db = tmp_path / "g.sqlite"

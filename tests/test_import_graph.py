@@ -5,7 +5,9 @@ function hides a circle from Python, not from a reader. Two rules:
 
 - no cycle between modules;
 - the layers point one way, study_app -> sessions -> domains -> assistant: no module
-  imports a package above its own.
+  imports a package above its own;
+- inside `sessions`, the rooms point one way too: run -> analysis -> store -> protocol ->
+  extras (`sessions/__init__.py` says what each owns).
 """
 
 from __future__ import annotations
@@ -82,6 +84,21 @@ def upward(graph: dict[str, set[str]]) -> list[str]:
     return sorted(f"{m} imports {t}" for m, ts in graph.items() for t in ts if LAYER[t.partition(".")[0]] > LAYER[m.partition(".")[0]])
 
 
+ROOMS = ("sessions.extras", "sessions.protocol", "sessions.store", "sessions.analysis", "sessions.run")  # lowest first
+
+
+def _room(module: str) -> int | None:
+    return next((rank for rank, room in enumerate(ROOMS) if module == room or module.startswith(room + ".")), None)
+
+
+def upward_rooms(graph: dict[str, set[str]]) -> list[str]:
+    """Imports from a room of `sessions` into a room above it (`sessions` itself and its
+    `_moved` aliases belong to no room)."""
+    return sorted(
+        f"{m} imports {t}" for m, ts in graph.items() for t in ts if _room(m) is not None and _room(t) is not None and _room(t) > _room(m)
+    )
+
+
 def test_no_import_cycle():
     found = cycles(import_graph(), KNOWN)
     assert not found, "import cycles:\n" + "\n".join(" -> ".join(c) for c in found)
@@ -89,6 +106,12 @@ def test_no_import_cycle():
 
 def test_layers_point_down():
     assert upward(import_graph()) == []
+
+
+def test_the_rooms_of_sessions_point_down():
+    graph = import_graph()
+    assert all(_room(m) is not None for m in graph if m.startswith("sessions.") and m != "sessions._moved"), "a module outside the rooms"
+    assert upward_rooms(graph) == []
 
 
 def test_kinds_build_on_the_method_and_the_contract_only():
@@ -151,3 +174,16 @@ def test_relative_imports_and_upward_imports_are_seen(tree):
     graph = import_graph(tree)
     assert {"sessions.a", "sessions.b"} in [set(c) for c in cycles(graph)]
     assert upward(graph) == ["assistant.low imports study_app.server"]
+
+
+def test_an_import_up_the_rooms_is_seen(tree):
+    _write(
+        tree,
+        {
+            "sessions/store/__init__.py": "",
+            "sessions/store/core.py": "def f():\n    from sessions.run.power import plan\n",
+            "sessions/run/__init__.py": "",
+            "sessions/run/power.py": "from sessions.store.core import f\n",
+        },
+    )
+    assert upward_rooms(import_graph(tree)) == ["sessions.store.core imports sessions.run.power"]

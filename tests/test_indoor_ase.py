@@ -9,7 +9,7 @@ x 3 seeds) is marked slow: ``pytest -m slow tests/test_indoor_ase.py``.
 import numpy as np
 import pytest
 
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 SEEDS = (0, 1, 2)
 
@@ -84,7 +84,7 @@ def test_q3_table_at_the_papers_size():
     """100 episodes per condition x 3 seeds: ASE's success >= 0.95 and above unassisted,
     unassisted above random; belief in the true pose in the same order (every seed)."""
     from domains.registry import get_plugin
-    from sessions.simulation_report import format_simulation
+    from sessions.analysis.simulation_report import format_simulation
 
     fmt = lambda r: format_simulation(get_plugin("indoor"), r)  # noqa: E731
     big = [simulate(seed, 100) for seed in SEEDS]

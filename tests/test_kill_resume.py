@@ -9,7 +9,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from sessions.replay import replay
+from sessions.run.replay import replay
 from sessions.store import Store
 
 SMALL = Path(__file__).resolve().parent / "data" / "gridnav_small.yaml"

@@ -25,7 +25,7 @@ IDENTITY = [0.0, 2 / math.pi]
 
 def simulate(seed, *extra):
     """The in-family set-up: no display dead zone unless ``extra`` names one (--dead-zone)."""
-    from sessions.simulate import run_simulation
+    from sessions.run.simulate import run_simulation
 
     zone = [] if "--dead-zone" in extra else ["--dead-zone", "0"]
     return run_simulation("lander", ["--episodes", "10", "--seed", str(seed), *zone, *extra])
@@ -178,7 +178,7 @@ def test_stored_simulation_pairs_starts_and_replays_exactly(tmp_path):
     """The store holds what the report claims: assisted episode k has unassisted episode k's
     start, the fits train on what the protocol says, and every episode replays exactly
     (ASE's shown angles follow from the stored model version alone)."""
-    from sessions.replay import replay
+    from sessions.run.replay import replay
     from sessions.store import Store
 
     db = tmp_path / "lander.sqlite"

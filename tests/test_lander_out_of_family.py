@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 
 def runs(user, dead_zone, seeds):

@@ -27,7 +27,7 @@ from domains.lander.render import render_screen
 from domains.lander.user_model import LanderFamily, exaggeration_ratio
 from domains.lander.users import LAPSE, NOISE_SD, OFFSET, TiltUser, simulated_user
 from domains.registry import get_plugin
-from sessions.simulate import configure_simulation, simulation_parser, simulation_values
+from sessions.run.simulate import configure_simulation, simulation_parser, simulation_values
 
 ROOT = Path(__file__).resolve().parent.parent
 OPTIONS = PLUGIN.options({"dead_zone": 0.0})  # no display dead zone: the half/offset/unbiased users stay in ASE's family
@@ -69,7 +69,7 @@ def test_registered_plugin_and_light_import():
     assert PLUGIN.condition_names() == ("unassisted", "ase") and PLUGIN.learning_conditions() == ("ase",)
     assert PLUGIN.simulation.protocol == "lander_sim" and (ROOT / "protocols" / "lander_sim.yaml").exists()
     code = (
-        "import sys, domains.lander, domains.lander.plugin as p; from sessions.simulate import simulation_parser; "
+        "import sys, domains.lander, domains.lander.plugin as p; from sessions.run.simulate import simulation_parser; "
         "simulation_parser(p.PLUGIN); p.PLUGIN.simulated_users(); p.PLUGIN.options({}); "
         "print(sorted(m for m in ('Box2D', 'torch', 'PIL') if m in sys.modules))"
     )

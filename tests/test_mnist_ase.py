@@ -18,7 +18,7 @@ from domains.mnist.data import decode_row
 from domains.mnist.env import MNISTBandwidthEnv
 from domains.mnist.testing import tiny_models, tiny_weights
 from domains.registry import get_plugin
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 SEEDS = (0, 1, 2)
 PLUGIN = get_plugin("mnist")

@@ -55,7 +55,7 @@ def test_bad_arguments_give_a_clear_error(args, capsys):
 
 def test_configure_applies_the_flags_to_the_simulation_protocol(weights):
     from sessions.protocol import protocol_data, shipped_protocol, validate_protocol
-    from sessions.simulate import configure_simulation, simulation_parser, simulation_values
+    from sessions.run.simulate import configure_simulation, simulation_parser, simulation_values
 
     def configured(argv):
         values = simulation_values(PLUGIN, simulation_parser(PLUGIN).parse_args(argv))

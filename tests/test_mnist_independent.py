@@ -15,7 +15,7 @@ from scipy import stats
 from domains.mnist.data import all_rows, load_digits
 from domains.mnist.testing import tiny_weights
 from domains.registry import get_plugin
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 PLUGIN = get_plugin("mnist")
 SEEDS = (0, 1, 2)
@@ -96,7 +96,7 @@ def test_flags_pick_the_design_and_refuse_a_preset_for_another_user(weights, cac
     import yaml
 
     data = yaml.safe_load((Path(__file__).resolve().parents[1] / "protocols" / "mnist_sim.yaml").read_text())
-    from sessions.simulate import configure_simulation, simulation_parser, simulation_values
+    from sessions.run.simulate import configure_simulation, simulation_parser, simulation_values
 
     def configure(data, argv):
         return configure_simulation(PLUGIN, data, simulation_values(PLUGIN, simulation_parser(PLUGIN).parse_args(argv)))

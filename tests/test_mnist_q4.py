@@ -22,7 +22,7 @@ from domains.mnist.plugin import q4_blocks
 from domains.mnist.testing import tiny_models, tiny_weights
 from domains.mnist.user_model import MNISTFamily
 from domains.registry import get_plugin
-from sessions.simulate import run_simulation
+from sessions.run.simulate import run_simulation
 
 PLUGIN = get_plugin("mnist")
 
@@ -163,8 +163,8 @@ def test_q4_schedule_as_blocks_fits_once_per_round_on_everything_so_far():
 
 
 def test_small_q4_simulation_through_the_store(weights, tmp_path):
-    from sessions.analysis import StudyAnalysis
-    from sessions.replay import replay
+    from sessions.analysis.study import StudyAnalysis
+    from sessions.run.replay import replay
     from sessions.store import Store
 
     db = tmp_path / "q4.sqlite"

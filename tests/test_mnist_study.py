@@ -16,9 +16,9 @@ from domains.mnist.env import NOT_SURE
 from domains.mnist.testing import tiny_weights
 from domains.registry import get_plugin
 from sessions.protocol import load_protocol
-from sessions.replay import replay
-from sessions.schedule import build_schedule
-from sessions.simulate import simulate_study
+from sessions.protocol.schedule import build_schedule
+from sessions.run.replay import replay
+from sessions.run.simulate import simulate_study
 from sessions.store import Store
 
 ROOT = Path(__file__).resolve().parents[1]

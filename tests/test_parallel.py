@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sessions.parallel import TaskFailed, run_parallel
+from sessions.run.parallel import TaskFailed, run_parallel
 
 
 def draw(task):
@@ -43,7 +43,7 @@ def test_two_ray_workers_give_the_same_results(ray_stopped):
 
 
 def test_a_ray_already_running_is_used_and_a_failing_task_is_named(ray_stopped):
-    from sessions.parallel import start_local_ray
+    from sessions.run.parallel import start_local_ray
 
     ray = ray_stopped
     start_local_ray(2)

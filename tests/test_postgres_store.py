@@ -12,15 +12,15 @@ from pathlib import Path
 
 import pytest
 
-from sessions.analysis import StudyAnalysis
-from sessions.export import MANIFEST, export_store
+from sessions.analysis.report import build_report
+from sessions.analysis.study import StudyAnalysis
 from sessions.protocol import load_protocol
-from sessions.replay import replay
-from sessions.report import build_report
-from sessions.runner import SessionRunner, Study
-from sessions.schedule import build_schedule
-from sessions.simulate import SimulatedParticipant, simulate_study
+from sessions.protocol.schedule import build_schedule
+from sessions.run.replay import replay
+from sessions.run.runner import SessionRunner, Study
+from sessions.run.simulate import SimulatedParticipant, simulate_study
 from sessions.store import SCHEMA_VERSION, LeaseHeld, NotAStudyDatabase, Store
+from sessions.store.export import MANIFEST, export_store
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ROOT / "tests" / "data" / "gridnav_small.yaml"

@@ -33,8 +33,8 @@ def with_user(path: Path, tmp_path: Path, **user) -> Path:
 
 # -- vary -------------------------------------------------------------------------------
 def test_a_participants_draws_are_reproducible_alone_and_follow_the_distribution(tmp_path):
-    from sessions.runner import Study
-    from sessions.simulate import SimulatedParticipant
+    from sessions.run.runner import Study
+    from sessions.run.simulate import SimulatedParticipant
     from sessions.store import Store
 
     path = with_user(SMALL, tmp_path, vary={"theta": {"beta": [2, 5]}, "dyn_smoothing": {"choice": [0.1, 0.3]}})
@@ -178,7 +178,7 @@ def test_power_is_high_where_ase_helps_and_near_alpha_where_it_cannot(tmp_path):
     of the objects it knows), so at this size its power is compatible with alpha."""
     from scipy import stats
 
-    from sessions.power import power_analysis
+    from sessions.run.power import power_analysis
 
     studies, n = 16, 6
     effect = power_analysis(load_protocol(POWER), [n], studies, 1, progress=False)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-import sessions.protocol as protocol_mod
+import sessions.protocol.loading as protocol_mod  # where the file is opened
 from sessions.protocol import (
     MAX_DEPTH,
     MAX_VALUES,

@@ -1,4 +1,4 @@
-"""Every run of a study records what produced it (`sessions.provenance`); stores from before
+"""Every run of a study records what produced it (`sessions.store.provenance`); stores from before
 (schema 4) still open, replay, export and analyse; replay notes the versions that differ."""
 
 from __future__ import annotations
@@ -14,11 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sessions import provenance
-from sessions.export import MANIFEST, export_store
-from sessions.replay import replay, version_notes
-from sessions.simulate import simulate_study
-from sessions.store import SCHEMA_VERSION, Store
+from sessions.run.replay import replay, version_notes
+from sessions.run.simulate import simulate_study
+from sessions.store import SCHEMA_VERSION, Store, provenance
+from sessions.store.export import MANIFEST, export_store
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ROOT / "tests" / "data" / "gridnav_small.yaml"
@@ -70,7 +69,9 @@ def test_each_run_is_recorded_with_the_versions_that_ran_it(study_db):
     git = shutil.which("git")
     tracked = (
         git
-        and subprocess.run([git, "-C", str(ROOT), "ls-files", "--error-unmatch", "sessions/provenance.py"], capture_output=True).returncode
+        and subprocess.run(
+            [git, "-C", str(ROOT), "ls-files", "--error-unmatch", "sessions/store/provenance.py"], capture_output=True
+        ).returncode
         == 0
     )
     if tracked:  # run from this checkout: its commit
@@ -97,9 +98,9 @@ def test_a_domain_records_the_version_of_the_distribution_that_declares_it(monke
 
 
 def test_a_store_of_the_previous_release_opens_replays_exports_and_analyses(study_db, tmp_path):
-    from sessions.analysis import StudyAnalysis
-    from sessions.report import build_report
-    from sessions.report_html import write_report
+    from sessions.analysis.report import build_report
+    from sessions.analysis.report_html import write_report
+    from sessions.analysis.study import StudyAnalysis
 
     db = _copy(study_db, tmp_path)
     con = sqlite3.connect(db)  # as the release before provenance wrote it: schema 4, no study_runs
@@ -128,9 +129,9 @@ def test_a_store_of_the_previous_release_opens_replays_exports_and_analyses(stud
 
 
 def test_export_and_report_carry_every_run(study_db, tmp_path):
-    from sessions.analysis import StudyAnalysis
-    from sessions.report import build_report
-    from sessions.report_html import write_report
+    from sessions.analysis.report import build_report
+    from sessions.analysis.report_html import write_report
+    from sessions.analysis.study import StudyAnalysis
 
     store = Store(study_db, read_only=True)
     export_store(store, tmp_path / "export")

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from sessions.analysis import StudyAnalysis
-from sessions.codebook import CODEBOOK
-from sessions.export import export_store
-from sessions.report import anova_rm, build_report, paired_posthoc
-from sessions.simulate import simulate_study
+from sessions.analysis.report import anova_rm, build_report, paired_posthoc
+from sessions.analysis.study import StudyAnalysis
+from sessions.run.simulate import simulate_study
+from sessions.store.codebook import CODEBOOK
+from sessions.store.export import export_store
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ROOT / "tests" / "data" / "gridnav_small.yaml"

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from sessions.protocol import load_protocol, parse_protocol
-from sessions.schedule import balanced_latin_square, build_schedule, episode_seeds, orders_needed
+from sessions.protocol.schedule import balanced_latin_square, build_schedule, episode_seeds, orders_needed
 
 ROOT = Path(__file__).resolve().parent.parent
 

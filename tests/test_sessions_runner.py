@@ -5,12 +5,12 @@ from pathlib import Path
 
 import pytest
 
-from sessions.export import export_store
 from sessions.protocol import load_protocol
-from sessions.replay import replay
-from sessions.runner import SessionRunner, Study
-from sessions.simulate import SimulatedParticipant, simulate_study
+from sessions.run.replay import replay
+from sessions.run.runner import SessionRunner, Study
+from sessions.run.simulate import SimulatedParticipant, simulate_study
 from sessions.store import SCHEMA_VERSION, ParticipantIdInUse, Store
+from sessions.store.export import export_store
 
 DATA = Path(__file__).resolve().parent / "data"
 SMALL = DATA / "gridnav_small.yaml"

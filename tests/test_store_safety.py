@@ -16,13 +16,13 @@ from pathlib import Path
 
 import pytest
 
-from sessions.analysis import StudyAnalysis
-from sessions.export import MANIFEST, export_store
+from sessions.analysis.study import StudyAnalysis
 from sessions.protocol import load_protocol
-from sessions.replay import replay
-from sessions.runner import SessionRunner, Study
-from sessions.simulate import SimulatedParticipant, run_participants, simulate_study
+from sessions.run.replay import replay
+from sessions.run.runner import SessionRunner, Study
+from sessions.run.simulate import SimulatedParticipant, run_participants, simulate_study
 from sessions.store import SCHEMA_VERSION, LeaseHeld, NotAStudyDatabase, Store, StoreVanished
+from sessions.store.export import MANIFEST, export_store
 
 DATA = Path(__file__).resolve().parent / "data"
 SMALL = DATA / "gridnav_small.yaml"

@@ -1,7 +1,7 @@
 """``ase-study sweep carracing``: paper Q5, the simulation over observation delays.
 
 Each point (delay, seed) is one independent, seeded ``simulate carracing`` run through the
-same pipeline (protocol, runner, store, analysis), run by `sessions.sweep` (in parallel
+same pipeline (protocol, runner, store, analysis), run by `sessions.run.sweep` (in parallel
 with ``--workers``); since each depends only on its own arguments the results are the
 same for any worker count. Per delay and condition the figures pool every episode of
 every seed: the mean and its standard error. ``--plot`` draws return and state error

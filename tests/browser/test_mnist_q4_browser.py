@@ -18,7 +18,7 @@ Q4 = Path(__file__).resolve().parents[2] / "protocols" / "mnist_q4.yaml"
 
 def test_f_theta_is_retrained_between_episodes_of_a_person(open_url, tmp_path, artifacts):
     from domains.mnist.testing import tiny_weights
-    from sessions.replay import replay
+    from sessions.run.replay import replay
     from study_app.app import StudyApp
 
     proto = yaml.safe_load(Q4.read_text())

@@ -1,6 +1,6 @@
 """A whole (small) gridnav session through the sessions runner, played in the browser.
 
-Checks that `BrowserParticipant` fits ``sessions.runner.SessionRunner``'s hooks
+Checks that `BrowserParticipant` fits ``sessions.run.runner.SessionRunner``'s hooks
 (begin_episode, step_timing, answer_task returning the option index, questionnaires) and
 that the store ends up holding every step with its browser timing.
 """
@@ -18,7 +18,7 @@ SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
 
 
 def test_a_gridnav_session_through_the_runner_in_the_browser(server, open_tab, tmp_path):
-    runner_mod = pytest.importorskip("sessions.runner")
+    runner_mod = pytest.importorskip("sessions.run.runner")
     from sessions.protocol import load_protocol
     from sessions.store import Store
 

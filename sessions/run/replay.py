@@ -8,9 +8,9 @@ from dataclasses import dataclass, field
 
 from assistant.loop import run_episode
 from domains.registry import get_plugin
-from sessions.provenance import collect, differences
-from sessions.runner import UserModels, episode_assistant
+from sessions.run.runner import UserModels, episode_assistant
 from sessions.store import Store
+from sessions.store.provenance import collect, differences
 
 
 class _ActionsExhausted(Exception):
@@ -102,7 +102,7 @@ def replay(store: Store, pid: str | None = None, schedule_index: int | None = No
 
 
 def version_notes(store: Store) -> list[str]:
-    """One line per version (`sessions.provenance.COMPARED`) that differs between this process
+    """One line per version (`sessions.store.provenance.COMPARED`) that differs between this process
     and the runs that recorded each study: a replay that mismatches may owe it to them."""
     notes = []
     for study in store.query("SELECT id, name, domain FROM studies ORDER BY id"):

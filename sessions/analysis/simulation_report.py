@@ -12,7 +12,7 @@ measures as columns, "mean ± se".
 from __future__ import annotations
 
 from domains.base import DomainPlugin, Simulation
-from sessions.analysis import StudyAnalysis, finite_or_none, mean_se
+from sessions.analysis.study import StudyAnalysis, finite_or_none, mean_se
 
 GENERIC = ("user", "seed", "episodes", "conditions", "comparisons")
 

@@ -344,9 +344,9 @@ def minimal_protocol(plugin: DomainPlugin, opts) -> dict:
 def _check_study_and_replay(plugin: DomainPlugin, opts, problems: list[str]) -> None:
     from domains.registry import DomainNotAvailable, get_plugin
     from sessions.protocol import ProtocolError, parse_protocol
-    from sessions.replay import replay
-    from sessions.runner import Study
-    from sessions.simulate import run_participants
+    from sessions.run.replay import replay
+    from sessions.run.runner import Study
+    from sessions.run.simulate import run_participants
     from sessions.store import Store
 
     try:

@@ -3,9 +3,9 @@
 For each sample size n, ``studies`` whole studies are simulated: the protocol with its
 seed replaced by one derived from (``seed``, n, study number), so tasks, simulated users
 and their varied options (``simulated_user.vary``) differ between studies, run by
-simulated participants in an in-memory store (`sessions.simulate.run_participants`, the
+simulated participants in an in-memory store (`sessions.run.simulate.run_participants`, the
 path ``simulate-study`` takes) and analysed as ``ase-study analyze`` does
-(`sessions.report`: each participant's mean per condition in the condition's analysed
+(`sessions.analysis.report`: each participant's mean per condition in the condition's analysed
 block, then the one-way repeated-measures ANOVA). Power is the fraction of studies with
 p < alpha, with a 95% Wilson interval (statsmodels ``proportion_confint``).
 
@@ -14,7 +14,7 @@ measure (gridnav time to goal: unassisted vs ASE), otherwise every condition the
 runs outside practice (the omnibus ANOVA of ``analyze``); ``conditions`` picks others.
 With two conditions the ANOVA's p is the paired t-test's.
 
-Sample sizes must be whole counterbalancing cycles (`sessions.schedule.orders_needed`):
+Sample sizes must be whole counterbalancing cycles (`sessions.protocol.schedule.orders_needed`):
 a study whose orders are not balanced is not the design an experimenter would run, and
 its power would mix in the order effect.
 
@@ -26,7 +26,7 @@ the within-participant differences with the pilot's mean and SD; more conditions
 their correlations), tested the same way. It takes the pilot's effect as the truth, so it
 is as optimistic as the pilot was lucky.
 
-Every study is one task of `sessions.parallel.run_parallel` (one per (size, study)),
+Every study is one task of `sessions.run.parallel.run_parallel` (one per (size, study)),
 seeded by its coordinates: the numbers are the same for any number of workers.
 """
 
@@ -126,7 +126,7 @@ def power_tests(
 
 def check_sizes(protocol: Protocol, participants: Sequence[int]) -> int:
     """The counterbalancing cycle; a ValueError for a size that is not whole cycles."""
-    from sessions.schedule import orders_needed
+    from sessions.protocol.schedule import orders_needed
 
     orders = orders_needed(protocol)
     for n in participants:
@@ -144,7 +144,7 @@ def check_sizes(protocol: Protocol, participants: Sequence[int]) -> int:
 # -- one study --------------------------------------------------------------------------
 def analyse_study(analysis, tests: Sequence[PowerTest]) -> dict[str, dict]:
     """Per test: the ANOVA's p (None when undefined) and d_z for two conditions, as ``analyze`` computes them."""
-    from sessions.report import _blocks, measure_table
+    from sessions.analysis.report import _blocks, measure_table
 
     order = [c for c in analysis.plugin.condition_names() if c in analysis.conditions()]
     blocks = _blocks(analysis, order)
@@ -155,8 +155,8 @@ def analyse_study(analysis, tests: Sequence[PowerTest]) -> dict[str, dict]:
 
 def table_test(table: dict, conditions: Sequence[str]) -> dict:
     """The ANOVA's p; for two conditions also d_z, signed (first minus second), from its F
-    as `sessions.report.paper_comparison` reads the paper's: sqrt(F / n)."""
-    from sessions.report import anova_rm, complete_cases
+    as `sessions.analysis.report.paper_comparison` reads the paper's: sqrt(F / n)."""
+    from sessions.analysis.report import anova_rm, complete_cases
 
     anova = anova_rm(table, conditions)
     d_z = None
@@ -169,9 +169,9 @@ def table_test(table: dict, conditions: Sequence[str]) -> dict:
 
 def simulated_study(task: StudyTask) -> dict[str, dict]:
     """Run one simulated study in memory and test it."""
-    from sessions.analysis import StudyAnalysis
-    from sessions.runner import Study
-    from sessions.simulate import run_participants
+    from sessions.analysis.study import StudyAnalysis
+    from sessions.run.runner import Study
+    from sessions.run.simulate import run_participants
     from sessions.store import Store
 
     protocol = task.protocol.model_copy(update={"seed": task.seed})
@@ -201,8 +201,8 @@ def bootstrap_study(task: PilotTask) -> dict[str, dict]:
 def pilot_moments(db: str | Path, protocol: Protocol, tests: Sequence[PowerTest]) -> tuple[list, list, dict]:
     """Per test: the mean vector and covariance of the pilot's complete participants'
     condition means (read-only); and what was read, for the report."""
-    from sessions.analysis import StudyAnalysis
-    from sessions.report import _blocks, complete_cases, measure_table
+    from sessions.analysis.report import _blocks, complete_cases, measure_table
+    from sessions.analysis.study import StudyAnalysis
     from sessions.store import Store
 
     store = Store(db, read_only=True)
@@ -262,8 +262,8 @@ def power_analysis(
     """The power curve of ``protocol`` (see the module doc), JSON-ready."""
     from statsmodels.stats.proportion import proportion_confint
 
-    from sessions.analysis import finite_or_none
-    from sessions.parallel import run_parallel
+    from sessions.analysis.study import finite_or_none
+    from sessions.run.parallel import run_parallel
 
     if not 0 < alpha < 1:
         raise ValueError(f"--alpha: expected a number between 0 and 1, got {alpha}")
@@ -354,7 +354,7 @@ def format_power(result: dict) -> str:
 
 def plot_power(result: dict, path: str | Path) -> Path:
     """The power curve(s) with their intervals as a PNG (the report figures' style)."""
-    from sessions.report_html import _pyplot
+    from sessions.analysis.report_html import _pyplot
 
     plt = _pyplot()
     spec = get_plugin(result["domain"]).analysis

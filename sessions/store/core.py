@@ -43,7 +43,7 @@ import numpy as np
 
 from domains.base import ModelVersion
 from sessions.extras import MissingExtra, require
-from sessions.store_pg import PgConnection, is_postgres_url, redact
+from sessions.store.postgres import PgConnection, is_postgres_url, redact
 
 SCHEMA_VERSION = 5
 """1: the first release; 2: user-model artifacts (artifact, artifact_sha256, fit_seconds;
@@ -199,7 +199,7 @@ CREATE TABLE IF NOT EXISTS study_runs (
 );
 """
 """Version 5: one row per run of a study (a serve, a dry run, a resume after an upgrade),
-never overwritten: ``provenance`` is `sessions.provenance.collect`'s JSON (versions of
+never overwritten: ``provenance`` is `sessions.store.provenance.collect`'s JSON (versions of
 ase-study, its git commit, Python, the libraries, the platform and the domain)."""
 SCHEMA += SCHEMA_V5
 
@@ -658,7 +658,7 @@ class Store:
         return self._one("SELECT * FROM studies WHERE name = ?", (name,))
 
     def record_run(self, study_id: int, provenance: dict) -> None:
-        """Append this run's provenance (`sessions.provenance.collect`) to the study's runs."""
+        """Append this run's provenance (`sessions.store.provenance.collect`) to the study's runs."""
         self._exec(
             "INSERT INTO study_runs (study_id, started, provenance) VALUES (?, ?, ?)",
             (study_id, time.time(), json.dumps(provenance, sort_keys=True)),

@@ -2,7 +2,7 @@
 
 The domain's `SweepCommand` says what the points are (each one ``ase-study simulate
 <domain> ARGV``, through the same protocol, runner, store and analysis as any simulation)
-and how their reports add up; the points run through `sessions.parallel.run_parallel`,
+and how their reports add up; the points run through `sessions.run.parallel.run_parallel`,
 in this process or on Ray (``--workers K``, ``--ray-address ADDR``). A point depends only
 on its own arguments, so the result is the same for any number of workers.
 """
@@ -12,9 +12,9 @@ from __future__ import annotations
 import argparse
 
 from domains.base import DomainPlugin, SweepCommand
-from sessions.flags import add_model_flags, count, options_from
-from sessions.parallel import run_parallel
-from sessions.simulate import run_simulation
+from sessions.run.flags import add_model_flags, count, options_from
+from sessions.run.parallel import run_parallel
+from sessions.run.simulate import run_simulation
 
 
 def sweep_command_of(plugin: DomainPlugin) -> SweepCommand:

@@ -2,7 +2,7 @@
 
 A simulation is a study with simulated participants: the protocol runs through the same
 `SessionRunner`, store and retraining that serve people, then `sessions.analysis` reads
-the store back and `sessions.simulation_report` reports it as the domain's `Simulation`
+the store back and `sessions.analysis.simulation_report` reports it as the domain's `Simulation`
 declares.
 """
 
@@ -18,9 +18,8 @@ from tqdm import tqdm
 
 from domains.base import DomainPlugin, SimulateValues, Simulation
 from domains.registry import get_plugin
-from sessions.analysis import StudyAnalysis
-from sessions.batch import batches, run_batched
-from sessions.flags import add_field_flag, arg_type, check, describe, flag_name, flaggable, given, parse
+from sessions.analysis.simulation_report import simulation_of, simulation_report
+from sessions.analysis.study import StudyAnalysis
 from sessions.protocol import (
     MAX_SEED,
     Protocol,
@@ -32,9 +31,10 @@ from sessions.protocol import (
     shipped_protocol,
     validate_protocol,
 )
-from sessions.runner import SessionRunner, Study
-from sessions.simulated import SimulatedParticipant
-from sessions.simulation_report import simulation_of, simulation_report
+from sessions.run.batch import batches, run_batched
+from sessions.run.flags import add_field_flag, arg_type, check, describe, flag_name, flaggable, given, parse
+from sessions.run.runner import SessionRunner, Study
+from sessions.run.simulated import SimulatedParticipant
 from sessions.store import Store
 
 
@@ -49,7 +49,7 @@ def run_participants(
     each episode (`SessionRunner` ``wait_for_retraining``). Returns counts for a summary line.
 
     Where the domain steps episodes together (`DomainPlugin.run_batch`) and no ``pace``
-    slows the run down to watch it, the participants run together (`sessions.batch`),
+    slows the run down to watch it, the participants run together (`sessions.run.batch`),
     to the same store; ``batched=False`` runs them one by one anyway.
     """
     store = study.store

@@ -1,6 +1,6 @@
 """Simulated participants run together: their episodes stepped in batches.
 
-A dry run of N simulated participants through `sessions.runner.SessionRunner` plays one
+A dry run of N simulated participants through `sessions.run.runner.SessionRunner` plays one
 episode at a time. Here the same schedules, seeds, user-model versions and store rows
 are produced in *waves*: each wave takes, from every participant, the episodes it can
 play now (up to its next fit), and the domain's `DomainPlugin.run_batch` steps all of
@@ -21,9 +21,9 @@ from tqdm import tqdm
 
 from assistant.loop import run_episode
 from domains.base import BatchedEpisode, DomainOptions, DomainPlugin, EpisodeJob
-from sessions.runner import Study, episode_assistant
-from sessions.schedule import EpisodeItem, QuestionnaireItem, episode_seeds
-from sessions.simulated import SimulatedParticipant
+from sessions.protocol.schedule import EpisodeItem, QuestionnaireItem, episode_seeds
+from sessions.run.runner import Study, episode_assistant
+from sessions.run.simulated import SimulatedParticipant
 
 
 @dataclass
@@ -44,7 +44,7 @@ def batches(study: Study) -> bool:
 
 
 def run_batched(study: Study, participants: int, *, prefix: str = "sim", progress: bool | None = None) -> dict:
-    """`sessions.simulate.run_participants` for a domain with `DomainPlugin.run_batch`:
+    """`sessions.run.simulate.run_participants` for a domain with `DomainPlugin.run_batch`:
     the same participants ``<prefix>-000``... (resumed or skipped alike), the same counts."""
     store = study.store
     people: list[_Participant] = []

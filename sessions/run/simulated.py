@@ -1,7 +1,7 @@
 """The protocol's simulated user as a participant of the step loop.
 
-Apart from `sessions.simulate` (which runs participants one by one or batched) so that
-`sessions.batch` can build them without importing the module that calls it.
+Apart from `sessions.run.simulate` (which runs participants one by one or batched) so that
+`sessions.run.batch` can build them without importing the module that calls it.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from domains.base import DomainOptions
-from sessions.runner import Study
+from sessions.run.runner import Study
 
 
 class SimulatedParticipant:

@@ -23,9 +23,8 @@ from pathlib import Path
 from typing import Any
 
 from domains.registry import DomainNotAvailable, get_plugin
-from sessions import provenance
-from sessions.codebook import CODEBOOK, EPOCH_COLUMNS
-from sessions.store import TABLES, Store, StoreError
+from sessions.store import TABLES, Store, StoreError, provenance
+from sessions.store.codebook import CODEBOOK, EPOCH_COLUMNS
 
 MANIFEST = "manifest.json"
 
@@ -125,7 +124,7 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
 
 
 def write_provenance(store: Store, path: Path) -> int:
-    """Every run of every study with the versions that ran it (`sessions.provenance`), as CSV;
+    """Every run of every study with the versions that ran it (`sessions.store.provenance`), as CSV;
     only the header for a store from before schema 5. Returns the row count."""
     names = {r["id"]: r["name"] for r in store.query("SELECT id, name FROM studies")}
     rows = provenance.table(store.runs(), names)

@@ -1,7 +1,7 @@
 """Runs one participant's schedule through the one shared step loop, keeping every step safe.
 
 The same `SessionRunner` serves a person in a browser, a simulated user in a dry run and
-(through `sessions.replay`) a replay of logged actions. Participants may offer optional
+(through `sessions.run.replay`) a replay of logged actions. Participants may offer optional
 session hooks, used when present:
 
 - ``show_instructions(text)``, ``show_progress(done, total)``, ``show_closing(text)``
@@ -24,10 +24,10 @@ from assistant.loop import Episode, RealTimeClock, Step, VirtualClock, run_episo
 from domains.base import AssistantContext, DomainOptions, DomainPlugin
 from domains.registry import get_plugin
 from sessions.protocol import Protocol
-from sessions.provenance import collect as collect_provenance
-from sessions.schedule import EpisodeItem, QuestionnaireItem, build_schedule, episode_seeds
+from sessions.protocol.schedule import EpisodeItem, QuestionnaireItem, build_schedule, episode_seeds
+from sessions.run.retraining import Retrainer
 from sessions.store import ParticipantIdInUse, Store
-from sessions.training import Retrainer
+from sessions.store.provenance import collect as collect_provenance
 
 
 class SessionAborted(RuntimeError):

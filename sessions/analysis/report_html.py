@@ -1,4 +1,4 @@
-"""Figures (PNG and SVG) and a self-contained ``report.html`` from `sessions.report`.
+"""Figures (PNG and SVG) and a self-contained ``report.html`` from `sessions.analysis.report`.
 
 The figures follow the paper's plots: one bar per condition with standard-error bars and
 each participant's means joined across conditions; per-step curves with standard-error
@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from sessions.codebook import CODEBOOK
+from sessions.store.codebook import CODEBOOK
 
 COLORS = {"unassisted": "#7f7f7f", "random": "#bcbd22", "naive_ase": "#ff7f0e", "ase": "#1f77b4", "oracle": "#2ca02c"}
 

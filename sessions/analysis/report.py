@@ -5,7 +5,7 @@ a one-way repeated-measures ANOVA over conditions (statsmodels ``AnovaRM``: F, d
 freedom, p, partial eta squared) on the participants who have every condition, and paired
 post-hoc t-tests with Holm's correction; the Likert items the same way; per-step curves
 with standard errors; learning across episodes (OLS of the measure on the episode's index
-within its condition). `build_report` returns one JSON-ready dict; `sessions.report_html`
+within its condition). `build_report` returns one JSON-ready dict; `sessions.analysis.report_html`
 draws it.
 """
 
@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from sessions import provenance
-from sessions.analysis import StudyAnalysis, finite_or_none
+from sessions.analysis.study import StudyAnalysis, finite_or_none
+from sessions.store import provenance
 
 Table = dict[str, dict[str, float]]  # participant id -> condition -> value
 
