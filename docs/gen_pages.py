@@ -7,6 +7,7 @@
 - ``write-a-domain.md``: the "Write a domain" walk-through, which is the FrozenLake
   example's README (``examples/frozenlake/README.md``), so the example and the page are one
   text; its links, relative to the example's folder, are rewritten for the site.
+- ``architecture.md``: the repository's ``ARCHITECTURE.md``, links rewritten the same way.
 - ``screenshots/*.png``: the participant's and experimenter's pages as the browser tests
   last saw them (``artifacts/``, gitignored), or a placeholder naming the test to run.
 """
@@ -322,6 +323,17 @@ def write_a_domain_page(folder: Path = EXAMPLE) -> str:
     return LINK.sub(rewrite, head + note + "\n" + rest if sep else text)
 
 
+def architecture_page(path: Path = ROOT / "ARCHITECTURE.md") -> str:
+    """The repository's ARCHITECTURE.md, its links made site links: one text for both."""
+
+    def rewrite(match: re.Match) -> str:
+        text, target = match.groups()
+        link = site_link(target, path.parent)
+        return f"[{text}]({link})" if link is not None else text
+
+    return LINK.sub(rewrite, path.read_text())
+
+
 # -- screenshots ---------------------------------------------------------------------------------
 SHOTS = ROOT / "artifacts" / "docs"  # tests/browser/browser_helpers.docs_screenshot writes here
 # screenshot name -> the browser test that takes it
@@ -377,6 +389,8 @@ def main() -> None:
         f.write(cli_reference())
     with mkdocs_gen_files.open("write-a-domain.md", "w") as f:
         f.write(write_a_domain_page())
+    with mkdocs_gen_files.open("architecture.md", "w") as f:
+        f.write(architecture_page())
     missing = screenshots()
     if missing:
         print(

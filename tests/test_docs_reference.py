@@ -98,3 +98,12 @@ def test_a_missing_screenshot_is_a_png_naming_its_test(gen):
     assert Image.open(io.BytesIO(data)).format == "PNG"
     tests = set(gen.SCREENSHOTS.values())
     assert all((ROOT / t).is_file() for t in tests), tests
+
+
+def test_the_architecture_page_is_the_repository_file_with_site_links(gen):
+    page = gen.architecture_page()
+    assert page.startswith("# Architecture") and "tests/test_import_graph.py" in page
+    assert "[Benchmarks](benchmarks.md)" in page  # docs/benchmarks.md from the root, a page of the site
+    assert "](docs/" not in page
+    for room in ("sessions/protocol/", "sessions/store/", "sessions/analysis/", "sessions/run/"):
+        assert f"`{room}`" in page  # each room of sessions is described
