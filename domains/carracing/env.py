@@ -101,6 +101,12 @@ class CarRacingTask(CarRacing):
         truncated = (not terminated) and self.steps >= self.max_steps
         return observation(self.state, self.steps, False), float(reward), bool(terminated), truncated, self._info(float(reward))
 
+    def _render_road(self, zoom, translation, angle):
+        """gym's road drawing, vectorised to the same pixels (`domains.carracing.drawing`)."""
+        from domains.carracing.drawing import draw_road
+
+        draw_road(self, zoom, translation, angle, super()._render_road)
+
     def render(self):
         if self.render_mode is None:
             return None
