@@ -38,6 +38,7 @@ import viser
 import viser.infra
 import websockets.http11
 
+from study_app import viser_events
 from study_app.assets import static_text
 from study_app.keys import study_js
 from study_app.links import KEPT_PARAMS
@@ -89,6 +90,7 @@ def viser_server(host: str, port: int) -> viser.ViserServer:
     if websockets.http11.MAX_LINE_LENGTH < MAX_REQUEST_LINE:
         websockets.http11.MAX_LINE_LENGTH = MAX_REQUEST_LINE
     build_dir()
+    viser_events.install()  # frames are pushed from the stepping threads (see study_app.viser_events)
     with _construct_lock:
         original = viser.infra.WebsockServer
         viser.infra.WebsockServer = _GuardedWebsockServer
