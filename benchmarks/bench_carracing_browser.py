@@ -56,28 +56,31 @@ class Profile:
 
     def __init__(self):
         self.ms: dict[str, list[float]] = defaultdict(list)
+        self.cpu: dict[str, float] = defaultdict(float)
         self.late: list[float] = []
         self._lock = threading.Lock()
 
-    def add(self, stage: str, ms: float) -> None:
+    def add(self, stage: str, ms: float, cpu_ms: float = 0.0) -> None:
         with self._lock:
             self.ms[stage].append(ms)
+            self.cpu[stage] += cpu_ms
 
     def wrap(self, owner, name: str, stage: str) -> None:
         inner = getattr(owner, name)
 
         def timed(*args, **kwargs):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             try:
                 return inner(*args, **kwargs)
             finally:
-                self.add(stage, 1000 * (time.perf_counter() - t0))
+                self.add(stage, 1000 * (time.perf_counter() - t0), 1000 * (time.thread_time() - c0))
 
         setattr(owner, name, timed)
 
     def clear(self) -> None:
         with self._lock:
             self.ms.clear()
+            self.cpu.clear()
             self.late.clear()
 
 
@@ -266,6 +269,7 @@ def browser_run(n: int, steps: int, delay: int, profile: Profile) -> dict:
         "wall_s": wall,
         "load": (load0, load1),
         "profile": {k: list(v) for k, v in profile.ms.items()},
+        "cpu": dict(profile.cpu),
         "late": list(profile.late),
     }
 
@@ -279,13 +283,16 @@ def report(r: dict) -> None:
     )
     print(
         f"  CPU per step: server process {r['server_cpu_ms']:.1f} ms, browsers {r['browser_cpu_ms']:.1f} ms "
-        f"({r['steps']} steps in {r['wall_s']:.1f} s)"
+        f"({r['steps']} steps in {r['wall_s']:.1f} s); one core's worth of server CPU steps "
+        f"{1000 / RATE / r['server_cpu_ms']:.1f} sessions at {RATE:.0f} steps/s"
     )
     steps = r["steps"]
+    print(f"  {'stage (on the stepping threads)':48s} {'CPU ms/step':>11s} {'wall ms/step':>12s}  wall p95 per call")
     for stage, *_ in [*STAGES, ("clock: sleeping to the deadline",)]:
         ms = r["profile"].get(stage, [])
         if ms:
-            print(f"  {stage:48s} {sum(ms) / steps:6.2f} ms/step  (p95 {_pct(ms, 95):6.2f} ms/call, {len(ms)} calls)")
+            cpu = r["cpu"].get(stage, 0.0) / steps
+            print(f"  {stage:48s} {cpu:11.2f} {sum(ms) / steps:12.2f}  {_pct(ms, 95):7.2f} ms ({len(ms)} calls)")
     if r["late"]:
         print(f"  {'clock: woke after the deadline':48s} median {_pct(r['late'], 50):5.2f} ms, p95 {_pct(r['late'], 95):5.2f} ms")
 
