@@ -193,7 +193,7 @@ async def _browsers(urls: list[str]) -> None:
 
 
 # -- one run -----------------------------------------------------------------------------------
-def protocol_file(folder: Path, steps: int, delay: int) -> Path:
+def protocol_file(folder: Path, steps: int, delay: int, condition: str = "ase") -> Path:
     from domains.carracing.testing import tiny_weights
 
     proto = {
@@ -202,7 +202,7 @@ def protocol_file(folder: Path, steps: int, delay: int) -> Path:
         "seed": 5,
         "instructions": "Hold the arrow keys to steer.",
         "options": {"weights": tiny_weights(), "delay": delay, "max_steps": steps, "scale": 6},
-        "blocks": [{"name": "main", "conditions": ["ase"], "episodes": 1}],
+        "blocks": [{"name": "main", "conditions": [condition], "episodes": 1}],
     }
     path = folder / "carracing_rate.yaml"
     path.write_text(yaml.safe_dump(proto))
@@ -213,11 +213,13 @@ def _pct(a, q) -> float:
     return float(np.percentile(np.asarray(a, dtype=float), q)) if len(a) else float("nan")
 
 
-def browser_run(n: int, steps: int, delay: int, profile: Profile) -> dict:
+def browser_run(n: int, steps: int, delay: int, profile: Profile, condition: str = "ase") -> dict:
     from study_app.app import StudyApp
 
     with tempfile.TemporaryDirectory() as d:
-        app = StudyApp(protocol_file(Path(d), steps, delay), Path(d) / "rate.sqlite", port=0, participant_options={"min_dwell_s": 0.0})
+        app = StudyApp(
+            protocol_file(Path(d), steps, delay, condition), Path(d) / "rate.sqlite", port=0, participant_options={"min_dwell_s": 0.0}
+        )
         try:
             app.wait_ready(600)
             pids = [f"R{k}" for k in range(n)]
@@ -259,6 +261,7 @@ def browser_run(n: int, steps: int, delay: int, profile: Profile) -> dict:
             app.close()
     return {
         "n": n,
+        "condition": condition,
         "rates": sorted(rates),
         "lag_median": float(np.median(lags)) if lags else float("nan"),
         "lag_p95": _pct(lags, 95),
@@ -277,7 +280,7 @@ def browser_run(n: int, steps: int, delay: int, profile: Profile) -> dict:
 def report(r: dict) -> None:
     worst, median = r["rates"][0], r["rates"][len(r["rates"]) // 2]
     print(
-        f"{r['n']} participant(s), ASE: worst {worst:.2f} steps/s ({worst / RATE:.3f} of {RATE:.0f}), median {median:.2f} "
+        f"{r['n']} participant(s), {r['condition']}: worst {worst:.2f} steps/s ({worst / RATE:.3f} of {RATE:.0f}), median {median:.2f} "
         f"({median / RATE:.3f}); pages received >= {r['received']:.3f} of the frames; lag in steps median "
         f"{r['lag_median']:.0f}, p95 {r['lag_p95']:.0f}; load average {r['load'][0]:.2f} -> {r['load'][1]:.2f}"
     )
@@ -354,6 +357,7 @@ def main() -> None:
     p.add_argument("--participants", default="1,4", help="comma-separated numbers of participants at once (default 1,4; '' for none)")
     p.add_argument("--steps", type=int, default=200, help="steps per episode (default 200: 10 s)")
     p.add_argument("--delay", type=int, default=5, help="the observation delay (default 5)")
+    p.add_argument("--condition", default="ase", choices=("ase", "unassisted"), help="the condition played (default ase)")
     p.add_argument("--capacity", action="store_true", help="also find the sessions one server holds at >= 0.99 of the rate")
     p.add_argument("--max", type=int, default=16, help="with --capacity: the largest number of sessions tried")
     p.add_argument("--browsers", help=argparse.SUPPRESS)  # the child process: drive these URLs
@@ -365,11 +369,14 @@ def main() -> None:
         counts = [int(x) for x in args.participants.split(",") if x.strip()]
     except ValueError:
         raise SystemExit(f"--participants: expected comma-separated numbers, got {args.participants!r}") from None
-    print(f"Car Racing, ASE, delay {args.delay}, {args.steps} steps, target {RATE:.0f} steps/s; {os.cpu_count()} CPUs", flush=True)
+    print(
+        f"Car Racing, {args.condition}, delay {args.delay}, {args.steps} steps, target {RATE:.0f} steps/s; {os.cpu_count()} CPUs",
+        flush=True,
+    )
     profile = Profile()
     install(profile)
     for n in counts:
-        report(browser_run(n, args.steps, args.delay, profile))
+        report(browser_run(n, args.steps, args.delay, profile, args.condition))
     if args.capacity:
         held, n = 0, 1
         while n <= args.max:
