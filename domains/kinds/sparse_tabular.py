@@ -259,5 +259,11 @@ class SparseTabularDomain(DomainPlugin):
             "bayes": SimulatedUser(BayesUserOptions, make, "inside the model family: a Bayes filter that reads observations with theta")
         }
 
+    def run_batch(self, jobs):
+        """Simulated episodes stepped together (`domains.kinds.tabular_batch`)."""
+        from domains.kinds.tabular_batch import run_batch
+
+        return run_batch(self, jobs, sparse_users=(SparseFilterUser,))
+
     def draw_beliefs(self, options, assistant, user, info: dict):
         return draw_tabular_beliefs(self.models(options).spec, assistant, user, info.get("state"))

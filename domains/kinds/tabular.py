@@ -513,6 +513,12 @@ class TabularDomain(DomainPlugin):
     def make_env(self, options):
         return TabularEnv(self.spec(options))
 
+    def run_batch(self, jobs):
+        """Simulated episodes stepped together (`domains.kinds.tabular_batch`)."""
+        from domains.kinds.tabular_batch import run_batch
+
+        return run_batch(self, jobs, dense_users=(BayesFilterUser,))
+
     def conditions(self) -> dict[str, Condition]:
         if "_conditions" not in self.__dict__:
             self.__dict__["_conditions"] = standard_conditions(self.models)

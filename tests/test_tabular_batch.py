@@ -1,0 +1,110 @@
+"""The tabular kind's batched stepper (`domains.kinds.tabular_batch`) writes the store that
+running the participants one by one writes, row for row, and it replays exactly.
+
+Indoor (the sparse backend) and the FrozenLake example (the dense one, a third-party
+domain that gets the stepper from the kind). Every decision is compared exactly:
+observations shown, actions, rewards, answers, fitted theta. The measures are compared
+with the same 1e-12 that `tests/test_batched_simulation.py` allows gridnav, though here
+the arrays are the ones a single episode makes, row by row, and they agree bit for bit.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+from test_batched_simulation import _dump, _protocol, _run
+from test_example_frozenlake import STUDY, fog  # noqa: F401  (fog: the example's plugin, a fixture)
+
+from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
+from sessions.replay import replay
+from sessions.store import Store
+
+
+def _small_indoor(episodes: int = 2, fit: bool = False, **changes):
+    """indoor_sim with ``episodes`` per block (each block plays the same tasks); ``fit``:
+    theta fitted on the naive-ASE block before the ASE block."""
+    blocks = yaml.safe_load(read_protocol_text(shipped_protocol("indoor_sim")))["blocks"]
+    for block in blocks:
+        block["episodes"] = episodes
+        if fit and block["name"] == "ase":
+            block["retrain"] = {"data_blocks": ["naive_ase"], "before_block": True}
+    return _protocol("indoor_sim", blocks=blocks, **changes)
+
+
+def _assert_same_store(one: Store, many: Store, name: str, n: int) -> None:
+    a, b = _dump(one, name), _dump(many, name)
+    assert a.keys() == b.keys() and len(a) == n
+    steps = 0
+    for pid in a:
+        assert a[pid][:2] == b[pid][:2] and a[pid][3] == b[pid][3], pid
+        assert a[pid][2].keys() == b[pid][2].keys(), pid
+        for index in a[pid][2]:
+            (ep_a, version_a, steps_a), (ep_b, version_b, steps_b) = a[pid][2][index], b[pid][2][index]
+            assert ep_a == ep_b and version_a == version_b, (pid, index)
+            assert len(steps_a) == len(steps_b), (pid, index)
+            for sa, sb in zip(steps_a, steps_b):
+                ma, mb = sa.pop("measures"), sb.pop("measures")
+                assert sa == sb, (pid, index, sa["t"])
+                assert ma == pytest.approx(mb, rel=1e-12, abs=1e-12), (pid, index, sa["t"])
+            steps += len(steps_a)
+    assert steps > 0
+
+
+INDOOR = {
+    # the shipped study (ASE knows b_H): unassisted, indoor's own random, naive ASE, ASE
+    "shipped": {},
+    # theta fitted on the naive-ASE block before the ASE block; a user who forgets and lapses
+    "fit, lapses": {
+        "options": {"dyn_smoothing": 0.2, "obs_every": 1, "user_model": "fit"},
+        "simulated_user": {"name": "bandwidth", "options": {"theta": 0.0, "lapse": 0.2, "dyn_smoothing": 0.1}},
+    },
+    # a report every third step, a user who takes in some of a set, the uniform ambient report
+    "sparse reports, theta 0.3": {
+        "options": {"obs_every": 3, "ambient": "uniform", "max_steps": 30},
+        "simulated_user": {"name": "bandwidth", "options": {"theta": 0.3}},
+    },
+}
+
+
+@pytest.mark.parametrize("case", INDOOR)
+def test_batched_indoor_writes_the_store_one_by_one_writes(case):
+    protocol, text = _small_indoor(fit=case == "fit, lapses", **INDOOR[case])
+    one, counts_one = _run(protocol, text, False, 2)
+    many, counts_many = _run(protocol, text, True, 2)
+    assert counts_one == counts_many
+    _assert_same_store(one, many, protocol.name, 2)
+
+
+def test_a_batched_indoor_store_replays_exactly(tmp_path: Path):
+    protocol, text = _small_indoor()
+    store, _ = _run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
+    store.close()
+    results = replay(Store(tmp_path / "batched.sqlite", read_only=True))
+    assert len(results) == 2 * 4 * 2 and all(r.ok for r in results)
+
+
+LAKE = {
+    # the example's study: interleaved baseline, theta fitted, ASE
+    "example": {},
+    # users outside the family (the dense kind's): forgets and lapses; acts at temperature 2
+    "forgetful, lapses": {"simulated_user": {"name": "forgetful", "options": {"theta": 0.0, "forget": 0.2, "lapse": 0.1}}},
+    "temperature, slippery": {
+        "simulated_user": {"name": "temperature", "options": {"theta": 0.3}},
+        "options": {"map_name": "4x4", "is_slippery": True, "fog": 0.6},
+    },
+}
+
+
+@pytest.mark.parametrize("case", LAKE)
+def test_batched_frozenlake_writes_the_store_one_by_one_writes(fog, case):  # noqa: F811
+    """A third-party domain of the dense kind is batched too (`TabularDomain.run_batch`)."""
+    data = yaml.safe_load(STUDY.read_text())
+    data.update(LAKE[case])
+    text = yaml.safe_dump(data, sort_keys=False)
+    protocol = validate_protocol(data, STUDY)
+    one, counts_one = _run(protocol, text, False, 2)
+    many, counts_many = _run(protocol, text, True, 2)
+    assert counts_one == counts_many
+    _assert_same_store(one, many, protocol.name, 2)
