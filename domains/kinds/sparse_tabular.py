@@ -89,17 +89,26 @@ class SparseTabularModels:
         self._policies: OrderedDict[int, np.ndarray] = OrderedDict()
         self._policy_cache = int(policy_cache)
         self._lock = threading.Lock()
+        self._models: dict[tuple[float, float], Any] = {}
         self.own = self.belief_model(INITIAL_THETA, FLOOR)
         self.problem = SparseProblem(self.own, spec.evidence, spec.admissible)
 
     def belief_model(self, theta: float, dyn_smoothing: float | None = None):
-        """b_theta with dynamics smoothed by ``dyn_smoothing`` (default: the spec's)."""
+        """b_theta with dynamics smoothed by ``dyn_smoothing`` (default: the spec's), once
+        per value (frozen: the episodes that use it share it, and so do the rows of a
+        batch, `domains.kinds.tabular_batch`)."""
         from assistant.sparse import SparseBeliefModel
 
         eps = self.spec.dyn_smoothing if dyn_smoothing is None else float(dyn_smoothing)
         theta = float(theta)
-        lik = self.spec.log_likelihood
-        return SparseBeliefModel(self.log_init, self.spec.next_state, eps, lambda o: lik(o, theta), params={"theta": theta})
+        with self._lock:
+            hit = self._models.get((theta, eps))
+        if hit is None:
+            lik = self.spec.log_likelihood
+            hit = SparseBeliefModel(self.log_init, self.spec.next_state, eps, lambda o: lik(o, theta), params={"theta": theta})
+            with self._lock:
+                hit = self._models.setdefault((theta, eps), hit)
+        return hit
 
     def log_policy(self, goal: int) -> np.ndarray:
         """log pi(a | s; goal) [S, A] (Eq. 4's pi), soft Q-iteration for this goal only, cached."""

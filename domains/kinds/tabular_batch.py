@@ -1,38 +1,42 @@
 """Simulated episodes of a tabular domain stepped together: the kind's ``run_batch``.
 
-Each job is one episode of `assistant.loop.run_episode`, and here it is played by the very
-objects the one-at-a-time path makes from the job's seeds: the domain's env, the
-condition's assistant and the simulated user. The envs step one by one (their draws are
-their own; for these domains a step is cheap). What the kind knows is stepped as rows of
-one array per step, for dense (`domains.kinds.tabular`) and sparse
-(`domains.kinds.sparse_tabular`) backends alike:
+Each job is one episode of `assistant.loop.run_episode`, played by the very objects the
+one-at-a-time path makes from the job's seeds: the domain's env, the condition's
+assistant and the simulated user. The envs step one by one (their draws are their own;
+a step of these envs is cheap). What the kind knows is stepped as rows of one array per
+step, for the dense (`domains.kinds.tabular`) and sparse (`domains.kinds.sparse_tabular`)
+backends alike:
 
 - ASE (`assistant.tabular.TabularASE`, `assistant.sparse.SparseASE`): the assistant's
-  filter, its prediction of the user's, and the candidate search of Eq. 3 (every
-  candidate of every episode scored in one array operation);
+  filter, its prediction of the user's, and the candidate search of Eq. 3;
 - the Bayes-filter users (`BayesFilterUser`, `SparseFilterUser`): their filters and the
   soft-optimal policy of Eq. 4.
 
 Any other assistant or user (a domain's own, e.g. indoor's random) steps through its own
-methods, row by row. Every random draw still comes from the episode's own generator, in
-the order the one-at-a-time path makes them, and the array operations are the ones a
-single episode makes, row by row (reductions along the same axes, the same
-max-shift), so a batched episode is the same episode: the comparison tests
-(`tests/test_batched_simulation.py`) check the stores row for row and replay them.
+methods, row by row. Every random draw comes from the episode's own generator, in the
+order the one-at-a-time path makes them. The filters (every belief: the assistant's, its
+prediction of the user's, the simulated user's) are the operations a single episode
+makes, row by row, and agree with it bit for bit. Two scores are computed another way,
+with the same value to rounding (about 1e-13): Eq. 3's KL of every candidate as
+``sum p (log p - prior) - p . log lik + log(exp(prior) . lik)`` (dot products with
+likelihood rows exponentiated once per batch, instead of a normalised [K, S] posterior
+per candidate), and Eq. 4's action logits as ``log(b . pi)`` (pi = exp(log pi) once per
+goal). A decision could differ only where two scores agree to 1e-13 but not to the
+1e-6 that counts as a tie, or where two Gumbel-perturbed logits agree to 1e-13; the
+comparison tests (`tests/test_tabular_batch.py`) check the stores row for row and replay
+them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from assistant.divergence import categorical_kl
 from assistant.loop import Episode, Step
 from domains.base import AssistantContext, BatchedEpisode, DomainPlugin, EpisodeJob
 
-CHUNK = 256  # episodes in memory at once (their envs and [rows, candidates, states] arrays)
+CHUNK = 256  # episodes in memory at once (their envs and belief rows)
 
 
 def run_batch(
@@ -46,15 +50,16 @@ def run_batch(
     for i, job in enumerate(jobs):  # one spec (state space) per group
         groups.setdefault(job.options.model_dump_json(), []).append(i)
     out: list[Any] = [None] * len(jobs)
+    table = _Table()
     for rows in groups.values():
         for start in range(0, len(rows), chunk):
             part = rows[start : start + chunk]
-            for i, result in zip(part, _run_group(plugin, [jobs[i] for i in part], dense_users, sparse_users)):
+            for i, result in zip(part, _run_group(plugin, [jobs[i] for i in part], dense_users, sparse_users, table)):
                 out[i] = result
     return out
 
 
-def _run_group(plugin: DomainPlugin, jobs: list[EpisodeJob], dense_users: tuple, sparse_users: tuple) -> list[BatchedEpisode]:
+def _run_group(plugin: DomainPlugin, jobs: list[EpisodeJob], dense_users: tuple, sparse_users: tuple, table: _Table) -> list:
     conditions = plugin.conditions()
     n = len(jobs)
     assistants = [
@@ -69,8 +74,8 @@ def _run_group(plugin: DomainPlugin, jobs: list[EpisodeJob], dense_users: tuple,
         episodes = [Episode(task=info.get("task"), seed=job.seeds["env"]) for info, job in zip(infos, jobs)]
         for user, info in zip(users, infos):
             user.reset(info.get("task"))
-        filters = _UserFilters(users, dense_users, sparse_users)
-        searches = _Searches(assistants)
+        filters = _UserFilters(users, dense_users, sparse_users, table)
+        searches = _Searches(assistants, table)
         measure = plugin.measures
         shown = searches.reset(list(range(n)), obs, infos)
         active = list(range(n))
@@ -97,236 +102,302 @@ def _run_group(plugin: DomainPlugin, jobs: list[EpisodeJob], dense_users: tuple,
     return [BatchedEpisode(ep, user.answer_task) for ep, user in zip(episodes, users)]
 
 
-class _Table:
-    """Distinct likelihood rows log p(o | s) [S] as one array, appended as they are first
-    asked for, so that every episode's candidates are gathered by one index array."""
+# -- the two backends' belief models, as the batch reads them ------------------------------
+class _Model:
+    """A belief model of either backend: ``init`` [S]; ``lik(obs)`` log p(obs | s) [S];
+    ``owner``: what identifies ``lik`` (for the table); ``sparse``: deterministic dynamics
+    ``next_state`` [A, S] smoothed by ``eps`` (else ``log_trans`` [A, S, S'])."""
+
+    __slots__ = ("init", "owner", "lik", "sparse", "next_state", "eps", "log_trans")
+
+    @classmethod
+    def of_sparse(cls, model) -> _Model:
+        out = cls()
+        out.init, out.owner, out.lik, out.sparse = model.log_init, model.log_likelihood, model.log_likelihood, True
+        out.next_state, out.eps, out.log_trans = model.next_state, float(model.dyn_smoothing), None
+        return out
+
+    @classmethod
+    def of_dense(cls, log_init, log_trans, log_obs) -> _Model:
+        out = cls()
+        out.init, out.owner, out.sparse = log_init, log_obs, False
+        out.lik = lambda o: log_obs[:, int(o)]
+        out.next_state, out.eps, out.log_trans = None, 0.0, log_trans
+        return out
+
+
+def _normalize(x: np.ndarray, sparse: bool) -> np.ndarray:
+    """Each backend's own normalisation along the last axis (`assistant.sparse.normalize`:
+    its logsumexp; `assistant.bayes.normalize`: scipy's)."""
+    if sparse:
+        from assistant.sparse import normalize
+    else:
+        from assistant.bayes import normalize
+    return normalize(x, axis=-1)
+
+
+def _normalize_rows(x: np.ndarray, sparse: np.ndarray) -> np.ndarray:
+    if sparse.all() or not sparse.any():
+        return _normalize(x, bool(sparse.all()))
+    out = np.empty_like(x)
+    out[sparse] = _normalize(x[sparse], True)
+    out[~sparse] = _normalize(x[~sparse], False)
+    return out
+
+
+class _Predict:
+    """Beliefs pushed through one action: `assistant.sparse.predict_deterministic` for the
+    sparse rows in one `np.bincount` (each bin sums its row's terms in the row's order),
+    `assistant.bayes.predict` for the dense rows, one row at a time."""
 
     def __init__(self):
-        self._index: dict[tuple[int, Any], int] = {}
-        self._rows: list[np.ndarray] = []
-        self._keep: list[Any] = []  # the owners of the ids in the keys, alive while the table is
-        self._array: np.ndarray | None = None
+        self._exp_trans: dict[tuple[int, int], np.ndarray] = {}
 
-    def index(self, owner: Any, obs: Any, row: Callable[[Any, Any], np.ndarray]) -> int:
-        """The row of ``row(owner, obs)``: a likelihood function's value, or an [S, O] table's column."""
-        key = (id(owner), obs)
+    def __call__(self, log_b: np.ndarray, models: list[_Model], actions: list) -> np.ndarray:
+        out = np.empty_like(log_b)
+        sparse = [r for r, m in enumerate(models) if m.sparse]
+        if sparse:
+            out[sparse] = self._deterministic(log_b[sparse], [models[r] for r in sparse], [actions[r] for r in sparse])
+        for r, m in enumerate(models):
+            if not m.sparse:
+                out[r] = self._dense(log_b[r], m.log_trans, actions[r])
+        return out
+
+    @staticmethod
+    def _deterministic(log_b: np.ndarray, models: list[_Model], actions: list) -> np.ndarray:
+        rows, n = log_b.shape
+        first = models[0].next_state
+        if all(m.next_state is first for m in models):
+            nxt = first[np.asarray(actions, dtype=int)]
+        else:
+            nxt = np.stack([m.next_state[int(a)] for m, a in zip(models, actions)])
+        eps = np.array([m.eps for m in models])[:, None]
+        m = np.max(log_b, axis=1, keepdims=True)
+        flat = (nxt + (np.arange(rows) * n)[:, None]).ravel()
+        moved = np.bincount(flat, weights=np.exp(log_b - m).ravel(), minlength=rows * n).reshape(rows, n)
+        total = moved.sum(axis=1, keepdims=True)
+        with np.errstate(divide="ignore"):
+            return np.log((1.0 - eps) * moved + eps * total / n) + m
+
+    def _dense(self, log_b: np.ndarray, log_trans: np.ndarray, action) -> np.ndarray:
+        key = (id(log_trans), int(action))
+        trans = self._exp_trans.get(key)
+        if trans is None:
+            trans = self._exp_trans[key] = np.exp(log_trans[action])
+        m = np.max(log_b, axis=-1, keepdims=True)
+        with np.errstate(divide="ignore"):
+            return np.log(np.exp(log_b - m) @ trans) + m
+
+
+class _Table:
+    """Distinct likelihood rows log p(o | s) [S] and their exp, appended as they are first
+    asked for (owners: a sparse model's likelihood function, a dense model's [S, O] table,
+    the same content once); every episode's rows are gathered from it by index."""
+
+    def __init__(self):
+        self._index: dict[tuple, int] = {}
+        self._owners: dict[int, Any] = {}  # id -> key of the owner, kept alive with it
+        self._log: np.ndarray | None = None
+        self._exp: np.ndarray | None = None
+        self._finite: np.ndarray | None = None
+        self._n = 0
+
+    def _owner_key(self, owner) -> Any:
+        entry = self._owners.get(id(owner))
+        if entry is None:
+            key = ("array", owner.shape, owner.tobytes()) if isinstance(owner, np.ndarray) else ("fn", id(owner))
+            entry = self._owners[id(owner)] = (key, owner)
+        return entry[0]
+
+    def index(self, model: _Model, obs: Any) -> int:
+        key = (self._owner_key(model.owner), obs)
         k = self._index.get(key)
         if k is None:
-            k = self._index[key] = len(self._rows)
-            self._rows.append(np.asarray(row(owner, obs), dtype=float))
-            self._keep.append(owner)
-            self._array = None
+            row = np.asarray(model.lik(obs), dtype=float)
+            if self._log is None or self._n == len(self._log):
+                grow = max(64, 2 * self._n)
+                old_log, old_exp, old_fin = self._log, self._exp, self._finite
+                self._log, self._exp = np.empty((grow, row.shape[0])), np.empty((grow, row.shape[0]))
+                self._finite = np.empty(grow, dtype=bool)
+                if old_log is not None:
+                    self._log[: self._n], self._exp[: self._n], self._finite[: self._n] = old_log, old_exp, old_fin
+            k = self._index[key] = self._n
+            self._log[k], self._exp[k], self._finite[k] = row, np.exp(row), np.isfinite(row).all()
+            self._n += 1
         return k
 
-    def array(self) -> np.ndarray:
-        if self._array is None:
-            self._array = np.stack(self._rows)
-        return self._array
+    @property
+    def log(self) -> np.ndarray:
+        assert self._log is not None
+        return self._log
 
+    @property
+    def exp(self) -> np.ndarray:
+        assert self._exp is not None
+        return self._exp
 
-def _call(log_likelihood, obs) -> np.ndarray:
-    return log_likelihood(obs)
-
-
-def _column(log_obs: np.ndarray, obs: int) -> np.ndarray:
-    return log_obs[:, obs]
-
-
-def _normalize(log_b: np.ndarray) -> np.ndarray:
-    """`assistant.sparse.normalize` (= `assistant.bayes.normalize`) along the last axis."""
-    from assistant.sparse import normalize
-
-    return normalize(log_b, axis=-1)
+    @property
+    def finite(self) -> np.ndarray:
+        assert self._finite is not None
+        return self._finite
 
 
 class _Searches:
     """The assistants: ASE rows (sparse or dense) stepped as arrays, the others one by one."""
 
-    def __init__(self, assistants: list):
+    def __init__(self, assistants: list, table: _Table):
         from assistant.sparse import SparseASE
         from assistant.tabular import TabularASE
 
-        self.assistants = assistants
-        self.sparse = {i for i, a in enumerate(assistants) if type(a) is SparseASE}
-        self.dense = {i for i, a in enumerate(assistants) if type(a) is TabularASE}
-        self.table = _Table()
+        self.assistants, self.table, self.predict = assistants, table, _Predict()
+        self.own: dict[int, _Model] = {}
+        self.user: dict[int, _Model] = {}
+        for i, a in enumerate(assistants):
+            if type(a) is SparseASE:
+                self.own[i], self.user[i] = _Model.of_sparse(a.problem.model), _Model.of_sparse(a.user)
+            elif type(a) is TabularASE:
+                p = a.problem
+                self.own[i] = _Model.of_dense(p.log_init, p.log_trans, None)
+                self.user[i] = _Model.of_dense(a._u_init, a._u_trans, a._u_obs)
         self.belief: dict[int, np.ndarray] = {}
         self.user_belief: dict[int, np.ndarray] = {}
-        self._exp_trans: dict[tuple[int, int], np.ndarray] = {}
-
-    # -- the assistant's own filter and the predicted user's prior ------------------------
-    def _own_prior(self, i: int, action) -> np.ndarray:
-        a = self.assistants[i]
-        if i in self.sparse:
-            return a.problem.model.predict(self.belief[i], action)
-        return self._dense_predict(self.belief[i], a.problem.log_trans, action)
-
-    def _user_prior(self, i: int, action) -> np.ndarray:
-        a = self.assistants[i]
-        if i in self.sparse:
-            return a.user.predict(self.user_belief[i], action)
-        return self._dense_predict(self.user_belief[i], a._u_trans, action)
-
-    def _dense_predict(self, log_b: np.ndarray, log_trans: np.ndarray, action) -> np.ndarray:
-        """`assistant.bayes.predict`, with exp(log_trans[a]) made once per batch."""
-        key = (id(log_trans), int(action))
-        trans = self._exp_trans.get(key)
-        if trans is None:
-            trans = self._exp_trans[key] = np.exp(log_trans[action])
-        m = np.max(log_b, axis=-1, keepdims=True)
-        with np.errstate(divide="ignore"):
-            return np.log(np.exp(log_b - m) @ trans) + m
 
     def reset(self, rows: list[int], obs: list, infos: list) -> list:
         shown: list = [None] * len(self.assistants)
-        search, priors, beliefs = [], [], []
+        search = []
         for i in rows:
-            a = self.assistants[i]
-            if i in self.sparse:
-                own, user_init = a.problem.model.log_init, a.user.log_init
-            elif i in self.dense:
-                own, user_init = a.problem.log_init, a._u_init
+            if i in self.own:
+                search.append(i)
             else:
-                shown[i] = a.reset(obs[i], infos[i])
-                continue
-            search.append(i)
-            beliefs.append(own + a.problem.evidence(obs[i], infos[i]))
-            priors.append(user_init)
-        self._search(search, beliefs, priors, infos, shown)
+                shown[i] = self.assistants[i].reset(obs[i], infos[i])
+        if search:
+            own = np.stack([self.own[i].init + self.assistants[i].problem.evidence(obs[i], infos[i]) for i in search])
+            self._search(search, own, np.stack([self.user[i].init for i in search]), infos, shown)
         return shown
 
     def step(self, rows: list[int], actions: list, obs: list, infos: list) -> list:
         shown: list = [None] * len(self.assistants)
-        search, priors, beliefs = [], [], []
+        search = []
         for i in rows:
-            a = self.assistants[i]
-            if i not in self.sparse and i not in self.dense:
-                shown[i] = a.step(actions[i], obs[i], infos[i])
-                continue
-            search.append(i)
-            beliefs.append(self._own_prior(i, actions[i]) + a.problem.evidence(obs[i], infos[i]))
-            priors.append(self._user_prior(i, actions[i]))
-        self._search(search, beliefs, priors, infos, shown)
+            if i in self.own:
+                search.append(i)
+            else:
+                shown[i] = self.assistants[i].step(actions[i], obs[i], infos[i])
+        if search:
+            acts = [actions[i] for i in search]
+            own = self.predict(np.stack([self.belief[i] for i in search]), [self.own[i] for i in search], acts)
+            own += np.stack([self.assistants[i].problem.evidence(obs[i], infos[i]) for i in search])
+            prior = self.predict(np.stack([self.user_belief[i] for i in search]), [self.user[i] for i in search], acts)
+            self._search(search, own, prior, infos, shown)
         return shown
 
-    # -- Eq. 3 for every searching row at once -----------------------------------------------
-    def _candidates(self, i: int, info: dict) -> tuple[list, list[int]]:
-        """Row i's candidates (as the assistant returns them) and their rows in the table."""
+    def _candidates(self, i: int, info: dict) -> list:
+        """Row i's candidates, as its assistant returns them."""
         a = self.assistants[i]
-        if i in self.sparse:
-            cand = list(a.problem.candidates(info))
-            lik = a.user.log_likelihood
-            return cand, [self.table.index(lik, o, _call) for o in cand]
         c = a.problem.candidates(info)
-        log_obs = a._u_obs
-        cand = [int(o) for o in (np.arange(log_obs.shape[1]) if c is None else np.asarray(c))]
-        return cand, [self.table.index(log_obs, o, _column) for o in cand]
+        if self.own[i].sparse:
+            return list(c)
+        return [int(o) for o in (np.arange(self.user[i].owner.shape[1]) if c is None else np.asarray(c))]
 
-    def _search(self, rows: list[int], beliefs: list, priors: list, infos: list, shown: list) -> None:
-        if not rows:
-            return
-        belief = _normalize(np.stack(beliefs))  # [R, S]
-        cands, index = zip(*(self._candidates(i, infos[i]) for i in rows))
-        width = max(len(c) for c in cands)
-        idx = np.array([k + [k[0]] * (width - len(k)) for k in index])  # padded with a real candidate
-        post = _normalize(np.stack(priors)[:, None, :] + self.table.array()[idx])  # [R, K, S]
-        scores = categorical_kl(belief[:, None, :], post)
-        valid = np.arange(width)[None, :] < np.array([len(c) for c in cands])[:, None]
-        scores = np.where(valid, scores, np.inf)
-        best = scores.min(axis=1, keepdims=True)
-        with np.errstate(invalid="ignore"):  # inf - inf where every score is infinite
-            tied = (np.isclose(scores, best, rtol=1e-6, atol=1e-9) | (scores == best)) & valid
-        first = np.argmax(tied, axis=1)
-        several = tied.sum(axis=1) > 1
-        for r, i in enumerate(rows):
-            a = self.assistants[i]
-            k = int(a.rng.choice(np.flatnonzero(tied[r]))) if several[r] else int(first[r])
-            a.last_scores = scores[r, : len(cands[r])]
-            self.belief[i] = belief[r]
-            self.user_belief[i] = post[r, k]
-            shown[i] = cands[r][k]
+    def _search(self, rows: list[int], own: np.ndarray, prior: np.ndarray, infos: list, shown: list) -> None:
+        """Eq. 3 for every row (the scores as the module doc says), then the chosen
+        posterior normalised as the assistant does it."""
+        sparse = np.array([self.own[i].sparse for i in rows])
+        belief = _normalize_rows(own, sparse)
+        cands = [self._candidates(i, infos[i]) for i in rows]
+        index = [[self.table.index(self.user[i], o) for o in c] for i, c in zip(rows, cands)]
+        p = np.exp(belief)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            h = np.sum(np.where(p > 0, p * (belief - prior), 0.0), axis=1)
+            mass = p.sum(axis=1)
+            top = np.max(prior, axis=1)
+            w = np.exp(prior - top[:, None])
+            log_table, exp_table, finite = self.table.log, self.table.exp, self.table.finite
+            for r, i in enumerate(rows):
+                k = np.asarray(index[r])
+                if finite[k].all() and np.isfinite(prior[r]).all() and np.isfinite(belief[r]).all():
+                    scores = h[r] - log_table[k] @ p[r] + (np.log(exp_table[k] @ w[r]) + top[r]) * mass[r]
+                else:  # -inf in a likelihood or a belief: the assistant's own way
+                    from assistant.divergence import categorical_kl
+
+                    scores = categorical_kl(belief[r], _normalize(prior[r][None, :] + log_table[k], sparse[r]))
+                best = np.min(scores)
+                tied = np.flatnonzero(np.isclose(scores, best, rtol=1e-6, atol=1e-9) | (scores == best))
+                j = int(tied[0] if len(tied) == 1 else self.assistants[i].rng.choice(tied))
+                self.belief[i] = belief[r]
+                self.user_belief[i] = _normalize(prior[r] + log_table[k[j]], sparse[r])
+                shown[i] = cands[r][j]
 
 
 class _UserFilters:
     """The simulated users: Bayes-filter users (sparse or dense) as arrays, others one by one."""
 
-    def __init__(self, users: list, dense_users: tuple, sparse_users: tuple):
-        self.users = users
-        self.sparse = {i for i, u in enumerate(users) if type(u) in sparse_users}
-        self.dense = {i for i, u in enumerate(users) if type(u) in dense_users}
-        self.table = _Table()
+    def __init__(self, users: list, dense_users: tuple, sparse_users: tuple, table: _Table):
+        self.users, self.table, self.predict = users, table, _Predict()
+        self.models: dict[int, _Model] = {}
+        for i, u in enumerate(users):
+            if type(u) in sparse_users:
+                self.models[i] = _Model.of_sparse(u.model)
+            elif type(u) in dense_users:
+                self.models[i] = _Model.of_dense(u.log_init, u.log_trans, u.log_obs)
         self.belief: dict[int, np.ndarray] = {}
-        self._exp_trans: dict[tuple[int, int], np.ndarray] = {}
+        self._pi: dict[int, tuple[Any, np.ndarray]] = {}
 
     def internal_measures(self, i: int, info: dict) -> dict:
-        if i in self.sparse or i in self.dense:
+        if i in self.models:
             b = self.belief.get(i)
             return {} if b is None else {"belief_true": float(b[int(info["state"])])}
         internal = getattr(self.users[i], "internal_measures", None)
         return {} if internal is None else internal(info)
 
+    def _policy(self, i: int) -> np.ndarray:
+        """pi(a | s) [S, A] of row i's task, made once per policy array."""
+        u = self.users[i]
+        log_pi = u.log_policy if self.models[i].sparse else u.log_policies[u.task]
+        hit = self._pi.get(id(log_pi))
+        if hit is None or hit[0] is not log_pi:
+            hit = self._pi[id(log_pi)] = (log_pi, np.exp(log_pi))
+        return hit[1]
+
     def act(self, rows: list[int], shown: list) -> list:
         actions: list = [None] * len(self.users)
-        filt, priors, liks = [], [], []
+        filt, fresh, moved, acts = [], [], [], []
         for i in rows:
             u = self.users[i]
-            if i not in self.sparse and i not in self.dense:
+            if i not in self.models:
                 actions[i] = u.act(shown[i])
                 continue
             filt.append(i)
             b = self.belief.get(i)
-            fresh = b is None or (u.forget and u.rng.random() < u.forget)  # the draw act() makes, in its place
-            o = int(shown[i])
-            if i in self.sparse:
-                model = u.model
-                priors.append(model.log_init if fresh else model.predict(b, u.last_action))
-                liks.append(self.table.index(model.log_likelihood, o, _call))
+            if b is None or (u.forget and u.rng.random() < u.forget):  # the draw act() makes, in its place
+                fresh.append(i)
             else:
-                priors.append(u.log_init if fresh else self._dense_predict(b, u.log_trans, u.last_action))
-                liks.append(self.table.index(u.log_obs, o, _column))
-        if filt:
-            self._policy(filt, _normalize(np.stack(priors) + self.table.array()[np.array(liks)]), actions)
+                moved.append(i)
+                acts.append(u.last_action)
+        if not filt:
+            return actions
+        at = {i: r for r, i in enumerate(filt)}
+        n_states = self.models[filt[0]].init.shape[0]
+        x = np.empty((len(filt), n_states))
+        for i in fresh:
+            x[at[i]] = self.models[i].init
+        if moved:
+            x[[at[i] for i in moved]] = self.predict(np.stack([self.belief[i] for i in moved]), [self.models[i] for i in moved], acts)
+        index = [self.table.index(self.models[i], int(shown[i])) for i in filt]  # (may grow the table)
+        x += self.table.log[index]
+        belief = _normalize_rows(x, np.array([self.models[i].sparse for i in filt]))
+        top = np.max(belief, axis=1)
+        w = np.exp(belief - top[:, None])
+        with np.errstate(divide="ignore"):
+            for r, i in enumerate(filt):
+                u = self.users[i]
+                logits = np.log(w[r] @ self._policy(i)) + top[r]  # Eq. 4, log sum_s pi(a|s) b(s)
+                if u.temperature != 1.0:
+                    logits = logits / u.temperature
+                u.log_belief = self.belief[i] = belief[r]
+                a = int(np.argmax(logits + u.rng.gumbel(size=logits.shape)))
+                if u.lapse and u.rng.random() < u.lapse:
+                    a = int(u.rng.integers(len(logits)))
+                u.last_action = actions[i] = a
         return actions
 
-    def _dense_predict(self, log_b: np.ndarray, log_trans: np.ndarray, action) -> np.ndarray:
-        key = (id(log_trans), int(action))
-        trans = self._exp_trans.get(key)
-        if trans is None:
-            trans = self._exp_trans[key] = np.exp(log_trans[action])
-        m = np.max(log_b, axis=-1, keepdims=True)
-        with np.errstate(divide="ignore"):
-            return np.log(np.exp(log_b - m) @ trans) + m
-
-    def _policy(self, rows: list[int], belief: np.ndarray, actions: list) -> None:
-        """Eq. 4 for every row, logsumexp over states as each user computes it, then each
-        user's own Gumbel draw (and lapse)."""
-        from scipy.special import logsumexp as scipy_logsumexp
-
-        from assistant.sparse import logsumexp
-
-        sparse = [r for r, i in enumerate(rows) if i in self.sparse]
-        dense = [r for r, i in enumerate(rows) if i in self.dense]
-        logits = np.empty((len(rows), 0))
-        if sparse:
-            pol = np.stack([self.users[rows[r]].log_policy for r in sparse])
-            sl = logsumexp(pol + belief[sparse][:, :, None], axis=1)
-            logits = np.empty((len(rows), sl.shape[1]))
-            logits[sparse] = sl
-        if dense:
-            pol = np.stack([self.users[rows[r]].log_policies[self.users[rows[r]].task] for r in dense])
-            dl = scipy_logsumexp(pol + belief[dense][:, :, None], axis=1)
-            if logits.shape[1] == 0:
-                logits = np.empty((len(rows), dl.shape[1]))
-            logits[dense] = dl
-        for r, i in enumerate(rows):
-            u = self.users[i]
-            row = logits[r]
-            if i in self.dense:
-                row = row / u.temperature
-            elif u.temperature != 1.0:
-                row = row / u.temperature
-            u.log_belief = self.belief[i] = belief[r]
-            a = int(np.argmax(row + u.rng.gumbel(size=row.shape)))
-            if u.lapse and u.rng.random() < u.lapse:
-                a = int(u.rng.integers(len(row)))
-            u.last_action = actions[i] = a
