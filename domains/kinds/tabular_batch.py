@@ -243,13 +243,21 @@ class _Table:
 
 
 class _Searches:
-    """The assistants: ASE rows (sparse or dense) stepped as arrays, the others one by one."""
+    """The assistants: ASE rows (sparse or dense) stepped as arrays, the others one by one.
+
+    An ASE row's two beliefs (its own, and its prediction of the user's) are kept as
+    probabilities, normalised every step, rather than as log-probabilities: the filter
+    (Eq. 1) is then a sum and a product per state, and the candidate search needs one
+    logarithm per state instead of one exponential per state and candidate. They are
+    what the assistant computes to rounding (its beliefs are not stored: only the
+    observation it chooses is); the simulated users' filters, which are measured, are
+    the exact ones (`_UserFilters`)."""
 
     def __init__(self, assistants: list, table: _Table):
         from assistant.sparse import SparseASE
         from assistant.tabular import TabularASE
 
-        self.assistants, self.table, self.predict = assistants, table, _Predict()
+        self.assistants, self.table = assistants, table
         self.own: dict[int, _Model] = {}
         self.user: dict[int, _Model] = {}
         for i, a in enumerate(assistants):
@@ -259,8 +267,34 @@ class _Searches:
                 p = a.problem
                 self.own[i] = _Model.of_dense(p.log_init, p.log_trans, None)
                 self.user[i] = _Model.of_dense(a._u_init, a._u_trans, a._u_obs)
-        self.belief: dict[int, np.ndarray] = {}
+        self.belief: dict[int, np.ndarray] = {}  # probabilities
         self.user_belief: dict[int, np.ndarray] = {}
+        self._trans: dict[tuple[int, int], np.ndarray] = {}
+
+    def _predict(self, p: np.ndarray, models: list[_Model], actions: list) -> np.ndarray:
+        """p(s') = sum_s p(s'|s, a) p(s) for every row, unnormalised: deterministic dynamics
+        mixed with uniform (one `np.bincount`), or a dense one's matrix."""
+        rows, n = p.shape
+        out = np.empty_like(p)
+        sparse = [r for r, m in enumerate(models) if m.sparse]
+        if sparse:
+            first = models[sparse[0]].next_state
+            if all(models[r].next_state is first for r in sparse):
+                nxt = first[np.asarray([actions[r] for r in sparse], dtype=int)]
+            else:
+                nxt = np.stack([models[r].next_state[int(actions[r])] for r in sparse])
+            flat = (nxt + (np.arange(len(sparse)) * n)[:, None]).ravel()
+            moved = np.bincount(flat, weights=p[sparse].ravel(), minlength=len(sparse) * n).reshape(len(sparse), n)
+            eps = np.array([models[r].eps for r in sparse])[:, None]
+            out[sparse] = (1.0 - eps) * moved + eps * moved.sum(axis=1, keepdims=True) / n
+        for r, m in enumerate(models):
+            if not m.sparse:
+                key = (id(m.log_trans), int(actions[r]))
+                trans = self._trans.get(key)
+                if trans is None:
+                    trans = self._trans[key] = np.exp(m.log_trans[actions[r]])
+                out[r] = p[r] @ trans
+        return out
 
     def reset(self, rows: list[int], obs: list, infos: list) -> list:
         shown: list = [None] * len(self.assistants)
@@ -272,7 +306,8 @@ class _Searches:
                 shown[i] = self.assistants[i].reset(obs[i], infos[i])
         if search:
             own = np.stack([self.own[i].init + self.assistants[i].problem.evidence(obs[i], infos[i]) for i in search])
-            self._search(search, own, np.stack([self.user[i].init for i in search]), infos, shown)
+            prior = np.stack([self.user[i].init for i in search])
+            self._search(search, _probabilities(own), _probabilities(prior), infos, shown)
         return shown
 
     def step(self, rows: list[int], actions: list, obs: list, infos: list) -> list:
@@ -285,48 +320,47 @@ class _Searches:
                 shown[i] = self.assistants[i].step(actions[i], obs[i], infos[i])
         if search:
             acts = [actions[i] for i in search]
-            own = self.predict(np.stack([self.belief[i] for i in search]), [self.own[i] for i in search], acts)
-            own += np.stack([self.assistants[i].problem.evidence(obs[i], infos[i]) for i in search])
-            prior = self.predict(np.stack([self.user_belief[i] for i in search]), [self.user[i] for i in search], acts)
-            self._search(search, own, prior, infos, shown)
+            own = self._predict(np.stack([self.belief[i] for i in search]), [self.own[i] for i in search], acts)
+            own *= np.exp(np.stack([self.assistants[i].problem.evidence(obs[i], infos[i]) for i in search]))
+            prior = self._predict(np.stack([self.user_belief[i] for i in search]), [self.user[i] for i in search], acts)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                self._search(search, own / own.sum(axis=1, keepdims=True), prior / prior.sum(axis=1, keepdims=True), infos, shown)
         return shown
 
     def _candidates(self, i: int, info: dict) -> list:
         """Row i's candidates, as its assistant returns them."""
-        a = self.assistants[i]
-        c = a.problem.candidates(info)
+        c = self.assistants[i].problem.candidates(info)
         if self.own[i].sparse:
             return list(c)
         return [int(o) for o in (np.arange(self.user[i].owner.shape[1]) if c is None else np.asarray(c))]
 
-    def _search(self, rows: list[int], own: np.ndarray, prior: np.ndarray, infos: list, shown: list) -> None:
-        """Eq. 3 for every row (the scores as the module doc says), then the chosen
-        posterior normalised as the assistant does it."""
-        sparse = np.array([self.own[i].sparse for i in rows])
-        belief = _normalize_rows(own, sparse)
+    def _search(self, rows: list[int], p: np.ndarray, prior: np.ndarray, infos: list, shown: list) -> None:
+        """Eq. 3 for every row: KL(p || q_k), q_k proportional to prior * lik_k, is
+        ``sum p log(p / prior) - p . log lik_k + log(prior . lik_k)``; the tie-break is
+        `assistant.synthesis.argmin_random_tie`'s, with the assistant's generator."""
         cands = [self._candidates(i, infos[i]) for i in rows]
         index = [[self.table.index(self.user[i], o) for o in c] for i, c in zip(rows, cands)]
-        p = np.exp(belief)
+        log_table, exp_table, finite = self.table.log, self.table.exp, self.table.finite
         with np.errstate(invalid="ignore", divide="ignore"):
-            h = np.sum(np.where(p > 0, p * (belief - prior), 0.0), axis=1)
-            mass = p.sum(axis=1)
-            top = np.max(prior, axis=1)
-            w = np.exp(prior - top[:, None])
-            log_table, exp_table, finite = self.table.log, self.table.exp, self.table.finite
+            h = np.sum(np.where(p > 0, p * np.log(p / prior), 0.0), axis=1)
             for r, i in enumerate(rows):
                 k = np.asarray(index[r])
-                if finite[k].all() and np.isfinite(prior[r]).all() and np.isfinite(belief[r]).all():
-                    scores = h[r] - log_table[k] @ p[r] + (np.log(exp_table[k] @ w[r]) + top[r]) * mass[r]
-                else:  # -inf in a likelihood or a belief: the assistant's own way
-                    from assistant.divergence import categorical_kl
-
-                    scores = categorical_kl(belief[r], _normalize(prior[r][None, :] + log_table[k], sparse[r]))
+                lik = log_table[k]
+                cross = lik @ p[r] if finite[k].all() else np.where(p[r] > 0, p[r] * lik, 0.0).sum(axis=1)
+                z = exp_table[k] @ prior[r]
+                scores = h[r] - cross + np.log(z)
                 best = np.min(scores)
                 tied = np.flatnonzero(np.isclose(scores, best, rtol=1e-6, atol=1e-9) | (scores == best))
                 j = int(tied[0] if len(tied) == 1 else self.assistants[i].rng.choice(tied))
-                self.belief[i] = belief[r]
-                self.user_belief[i] = _normalize(prior[r] + log_table[k[j]], sparse[r])
+                self.belief[i] = p[r]
+                self.user_belief[i] = prior[r] * exp_table[k[j]] / z[j]
                 shown[i] = cands[r][j]
+
+
+def _probabilities(log_b: np.ndarray) -> np.ndarray:
+    """Log-beliefs [R, S] as normalised probabilities."""
+    e = np.exp(log_b - np.max(log_b, axis=1, keepdims=True))
+    return e / e.sum(axis=1, keepdims=True)
 
 
 class _UserFilters:
@@ -400,4 +434,3 @@ class _UserFilters:
                     a = int(u.rng.integers(len(logits)))
                 u.last_action = actions[i] = a
         return actions
-
