@@ -267,8 +267,8 @@ class _Searches:
                 p = a.problem
                 self.own[i] = _Model.of_dense(p.log_init, p.log_trans, None)
                 self.user[i] = _Model.of_dense(a._u_init, a._u_trans, a._u_obs)
-        self.belief: dict[int, np.ndarray] = {}  # probabilities
-        self.user_belief: dict[int, np.ndarray] = {}
+        self.belief = np.empty((0, 0))  # [episodes, S] probabilities (rows of the ASE episodes)
+        self.user_belief = np.empty((0, 0))
         self._trans: dict[tuple[int, int], np.ndarray] = {}
 
     def _predict(self, p: np.ndarray, models: list[_Model], actions: list) -> np.ndarray:
@@ -307,6 +307,7 @@ class _Searches:
         if search:
             own = np.stack([self.own[i].init + self.assistants[i].problem.evidence(obs[i], infos[i]) for i in search])
             prior = np.stack([self.user[i].init for i in search])
+            self.belief, self.user_belief = np.empty((len(self.assistants), own.shape[1])), np.empty((len(self.assistants), own.shape[1]))
             self._search(search, _probabilities(own), _probabilities(prior), infos, shown)
         return shown
 
@@ -320,9 +321,9 @@ class _Searches:
                 shown[i] = self.assistants[i].step(actions[i], obs[i], infos[i])
         if search:
             acts = [actions[i] for i in search]
-            own = self._predict(np.stack([self.belief[i] for i in search]), [self.own[i] for i in search], acts)
+            own = self._predict(self.belief[search], [self.own[i] for i in search], acts)
             own *= np.exp(np.stack([self.assistants[i].problem.evidence(obs[i], infos[i]) for i in search]))
-            prior = self._predict(np.stack([self.user_belief[i] for i in search]), [self.user[i] for i in search], acts)
+            prior = self._predict(self.user_belief[search], [self.user[i] for i in search], acts)
             with np.errstate(invalid="ignore", divide="ignore"):
                 self._search(search, own / own.sum(axis=1, keepdims=True), prior / prior.sum(axis=1, keepdims=True), infos, shown)
         return shown
@@ -337,24 +338,33 @@ class _Searches:
     def _search(self, rows: list[int], p: np.ndarray, prior: np.ndarray, infos: list, shown: list) -> None:
         """Eq. 3 for every row: KL(p || q_k), q_k proportional to prior * lik_k, is
         ``sum p log(p / prior) - p . log lik_k + log(prior . lik_k)``; the tie-break is
-        `assistant.synthesis.argmin_random_tie`'s, with the assistant's generator."""
+        `assistant.synthesis.argmin_random_tie`'s (its tolerance, the assistant's generator)."""
         cands = [self._candidates(i, infos[i]) for i in rows]
         index = [[self.table.index(self.user[i], o) for o in c] for i, c in zip(rows, cands)]
-        log_table, exp_table, finite = self.table.log, self.table.exp, self.table.finite
+        sizes = np.array([len(c) for c in cands])
+        width = int(sizes.max())
+        idx = np.array([k + [k[0]] * (width - len(k)) for k in index])  # padded with a real candidate
+        valid = np.arange(width)[None, :] < sizes[:, None]
+        lik, exp_lik = self.table.log[idx], self.table.exp[idx]  # [R, K, S]
         with np.errstate(invalid="ignore", divide="ignore"):
             h = np.sum(np.where(p > 0, p * np.log(p / prior), 0.0), axis=1)
-            for r, i in enumerate(rows):
-                k = np.asarray(index[r])
-                lik = log_table[k]
-                cross = lik @ p[r] if finite[k].all() else np.where(p[r] > 0, p[r] * lik, 0.0).sum(axis=1)
-                z = exp_table[k] @ prior[r]
-                scores = h[r] - cross + np.log(z)
-                best = np.min(scores)
-                tied = np.flatnonzero(np.isclose(scores, best, rtol=1e-6, atol=1e-9) | (scores == best))
-                j = int(tied[0] if len(tied) == 1 else self.assistants[i].rng.choice(tied))
-                self.belief[i] = p[r]
-                self.user_belief[i] = prior[r] * exp_table[k[j]] / z[j]
-                shown[i] = cands[r][j]
+            if self.table.finite[idx].all():
+                cross = np.matmul(lik, p[:, :, None])[:, :, 0]
+            else:  # a likelihood of 0 somewhere: only the states p weighs count
+                cross = np.sum(np.where(p[:, None, :] > 0, p[:, None, :] * lik, 0.0), axis=2)
+            z = np.matmul(exp_lik, prior[:, :, None])[:, :, 0]
+            scores = np.where(valid, h[:, None] - cross + np.log(z), np.inf)
+            best = scores.min(axis=1, keepdims=True)
+            tied = ((np.abs(scores - best) <= 1e-9 + 1e-6 * np.abs(best)) & np.isfinite(best) | (scores == best)) & valid
+        several = tied.sum(axis=1) > 1
+        choice = np.argmax(tied, axis=1)
+        for r in np.flatnonzero(several):
+            choice[r] = int(self.assistants[rows[r]].rng.choice(np.flatnonzero(tied[r])))
+        at = np.arange(len(rows))
+        self.belief[rows] = p
+        self.user_belief[rows] = prior * exp_lik[at, choice] / z[at, choice][:, None]
+        for r, i in enumerate(rows):
+            shown[i] = cands[r][choice[r]]
 
 
 def _probabilities(log_b: np.ndarray) -> np.ndarray:
@@ -364,7 +374,9 @@ def _probabilities(log_b: np.ndarray) -> np.ndarray:
 
 
 class _UserFilters:
-    """The simulated users: Bayes-filter users (sparse or dense) as arrays, others one by one."""
+    """The simulated users: Bayes-filter users (sparse or dense) as arrays, others one by
+    one. Their filters are the users' own operations, row by row (the measured
+    ``belief_true`` agrees bit for bit); the logits of Eq. 4 are ``log(b . pi)``."""
 
     def __init__(self, users: list, dense_users: tuple, sparse_users: tuple, table: _Table):
         self.users, self.table, self.predict = users, table, _Predict()
@@ -374,24 +386,25 @@ class _UserFilters:
                 self.models[i] = _Model.of_sparse(u.model)
             elif type(u) in dense_users:
                 self.models[i] = _Model.of_dense(u.log_init, u.log_trans, u.log_obs)
-        self.belief: dict[int, np.ndarray] = {}
+        n_states = next((m.init.shape[0] for m in self.models.values()), 0)
+        self.belief = np.zeros((len(users), n_states))  # log-beliefs, rows of the filtering users
+        self.started = np.zeros(len(users), dtype=bool)
         self._pi: dict[int, tuple[Any, np.ndarray]] = {}
 
     def internal_measures(self, i: int, info: dict) -> dict:
         if i in self.models:
-            b = self.belief.get(i)
-            return {} if b is None else {"belief_true": float(b[int(info["state"])])}
+            return {"belief_true": float(self.belief[i, int(info["state"])])} if self.started[i] else {}
         internal = getattr(self.users[i], "internal_measures", None)
         return {} if internal is None else internal(info)
 
-    def _policy(self, i: int) -> np.ndarray:
-        """pi(a | s) [S, A] of row i's task, made once per policy array."""
+    def _policy(self, i: int) -> tuple[int, np.ndarray]:
+        """pi(a | s) [S, A] of row i's task (made once per policy array), and its key."""
         u = self.users[i]
         log_pi = u.log_policy if self.models[i].sparse else u.log_policies[u.task]
         hit = self._pi.get(id(log_pi))
         if hit is None or hit[0] is not log_pi:
             hit = self._pi[id(log_pi)] = (log_pi, np.exp(log_pi))
-        return hit[1]
+        return id(log_pi), hit[1]
 
     def act(self, rows: list[int], shown: list) -> list:
         actions: list = [None] * len(self.users)
@@ -401,36 +414,56 @@ class _UserFilters:
             if i not in self.models:
                 actions[i] = u.act(shown[i])
                 continue
-            filt.append(i)
-            b = self.belief.get(i)
-            if b is None or (u.forget and u.rng.random() < u.forget):  # the draw act() makes, in its place
-                fresh.append(i)
+            if not self.started[i] or (u.forget and u.rng.random() < u.forget):  # the draw act() makes, in its place
+                fresh.append(len(filt))
             else:
-                moved.append(i)
+                moved.append(len(filt))
                 acts.append(u.last_action)
+            filt.append(i)
         if not filt:
             return actions
-        at = {i: r for r, i in enumerate(filt)}
-        n_states = self.models[filt[0]].init.shape[0]
-        x = np.empty((len(filt), n_states))
-        for i in fresh:
-            x[at[i]] = self.models[i].init
+        x = np.empty((len(filt), self.belief.shape[1]))
+        for r in fresh:
+            x[r] = self.models[filt[r]].init
         if moved:
-            x[[at[i] for i in moved]] = self.predict(np.stack([self.belief[i] for i in moved]), [self.models[i] for i in moved], acts)
+            x[moved] = self.predict(self.belief[[filt[r] for r in moved]], [self.models[filt[r]] for r in moved], acts)
         index = [self.table.index(self.models[i], int(shown[i])) for i in filt]  # (may grow the table)
         x += self.table.log[index]
-        belief = _normalize_rows(x, np.array([self.models[i].sparse for i in filt]))
-        top = np.max(belief, axis=1)
-        w = np.exp(belief - top[:, None])
+        sparse = np.array([self.models[i].sparse for i in filt])
+        belief, weights = np.empty_like(x), np.empty_like(x)
+        if sparse.any():
+            belief[sparse], weights[sparse] = _sparse_normalize(x[sparse])
+        if not sparse.all():
+            belief[~sparse] = _normalize(x[~sparse], False)
+            weights[~sparse] = np.exp(belief[~sparse] - belief[~sparse].max(axis=1, keepdims=True))
+        self.belief[filt] = belief
+        self.started[filt] = True
+        groups: dict[int, tuple[np.ndarray, list[int]]] = {}
+        for r, i in enumerate(filt):
+            key, pi = self._policy(i)
+            groups.setdefault(key, (pi, []))[1].append(r)
+        logits = np.empty((len(filt), next(iter(groups.values()))[0].shape[1]))
         with np.errstate(divide="ignore"):
-            for r, i in enumerate(filt):
-                u = self.users[i]
-                logits = np.log(w[r] @ self._policy(i)) + top[r]  # Eq. 4, log sum_s pi(a|s) b(s)
-                if u.temperature != 1.0:
-                    logits = logits / u.temperature
-                u.log_belief = self.belief[i] = belief[r]
-                a = int(np.argmax(logits + u.rng.gumbel(size=logits.shape)))
-                if u.lapse and u.rng.random() < u.lapse:
-                    a = int(u.rng.integers(len(logits)))
-                u.last_action = actions[i] = a
+            for pi, members in groups.values():  # Eq. 4: log sum_s pi(a|s) b(s), up to a constant per row
+                logits[members] = np.log(weights[members] @ pi)
+        for r, i in enumerate(filt):
+            u = self.users[i]
+            row = logits[r] if u.temperature == 1.0 else logits[r] / u.temperature
+            u.log_belief = belief[r]
+            a = int(np.argmax(row + u.rng.gumbel(size=row.shape)))
+            if u.lapse and u.rng.random() < u.lapse:
+                a = int(u.rng.integers(len(row)))
+            u.last_action = actions[i] = a
         return actions
+
+
+def _sparse_normalize(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`assistant.sparse.normalize` along the last axis, step for step (the same numbers),
+    and its exp(x - max x), the belief up to a factor per row (for the policy)."""
+    m = np.max(x, axis=-1, keepdims=True)
+    m = np.where(np.isfinite(m), m, 0.0)
+    e = np.exp(x - m)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.log(np.sum(e, axis=-1, keepdims=True)) + m
+        out = x - z
+    return np.where(np.isfinite(z), out, -np.inf), e
