@@ -5,11 +5,14 @@ protocol's options) stepped with uniformly random actions, the floor; (b) the si
 study of protocols/indoor_sim.yaml one participant and one episode at a time, the path
 ``ase-study simulate-study`` takes without a batching domain (SQLite file, a transaction
 per step); (c) the same study batched (`domains.kinds.tabular_batch`, the path
-``simulate-study`` takes now); and each one's ratio to the floor. With ``--power-studies``
-it also times ``ase-study power`` on the protocol (12 participants, ``--workers``).
+``simulate-study`` takes now); and each one's ratio to the floor. The floor is measured
+right before each study (the machine's load changes) and the ratio is to that one; every
+study starts with no soft-Q policy cached (each computes its goals' policies, as a fresh
+process does). With ``--power-studies`` it also times ``ase-study power`` on the protocol
+(12 participants, ``--workers``; ``--power-episodes`` per block, default the protocol's).
 
     nice -n 10 .venv/bin/python benchmarks/bench_indoor_batch.py --participants 2
-    nice -n 10 .venv/bin/python benchmarks/bench_indoor_batch.py --participants 1 --episodes 25 --power-studies 2
+    nice -n 10 .venv/bin/python benchmarks/bench_indoor_batch.py --participants 1 --power-studies 2 --power-episodes 10
 """
 
 from __future__ import annotations
@@ -81,6 +84,7 @@ def main() -> None:
     ap.add_argument("--participants", type=int, default=2, help="simulated participants per study (default 2)")
     ap.add_argument("--episodes", type=int, default=None, help="episodes per block (default: the protocol's, 100)")
     ap.add_argument("--power-studies", type=int, default=0, help="also time ase-study power with this many studies of 12")
+    ap.add_argument("--power-episodes", type=int, default=None, help="power's episodes per block (default: the protocol's)")
     ap.add_argument("--workers", type=int, default=2, help="power's workers (default 2)")
     args = ap.parse_args()
     protocol, text = protocol_with(args.episodes)
@@ -88,29 +92,32 @@ def main() -> None:
     from domains.indoor.user_model import models_of
 
     plugin = get_plugin("indoor")
-    _ = models_of(plugin.options(protocol.options)).world.view_share  # the floor's ray cast, once per process
+    models = models_of(plugin.options(protocol.options))
+    _ = models.world.view_share  # the floor's ray cast, once per process
     per_participant = sum(b.episodes for b in protocol.blocks)
-    env_steps, env_dt = bare_env(protocol, per_participant * args.participants)
-    env_rate = env_steps / env_dt
-    rows = [("bare env, random actions", env_steps, per_participant * args.participants, env_dt)]
-    for batched in (False, True):
-        steps, episodes, dt = study(protocol, text, args.participants, batched)
-        rows.append((f"simulate-study, {'batched' if batched else 'one by one'}", steps, episodes, dt))
     print(f"{protocol.name}: {args.participants} participants x {per_participant} episodes")
     print(f"{'':<30} {'steps':>8} {'episodes':>9} {'seconds':>8} {'steps/s':>9} {'episodes/s':>11} {'x env':>6}")
-    for name, steps, episodes, dt in rows:
-        rate = steps / dt
-        print(f"{name:<30} {steps:>8} {episodes:>9} {dt:>8.2f} {rate:>9.0f} {episodes / dt:>11.1f} {env_rate / rate:>6.2f}")
-    if args.power_studies:
-        from sessions.power import power_analysis
 
-        full, _ = protocol_with(None) if args.episodes is None else (protocol, text)
+    def show(name: str, steps: int, episodes: int, dt: float, floor: float) -> None:
+        rate = steps / dt
+        print(f"{name:<30} {steps:>8} {episodes:>9} {dt:>8.2f} {rate:>9.0f} {episodes / dt:>11.1f} {floor / rate:>6.2f}", flush=True)
+
+    for batched in (False, True):
+        env_steps, env_dt = bare_env(protocol, per_participant * args.participants)
+        show("bare env, random actions", env_steps, per_participant * args.participants, env_dt, env_steps / env_dt)
+        models._policies.clear()
+        steps, episodes, dt = study(protocol, text, args.participants, batched)
+        show(f"simulate-study, {'batched' if batched else 'one by one'}", steps, episodes, dt, env_steps / env_dt)
+    if args.power_studies:
+        from sessions.power import format_power, power_analysis
+
+        full, _ = protocol_with(args.power_episodes)
         t0 = time.perf_counter()
         result = power_analysis(full, [12], args.power_studies, 0, workers=args.workers, progress=False)
         dt = time.perf_counter() - t0
         label = f"{args.power_studies} studies x 12 participants x {sum(b.episodes for b in full.blocks)} episodes"
         print(f"ase-study power ({label}, {args.workers} workers): {dt:.1f} s, {dt / args.power_studies:.1f} s per study")
-        print({k: v for k, v in result.items() if k in ("tests", "curves")} or result.keys())
+        print(format_power(result))
 
 
 if __name__ == "__main__":
