@@ -16,6 +16,8 @@ evidence and what it may show, goal-reaching tasks with a cost per step) and sub
   and ase (the newest version);
 - a Bayes-filter simulated user (its own theta and dynamics noise; lapse, forget and
   temperature take it outside the family), the options of the dense kind's ``bayes``;
+- simulated episodes stepped together (``run_batch``, `domains.kinds.tabular_batch`, as
+  the dense kind's);
 - the experimenter's belief map (`domains.kinds.tabular.draw_tabular_beliefs`).
 
 Env contract as the dense kind's: ``info["state"]`` is the true state index; a task is a

@@ -18,6 +18,9 @@ the kind, built on `assistant`:
   dynamics noise), and outside it ``forgetful`` (loses its belief now and then) and
   ``dynamics`` (trusts its dead reckoning more than the model assumes) and ``temperature``
   (acts more randomly than the soft-optimal policy); all may lapse;
+- simulated episodes stepped together (``run_batch``, `domains.kinds.tabular_batch`):
+  ASE's and the Bayes-filter users' filters as rows of one array per step, the store the
+  one-by-one run writes;
 - the experimenter's live belief map (`draw_beliefs`), a grid screen (`GridScreen`) and,
   for tasks without an env of their own, `TabularEnv`, which samples the spec itself.
 

@@ -14,17 +14,20 @@ backends alike:
 
 Any other assistant or user (a domain's own, e.g. indoor's random) steps through its own
 methods, row by row. Every random draw comes from the episode's own generator, in the
-order the one-at-a-time path makes them. The filters (every belief: the assistant's, its
-prediction of the user's, the simulated user's) are the operations a single episode
-makes, row by row, and agree with it bit for bit. Two scores are computed another way,
-with the same value to rounding (about 1e-13): Eq. 3's KL of every candidate as
-``sum p (log p - prior) - p . log lik + log(exp(prior) . lik)`` (dot products with
-likelihood rows exponentiated once per batch, instead of a normalised [K, S] posterior
-per candidate), and Eq. 4's action logits as ``log(b . pi)`` (pi = exp(log pi) once per
-goal). A decision could differ only where two scores agree to 1e-13 but not to the
-1e-6 that counts as a tie, or where two Gumbel-perturbed logits agree to 1e-13; the
-comparison tests (`tests/test_tabular_batch.py`) check the stores row for row and replay
-them.
+order the one-at-a-time path makes them.
+
+What is stored agrees with the one-at-a-time run: the simulated users' filters (their
+measured ``belief_true``) are the operations a single user makes, row by row, bit for
+bit. What only decides is computed another way, equal to rounding: ASE keeps its two
+beliefs as probabilities (`_Searches`), Eq. 3's KL of every candidate is
+``sum p log(p / prior) - p . log lik + log(prior . lik)`` (dot products with likelihood
+rows exponentiated once per batch, instead of a normalised [K, S] posterior per
+candidate), and Eq. 4's action logits are ``log(b . pi)`` up to a constant (pi =
+exp(log pi) once per goal). A decision could differ only where two scores agree to
+about 1e-13 but not to the 1e-6 that counts as a tie (`argmin_random_tie`), or two
+Gumbel-perturbed logits agree to about 1e-13, as with gridnav's batched matrix products
+(`domains.gridnav.batch`). The comparison tests (`tests/test_tabular_batch.py`) check the
+stores row for row, measures included to the bit, and replay them.
 """
 
 from __future__ import annotations
