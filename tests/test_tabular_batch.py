@@ -77,6 +77,34 @@ def test_batched_indoor_writes_the_store_one_by_one_writes(case):
     _assert_same_store(one, many, protocol.name, 2)
 
 
+def test_a_user_the_kind_does_not_know_steps_through_its_own_act(monkeypatch):
+    """A domain's own simulated user (here a subclass of the kind's) is not stepped as an
+    array: its ``act`` runs row by row, beside ASE's batched rows, to the same store."""
+    import dataclasses
+
+    from domains.indoor import users
+    from domains.kinds.sparse_tabular import SparseFilterUser
+
+    class OwnUser(SparseFilterUser):
+        acted = 0
+
+        def act(self, shown):
+            OwnUser.acted += 1
+            return super().act(shown)
+
+    def make(options, user, rng):
+        base = users.make_map_user(options, user, rng)
+        return OwnUser(base.model, base.policy_for, rng, lapse=base.lapse)
+
+    monkeypatch.setitem(users.SIMULATED_USERS, "bandwidth", dataclasses.replace(users.SIMULATED_USERS["bandwidth"], make=make))
+    protocol, text = _small_indoor(episodes=1)
+    one, _ = _run(protocol, text, False, 1)
+    by_hand = OwnUser.acted
+    many, _ = _run(protocol, text, True, 1)
+    assert by_hand > 0 and OwnUser.acted == 2 * by_hand  # the batched run called act() as often
+    _assert_same_store(one, many, protocol.name, 1)
+
+
 def test_a_batched_indoor_store_replays_exactly(tmp_path: Path):
     protocol, text = _small_indoor()
     store, _ = _run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
