@@ -5,10 +5,11 @@ protocol's options) stepped with uniformly random actions, the floor; (b) the si
 study of protocols/indoor_sim.yaml one participant and one episode at a time, the path
 ``ase-study simulate-study`` takes without a batching domain (SQLite file, a transaction
 per step); (c) the same study batched (`domains.kinds.tabular_batch`, the path
-``simulate-study`` takes now); and each one's ratio to the floor. The floor is measured
-right before each study (the machine's load changes) and the ratio is to that one; every
-study starts with no soft-Q policy cached (each computes its goals' policies, as a fresh
-process does). With ``--power-studies`` it also times ``ase-study power`` on the protocol
+``simulate-study`` takes now); and each one's ratio to the floor. Rates are per second
+of this process's CPU time (all three are single-threaded), so that other jobs on a
+shared machine do not enter them; wall seconds are printed beside. The floor is measured
+again before each study; every study starts with no soft-Q policy cached (each computes
+its goals' policies, as a fresh process does). With ``--power-studies`` it also times ``ase-study power`` on the protocol
 (12 participants, ``--workers``; ``--power-episodes`` per block, default the protocol's).
 
     nice -n 10 .venv/bin/python benchmarks/bench_indoor_batch.py --participants 2
@@ -42,7 +43,7 @@ def protocol_with(episodes: int | None):
     return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
 
 
-def bare_env(protocol, episodes: int) -> tuple[int, float]:
+def bare_env(protocol, episodes: int) -> tuple[int, float, float]:
     """The floor: reset and step the env with random actions, nothing else."""
     plugin = get_plugin("indoor")
     options = plugin.options(protocol.options)
@@ -50,7 +51,7 @@ def bare_env(protocol, episodes: int) -> tuple[int, float]:
     rng = np.random.default_rng(0)
     n_actions = int(env.action_space.n)
     steps = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for i in range(episodes):
         env.reset(seed=i)
         while True:
@@ -58,10 +59,10 @@ def bare_env(protocol, episodes: int) -> tuple[int, float]:
             _, _, terminated, truncated, _ = env.step(int(rng.integers(n_actions)))
             if terminated or truncated:
                 break
-    return steps, time.perf_counter() - t0
+    return steps, time.perf_counter() - t0, time.process_time() - c0
 
 
-def study(protocol, text: str, participants: int, batched: bool) -> tuple[int, int, float]:
+def study(protocol, text: str, participants: int, batched: bool) -> tuple[int, int, float, float]:
     """A dry run as simulate-study makes it (a SQLite file), one by one or batched."""
     from sessions.runner import Study
     from sessions.simulate import dry_run_store, run_participants
@@ -69,14 +70,14 @@ def study(protocol, text: str, participants: int, batched: bool) -> tuple[int, i
     with tempfile.TemporaryDirectory() as tmp, dry_run_store(Path(tmp) / "dry-run.sqlite", protocol.name) as store:
         s = Study(protocol, store, text)
         try:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             run_participants(s, participants, progress=False, batched=batched)
-            dt = time.perf_counter() - t0
+            dt, cpu = time.perf_counter() - t0, time.process_time() - c0
         finally:
             s.retrainer.shutdown()
         steps = store.query("SELECT count(*) AS n FROM steps")[0]["n"]
         episodes = store.query("SELECT count(*) AS n FROM episodes")[0]["n"]
-    return steps, episodes, dt
+    return steps, episodes, dt, cpu
 
 
 def main() -> None:
@@ -96,18 +97,21 @@ def main() -> None:
     _ = models.world.view_share  # the floor's ray cast, once per process
     per_participant = sum(b.episodes for b in protocol.blocks)
     print(f"{protocol.name}: {args.participants} participants x {per_participant} episodes")
-    print(f"{'':<30} {'steps':>8} {'episodes':>9} {'seconds':>8} {'steps/s':>9} {'episodes/s':>11} {'x env':>6}")
+    print(f"{'':<30} {'steps':>8} {'episodes':>9} {'wall s':>7} {'CPU s':>7} {'steps/s':>9} {'episodes/s':>11} {'x env':>6}")
 
-    def show(name: str, steps: int, episodes: int, dt: float, floor: float) -> None:
-        rate = steps / dt
-        print(f"{name:<30} {steps:>8} {episodes:>9} {dt:>8.2f} {rate:>9.0f} {episodes / dt:>11.1f} {floor / rate:>6.2f}", flush=True)
+    def show(name: str, steps: int, episodes: int, dt: float, cpu: float, floor: float) -> None:
+        rate = steps / cpu
+        print(
+            f"{name:<30} {steps:>8} {episodes:>9} {dt:>7.2f} {cpu:>7.2f} {rate:>9.0f} {episodes / cpu:>11.1f} {floor / rate:>6.2f}",
+            flush=True,
+        )
 
     for batched in (False, True):
-        env_steps, env_dt = bare_env(protocol, per_participant * args.participants)
-        show("bare env, random actions", env_steps, per_participant * args.participants, env_dt, env_steps / env_dt)
+        env_steps, env_dt, env_cpu = bare_env(protocol, per_participant * args.participants)
+        show("bare env, random actions", env_steps, per_participant * args.participants, env_dt, env_cpu, env_steps / env_cpu)
         models._policies.clear()
-        steps, episodes, dt = study(protocol, text, args.participants, batched)
-        show(f"simulate-study, {'batched' if batched else 'one by one'}", steps, episodes, dt, env_steps / env_dt)
+        steps, episodes, dt, cpu = study(protocol, text, args.participants, batched)
+        show(f"simulate-study, {'batched' if batched else 'one by one'}", steps, episodes, dt, cpu, env_steps / env_cpu)
     if args.power_studies:
         from sessions.power import format_power, power_analysis
 
@@ -116,7 +120,7 @@ def main() -> None:
         result = power_analysis(full, [12], args.power_studies, 0, workers=args.workers, progress=False)
         dt = time.perf_counter() - t0
         label = f"{args.power_studies} studies x 12 participants x {sum(b.episodes for b in full.blocks)} episodes"
-        print(f"ase-study power ({label}, {args.workers} workers): {dt:.1f} s, {dt / args.power_studies:.1f} s per study")
+        print(f"ase-study power ({label}, {args.workers} workers): {dt:.1f} s wall, {dt / args.power_studies:.1f} s per study")
         print(format_power(result))
 
 
