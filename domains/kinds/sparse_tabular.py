@@ -16,6 +16,8 @@ evidence and what it may show, goal-reaching tasks with a cost per step) and sub
   and ase (the newest version);
 - a Bayes-filter simulated user (its own theta and dynamics noise; lapse, forget and
   temperature take it outside the family), the options of the dense kind's ``bayes``;
+- simulated episodes stepped together (``run_batch``, `domains.kinds.tabular_batch`, as
+  the dense kind's);
 - the experimenter's belief map (`domains.kinds.tabular.draw_tabular_beliefs`).
 
 Env contract as the dense kind's: ``info["state"]`` is the true state index; a task is a
@@ -89,17 +91,26 @@ class SparseTabularModels:
         self._policies: OrderedDict[int, np.ndarray] = OrderedDict()
         self._policy_cache = int(policy_cache)
         self._lock = threading.Lock()
+        self._models: dict[tuple[float, float], Any] = {}
         self.own = self.belief_model(INITIAL_THETA, FLOOR)
         self.problem = SparseProblem(self.own, spec.evidence, spec.admissible)
 
     def belief_model(self, theta: float, dyn_smoothing: float | None = None):
-        """b_theta with dynamics smoothed by ``dyn_smoothing`` (default: the spec's)."""
+        """b_theta with dynamics smoothed by ``dyn_smoothing`` (default: the spec's), once
+        per value (frozen: the episodes that use it share it, and so do the rows of a
+        batch, `domains.kinds.tabular_batch`)."""
         from assistant.sparse import SparseBeliefModel
 
         eps = self.spec.dyn_smoothing if dyn_smoothing is None else float(dyn_smoothing)
         theta = float(theta)
-        lik = self.spec.log_likelihood
-        return SparseBeliefModel(self.log_init, self.spec.next_state, eps, lambda o: lik(o, theta), params={"theta": theta})
+        with self._lock:
+            hit = self._models.get((theta, eps))
+        if hit is None:
+            lik = self.spec.log_likelihood
+            hit = SparseBeliefModel(self.log_init, self.spec.next_state, eps, lambda o: lik(o, theta), params={"theta": theta})
+            with self._lock:
+                hit = self._models.setdefault((theta, eps), hit)
+        return hit
 
     def log_policy(self, goal: int) -> np.ndarray:
         """log pi(a | s; goal) [S, A] (Eq. 4's pi), soft Q-iteration for this goal only, cached."""
@@ -258,6 +269,12 @@ class SparseTabularDomain(DomainPlugin):
         return {
             "bayes": SimulatedUser(BayesUserOptions, make, "inside the model family: a Bayes filter that reads observations with theta")
         }
+
+    def run_batch(self, jobs):
+        """Simulated episodes stepped together (`domains.kinds.tabular_batch`)."""
+        from domains.kinds.tabular_batch import run_batch
+
+        return run_batch(self, jobs, sparse_users=(SparseFilterUser,))
 
     def draw_beliefs(self, options, assistant, user, info: dict):
         return draw_tabular_beliefs(self.models(options).spec, assistant, user, info.get("state"))

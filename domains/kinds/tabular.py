@@ -18,6 +18,9 @@ the kind, built on `assistant`:
   dynamics noise), and outside it ``forgetful`` (loses its belief now and then) and
   ``dynamics`` (trusts its dead reckoning more than the model assumes) and ``temperature``
   (acts more randomly than the soft-optimal policy); all may lapse;
+- simulated episodes stepped together (``run_batch``, `domains.kinds.tabular_batch`):
+  ASE's and the Bayes-filter users' filters as rows of one array per step, the store the
+  one-by-one run writes;
 - the experimenter's live belief map (`draw_beliefs`), a grid screen (`GridScreen`) and,
   for tasks without an env of their own, `TabularEnv`, which samples the spec itself.
 
@@ -512,6 +515,12 @@ class TabularDomain(DomainPlugin):
 
     def make_env(self, options):
         return TabularEnv(self.spec(options))
+
+    def run_batch(self, jobs):
+        """Simulated episodes stepped together (`domains.kinds.tabular_batch`)."""
+        from domains.kinds.tabular_batch import run_batch
+
+        return run_batch(self, jobs, dense_users=(BayesFilterUser,))
 
     def conditions(self) -> dict[str, Condition]:
         if "_conditions" not in self.__dict__:
