@@ -7,12 +7,15 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from domains.kinds.indicator import Indicator
 
 
-def displayed(angle: float, dead_zone: float) -> float:
-    """The needle's angle on screen: ``angle`` shrunk toward level by ``dead_zone``."""
-    return math.copysign(max(abs(angle) - dead_zone, 0.0), angle) if dead_zone else angle
+def displayed(angle, dead_zone: float):
+    """The needle's angle on screen: ``angle`` shrunk toward level by ``dead_zone``. A float,
+    or an array of angles (the batched simulation draws every episode's needle at once)."""
+    return np.copysign(np.maximum(np.abs(angle) - dead_zone, 0.0), angle) if dead_zone else angle
 
 
 def _drawn(shown: float, options) -> float:

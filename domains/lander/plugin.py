@@ -104,6 +104,12 @@ class LanderPlugin(IndicatorPlugin):
 
         return TiltLanderEnv(max_steps=options.max_steps)
 
+    def run_batch(self, jobs):
+        """The domain's own simulated users, stepped together (`domains.lander.batch`)."""
+        from domains.lander import batch
+
+        return batch.run_batch(jobs, self.make_env, self.measures) if batch.supports(jobs) else None
+
     def reset_options(self, options: LanderOptions, practice: bool) -> dict | None:
         """Practice episodes draw the body in full colour (the env renders it so too)."""
         return {"practice": True} if practice else None

@@ -1,0 +1,148 @@
+"""Simulated lander participants stepped together (`sessions.batch`, `LanderPlugin.run_batch`)
+write the store that running them one by one writes, row for row, and it replays.
+
+Bit for bit, with no tolerance: each env is the same Box2D world stepped with the same
+actions, every draw comes from the episode's own generators in the same order, and the
+arithmetic around them (ASE's inverse of the perception model, the needle's dead zone,
+the user's perception) is the same element-wise operations on rows of an array, which
+numpy computes as it does one number at a time. No sums change order here, unlike
+gridnav's matrix products.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from domains.base import EpisodeJob
+from domains.lander.plugin import PLUGIN
+from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
+from sessions.replay import replay
+from sessions.runner import Study
+from sessions.simulate import run_participants
+from sessions.store import Store
+
+IGNORED = {
+    "id",
+    "participant_id",
+    "episode_id",
+    "model_version_id",
+    "started",
+    "ended",
+    "created",
+    "started_iso",
+    "ended_iso",
+    "trained_at",
+    "fit_started",
+    "fit_finished",
+    "seconds",
+    "logged",
+    "logged_iso",
+}
+
+
+def _dump(store: Store, study_name: str) -> dict:
+    """Everything a run decides, keyed by participant and schedule position (no ids, no clocks)."""
+    study = store.study(study_name)
+    out = {}
+    for p in store.participants(study["id"]):
+        episodes = {}
+        for ep in store.episodes(p["id"]):
+            version = store.load_model_version(ep["model_version_id"]).params if ep["model_version_id"] else None
+            steps = [
+                {k: (json.loads(v) if k in ("measures", "ambient", "shown") else v) for k, v in s.items() if k not in IGNORED}
+                for s in store.steps(ep["id"])
+            ]
+            episodes[ep["schedule_index"]] = ({k: v for k, v in ep.items() if k not in IGNORED}, version, steps)
+        answers = store.query(
+            "SELECT schedule_index, item, answer FROM questionnaire_answers WHERE participant_id = ? ORDER BY schedule_index, item",
+            (p["id"],),
+        )
+        out[p["pid"]] = (p["idx"], p["status"], episodes, [tuple(a.values()) for a in answers])
+    return out
+
+
+def _run(protocol, text, batched: bool, participants: int, db=":memory:"):
+    store = Store(db)
+    study = Study(protocol, store, text)
+    try:
+        counts = run_participants(study, participants, progress=False, batched=batched)
+    finally:
+        study.retrainer.shutdown()
+    return store, counts
+
+
+def _protocol(name: str, episodes: dict, **changes):
+    """A shipped protocol with fewer episodes per block (a few seconds of physics per run)."""
+    path = shipped_protocol(name)
+    data = yaml.safe_load(read_protocol_text(path))
+    for block in data["blocks"]:
+        block["episodes"] = episodes[block["name"]]
+    data.update(changes)
+    return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
+
+
+FEW = {"practice": 1, "unassisted": 3, "training": 2, "assisted": 3}
+CASES = {
+    # the paper's study: practice, questionnaires, refits after each training episode
+    "shipped study": ("lander", {}, 2),
+    # outside the family: lapses that hold a key for several steps (often: lapse 0.3)
+    "noisy, held lapses": ("lander_sim", {"simulated_user": {"name": "noisy", "options": {"lapse": 0.3}}}, 2),
+    # no dead zone on the needle; the user's own offset drawn per participant
+    "offset varied, no dead zone": (
+        "lander_sim",
+        {
+            "options": {"dead_zone": 0.0, "max_steps": 90},
+            "simulated_user": {"name": "offset", "vary": {"offset": {"uniform": [-0.2, 0.2]}}},
+        },
+        3,
+    ),
+}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_batched_lander_participants_write_the_store_one_by_one_writes(case):
+    name, changes, n = CASES[case]
+    protocol, text = _protocol(name, FEW, **changes)
+    one, counts_one = _run(protocol, text, False, n)
+    many, counts_many = _run(protocol, text, True, n)
+    assert counts_one == counts_many and counts_one["episodes"]
+    a, b = _dump(one, protocol.name), _dump(many, protocol.name)
+    assert a.keys() == b.keys() and len(a) == n
+    steps = 0
+    for pid in a:
+        assert a[pid][:2] == b[pid][:2] and a[pid][3] == b[pid][3], pid
+        assert a[pid][2].keys() == b[pid][2].keys(), pid
+        for index in a[pid][2]:
+            (ep_a, version_a, steps_a), (ep_b, version_b, steps_b) = a[pid][2][index], b[pid][2][index]
+            assert ep_a == ep_b and version_a == version_b, (pid, index)
+            assert steps_a == steps_b, (pid, index)
+            steps += len(steps_a)
+    assert steps > 100 * sum(counts_one["episodes"].values()) // 2  # whole episodes, not a few steps
+
+
+def test_a_batched_lander_store_replays_exactly(tmp_path: Path):
+    protocol, text = _protocol("lander", FEW)
+    store, counts = _run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
+    store.close()
+    results = replay(Store(tmp_path / "batched.sqlite", read_only=True))
+    assert len(results) == sum(counts["episodes"].values()) == 2 * sum(FEW.values()) and all(r.ok for r in results)
+
+
+def test_jobs_the_batch_does_not_know_run_one_at_a_time():
+    """A condition or a user the batch has no arrays for: `run_batch` declines (None)
+    and `sessions.batch` plays those jobs through the shared step loop instead."""
+    options = PLUGIN.options({})
+    users = PLUGIN.simulated_users()
+    job = EpisodeJob("unassisted", options, {"env": 1, "user": 2, "assistant": 3}, None, users["half"], users["half"].Options())
+    assert PLUGIN.run_batch([job]) is not None
+    other = type(users["half"])(users["half"].Options, users["half"].make, "a user from elsewhere")
+    assert PLUGIN.run_batch([job, EpisodeJob("unassisted", options, job.seeds, None, other, other.Options())]) is None
+    assert PLUGIN.run_batch([EpisodeJob("random", options, job.seeds, None, users["half"], users["half"].Options())]) is None
+    np.testing.assert_array_equal(
+        [s.action for s in PLUGIN.run_batch([job, job])[0].episode.steps], [s.action for s in PLUGIN.run_batch([job])[0].episode.steps]
+    )
