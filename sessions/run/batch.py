@@ -162,17 +162,25 @@ def _play(study: Study, wave: list[tuple[_Participant, EpisodeItem]]) -> None:
         meta.append((person, item, attempt, version_id))
     results = plugin.run_batch(jobs) or [_one_at_a_time(study, job, version_id) for job, (_, _, _, version_id) in zip(jobs, meta)]
     encode = plugin.codec.encode
-    for job, (person, item, attempt, version_id), result in zip(jobs, meta, results):
-        episode = result.episode
-        eid = store.begin_episode(person.row["id"], item, attempt, job.seeds, version_id, episode.task, job.options.model_dump(mode="json"))
-        for step in episode.steps:
-            store.append_step(eid, dataclasses.replace(step, ambient=encode(step.ambient), shown=encode(step.shown)), None)
-        question = plugin.task_question(episode.task, np.random.default_rng(job.seeds["env"]), job.options)
-        if question is None:
-            store.finish_episode(eid, None, None, episode.task)
-        else:
-            answer = result.answer_task(question)
-            store.finish_episode(eid, question.options, answer, question.task_for(answer))
+    # the episodes are over: each one's steps go in with its end, in one transaction (the
+    # store's batch_steps), not one transaction per step; the rows are the same
+    batch_steps, store.batch_steps = store.batch_steps, True
+    try:
+        for job, (person, item, attempt, version_id), result in zip(jobs, meta, results):
+            episode = result.episode
+            eid = store.begin_episode(
+                person.row["id"], item, attempt, job.seeds, version_id, episode.task, job.options.model_dump(mode="json")
+            )
+            for step in episode.steps:
+                store.append_step(eid, dataclasses.replace(step, ambient=encode(step.ambient), shown=encode(step.shown)), None)
+            question = plugin.task_question(episode.task, np.random.default_rng(job.seeds["env"]), job.options)
+            if question is None:
+                store.finish_episode(eid, None, None, episode.task)
+            else:
+                answer = result.answer_task(question)
+                store.finish_episode(eid, question.options, answer, question.task_for(answer))
+    finally:
+        store.batch_steps = batch_steps
 
 
 def _one_at_a_time(study: Study, job: EpisodeJob, version_id: int | None) -> BatchedEpisode:
