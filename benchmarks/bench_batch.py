@@ -10,7 +10,9 @@ For ``--domain`` (default lander), in one run:
   the domain has one). Per run: wall time, steps/s and episodes/s, the ratio of the bare
   env's steps/s to the run's; and how much of the wall time went into the user-model fits
   (the sum of the retrainer's fit times; both paths wait for every fit before the next
-  episode) with the steps/s of the rest of the run (the episodes and their store writes);
+  episode) with the steps/s of the rest of the run (the episodes and their store writes).
+  Wall time and CPU time both: CPU seconds (this process's, the fits' on their thread)
+  vary less on a machine shared with other work;
 - with ``--power N``: the wall time of ``ase-study power <domain> --participants 12
   --studies N --workers 2`` on the domain's shipped study protocol (the issue asks for 200
   studies; a smaller N gives a time per study, extrapolated to 200 and labelled so).
@@ -39,10 +41,10 @@ from sessions.runner import Study  # noqa: E402
 from sessions.simulate import default_protocol, dry_run_store, run_participants  # noqa: E402
 
 
-def bare_env(plugin, options, episodes: int) -> tuple[int, float]:
-    """Steps and seconds of ``episodes`` episodes of the bare env with random actions."""
+def bare_env(plugin, options, episodes: int) -> tuple[int, float, float]:
+    """Steps, wall seconds and CPU seconds of ``episodes`` episodes of the bare env with random actions."""
     env = plugin.make_env(options)
-    steps, t0 = 0, time.perf_counter()
+    steps, t0, c0 = 0, time.perf_counter(), time.process_time()
     try:
         for k in range(episodes):
             env.reset(seed=k)
@@ -54,27 +56,44 @@ def bare_env(plugin, options, episodes: int) -> tuple[int, float]:
                     break
     finally:
         env.close()
-    return steps, time.perf_counter() - t0
+    return steps, time.perf_counter() - t0, time.process_time() - c0
 
 
 def study(path: Path, participants: int, batched: bool, db: Path) -> dict:
     """One ``simulate-study`` run (`sessions.simulate.simulate_study`'s path, ``batched``
-    chosen) with the time its fits took."""
+    chosen) with the wall and CPU time its fits took (on the retrainer's thread)."""
     text = read_protocol_text(path)
     protocol = parse_protocol(text, path)
-    fits: list[float] = []
+    fits: list[tuple[float, float]] = []
     with dry_run_store(db, protocol.name) as store:
         s = Study(protocol, store, text)
-        s.retrainer.listeners.append(lambda e: fits.append(e["seconds"]) if e.get("state") == "finished" else None)
+        fit = s.retrainer._fit
+
+        def timed(*args, **kwargs):
+            t0, c0 = time.perf_counter(), time.thread_time()
+            try:
+                return fit(*args, **kwargs)
+            finally:
+                fits.append((time.perf_counter() - t0, time.thread_time() - c0))
+
+        s.retrainer._fit = timed  # type: ignore[method-assign]
         try:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             counts = run_participants(s, participants, progress=False, batched=batched)
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         finally:
             s.retrainer.shutdown()
         steps = store.query("SELECT COUNT(*) AS n FROM steps")[0]["n"]
         store.close()
-    return {"wall": wall, "steps": steps, "episodes": sum(counts["episodes"].values()), "fits": len(fits), "fit_s": sum(fits)}
+    return {
+        "wall": wall,
+        "cpu": cpu,
+        "steps": steps,
+        "episodes": sum(counts["episodes"].values()),
+        "fits": len(fits),
+        "fit_s": sum(f[0] for f in fits),
+        "fit_cpu": sum(f[1] for f in fits),
+    }
 
 
 def main() -> None:
@@ -95,10 +114,11 @@ def main() -> None:
     print(f"{args.domain}: {path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}, {args.participants} simulated participants")
     print(f"load average before: {' '.join(f'{v:.2f}' for v in os.getloadavg())} on {os.cpu_count()} CPUs")
 
-    steps, seconds = bare_env(plugin, options, args.env_episodes)
-    floor = steps / seconds
+    steps, seconds, cpu = bare_env(plugin, options, args.env_episodes)
+    floor, floor_cpu = steps / seconds, steps / cpu
     print(
-        f"bare env, random actions:   {floor:8.0f} steps/s {args.env_episodes / seconds:8.1f} episodes/s "
+        f"bare env, random actions: {floor:8.0f} steps/s {args.env_episodes / seconds:7.1f} episodes/s wall; "
+        f"{floor_cpu:8.0f} steps/s {args.env_episodes / cpu:7.1f} episodes/s of CPU "
         f"({args.env_episodes} episodes, {steps / args.env_episodes:.0f} steps each)"
     )
     runs = [False, True] if batches_of(plugin, path) else [False]
@@ -107,13 +127,15 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for batched in runs:
             r = study(path, args.participants, batched, Path(tmp) / f"{'batched' if batched else 'one'}.sqlite")
-            rest = r["wall"] - r["fit_s"]
-            print(
-                f"simulate-study {'batched   ' if batched else 'one by one'}: {r['steps'] / r['wall']:8.0f} steps/s "
-                f"{r['episodes'] / r['wall']:8.1f} episodes/s, {r['wall']:.1f} s, the env {floor / (r['steps'] / r['wall']):.1f}x faster; "
-                f"{r['fits']} fits took {r['fit_s']:.1f} s; outside them {r['steps'] / rest:.0f} steps/s "
-                f"{r['episodes'] / rest:.1f} episodes/s (the env {floor / (r['steps'] / rest):.2f}x faster)"
-            )
+            name = "batched   " if batched else "one by one"
+            for label, total, fit, env_rate in (("wall", r["wall"], r["fit_s"], floor), ("CPU ", r["cpu"], r["fit_cpu"], floor_cpu)):
+                rest = total - fit
+                print(
+                    f"simulate-study {name}, {label}: {r['steps'] / total:7.0f} steps/s {r['episodes'] / total:6.1f} episodes/s "
+                    f"({total:6.1f} s, the env {env_rate / (r['steps'] / total):5.1f}x faster); {r['fits']} fits {fit:6.1f} s; "
+                    f"outside them {r['steps'] / rest:6.0f} steps/s {r['episodes'] / rest:5.1f} episodes/s "
+                    f"(the env {env_rate / (r['steps'] / rest):.2f}x faster)"
+                )
     print(f"load average after: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     if args.power:
         cli = Path(sys.executable).with_name("ase-study")

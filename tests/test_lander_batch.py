@@ -77,24 +77,33 @@ def _run(protocol, text, batched: bool, participants: int, db=":memory:"):
 
 
 def _protocol(name: str, episodes: dict, **changes):
-    """A shipped protocol with fewer episodes per block (a few seconds of physics per run)."""
+    """A shipped protocol with fewer episodes per block and a shorter fit (200 Adam
+    iterations, not 2000): seconds, not minutes, with every part of the study still there."""
     path = shipped_protocol(name)
     data = yaml.safe_load(read_protocol_text(path))
     for block in data["blocks"]:
         block["episodes"] = episodes[block["name"]]
     data.update(changes)
+    data["options"] = {**data.get("options", {}), "fit": {"iterations": 200}}
     return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
 
 
-FEW = {"practice": 1, "unassisted": 3, "training": 2, "assisted": 3}
+FEW = {"practice": 1, "unassisted": 3, "training": 1, "assisted": 3}
 CASES = {
-    # the paper's study: practice, questionnaires, refits after each training episode
-    "shipped study": ("lander", {}, 2),
-    # outside the family: lapses that hold a key for several steps (often: lapse 0.3)
-    "noisy, held lapses": ("lander_sim", {"simulated_user": {"name": "noisy", "options": {"lapse": 0.3}}}, 2),
+    # the paper's study: practice, questionnaires, a fit before and after the training episode
+    "shipped study": ("lander", FEW, {}, 2),
+    # outside the family: lapses that hold a key for several steps (often: lapse 0.3); an
+    # assisted block of 8 episodes sharing one fitted model, cut at 60 steps
+    "noisy, held lapses": (
+        "lander_sim",
+        {"unassisted": 2, "training": 1, "assisted": 8},
+        {"simulated_user": {"name": "noisy", "options": {"lapse": 0.3}}, "options": {"dead_zone": 0.1, "max_steps": 60}},
+        2,
+    ),
     # no dead zone on the needle; the user's own offset drawn per participant
     "offset varied, no dead zone": (
         "lander_sim",
+        FEW,
         {
             "options": {"dead_zone": 0.0, "max_steps": 90},
             "simulated_user": {"name": "offset", "vary": {"offset": {"uniform": [-0.2, 0.2]}}},
@@ -106,8 +115,8 @@ CASES = {
 
 @pytest.mark.parametrize("case", CASES)
 def test_batched_lander_participants_write_the_store_one_by_one_writes(case):
-    name, changes, n = CASES[case]
-    protocol, text = _protocol(name, FEW, **changes)
+    name, episodes, changes, n = CASES[case]
+    protocol, text = _protocol(name, episodes, **changes)
     one, counts_one = _run(protocol, text, False, n)
     many, counts_many = _run(protocol, text, True, n)
     assert counts_one == counts_many and counts_one["episodes"]
@@ -122,7 +131,7 @@ def test_batched_lander_participants_write_the_store_one_by_one_writes(case):
             assert ep_a == ep_b and version_a == version_b, (pid, index)
             assert steps_a == steps_b, (pid, index)
             steps += len(steps_a)
-    assert steps > 100 * sum(counts_one["episodes"].values()) // 2  # whole episodes, not a few steps
+    assert steps > 50 * sum(counts_one["episodes"].values())  # whole episodes, not a few steps
 
 
 def test_a_batched_lander_store_replays_exactly(tmp_path: Path):

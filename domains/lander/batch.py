@@ -4,10 +4,13 @@ Each job is one episode of `assistant.loop.run_episode` with a `TiltLanderEnv`, 
 unassisted or the ASE condition and a `users.TiltUser`; here all of them advance one step
 at a time together. Box2D steps each env on its own (the physics is the floor; a
 gymnasium vector env would only add its own bookkeeping, the envs already step in one
-loop); around it every step is rows of arrays: the shown angle (ASE's inverse of each
-row's perception model, Eq. 3 with the perceived angle as the belief, one call per model
-over the rows that share it), the needle as drawn, the users' perception and their
-hard-coded policy. Every random draw still comes from the episode's own generators: gym's
+loop); around it every step is rows of arrays: the needle as drawn, the users' perception
+and their hard-coded policy. ASE's shown angle (Eq. 3 with the perceived angle as the
+belief: the inverse of the row's perception model at the true angle) is one call of the
+model's own ``inverse`` per row and step, on one number as the one-at-a-time path calls it:
+numpy may compute the logarithm of an array with SIMD code that differs in the last bit
+from its one-number path on some CPUs (AVX-512), and exactness matters more than the few
+microseconds a vectorised call would save. Every random draw still comes from the episode's own generators: gym's
 for the physics, the user's in the order `TiltUser.act` draws (noise, then the lapse
 coin, the key and how long it is held), so a batched episode is the same episode
 (`tests/test_lander_batch.py` compares the two paths and replays the store).
@@ -57,9 +60,8 @@ def _run(jobs: list[EpisodeJob], envs: list, measure: Callable, n: int) -> list[
     users = [j.user.make(j.options, j.user_options, np.random.default_rng(j.seeds["user"])) for j in jobs]
     # the users' perception, vectorised over the rows that share a user, its options and the needle's dead zone
     u_groups = _groups([(id(j.user), j.user_options.model_dump_json(), users[i].dead_zone) for i, j in enumerate(jobs)])
-    # ASE's inverse, one call per perception model; unassisted rows show the true angle
-    ase = [i for i, j in enumerate(jobs) if j.condition == "ase"]
-    a_groups = [np.array(ase, dtype=int)[g] for g in _groups([id(jobs[i].user_model) for i in ase])] if ase else []
+    # ASE's inverse per row (see the module doc); unassisted rows show the true angle
+    ase = np.array([j.condition == "ase" for j in jobs])
     noise_sd = np.array([u.noise_sd for u in users])
     lapse = np.array([u.lapse for u in users])
     lapse_steps = np.array([u.lapse_steps for u in users])
@@ -79,12 +81,8 @@ def _run(jobs: list[EpisodeJob], envs: list, measure: Callable, n: int) -> list[
 
     def assist(active: np.ndarray) -> np.ndarray:
         shown = angle.copy()
-        on = np.zeros(n, dtype=bool)
-        on[active] = True
-        for rows in a_groups:
-            rows = rows[on[rows]]
-            if rows.size:
-                shown[rows] = jobs[rows[0]].user_model.inverse(angle[rows])
+        for i in active[ase[active]]:
+            shown[i] = float(jobs[i].user_model.inverse(float(angle[i])))
         return shown
 
     active = np.arange(n)
