@@ -35,10 +35,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from domains.registry import get_plugin  # noqa: E402
-from sessions.batch import batches  # noqa: E402
 from sessions.protocol import parse_protocol, read_protocol_text, shipped_protocol  # noqa: E402
-from sessions.runner import Study  # noqa: E402
-from sessions.simulate import default_protocol, dry_run_store, run_participants  # noqa: E402
+from sessions.run.batch import batches  # noqa: E402
+from sessions.run.runner import Study  # noqa: E402
+from sessions.run.simulate import default_protocol, dry_run_store, run_participants  # noqa: E402
 
 
 def bare_env(plugin, options, episodes: int) -> tuple[int, float, float]:
@@ -60,7 +60,7 @@ def bare_env(plugin, options, episodes: int) -> tuple[int, float, float]:
 
 
 def study(path: Path, participants: int, batched: bool, db: Path) -> dict:
-    """One ``simulate-study`` run (`sessions.simulate.simulate_study`'s path, ``batched``
+    """One ``simulate-study`` run (`sessions.run.simulate.simulate_study`'s path, ``batched``
     chosen) with the wall and CPU time its fits took (on the retrainer's thread)."""
     text = read_protocol_text(path)
     protocol = parse_protocol(text, path)

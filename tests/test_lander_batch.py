@@ -1,4 +1,4 @@
-"""Simulated lander participants stepped together (`sessions.batch`, `LanderPlugin.run_batch`)
+"""Simulated lander participants stepped together (`sessions.run.batch`, `LanderPlugin.run_batch`)
 write the store that running them one by one writes, row for row, and it replays.
 
 Bit for bit, with no tolerance: each env is the same Box2D world stepped with the same
@@ -21,9 +21,9 @@ import yaml
 from domains.base import EpisodeJob
 from domains.lander.plugin import PLUGIN
 from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
-from sessions.replay import replay
-from sessions.runner import Study
-from sessions.simulate import run_participants
+from sessions.run.replay import replay
+from sessions.run.runner import Study
+from sessions.run.simulate import run_participants
 from sessions.store import Store
 
 IGNORED = {
@@ -144,7 +144,7 @@ def test_a_batched_lander_store_replays_exactly(tmp_path: Path):
 
 def test_jobs_the_batch_does_not_know_run_one_at_a_time():
     """A condition or a user the batch has no arrays for: `run_batch` declines (None)
-    and `sessions.batch` plays those jobs through the shared step loop instead."""
+    and `sessions.run.batch` plays those jobs through the shared step loop instead."""
     options = PLUGIN.options({})
     users = PLUGIN.simulated_users()
     job = EpisodeJob("unassisted", options, {"env": 1, "user": 2, "assistant": 3}, None, users["half"], users["half"].Options())
