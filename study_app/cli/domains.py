@@ -1,17 +1,17 @@
-"""Authoring commands: ``ase-study check-domain NAME`` and ``ase-study new-domain NAME --out DIR``.
-
-Kept apart from `study_app.cli` (which hooks them in with `add_parsers`): they are for
-domain authors, not for running studies.
-"""
+"""The installed domains and their authoring: ``domains`` (list them), ``check-domain NAME``
+(against the contract) and ``new-domain NAME --out DIR`` (a package to start from)."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import keyword
+import sys
 from importlib import resources
 from importlib.util import find_spec
 from pathlib import Path
+
+from domains.registry import get_plugin
 
 TEMPLATE = ("pyproject.toml", "README.md", "{name}/__init__.py", "{name}/plugin.py", "{name}/study.yaml", "tests/test_{name}.py")
 SOURCES = {
@@ -33,10 +33,38 @@ def _options(text: str) -> dict:
     return value
 
 
+def _cmd_domains(args: argparse.Namespace) -> int:
+    """Every installed domain (entry-point group ``ase_study.domains``), and those that do not load."""
+    from domains.registry import available_domains, broken_domains, domain_entry
+
+    broken = broken_domains()
+    rows = []
+    for name in available_domains():
+        entry = domain_entry(name)
+        row = {"name": name, "entry_point": entry.value, "distribution": entry.distribution, "version": entry.version}
+        if name in broken:
+            row["error"] = broken[name]
+        else:
+            plugin = get_plugin(name)
+            row.update(description=plugin.description, env_id=plugin.env_id, conditions=list(plugin.condition_names()))
+        rows.append(row)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        for row in rows:
+            source = f"{row['distribution']} {row['version']}" if row["distribution"] else row["entry_point"]
+            if "error" in row:
+                print(f"{row['name']:<12} BROKEN  {row['error']}")
+            else:
+                print(f"{row['name']:<12} {row['env_id']:<24} {source:<22} {row['description']}")
+    for name in broken:
+        print(f"ase-study domains: error: {broken[name]}", file=sys.stderr)
+    return 1 if broken else 0
+
+
 def _cmd_check_domain(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
-    from domains.registry import get_plugin
     from sessions.run.domain_check import check_domain, format_problems
 
     plugin = get_plugin(args.name)
@@ -81,8 +109,13 @@ def _cmd_new_domain(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parsers(sub) -> None:
-    """The authoring subcommands, on ``ase-study``'s subparsers."""
+def add_domains(sub) -> None:
+    doms = sub.add_parser("domains", help="list the installed domains (exit 1 when one of them does not load)")
+    doms.add_argument("--json", action="store_true", help="print one JSON list")
+    doms.set_defaults(func=_cmd_domains)
+
+
+def add_check_domain(sub) -> None:
     check = sub.add_parser("check-domain", help="check a domain against the contract (exit 1 and one line per problem when it fails)")
     check.add_argument("name", metavar="NAME", help="an installed domain (see ase-study domains)")
     check.add_argument(
@@ -93,7 +126,13 @@ def add_parsers(sub) -> None:
         help="the domain's options for the check, as a JSON object (default: its defaults)",
     )
     check.set_defaults(func=_cmd_check_domain)
+
+
+def add_new_domain(sub) -> None:
     new = sub.add_parser("new-domain", help="write a new, installable domain package (tabular kind) to start from")
     new.add_argument("name", metavar="NAME", help="the domain's name: a lower-case Python identifier, not installed yet")
     new.add_argument("--out", required=True, metavar="DIR", help="a new or empty folder for the package")
     new.set_defaults(func=_cmd_new_domain)
+
+
+COMMANDS = {"domains": add_domains, "check-domain": add_check_domain, "new-domain": add_new_domain}

@@ -1,0 +1,133 @@
+"""Running a study for people: ``serve`` (the study server) and ``links`` (the signed links to
+hand out)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Annotated
+
+from pydantic import AfterValidator, Field
+
+from sessions.protocol import protocol_argument
+from sessions.run.flags import arg_type
+from study_app.cli.common import DEFAULT_DB, check, count, runnable_protocol, seconds
+
+_port = arg_type(Annotated[int, Field(ge=0, le=65535)], "a port number 0-65535")
+
+
+def _is_base_url(text: str) -> bool:
+    from urllib.parse import urlsplit
+
+    parts = urlsplit(text)
+    return (
+        parts.scheme in ("http", "https")
+        and bool(parts.netloc)
+        and not parts.query
+        and not parts.fragment
+        and not any(c.isspace() for c in text)
+    )
+
+
+_base_url = arg_type(
+    Annotated[str, check(_is_base_url), AfterValidator(lambda t: t if t.endswith("/") else t + "/")],
+    "the study's address, http(s)://HOST[:PORT]/[PATH/] without ? or #",
+)
+
+
+def _cmd_serve(args: argparse.Namespace) -> int:
+    from sessions.protocol import shipped_protocol
+    from study_app.app import StudyApp, serve_forever
+
+    path = args.protocol or str(shipped_protocol("gridnav"))
+    runnable_protocol(path)
+    app = StudyApp(
+        path,
+        args.db,
+        host=args.host,
+        port=args.port,
+        token=args.token,
+        require_start=args.require_start,
+        reconnect_grace_s=args.reconnect_grace,
+        public_url=args.public_url,
+    )
+    serve_forever(app)  # raises when the database vanished while serving
+    return 0
+
+
+def _cmd_links(args: argparse.Namespace) -> int:
+    """One signed link per participant, from the study's key in the store (made on first use)."""
+    from sessions.protocol import read_protocol_text
+    from sessions.store import Store
+    from study_app.links import LinkSigner
+
+    protocol = runnable_protocol(args.protocol)
+    if protocol.links != "signed":
+        raise ValueError(
+            f"{args.protocol}: links: {protocol.links} gives no links to hand out; signed links need 'links: signed' (the default)"
+        )
+    ids = list(protocol.participants or [])[: args.participants]
+    if len(ids) < args.participants:
+        if protocol.participants:
+            raise ValueError(
+                f"{args.protocol}: participants lists {len(protocol.participants)} ids; --participants {args.participants} asks for more"
+            )
+        width = max(2, len(str(args.participants)))
+        ids = [f"P{i:0{width}d}" for i in range(1, args.participants + 1)]
+    store = Store(args.db)
+    try:
+        study_id = store.ensure_study(protocol.name, protocol.domain, protocol.seed, read_protocol_text(args.protocol))
+        signer = LinkSigner(store.link_key(study_id), protocol.name)
+    except BaseException:
+        store.close()
+        store.discard()
+        raise
+    store.close()
+    for pid in ids:
+        print(f"{pid}\t{signer.url(args.base_url, pid)}")
+    return 0
+
+
+def add_serve(sub) -> None:
+    serve = sub.add_parser("serve", help="serve a study to browsers (default: the shipped gridnav study)")
+    serve.add_argument(
+        "protocol", nargs="?", type=protocol_argument, help="protocol file or a shipped protocol's name (default: the shipped gridnav)"
+    )
+    serve.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
+    serve.add_argument("--port", type=_port, default=8080, help="port (default 8080; 0 picks a free one)")
+    serve.add_argument("--host", default="127.0.0.1", help="interface (default 127.0.0.1; 0.0.0.0 for other machines)")
+    serve.add_argument("--token", help="experimenter token (default: a random one, printed)")
+    serve.add_argument("--require-start", action="store_true", help="participants wait until the experimenter starts them")
+    serve.add_argument(
+        "--reconnect-grace",
+        type=seconds,
+        default=60.0,
+        help="seconds a closed tab may take to come back and continue the same step (default 60)",
+    )
+    serve.add_argument(
+        "--public-url",
+        type=_base_url,
+        default=None,
+        help="the address participants use (e.g. https://study.example.org/ behind a TLS proxy), for the printed links",
+    )
+    serve.set_defaults(func=_cmd_serve)
+
+
+def add_links(sub) -> None:
+    links = sub.add_parser("links", help="print one signed participant link per participant (protocols with links: signed)")
+    links.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
+    links.add_argument("--participants", type=count, default=12)
+    links.add_argument(
+        "--db",
+        default=DEFAULT_DB,
+        help=f"SQLite store whose study key signs the links (default {DEFAULT_DB}); serve the study with the same --db",
+    )
+    links.add_argument(
+        "--base-url",
+        type=_base_url,
+        default="http://localhost:8080/",
+        help="the address participants open (default http://localhost:8080/)",
+    )
+    links.set_defaults(func=_cmd_links)
+
+
+COMMANDS = {"serve": add_serve, "links": add_links}
