@@ -354,9 +354,9 @@ def format_power(result: dict) -> str:
 
 def plot_power(result: dict, path: str | Path) -> Path:
     """The power curve(s) with their intervals as a PNG (the report figures' style)."""
-    from sessions.analysis.report_html import _pyplot
+    from sessions.analysis.figures import pyplot
 
-    plt = _pyplot()
+    plt = pyplot()
     spec = get_plugin(result["domain"]).analysis
     fig, ax = plt.subplots(figsize=(5.2, 3.2))
     xs = result["participants"]
