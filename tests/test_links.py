@@ -129,7 +129,7 @@ def test_retraining_progress_is_estimated_from_earlier_fits_when_the_domain_repo
     from study_app.app import StudyApp
 
     with StudyApp(SMALL, tmp_path / "r.sqlite", port=0) as app:
-        app._on_training({"state": "started", "pid": "P01", "episodes": 4})
+        app.fits.on_event({"state": "started", "pid": "P01", "episodes": 4})
         t = app.registry.training
         assert t.fraction is None and t.since is not None  # first fit: how long it has run, no fake 0%
         app.store.add_model_version(
@@ -139,11 +139,11 @@ def test_retraining_progress_is_estimated_from_earlier_fits_when_the_domain_repo
             [],
             time.time() - 2.0,
         )
-        app._on_training({"state": "started", "pid": "P02", "episodes": 4})
+        app.fits.on_event({"state": "started", "pid": "P02", "episodes": 4})
         time.sleep(1.2)
         t = app.registry.training
         assert t.fraction is not None and 0.2 < t.fraction <= 0.95 and "estimated" in t.label
-        app._on_training({"state": "progress", "pid": "P02", "fraction": 0.5, "stage": "iteration 500"})
+        app.fits.on_event({"state": "progress", "pid": "P02", "fraction": 0.5, "stage": "iteration 500"})
         assert app.registry.training.fraction == 0.5  # a domain's own progress wins
 
 

@@ -286,9 +286,9 @@ def test_a_waiting_participant_sees_the_refit_and_the_operator_sees_who_joins(tm
         p.attach(v)
         app.server._participants["W1"] = p
         p.tab.show("saved", lambda: "saved")
-        app._on_training({"state": "started", "pid": "W1", "episodes": 4})
+        app.fits.on_event({"state": "started", "pid": "W1", "episodes": 4})
         assert v.pages[-1] == "busy" and "ase-spinner" in v.bodies[-1] and "less than a minute" in v.bodies[-1]
-        app._on_training({"state": "progress", "pid": "W1", "fraction": 0.5, "stage": "fitting"})
+        app.fits.on_event({"state": "progress", "pid": "W1", "fraction": 0.5, "stage": "fitting"})
         assert "50% done" in v.bodies[-1] and "width:50%" in v.bodies[-1]
         log("participant W1 joined")
         assert re.search(r"^\d\d:\d\d:\d\d participant W1 joined$", capsys.readouterr().err, re.M)

@@ -1,0 +1,278 @@
+"""`SessionsHost`: the participants' sessions of one served study, one thread per pid.
+
+Every tab that says hello with a participant id gets a `SessionRunner` in a thread of its
+own. Closing the tab pauses the participant; coming back within ``reconnect_grace_s``
+continues the very step that was waiting (the tab attaches to the same
+`BrowserParticipant`, see `StudyServer`). After that the episode in progress is kept,
+marked aborted, and the participant resumes on return at the first unfinished episode of
+their schedule, as the protocol says (same seed or a fresh one).
+
+A tab can come back while its old session is still ending (its episode already marked
+aborted, its lease not yet released). Such a tab is not left on the old session's last
+page: the session that ends by a disconnect checks, under the same lock that admits new
+sessions, whether a tab is attached again, and starts the next session for it then.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import threading
+import time
+import traceback
+
+from sessions.run.runner import SessionAborted, SessionControl, SessionRunner
+from sessions.store import LeaseHeld, ParticipantIdInUse, StoreVanished
+from study_app.admission import Admission
+from study_app.experimenter import ExperimenterDesk
+from study_app.feedback import episode_feedback
+from study_app.lifetime import Lifetime, log
+from study_app.links import completion_url
+from study_app.participant import ParticipantAborted, ParticipantDisconnected
+from study_app.preparation import Preparation
+from study_app.status import StatusRegistry
+
+FINISHED_TITLE = "You have finished"
+FINISHED_TEXT = (
+    "You have already taken part in this study, and your answers are saved. Thank you! There is "
+    "nothing more to do; you may close this window."
+)
+USED_TITLE = "This link has been used"
+USED_TEXT = (
+    "This link cannot be used for this study any more. If you think this is a mistake, please tell the "
+    "experimenter (and give them your link)."
+)
+STOPPED = "The study has stopped. Please tell the experimenter."
+
+
+class SessionsHost:
+    def __init__(
+        self,
+        study,
+        registry: StatusRegistry,
+        lifetime: Lifetime,
+        preparation: Preparation,
+        desk: ExperimenterDesk,
+        participant,
+        *,
+        require_start: bool = False,
+    ):
+        """``participant(pid)``: the server's `BrowserParticipant` for ``pid`` (or None)."""
+        self.study = study
+        self.store = study.store
+        self.protocol = study.protocol
+        self.registry = registry
+        self.lifetime = lifetime
+        self.preparation = preparation
+        self.admission = Admission(study, registry)
+        self.desk = desk
+        self.participant = participant
+        self.require_start = require_start
+        self._lock = threading.Lock()
+        self._live: dict[str, threading.Thread] = {}  # pid -> its session, until that session has ended
+        self._controls: dict[str, SessionControl] = {}
+        self._ran: set[str] = set()  # every pid that had a session on this server
+        lifetime.on_fatal(self.abort_all)
+
+    def local_pids(self) -> set[str]:
+        with self._lock:
+            return set(self._ran)
+
+    def abort_all(self) -> None:
+        for control in list(self._controls.values()):
+            control.abort()
+
+    # -- sessions ---------------------------------------------------------------------------
+    def on_participant(self, participant, resumed: bool) -> None:
+        """`StudyServer.on_participant`: a tab identified itself with a pid."""
+        with self._lock:
+            if participant.pid in self._live:
+                log(f"participant {participant.pid} is back")
+                return  # the tab came back: the waiting call carries on (or the ending session starts the next)
+            self._start(participant, resumed)
+
+    def _start(self, participant, resumed: bool) -> None:
+        """A new session for ``participant`` (with the lock held)."""
+        pid = participant.pid
+        log(f"participant {pid} joined" + (" (again)" if resumed else ""))
+        control = SessionControl()
+        self._controls[pid] = control
+        thread = threading.Thread(target=self._session, args=(participant, control), name=f"ase-session-{pid}", daemon=True)
+        self._live[pid] = thread
+        self._ran.add(pid)
+        thread.start()
+
+    def _session(self, participant, control: SessionControl) -> None:
+        disconnected = False
+        try:
+            disconnected = self._run(participant, control)
+        finally:
+            with self._lock:
+                self._live.pop(participant.pid, None)
+                if disconnected and participant.connected and not self.lifetime.closed.is_set():
+                    self._start(participant, True)  # a tab came back while this session was ending
+
+    def _run(self, participant, control: SessionControl) -> bool:
+        """One session, to its end; True when it ended because the tab went away."""
+        pid = participant.pid
+        if self.lifetime.fatal is not None:
+            participant.show_message(STOPPED, title="Sorry")
+            return False
+        self._configure(participant, control)
+        position = {"episodes": 0}
+
+        def on_status(status: dict) -> None:
+            status = dict(status)
+            n = position["episodes"]
+            if isinstance(status.get("episode"), int):
+                status["position"] = f"episode {status['episode']} of {n}"
+                status["episode"] = f"{status['episode']}/{n}"
+            if status.get("state") == "questionnaire":
+                status["position"] = "questionnaire"
+            if status.get("state") == "finished":
+                status["position"], status["ended"] = "done", time.time()
+            self.registry.on_status(status)
+
+        try:
+            runner = SessionRunner(self.study, pid, participant, realtime=True, control=control, on_status=on_status)
+        except ParticipantIdInUse as exc:
+            row = self.store.participant(self.study.study_id, pid)
+            log(f"participant {pid} came back after finishing: {exc}")
+            if row is not None and row["status"] == "finished":
+                participant.show_done(FINISHED_TEXT, title=FINISHED_TITLE)
+            else:
+                participant.show_done(USED_TEXT, title=USED_TITLE)
+            return False
+        except LeaseHeld as exc:
+            self.registry.update(pid, state="refused", note=str(exc))
+            participant.show_message(
+                "This participant ID is in use in another session right now. Please close this tab, or tell the experimenter.",
+                title="Already open",
+            )
+            return False
+        position["episodes"] = sum(1 for it in runner.schedule if it.kind == "episode")
+        try:
+            if participant.aborted or (runner.row is not None and runner.row["status"] == "aborted"):
+                self.registry.update(pid, state="aborted")
+                participant.show_refusal(
+                    "Session ended",
+                    "The experimenter has ended this session. If you think this is a mistake, please tell the experimenter.",
+                    page_id="aborted",
+                )
+                return False
+            if runner.recovered:
+                self.registry.update(pid, note=f"{runner.recovered} interrupted episode(s) kept as aborted")
+            runner.watch = lambda assistant, t, info, options: self.desk.on_show(pid, assistant, t, info, options)
+            self.preparation.hold(participant)
+            if not self.admission.admit(participant):
+                return False
+            if self.require_start:
+                participant.show_message("Please wait: the experimenter will start the session.", title="Welcome")
+                participant.wait_for_start()
+            self.registry.update(pid, started=time.time(), ended=None)
+            runner.run()
+            log(f"participant {pid} finished")
+        except ParticipantAborted:
+            log(f"participant {pid} was aborted")
+            self._aborted(participant)
+        except ParticipantDisconnected as exc:
+            log(f"participant {pid} disconnected (during {exc.during}); the data up to there are kept")
+            self.registry.update(pid, state="disconnected", note=str(exc))
+            return True
+        except StoreVanished as exc:
+            self.lifetime.stop(exc)
+            self.registry.update(pid, state="stopped", note=str(exc))
+            participant.show_message(STOPPED, title="Sorry")
+        except SessionAborted:
+            if self.lifetime.fatal is not None:
+                self.registry.update(pid, state="stopped", note=str(self.lifetime.fatal))
+                participant.show_message(STOPPED, title="Sorry")
+                return False
+            self._aborted(participant)
+        except Exception as exc:  # keep serving everyone else; the data up to here are stored
+            if self.lifetime.closed.is_set():  # the server is shutting down under this session: nothing to report
+                return False
+            self.lifetime.errors.append(exc)
+            traceback.print_exc()
+            self.registry.update(pid, state="error", note=f"{type(exc).__name__}: {exc}")
+            participant.show_message("Something went wrong. Please tell the experimenter.", title="Sorry")
+        finally:
+            with contextlib.suppress(Exception):  # run() releases it too; not every path gets there
+                self.store.release_lease(self.study.study_id, pid)
+        return False
+
+    def _configure(self, participant, control: SessionControl) -> None:
+        """The protocol's pages around the episodes (block intros, breaks, per-episode feedback,
+        which answers are confirmed), its end of session (debrief, completion code, redirect
+        URL), and where the experimenter's pause and abort go on to (the session's control)."""
+        proto = self.protocol
+        participant.control = lambda command: getattr(control, command)()
+        participant.confirm_task = proto.confirm.task
+        participant.confirm_questionnaire = proto.confirm.questionnaire
+        participant.block_intros = {b.name: b.intro for b in proto.blocks if b.intro}
+        if proto.breaks is not None:
+            participant.break_every, participant.break_text = proto.breaks.every, proto.breaks.text
+        feedback_blocks = {b.name for b in proto.blocks if b.feedback}
+        if feedback_blocks:
+            participant.feedback = lambda: self._feedback(participant.pid, feedback_blocks)
+        participant.debrief = proto.debrief
+        if proto.completion is not None:
+            participant.completion_code = proto.completion.code
+            participant.redirect_url = (
+                completion_url(proto.completion.url, participant.pid, participant.ids) if proto.completion.url else None
+            )
+            participant.redirect_after_s = proto.completion.redirect_after_s
+
+    def _feedback(self, pid: str, blocks: set[str]) -> str | None:
+        """How this participant's last episode went, when its block asks for feedback."""
+        row = self.store.participant(self.study.study_id, pid)
+        if row is None:
+            return None
+        eps = [e for e in self.store.episodes(row["id"]) if e["status"] == "finished"]
+        if not eps or eps[-1]["block"] not in blocks:
+            return None
+        last = eps[-1]
+        steps = self.store.steps(last["id"])
+        return episode_feedback(last, json.loads(steps[-1]["measures"]) if steps else {})
+
+    def _aborted(self, participant) -> None:
+        """The experimenter aborted: kept as aborted in the store (so a reload is told so)
+        until the experimenter resumes the session."""
+        pid = participant.pid
+        row = self.store.participant(self.study.study_id, pid)
+        if row is not None and row["status"] != "finished":
+            self.store.set_participant_status(row["id"], "aborted")
+        self.registry.update(pid, state="aborted", ended=time.time())
+        participant.show_refusal("Session ended", "The experimenter has ended this session. Thank you.", page_id="aborted")
+
+    # -- the experimenter's commands ------------------------------------------------------------
+    def on_command(self, pid: str, command: str) -> None:
+        """`StatusRegistry.on_command`. Pause, resume and abort of a running session reach its
+        `SessionControl` through the participant (`TabController.control`): one path. Here
+        only what needs the store."""
+        if command == "unabort":
+            self._unabort(pid)
+            return
+        with self._lock:
+            running = pid in self._live
+        if command == "abort" and not running:
+            row = self.store.participant(self.study.study_id, pid)  # nobody playing: keep them out until resumed
+            if row is not None and row["status"] != "finished":
+                self.store.set_participant_status(row["id"], "aborted")
+                self.registry.update(pid, state="aborted")
+
+    def _unabort(self, pid: str) -> None:
+        """The experimenter's "Resume session": an aborted participant may go on (at the first
+        unfinished episode, as after any interruption); a tab that is open starts at once."""
+        row = self.store.participant(self.study.study_id, pid)
+        if row is not None and row["status"] == "finished":
+            return
+        if row is not None:
+            self.store.set_participant_status(row["id"], "active")
+        self.store.add_participant_event(self.study.study_id, pid, "resumed")
+        self.registry.update(pid, state="resumed", ended=None, note="resumed by the experimenter")
+        p = self.participant(pid)
+        if p is not None:
+            p.unabort()
+            if p.connected:
+                self.on_participant(p, True)
