@@ -11,8 +11,14 @@ composes:
 - an input policy (`study_app.input_policy`): `TurnBased` or `RealTime`, per the domain's
   controls;
 - `study_app.step_timer.StepTimer` on an injected clock: every step's `StepTiming`;
+- `study_app.screen_feed.ScreenFeed`: the episode's screen, its frames and step text;
+- `study_app.interludes.Interludes`: the protocol's pages between episodes and at the end
+  (feedback, breaks, block intros, debrief, completion code);
 - `study_app.forms`: pages that wait for an answer (continue, consent, forms);
 - `study_app.screening`: the device and connection checks.
+
+What the tab shows and does (its view, visibility, held keys, the page's request, the
+experimenter's pause and abort) is read and commanded on ``participant.tab`` directly.
 
 Its methods are called from the runner's thread and block there; the browser's events
 arrive on viser's callback threads. A participant outlives its tab: when the tab goes
@@ -30,10 +36,12 @@ from typing import Any
 import numpy as np
 
 from study_app import forms, pages, screening
-from study_app.frames import StepTiming, encode_frame
+from study_app.frames import StepTiming
 from study_app.input_policy import RealTime, TurnBased
+from study_app.interludes import Interludes
 from study_app.keys import capture_keys, keymap_of
-from study_app.status import LagWindow, StatusRegistry
+from study_app.screen_feed import ScreenFeed
+from study_app.status import StatusRegistry
 from study_app.step_timer import Clock, StepTimer
 from study_app.tab import ParticipantAborted, ParticipantDisconnected, TabController
 
@@ -87,9 +95,8 @@ class BrowserParticipant:
       task question / a questionnaire (the protocol's ``confirm``).
     - ``clock``: where every duration is read (`study_app.step_timer`; tests pass a FakeClock).
 
-    Set by `StudyApp` from the protocol: ``block_intros`` (block name -> text shown before
-    its first episode), ``break_every`` / ``break_text`` (a pause page every N episodes),
-    ``feedback`` (called after each episode; a text to show, or None).
+    `SessionsHost` sets the protocol's pages around the episodes on ``interludes`` and
+    where the experimenter's pause and abort go on to on ``tab.on_control``.
     """
 
     def __init__(
@@ -117,119 +124,56 @@ class BrowserParticipant:
             pid, registry=registry, title=title, reconnect_grace_s=reconnect_grace_s, min_dwell_s=min_dwell_s, clock=clock
         )
         self.timer = StepTimer(self.tab.clock)
+        self.feed = ScreenFeed(screen, screen_for_task, max_steps=max_steps, label=label, image_format=image_format)
+        self.interludes = Interludes(self.tab)
         self.secret: str | None = None  # what a second tab needs to take over a live session (see StudyServer)
         self.ids: dict = {}  # crowdsourcing ids from the link (platform, PROLIFIC_PID, ...)
-        self.debrief: str | None = None
-        self.completion_code: str | None = None
-        self.redirect_url: str | None = None
-        self.redirect_after_s = 5.0
         self.confirm_task = confirm_task
         self.confirm_questionnaire = confirm_questionnaire
-        self.block_intros: dict[str, str] = {}
-        self.break_every = 0
-        self.break_text = "Take a short break if you like. Continue when you are ready."
-        self.feedback: Callable[[], str | None] | None = None
         self.start_on_key = start_on_key
         self.accept_stale_presses = accept_stale_presses
-        self._lag = LagWindow()
-        self._t = 0
-        self._block: str | None = None
-        self._episodes_since_break = 0
-        self._episodes = 0
         self.task: Any = None
         self.controls = None
         self.policy: TurnBased | RealTime | None = None
-        self._keymap: dict[str, Any] = {}
-        self._screen = screen
-        self._screen_for_task = screen_for_task
-        self.max_steps = max_steps
-        self.label = label
-        self.image_format = image_format
         if controls is not None:
             self.configure(controls=controls)
 
-    # -- configuration --------------------------------------------------------------------
     def configure(
         self, *, controls=_UNSET, screen=_UNSET, screen_for_task=_UNSET, max_steps=_UNSET, label=_UNSET, image_format=_UNSET
     ) -> None:
         """Set what the next episodes use (any subset); the runner calls this per episode."""
+        feed = self.feed
         with self.tab.cv:
             if controls is not _UNSET:
-                self.controls = controls
-                self._keymap = keymap_of(controls)
+                self.controls = feed.controls = controls
+                keymap = keymap_of(controls)
                 self.policy = (
-                    RealTime(self._keymap, controls.idle_action, start_on_key=self.start_on_key)
+                    RealTime(keymap, controls.idle_action, start_on_key=self.start_on_key)
                     if controls.realtime
-                    else TurnBased(self._keymap, accept_stale_presses=self.accept_stale_presses)
+                    else TurnBased(keymap, accept_stale_presses=self.accept_stale_presses)
                 )
-                self.tab.capture = self.policy.capture(capture_keys(self._keymap))
+                self.tab.capture = self.policy.capture(capture_keys(keymap))
             if screen is not _UNSET:
-                self._screen = screen
+                feed.screen = screen
             if screen_for_task is not _UNSET:
-                self._screen_for_task = screen_for_task
+                feed.screen_for_task = screen_for_task
             if max_steps is not _UNSET:
-                self.max_steps = max_steps
+                feed.max_steps = max_steps
             if label is not _UNSET:
-                self.label = label
+                feed.label = label
             if image_format is not _UNSET:
-                self.image_format = image_format
+                feed.image_format = image_format
 
-    # -- what the tab says (read-only views of the controller) --------------------------------
-    registry = property(lambda self: self.tab.registry)
-    title = property(lambda self: self.tab.title)
-    client = property(lambda self: self.tab.client)
-
-    @property
-    def control(self):
-        """Where pause and abort go on to (the session runner's `SessionControl`)."""
-        return self.tab.on_control
-
-    @control.setter
-    def control(self, forward: Callable[[str], None] | None) -> None:
-        self.tab.on_control = forward
-
-    @property
-    def reconnect_grace_s(self) -> float:
-        return self.tab.reconnect_grace_s
-
-    @reconnect_grace_s.setter
-    def reconnect_grace_s(self, seconds: float) -> None:
-        self.tab.reconnect_grace_s = float(seconds)
-
-    @property
-    def min_dwell_s(self) -> float:
-        return self.tab.min_dwell_s
-
-    @property
-    def realtime(self) -> bool:
-        return bool(self.controls is not None and self.controls.realtime)
-
+    # -- what the tab says (the rest: on ``tab``) -----------------------------------------------
     @property
     def connected(self) -> bool:
         with self.tab.cv:
             return self.tab.view is not None
 
     @property
-    def view(self):
-        """The attached tab's view (None: no tab)."""
-        with self.tab.cv:
-            return self.tab.view
-
-    @property
     def aborted(self) -> bool:
         with self.tab.cv:
             return self.tab.aborted
-
-    @property
-    def visible(self) -> bool:
-        with self.tab.cv:
-            return self.tab.view is not None and self.tab.visible
-
-    @property
-    def frame_id(self) -> int:
-        """Id of the last frame sent (0: none yet); the next frame gets this + 1."""
-        with self.tab.cv:
-            return self.tab.fid
 
     @property
     def page_id(self) -> str | None:
@@ -238,23 +182,8 @@ class BrowserParticipant:
             return self.tab.page_id
 
     @property
-    def request(self) -> str | None:
-        """The id of the answer the current page waits for (what its buttons send as ``r``)."""
-        with self.tab.cv:
-            return self.tab.request
-
-    @property
-    def held_keys(self) -> tuple[str, ...]:
-        with self.tab.cv:
-            return self.tab.held.keys
-
-    @property
     def timings(self) -> list[StepTiming]:
         return self.timer.timings
-
-    @property
-    def last_timing(self) -> StepTiming | None:
-        return self.timer.last
 
     def timing_measure(self, info: dict, next_info: dict, participant: Any = None) -> dict:
         """A ``measure`` for ``run_episode``: this step's frame-sent time and lag in steps."""
@@ -266,41 +195,33 @@ class BrowserParticipant:
         """A new episode: ``task`` is what the participant was told (gridnav: the goal pose)."""
         if self.controls is None:
             raise RuntimeError("BrowserParticipant.configure(controls=...) before the first episode")
-        with self.tab.cv:
+        tab = self.tab
+        with tab.cv:
             self.task = task
-            if self._screen_for_task is not None:
-                self._screen = self._screen_for_task(task)
-            if self._screen is None:
-                raise RuntimeError("BrowserParticipant needs a screen (or screen_for_task) to draw frames")
-            if callable(getattr(self._screen, "reset", None)):  # a domains.base.Screen
-                self._screen.reset(task)
-            self._t = 0
+            self.feed.reset(task)
             self.timer.reset()
-            self.tab.held.release_all()
-            self.tab.presses.clear()
-            self.tab.key_log = []
-            self.tab.banner = None
-            self.policy.reset(self.tab)
-            self.tab.status(page="task", step="")
+            tab.held.release_all()
+            tab.presses.clear()
+            tab.key_log = []
+            tab.banner = None
+            self.policy.reset(tab)
+            tab.status(page="task", step="")
 
     def act(self, shown: Any) -> Any:
         """Show ``shown``; turn-based: block until a task key is pressed on this frame and
         return its action; real-time: return the action of the keys held right now."""
-        t = self._t
-        url, nbytes, enc_ms = encode_frame(self._draw(shown), self._format())
-        tab = self.tab
+        feed, tab = self.feed, self.tab
+        t = feed.t
+        url, nbytes, enc_ms = feed.encode(shown)
         with tab.cv:
             tab.require_view("act")
-            fid = self._show_frame(url, t, self._speech(shown))
+            fid = feed.show(tab, url, t, feed.speech(shown))
             timing = self.timer.frame_sent(t, fid, enc_ms, nbytes)
             action = self.policy.action(tab, self.timer, fid, timing)
             self.timer.acted(timing, action)
-            self._t = t + 1
-            med = self._lag.add(timing.lag_steps) if timing.lag_steps is not None else self._lag.median()
-            tab.status(step=self._step_text(t), lag_steps=med)
-        observe = getattr(self._screen, "observe_action", None)
-        if callable(observe):  # screens with history (gridnav practice shading)
-            observe(action)
+            feed.t = t + 1
+            tab.status(step=feed.step_text(t), lag_steps=feed.lag(timing.lag_steps))
+        feed.observe(action)
         return action
 
     def answer_task(self, question: Any = None) -> Any:
@@ -325,7 +246,7 @@ class BrowserParticipant:
         between episodes first: the last episode's feedback, a break, a new block's intro."""
         item = getattr(context, "item", None)
         number, total = getattr(context, "number", None), getattr(context, "total", None)
-        self._between_episodes(getattr(item, "block", None))
+        self.interludes.before_episode(getattr(item, "block", None))
         if item is not None and getattr(item, "practice", False):
             label = "Practice"
         elif number is not None and total:
@@ -339,30 +260,6 @@ class BrowserParticipant:
             max_steps=getattr(context, "max_steps", None),
             label=label,
         )
-
-    def _between_episodes(self, block: str | None) -> None:
-        if self._episodes and self.feedback is not None:
-            self.show_feedback()
-        new_block = block is not None and block != self._block
-        if self.break_every and self._episodes_since_break >= self.break_every and not new_block:
-            self.show_instructions(self.break_text, title="Time for a break", button="Continue", page_id="break")
-            self._episodes_since_break = 0
-        if new_block:
-            intro = self.block_intros.get(block)
-            if intro:
-                self.show_instructions(
-                    intro, title="Next part" if self._block is not None else "Before you start", button="Start", page_id="transition"
-                )
-            self._block = block
-            self._episodes_since_break = 0
-        self._episodes += 1
-        self._episodes_since_break += 1
-
-    def show_feedback(self) -> None:
-        """The last episode's outcome (the protocol's per-episode feedback), if there is one."""
-        text = self.feedback() if self.feedback is not None else None
-        if text:
-            self.show_instructions(text, title="How it went", button="Next", page_id="feedback")
 
     def step_timing(self) -> dict | None:
         """``sessions`` hook after each step: frame_sent, action_at, lag_steps (and the rest
@@ -433,18 +330,12 @@ class BrowserParticipant:
     def show_closing(self, text: str, *, title: str = "Thank you") -> None:
         """The closing page; with a ``debrief`` it is shown first (blocking until Continue),
         and with a completion code or redirect URL (crowdsourcing) the closing page shows the
-        code and sends the browser on after ``redirect_after_s``."""
-        if self._episodes and self.feedback is not None:
-            self.show_feedback()
-        if self.debrief:
-            self.show_instructions(self.debrief, title="About this study", button="Continue", page_id="debrief")
-        self.show_done(text, title=title)
+        code and sends the browser on after ``redirect_after_s`` (all on ``interludes``)."""
+        self.interludes.closing(text, title)
 
     def show_done(self, text: str, *, title: str = "Thank you") -> None:
         """The closing page (with the completion code and redirect, if any); does not block."""
-        code, url, after = self.completion_code, self.redirect_url, self.redirect_after_s
-        with self.tab.cv:
-            self.tab.show("closing", lambda: pages.closing_body(title, text, code, url, after), redirect=(url, after))
+        self.interludes.done(text, title)
 
     # -- before the instructions: consent and screening -------------------------------------------
     def ask_consent(
@@ -471,25 +362,6 @@ class BrowserParticipant:
         """Block until the experimenter presses Start for this participant (True) or timeout."""
         return self.tab.started.wait(timeout)
 
-    # -- experimenter commands (one path: `TabController.control`) ------------------------------
-    def pause(self) -> None:
-        """Hold real-time play (and turn-based presses) until ``resume``."""
-        self.tab.control("pause")
-
-    def resume(self) -> None:
-        self.tab.control("resume")
-
-    def abort(self) -> None:
-        """End this participant's session: blocked and later calls raise `ParticipantAborted`."""
-        self.tab.control("abort")
-
-    def unabort(self) -> None:
-        """Undo `abort` (the experimenter's Resume session): the next session for this pid may run."""
-        self.tab.control("unabort")
-
-    def start(self) -> None:
-        self.tab.control("start")
-
     # -- the tab (called by StudyServer) ------------------------------------------------------
     def attach(self, view) -> None:
         self.tab.attach(view)
@@ -499,36 +371,3 @@ class BrowserParticipant:
 
     def handle_events(self, view, events: list) -> None:
         self.tab.handle_events(view, events)
-
-    # -- internals (called with the tab's lock held) ----------------------------------------------
-    def _draw(self, shown: Any) -> np.ndarray:
-        frame = getattr(self._screen, "frame", None)
-        return frame(shown) if callable(frame) else self._screen(shown)
-
-    def _format(self) -> str:
-        return self.image_format or ("jpeg" if self.realtime else "png")
-
-    def _step_text(self, t: int) -> str:
-        if self.realtime and self.max_steps and self.controls.rate_hz:
-            return f"{t / self.controls.rate_hz:.0f} s of at most {self.max_steps / self.controls.rate_hz:.0f} s"
-        if self.max_steps:
-            return f"step {t + 1} of {self.max_steps}"
-        return f"step {t + 1}"
-
-    def _speech(self, shown: Any) -> str | None:
-        """The screen's words to say aloud with this frame (`domains.base.Screen.speech`), if any."""
-        speech = getattr(self._screen, "speech", None)
-        return speech(shown) if callable(speech) else None
-
-    def _show_frame(self, url: str, t: int, speech: str | None = None) -> int:
-        tab = self.tab
-        fid = tab.fid + 1
-        step = self._step_text(t)
-        step = step[0].upper() + step[1:]
-        tab.status_text = f"{self.label}  ·  {step}" if self.label else step
-        if tab.page_id != "task":
-            legend = dict(self.controls.legend) if self.controls is not None else {}
-            tab.frame_url = url
-            tab.show("task", lambda: pages.task_body(tab.status_text, legend, tab.frame_url, tab.banner), keys=tab.capture)
-        tab.push_frame(url, fid, speech)
-        return fid

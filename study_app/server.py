@@ -335,7 +335,7 @@ class StudyServer:
         with self._lock:
             p = self._participants.get(pid)
             resumed = p is not None
-            live = p is not None and p.connected and p.view is not view
+            live = p is not None and p.connected and p.tab.view is not view
             if live and p.secret is not None and not hmac.compare_digest((who.secret or "").encode(), p.secret.encode()):
                 view.role = "refused"
                 self.registry.update(pid, note="a second tab without this session's secret was refused")
@@ -387,7 +387,7 @@ class StudyServer:
         p = self.participant(pid)
         if p is None:
             return
-        {"start": p.start, "pause": p.pause, "resume": p.resume, "abort": p.abort, "unabort": p.unabort}[command]()
+        p.tab.control(command)
 
     def _render_experimenter(self, view: ClientView) -> None:
         body = pages.experimenter_body(

@@ -205,23 +205,21 @@ class SessionsHost:
         """The protocol's pages around the episodes (block intros, breaks, per-episode feedback,
         which answers are confirmed), its end of session (debrief, completion code, redirect
         URL), and where the experimenter's pause and abort go on to (the session's control)."""
-        proto = self.protocol
-        participant.control = lambda command: getattr(control, command)()
+        proto, pages = self.protocol, participant.interludes
+        participant.tab.on_control = lambda command: getattr(control, command)()
         participant.confirm_task = proto.confirm.task
         participant.confirm_questionnaire = proto.confirm.questionnaire
-        participant.block_intros = {b.name: b.intro for b in proto.blocks if b.intro}
+        pages.block_intros = {b.name: b.intro for b in proto.blocks if b.intro}
         if proto.breaks is not None:
-            participant.break_every, participant.break_text = proto.breaks.every, proto.breaks.text
+            pages.break_every, pages.break_text = proto.breaks.every, proto.breaks.text
         feedback_blocks = {b.name for b in proto.blocks if b.feedback}
         if feedback_blocks:
-            participant.feedback = lambda: self._feedback(participant.pid, feedback_blocks)
-        participant.debrief = proto.debrief
+            pages.feedback = lambda: self._feedback(participant.pid, feedback_blocks)
+        pages.debrief = proto.debrief
         if proto.completion is not None:
-            participant.completion_code = proto.completion.code
-            participant.redirect_url = (
-                completion_url(proto.completion.url, participant.pid, participant.ids) if proto.completion.url else None
-            )
-            participant.redirect_after_s = proto.completion.redirect_after_s
+            pages.completion_code = proto.completion.code
+            pages.redirect_url = completion_url(proto.completion.url, participant.pid, participant.ids) if proto.completion.url else None
+            pages.redirect_after_s = proto.completion.redirect_after_s
 
     def _feedback(self, pid: str, blocks: set[str]) -> str | None:
         """How this participant's last episode went, when its block asks for feedback."""
@@ -273,6 +271,6 @@ class SessionsHost:
         self.registry.update(pid, state="resumed", ended=None, note="resumed by the experimenter")
         p = self.participant(pid)
         if p is not None:
-            p.unabort()
+            p.tab.control("unabort")
             if p.connected:
                 self.on_participant(p, True)

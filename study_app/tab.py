@@ -99,6 +99,12 @@ class TabController:
     def page_id(self) -> str | None:
         return self.page[0] if self.page else None
 
+    @property
+    def held_keys(self) -> tuple[str, ...]:
+        """The keys held down right now (read under the lock: the tab's events change them)."""
+        with self.cv:
+            return self.held.keys
+
     def status(self, **fields) -> None:
         if self.registry is not None:
             self.registry.update(self.pid, **fields)

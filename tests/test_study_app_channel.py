@@ -197,7 +197,7 @@ def test_realtime_returns_the_held_action_and_abort_raises():
     assert p.timings[-1].lag_steps == 1 and p.timings[-1].key_events == 1
     p.handle_events(v, [BrowserEvent("blur", {}, time.monotonic())])
     assert p.act("o") == -1
-    p.abort()
+    p.tab.control("abort")
     with pytest.raises(ParticipantAborted):
         p.act("o")
 
@@ -226,7 +226,7 @@ def test_sessions_hooks_screen_objects_task_questions_and_step_timing():
     item = SimpleNamespace(practice=True, block="practice", condition="unassisted")
     p.begin_episode(SimpleNamespace(item=item, number=1, total=7, screen=scr, controls=c, max_steps=10))
     p.reset(task=5)
-    assert scr.task == 5 and p.label == "Practice"
+    assert scr.task == 5 and p.feed.label == "Practice"
     assert p.act("o1") == -1 and p.act("o2") == -1
     assert scr.seen == ["o1", "o2"] and scr.acts == [-1, -1]
     timing = p.step_timing()
@@ -237,10 +237,10 @@ def test_sessions_hooks_screen_objects_task_questions_and_step_timing():
     th = threading.Thread(target=lambda: box.append(p.answer_task(q)))
     th.start()
     _until(lambda: v.pages and v.pages[-1] == "answer_task")
-    rid = p.request
+    rid = p.tab.request
     p.handle_events(v, [BrowserEvent("ui", {"r": rid, "a": "submit", "v": [1]}, time.monotonic() + 1)])
     _until(lambda: v.pages[-1] == "answer_task_confirm")  # a confirm step only where asked for
-    rid2 = p.request
+    rid2 = p.tab.request
     p.handle_events(v, [BrowserEvent("ui", {"r": rid2, "a": "confirm"}, time.monotonic() + 1)])
     th.join(2)
     assert box == [1] and q.task_for(box[0]) == 20  # the index, as sessions expects

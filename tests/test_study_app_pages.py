@@ -49,7 +49,7 @@ def until(cond, timeout=5.0):
 
 
 def click(p, view, action, **data):
-    p.handle_events(view, [BrowserEvent("ui", {"r": p.request, "a": action, **data}, time.monotonic() + 10)])
+    p.handle_events(view, [BrowserEvent("ui", {"r": p.tab.request, "a": action, **data}, time.monotonic() + 10)])
 
 
 def key(p, view, name, frame, received=None, down=True):
@@ -188,23 +188,23 @@ def test_a_task_answer_needs_no_confirm_page_unless_the_protocol_asks():
 
 def test_transitions_breaks_and_feedback_come_from_the_protocol_between_episodes():
     p, v = _gridnav_like()
-    p.block_intros = {"baseline": "Practice is over."}
-    p.break_every = 2
-    p.feedback = lambda: "You landed safely."
+    p.interludes.block_intros = {"baseline": "Practice is over."}
+    p.interludes.break_every = 2
+    p.interludes.feedback = lambda: "You landed safely."
     blocks = ["practice", "baseline", "baseline", "baseline", "baseline"]
     done = threading.Event()
 
     def run():
         for i, b in enumerate(blocks):
             item = SimpleNamespace(practice=b == "practice", block=b, condition="unassisted")
-            p.begin_episode(SimpleNamespace(item=item, number=i + 1, total=5, screen=p._screen, controls=p.controls, max_steps=3))
+            p.begin_episode(SimpleNamespace(item=item, number=i + 1, total=5, screen=p.feed.screen, controls=p.controls, max_steps=3))
         done.set()
 
     threading.Thread(target=run, daemon=True).start()
     seen = []
     while not done.is_set():
-        if p.page_id in ("feedback", "transition", "break") and p.request not in [r for _, r in seen]:
-            seen.append((p.page_id, p.request))
+        if p.page_id in ("feedback", "transition", "break") and p.tab.request not in [r for _, r in seen]:
+            seen.append((p.page_id, p.tab.request))
             click(p, v, "continue")
         time.sleep(0.002)
     # before each episode after the first: the last one's feedback; before the new block's
@@ -268,10 +268,10 @@ def test_step_timing_and_the_reconnect_grace_run_on_an_injected_clock():
 def test_pause_and_abort_take_one_path_to_the_session_control():
     p, v = _gridnav_like()
     got = []
-    p.control = got.append  # StudyApp: the session runner's SessionControl
-    p.pause()
-    p.resume()
-    p.abort()
+    p.tab.on_control = got.append  # StudyApp: the session runner's SessionControl
+    p.tab.control("pause")
+    p.tab.control("resume")
+    p.tab.control("abort")
     assert got == ["pause", "resume", "abort"] and p.aborted and v.pages[-1] == "aborted"
 
 

@@ -32,7 +32,7 @@ def gridnav_setup(participant, max_steps: int = 25, label: str = "Episode 1 of 1
 
 def frame_base(participant) -> int:
     """Id of the last frame this participant was sent (the next episode's first is this + 1)."""
-    return participant.frame_id
+    return participant.tab.fid
 
 
 CURRENT = "(() => { const e = document.querySelector('[data-ase-page]'); return e && e.dataset.asePage; })()"
@@ -98,7 +98,7 @@ def channel_barrier(page, participant) -> None:
     w = 100000 + secrets.randbelow(800000)
     page.evaluate(f"window.__ase.send({{e: 'size', w: {w}, h: 1}})")
     deadline = time.monotonic() + 15
-    while participant.client.get("w") != w:
+    while participant.tab.client.get("w") != w:
         assert time.monotonic() < deadline, "the tab's events did not reach the server"
         time.sleep(0.01)
 

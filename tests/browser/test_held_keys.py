@@ -49,7 +49,7 @@ def test_held_keys_down_up_repeat_and_blur(server, open_tab, pool, artifacts):
     fut = pool.submit(run_episode, env, Unassisted(), p, clock=RealTimeClock(RATE), measure=p.timing_measure)
     page.wait_for_selector("#ase-banner:has-text('Press the space bar to start')")
     page.keyboard.down("ArrowRight")
-    _wait(lambda: p.held_keys == ("arrowright",))
+    _wait(lambda: p.tab.held_keys == ("arrowright",))
     time.sleep(0.4)
     page.screenshot(path=str(artifacts / "realtime_view.png"))
     # a 160x120 frame scaled up ~4x: drawn pixelated (crisp), and filling the window
@@ -57,14 +57,14 @@ def test_held_keys_down_up_repeat_and_blur(server, open_tab, pool, artifacts):
     page.keyboard.down("ArrowRight")  # auto-repeat: ignored
     time.sleep(0.2)
     page.keyboard.up("ArrowRight")
-    _wait(lambda: p.held_keys == ())
+    _wait(lambda: p.tab.held_keys == ())
     time.sleep(0.4)
     page.keyboard.down("a")
-    _wait(lambda: p.held_keys == ("a",))
+    _wait(lambda: p.tab.held_keys == ("a",))
     time.sleep(0.4)
     other = page.context.new_page()  # focus goes to another tab: the held key must be released
     _real_focus(other)
-    _wait(lambda: p.held_keys == ())
+    _wait(lambda: p.tab.held_keys == ())
     ep = fut.result(timeout=20)
     page.keyboard.up("a")
     acts = ep.actions
@@ -94,8 +94,8 @@ def test_hidden_tab_pauses_and_resumes(server, open_tab, pool):
     page.evaluate(
         "Object.defineProperty(document,'hidden',{configurable:true,get:()=>true});document.dispatchEvent(new Event('visibilitychange'))"
     )
-    _wait(lambda: not p.visible)
-    assert p.held_keys == ()
+    _wait(lambda: not p.tab.visible)
+    assert p.tab.held_keys == ()
     n = len(p.timings)
     time.sleep(0.5)
     assert len(p.timings) <= n + 1  # play is held (at most the step in flight completes)

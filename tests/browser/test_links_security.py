@@ -103,7 +103,7 @@ def test_taking_over_a_live_typed_session_needs_its_secret(make_app, open_url, t
     thief = open_url(app.server.url + "?pid=T1")
     wait_page(thief, "refused")
     assert "open in another window" in thief.inner_text("body")
-    assert app.server.participant("T1").view is not None and app.server.participant("T1").connected
+    assert app.server.participant("T1").tab.view is not None and app.server.participant("T1").connected
     again = open_url(app.server.url + f"?pid=T1&k={k}")  # the same person, a new tab: continues there
     wait_page(again, "instructions")
     wait_page(page, "replaced")
@@ -130,7 +130,7 @@ def test_a_second_hello_for_another_id_leaves_the_first(server, open_tab):
     assert not u1.connected and server.registry.get("U1").connection == "disconnected"
     u2.show_message("U2's page", title="U2")
     tab.wait_for_function('document.body.innerText.includes("U2\'s page")')
-    u1.pause()  # the experimenter pauses U1: nothing of U1 reaches U2's tab
+    u1.tab.control("pause")  # the experimenter pauses U1: nothing of U1 reaches U2's tab
     u1.show_message("U1 again", title="U1")
     server_barrier(tab, u2)  # everything sent to this tab so far has arrived
     assert "U1 again" not in tab.inner_text("body") and "U2's page" in tab.inner_text("body")

@@ -53,7 +53,7 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     page = open_tab(f"?pid=L{width}", width=width, height=h)
     p = server.wait_for_participant(f"L{width}")
     p.show_progress(7, 18, "Episode 8 of 18: a long label that must not push the bar off the screen")
-    p.client.update(w=width, h=h)
+    p.tab.client.update(w=width, h=h)
 
     def show(call, shows, *args, **kw):
         fut = pool.submit(call, *args, **kw)
@@ -109,7 +109,7 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     from assistant.loop import run_episode
 
     env = gridnav_setup(p, max_steps=3, label="Episode 1 of 18")
-    base = p.frame_id
+    base = p.tab.fid
     fut = pool.submit(run_episode, env, Unassisted(), p, seed=3)
     wait_frame(page, base + 1)
     wait_page(page, "task")
@@ -196,14 +196,14 @@ def test_every_participant_page_fits_the_window(width, server, open_tab, pool, a
     page.keyboard.press("Space")
     fut.result(10)
 
-    p.completion_code = "C0DE7F"
+    p.interludes.completion_code = "C0DE7F"
     p.show_done("Thank you for taking part. You may close this window now.")
     wait_page(page, "closing")
     _check(page, "closing", width, artifacts, docs="closing")
     p.show_done(FINISHED_TEXT, title=FINISHED_TITLE)
     page.wait_for_selector(f"text={FINISHED_TITLE}")
     _check(page, "finished_already", width, artifacts)
-    p.abort()
+    p.tab.control("abort")
     wait_page(page, "aborted")
     _check(page, "aborted", width, artifacts)
 

@@ -70,13 +70,13 @@ def test_a_key_pressed_during_a_pause_gets_a_cue_to_press_again(server, open_tab
     wait_frame(page, base + 1)
     page.keyboard.press("w")
     wait_frame(page, base + 2)
-    p.pause()
+    p.tab.control("pause")
     page.wait_for_selector("#ase-banner")
     page.keyboard.press("w")  # dropped: the participant must be told
     page.wait_for_function(
         "document.getElementById('ase-banner') && document.getElementById('ase-banner').innerText.includes('press it again')"
     )
-    p.resume()
+    p.tab.control("resume")
     page.wait_for_function(
         "document.getElementById('ase-banner') && document.getElementById('ase-banner').innerText.includes('please press again')"
     )
@@ -98,9 +98,9 @@ def test_banner_redraws_are_not_counted_as_frames(server, open_tab, pool):
     wait_frame(page, base + 1)
     n0 = page.evaluate("window.__ase.nf")
     for _ in range(3):
-        p.pause()
+        p.tab.control("pause")
         page.wait_for_selector("#ase-banner")
-        p.resume()
+        p.tab.control("resume")
         page.wait_for_function("!document.getElementById('ase-banner')")
     server_barrier(page, p)  # whatever the server sent has arrived
     assert page.evaluate("window.__ase.nf") == n0  # the same frame drawn again is no new frame

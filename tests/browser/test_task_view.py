@@ -106,7 +106,7 @@ def test_closing_the_tab_raises_participant_disconnected(server, open_tab, pool)
 def test_reopening_with_the_same_pid_resumes_the_episode(server, open_tab, pool):
     page = open_tab("?pid=p-back")
     p = server.wait_for_participant("p-back")
-    p.reconnect_grace_s = 20.0
+    p.tab.reconnect_grace_s = 20.0
     env = gridnav_setup(p, max_steps=6)
     fut = pool.submit(run_episode, env, Unassisted(), p, seed=4, measure=p.timing_measure)
     for i, k in enumerate("wad"):
