@@ -1,8 +1,15 @@
-"""`ExperimenterDesk`: what the experimenter's page asks of the study (no thread of its own).
+"""The experimenter's page, and what it asks of the study.
 
-Its download (every table as CSV from one snapshot), its report (``ase-study analyze`` of
-the real participants so far), both zipped in memory, and the belief view of the watched
-participant (`on_show`, called from that participant's session at every step).
+`ExperimenterPage` (held by `StudyServer`): the tabs opened with the experimenter's
+token, drawn from the `StatusRegistry` and redrawn on each change by a thread of its own
+(only when the page changed, so clicks are not lost), and their buttons: download, report,
+watch a participant, and start, pause, resume, abort or resume a session (handed to
+``registry.command``).
+
+`ExperimenterDesk` (held by `StudyApp`, no thread): its download (every table as CSV
+from one snapshot), its report (``ase-study analyze`` of the real participants so far),
+both zipped in memory, and the belief view of the watched participant (`on_show`, called
+from that participant's session at every step).
 """
 
 from __future__ import annotations
@@ -10,8 +17,10 @@ from __future__ import annotations
 import base64
 import io
 import tempfile
+import threading
 import time
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +28,100 @@ from PIL import Image
 
 from assistant.divergence import belief_kl
 from sessions.store.export import MANIFEST, write_tables
+from study_app import pages
 from study_app.status import StatusRegistry
+from study_app.view import ClientView
+
+
+class ExperimenterPage:
+    def __init__(
+        self, registry: StatusRegistry, *, title: str, show_start: bool, views: Callable[[], list[ClientView]], refresh_s: float = 0.5
+    ):
+        """``views()``: the experimenter's tabs open now; ``show_start``: the Start buttons
+        (only useful when sessions wait for them, ``--require-start``)."""
+        self.registry = registry
+        self.title = title
+        self.show_start = show_start
+        self.views = views
+        self._refresh_s = refresh_s
+        self._message: dict[int, str] = {}  # per tab: what its last download or report said
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._refresh_loop, name="ase-experimenter-refresh", daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+
+    def open(self, view: ClientView) -> None:
+        """A tab gave the experimenter's token: it becomes the experimenter's page."""
+        view.role = "experimenter"
+        view.set_header(title=self.title)
+        self.render(view)
+
+    def close(self, view: ClientView) -> None:
+        self._message.pop(view.client_id, None)
+
+    def handle(self, view: ClientView, d: dict) -> None:
+        """A click on the experimenter's page (``d``: the ui event's data)."""
+        registry = self.registry
+        action = d.get("a")
+        if action in ("download", "report"):
+            provider = registry.download if action == "download" else registry.report
+            if provider is None:
+                self._message[view.client_id] = "Nothing to download yet."
+            else:
+                try:
+                    name, content = provider()
+                    view.send_file(name, content)
+                    self._message.pop(view.client_id, None)
+                except Exception as exc:  # e.g. no finished episode to analyse yet
+                    self._message[view.client_id] = f"Could not make the {action}: {exc}"
+            self.render(view)
+        elif action == "watch":
+            pid = d.get("pid")
+            registry.set_watched(pid if isinstance(pid, str) and pid else None)
+        elif action in ("start", "pause", "resume", "abort", "unabort") and isinstance(d.get("pid"), str):
+            status = registry.get(d["pid"])
+            if status is not None and status.state == "finished":
+                return  # a finished participant has nothing left to control
+            if action == "start" and not self.show_start:
+                return
+            registry.command(d["pid"], action)
+
+    def render(self, view: ClientView) -> None:
+        registry = self.registry
+        body = pages.experimenter_body(
+            registry.snapshot(),
+            registry.training,
+            registry.param_history,
+            download=registry.download is not None,
+            show_start=self.show_start,
+            message=self._message.get(view.client_id, ""),
+            alert=registry.alert,
+            summary=registry.summary,
+            report=registry.report is not None,
+            belief=registry.belief,
+            watched=registry.watched,
+        )
+        if body != getattr(view, "last_body", None):  # re-render only on change: clicks are not lost
+            view.last_body = body
+            view.set_page(body, page_id="experimenter")
+
+    def _refresh_loop(self) -> None:
+        seen = -1
+        while not self._stop.is_set():
+            version = self.registry.wait_for_change(seen, timeout=1.0)
+            if version == seen:
+                continue
+            seen = version
+            for v in self.views():
+                try:
+                    self.render(v)
+                except Exception:  # a tab closing mid-render must not end the loop
+                    pass
+            time.sleep(self._refresh_s)
 
 
 class ExperimenterDesk:

@@ -1,4 +1,5 @@
-"""`StudyServer`: the viser server, its tabs, participants by pid, and the experimenter view.
+"""`StudyServer`: the viser server, its tabs, participants by pid, and the experimenter view
+(drawn and redrawn by `study_app.experimenter.ExperimenterPage`).
 
 Each tab gets a private `ClientView` on connect. Its first channel message ("hello")
 carries the page's query string and decides what the tab becomes:
@@ -26,7 +27,6 @@ from __future__ import annotations
 import hmac
 import secrets
 import threading
-import time
 import traceback
 from collections.abc import Callable
 from urllib.parse import quote
@@ -34,6 +34,7 @@ from urllib.parse import quote
 from sessions.protocol import valid_pid
 from study_app import pages
 from study_app.client import viser_server
+from study_app.experimenter import ExperimenterPage
 from study_app.keys import BrowserEvent
 from study_app.links import MAX_QUERY, Arrival, LinkSigner, arrival, link_query, query_of
 from study_app.participant import BrowserParticipant
@@ -100,16 +101,15 @@ class StudyServer:
         self._views: dict[int, ClientView] = {}
         self._participants: dict[str, BrowserParticipant] = {}
         self._callbacks: list[ParticipantCallback] = [on_participant] if on_participant else []
-        self._exp_message: dict[int, str] = {}
-        self._stop = threading.Event()
         self.registry.on_command(self._apply_command)
         self._server = viser_server(host, port)
         self._server.gui.configure_theme(show_logo=False, show_share_button=False, dark_mode=False)
         self._server.on_client_connect(self._on_connect)
         self._server.on_client_disconnect(self._on_disconnect)
-        self._refresh_s = refresh_s
-        self._refresher = threading.Thread(target=self._refresh_loop, name="ase-experimenter-refresh", daemon=True)
-        self._refresher.start()
+        self.experimenter = ExperimenterPage(
+            self.registry, title=self.experimenter_title, show_start=show_start, views=self._experimenter_views, refresh_s=refresh_s
+        )
+        self.experimenter.start()
 
     # -- addresses ----------------------------------------------------------------------------
     @property
@@ -196,7 +196,7 @@ class StudyServer:
         import contextlib
         import io
 
-        self._stop.set()
+        self.experimenter.stop()
         with contextlib.redirect_stdout(io.StringIO()):
             self._server.stop()
 
@@ -215,9 +215,9 @@ class StudyServer:
     def _on_disconnect(self, client) -> None:
         with self._lock:
             view = self._views.pop(client.client_id, None)
-            self._exp_message.pop(client.client_id, None)
         if view is None:
             return
+        self.experimenter.close(view)
         view.close()
         if view.role == "participant" and view.pid is not None:
             p = self.participant(view.pid)
@@ -259,9 +259,7 @@ class StudyServer:
         token = q.get("token")
         if token is not None:
             if hmac.compare_digest(token.encode("utf-8"), self.token.encode("utf-8")):
-                view.role = "experimenter"
-                view.set_header(title=self.experimenter_title)
-                self._render_experimenter(view)
+                self.experimenter.open(view)
             else:
                 view.role = "invalid"
                 view.set_page(pages.message_body("Not found", "This link is not valid."), page_id="invalid")
@@ -305,29 +303,7 @@ class StudyServer:
             else:
                 view.set_page(pages.pid_body(problem), page_id="pid")
         elif view.role == "experimenter" and d.get("r") == "exp":
-            action = d.get("a")
-            if action in ("download", "report"):
-                provider = self.registry.download if action == "download" else self.registry.report
-                if provider is None:
-                    self._exp_message[view.client_id] = "Nothing to download yet."
-                else:
-                    try:
-                        name, content = provider()
-                        view.send_file(name, content)
-                        self._exp_message.pop(view.client_id, None)
-                    except Exception as exc:  # e.g. no finished episode to analyse yet
-                        self._exp_message[view.client_id] = f"Could not make the {action}: {exc}"
-                self._render_experimenter(view)
-            elif action == "watch":
-                pid = d.get("pid")
-                self.registry.set_watched(pid if isinstance(pid, str) and pid else None)
-            elif action in ("start", "pause", "resume", "abort", "unabort") and isinstance(d.get("pid"), str):
-                status = self.registry.get(d["pid"])
-                if status is not None and status.state == "finished":
-                    return  # a finished participant has nothing left to control
-                if action == "start" and not self.show_start:
-                    return
-                self.registry.command(d["pid"], action)
+            self.experimenter.handle(view, d)
 
     def _attach(self, view: ClientView, who: Arrival) -> None:
         pid = who.pid
@@ -389,36 +365,6 @@ class StudyServer:
             return
         p.tab.control(command)
 
-    def _render_experimenter(self, view: ClientView) -> None:
-        body = pages.experimenter_body(
-            self.registry.snapshot(),
-            self.registry.training,
-            self.registry.param_history,
-            download=self.registry.download is not None,
-            show_start=self.show_start,
-            message=self._exp_message.get(view.client_id, ""),
-            alert=self.registry.alert,
-            summary=self.registry.summary,
-            report=self.registry.report is not None,
-            belief=self.registry.belief,
-            watched=self.registry.watched,
-        )
-        if body != getattr(view, "last_body", None):  # re-render only on change: clicks are not lost
-            view.last_body = body
-            view.set_page(body, page_id="experimenter")
-
-    def _refresh_loop(self) -> None:
-        seen = -1
-        while not self._stop.is_set():
-            version = self.registry.wait_for_change(seen, timeout=1.0)
-            if version == seen:
-                continue
-            seen = version
-            with self._lock:
-                views = [v for v in self._views.values() if v.role == "experimenter"]
-            for v in views:
-                try:
-                    self._render_experimenter(v)
-                except Exception:  # a tab closing mid-render must not end the loop
-                    pass
-            time.sleep(self._refresh_s)
+    def _experimenter_views(self) -> list[ClientView]:
+        with self._lock:
+            return [v for v in self._views.values() if v.role == "experimenter"]
