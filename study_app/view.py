@@ -13,6 +13,9 @@ from collections.abc import Callable, Sequence
 from study_app import pages
 from study_app.keys import Channel, Event, frame_html, probe_html
 
+BUILD_WAIT_S = 10.0
+"""How long a tab's first events wait for its view's layers to be created."""
+
 
 class ClientView:
     def __init__(self, client, title: str, handler: Callable[[ClientView, list[Event]], None]):
@@ -26,13 +29,18 @@ class ClientView:
         self.info: dict = {}  # what the tab said in its hello: window size, touch-only, pointer
         self._lock = threading.RLock()
         self._frame_count = 0
+        # The tab says hello as soon as the page layer reaches it, which can be before
+        # ``add_html`` has returned here: its events wait until every layer exists (else
+        # the hello's first page is lost and no session starts for the tab).
+        built = threading.Event()
         gui = client.gui
-        self.channel = Channel(gui, lambda events: handler(self, events))
+        self.channel = Channel(gui, lambda events: (built.wait(BUILD_WAIT_S), handler(self, events)))
         self.nonce = self.channel.nonce
         self._base = gui.add_html(pages.base_html(self.nonce, title))
         self._header = gui.add_html(pages.header_html(title))
         self._page = gui.add_html(pages.page(self.nonce, 0, pages.message_body("Connecting", "One moment, please.")))
         self._frame = gui.add_html("")
+        built.set()
 
     @property
     def ack(self) -> int:

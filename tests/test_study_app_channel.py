@@ -251,3 +251,45 @@ def test_registry_takes_runner_status_dicts():
     reg.on_status({"pid": "p1", "index": 0, "block": "baseline", "episode": 3, "state": "playing"})
     s = reg.get("p1")
     assert (s.block, s.episode, s.state) == ("baseline", 3, "playing")
+
+
+def test_a_hello_that_arrives_while_the_view_is_built_waits_for_its_layers():
+    """The tab says hello as soon as the page layer reaches it, before ``add_html`` has
+    returned on the server: the hello's first page must still be drawn (else no session starts)."""
+    from study_app.view import ClientView
+
+    drawn, errors = [], []
+
+    class Html:
+        def __init__(self, content):
+            self.content = content
+
+    class Gui(_Gui):
+        def add_html(self, content):
+            if "data-ase-page" in content and not hasattr(self, "hello"):  # the page layer: the tab answers at once
+                self.hello = threading.Thread(target=self.handle.cb, args=(type("Ev", (), {"target": self.handle})(),))
+                self.handle.value = _value(self.handle.nonce, [{"s": 1, "e": "hello", "q": "?pid=x"}])
+                self.hello.start()
+                self.hello.join(0.3)  # the hello is handled (or waits) before add_html returns
+            return Html(content)
+
+    def handler(view, events):
+        try:
+            view.set_page("<p>welcome</p>", page_id="welcome")
+            drawn.append(view._page.content)
+        except Exception as exc:
+            errors.append(exc)
+
+    gui = Gui()
+    client = type("Client", (), {"client_id": 1, "gui": gui, "flush": lambda self: None})()
+    orig = Channel.__init__
+
+    def channel_init(self, g, h):
+        orig(self, g, h)
+        g.handle.nonce = self.nonce
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(Channel, "__init__", channel_init)
+        ClientView(client, "Study", handler)
+    gui.hello.join(5)
+    assert errors == [] and len(drawn) == 1 and 'data-ase-page="welcome"' in drawn[0]
