@@ -197,7 +197,7 @@ def test_realtime_returns_the_held_action_and_abort_raises():
     assert p.timings[-1].lag_steps == 1 and p.timings[-1].key_events == 1
     p.handle_events(v, [BrowserEvent("blur", {}, time.monotonic())])
     assert p.act("o") == -1
-    p.abort()
+    p.tab.control("abort")
     with pytest.raises(ParticipantAborted):
         p.act("o")
 
@@ -226,7 +226,7 @@ def test_sessions_hooks_screen_objects_task_questions_and_step_timing():
     item = SimpleNamespace(practice=True, block="practice", condition="unassisted")
     p.begin_episode(SimpleNamespace(item=item, number=1, total=7, screen=scr, controls=c, max_steps=10))
     p.reset(task=5)
-    assert scr.task == 5 and p.label == "Practice"
+    assert scr.task == 5 and p.feed.label == "Practice"
     assert p.act("o1") == -1 and p.act("o2") == -1
     assert scr.seen == ["o1", "o2"] and scr.acts == [-1, -1]
     timing = p.step_timing()
@@ -237,10 +237,10 @@ def test_sessions_hooks_screen_objects_task_questions_and_step_timing():
     th = threading.Thread(target=lambda: box.append(p.answer_task(q)))
     th.start()
     _until(lambda: v.pages and v.pages[-1] == "answer_task")
-    rid = p.request
+    rid = p.tab.request
     p.handle_events(v, [BrowserEvent("ui", {"r": rid, "a": "submit", "v": [1]}, time.monotonic() + 1)])
     _until(lambda: v.pages[-1] == "answer_task_confirm")  # a confirm step only where asked for
-    rid2 = p.request
+    rid2 = p.tab.request
     p.handle_events(v, [BrowserEvent("ui", {"r": rid2, "a": "confirm"}, time.monotonic() + 1)])
     th.join(2)
     assert box == [1] and q.task_for(box[0]) == 20  # the index, as sessions expects
@@ -251,3 +251,45 @@ def test_registry_takes_runner_status_dicts():
     reg.on_status({"pid": "p1", "index": 0, "block": "baseline", "episode": 3, "state": "playing"})
     s = reg.get("p1")
     assert (s.block, s.episode, s.state) == ("baseline", 3, "playing")
+
+
+def test_a_hello_that_arrives_while_the_view_is_built_waits_for_its_layers():
+    """The tab says hello as soon as the page layer reaches it, before ``add_html`` has
+    returned on the server: the hello's first page must still be drawn (else no session starts)."""
+    from study_app.view import ClientView
+
+    drawn, errors = [], []
+
+    class Html:
+        def __init__(self, content):
+            self.content = content
+
+    class Gui(_Gui):
+        def add_html(self, content):
+            if "data-ase-page" in content and not hasattr(self, "hello"):  # the page layer: the tab answers at once
+                self.hello = threading.Thread(target=self.handle.cb, args=(type("Ev", (), {"target": self.handle})(),))
+                self.handle.value = _value(self.handle.nonce, [{"s": 1, "e": "hello", "q": "?pid=x"}])
+                self.hello.start()
+                self.hello.join(0.3)  # the hello is handled (or waits) before add_html returns
+            return Html(content)
+
+    def handler(view, events):
+        try:
+            view.set_page("<p>welcome</p>", page_id="welcome")
+            drawn.append(view._page.content)
+        except Exception as exc:
+            errors.append(exc)
+
+    gui = Gui()
+    client = type("Client", (), {"client_id": 1, "gui": gui, "flush": lambda self: None})()
+    orig = Channel.__init__
+
+    def channel_init(self, g, h):
+        orig(self, g, h)
+        g.handle.nonce = self.nonce
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(Channel, "__init__", channel_init)
+        ClientView(client, "Study", handler)
+    gui.hello.join(5)
+    assert errors == [] and len(drawn) == 1 and 'data-ase-page="welcome"' in drawn[0]
