@@ -101,17 +101,17 @@ def main() -> None:
 
         store = Store(db)
         study = Study(protocol, store)  # the full protocol, bound to the same store
-        people = store.participants(study.study_id)
+        people = store.read.participants(study.study_id)
         last = people[-1]
         item = next(it for it in build_schedule(protocol, last["idx"]) if it.kind == "episode" and it.retrain_before)
         waits = []
         for _ in range(3):
-            store._exec("DELETE FROM model_versions")
+            store.conn.execute("DELETE FROM model_versions")
             study.retrainer._pending.clear()
             waits.append(study.retrainer.ensure(last, item, item.retrain_before, wait=True))
         episodes = study.retrainer.training_episodes(last, item, item.retrain_before)
         ids, demos = [ep["id"] for ep in episodes], study.retrainer.demos(episodes)
-        v = store.latest_model(study.study_id, last["id"])
+        v = store.read.latest_model(study.study_id, last["id"])
         import json
 
         print(

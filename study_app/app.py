@@ -118,9 +118,9 @@ class StudyApp:
         self.registry.on_command(self._command)
         self.registry.set_download(self._download)
         self.study.retrainer.listeners.append(self._on_training)
-        for v in self.store.model_versions(self.study.study_id):
+        for v in self.store.read.model_versions(self.study.study_id):
             self.registry.add_params(v["id"], json.loads(v["params"]), note=f"{len(json.loads(v['trained_on']))} episodes")
-        for p in self.store.participants(self.study.study_id, simulated=False):
+        for p in self.store.read.participants(self.study.study_id, simulated=False):
             self.registry.update(p["pid"], state=p["status"], connection="offline")
         self._fit: dict | None = None  # the fit in progress: started, expected seconds, whether it reports progress
         threading.Thread(target=self._training_ticker, name="ase-training-ticker", daemon=True).start()
@@ -225,7 +225,7 @@ class StudyApp:
         try:
             runner = SessionRunner(self.study, pid, participant, realtime=True, control=control, on_status=on_status)
         except ParticipantIdInUse as exc:
-            row = self.store.participant(self.study.study_id, pid)
+            row = self.store.read.participant(self.study.study_id, pid)
             log(f"participant {pid} came back after finishing: {exc}")
             if row is not None and row["status"] == "finished":
                 participant.show_done(FINISHED_TEXT, title=FINISHED_TITLE)
@@ -293,7 +293,7 @@ class StudyApp:
             participant.show_message("Something went wrong. Please tell the experimenter.", title="Sorry")
         finally:
             with contextlib.suppress(Exception):  # run() releases it too; not every path gets there
-                self.store.release_lease(self.study.study_id, pid)
+                self.store.leases.release(self.study.study_id, pid)
 
     def _configure(self, participant, control: SessionControl) -> None:
         """The protocol's pages around the episodes (block intros, breaks, per-episode feedback,
@@ -321,7 +321,7 @@ class StudyApp:
         """Consent (declining stores only the refusal), crowdsourcing ids, then screening
         (device and connection, figures stored); False when the session ends here."""
         proto, sid, pid = self.protocol, self.study.study_id, participant.pid
-        events = self.store.participant_events(sid, pid)
+        events = self.store.read.participant_events(sid, pid)
         kinds = {e["kind"] for e in events}
         consent = proto.consent
         if consent is not None:
@@ -394,14 +394,14 @@ class StudyApp:
 
     def _feedback(self, pid: str, blocks: set[str]) -> str | None:
         """How this participant's last episode went, when its block asks for feedback."""
-        row = self.store.participant(self.study.study_id, pid)
+        row = self.store.read.participant(self.study.study_id, pid)
         if row is None:
             return None
-        eps = [e for e in self.store.episodes(row["id"]) if e["status"] == "finished"]
+        eps = [e for e in self.store.read.episodes(row["id"]) if e["status"] == "finished"]
         if not eps or eps[-1]["block"] not in blocks:
             return None
         last = eps[-1]
-        steps = self.store.steps(last["id"])
+        steps = self.store.read.steps(last["id"])
         return episode_feedback(last, json.loads(steps[-1]["measures"]) if steps else {})
 
     def _busy_participant(self, pid: str, estimate: str, fraction: float | None = None) -> None:
@@ -414,7 +414,7 @@ class StudyApp:
         """The experimenter aborted: kept as aborted in the store (so a reload is told so)
         until the experimenter resumes the session."""
         pid = participant.pid
-        row = self.store.participant(self.study.study_id, pid)
+        row = self.store.read.participant(self.study.study_id, pid)
         if row is not None and row["status"] != "finished":
             self.store.set_participant_status(row["id"], "aborted")
         self.registry.update(pid, state="aborted", ended=time.time())
@@ -428,7 +428,7 @@ class StudyApp:
         # participant (`TabController.control`): one path. Here only what needs the store.
         running = self._sessions.get(pid)
         if command == "abort" and (running is None or not running.is_alive()):
-            row = self.store.participant(self.study.study_id, pid)  # nobody playing: keep them out until resumed
+            row = self.store.read.participant(self.study.study_id, pid)  # nobody playing: keep them out until resumed
             if row is not None and row["status"] != "finished":
                 self.store.set_participant_status(row["id"], "aborted")
                 self.registry.update(pid, state="aborted")
@@ -436,7 +436,7 @@ class StudyApp:
     def _unabort(self, pid: str) -> None:
         """The experimenter's "Resume session": an aborted participant may go on (at the first
         unfinished episode, as after any interruption); a tab that is open starts at once."""
-        row = self.store.participant(self.study.study_id, pid)
+        row = self.store.read.participant(self.study.study_id, pid)
         if row is not None and row["status"] == "finished":
             return
         if row is not None:
@@ -456,7 +456,7 @@ class StudyApp:
         first fit, how long it has run."""
         if event["state"] == "started":
             label = f"fitting the user model for {event['pid']} on {event['episodes']} episodes"
-            earlier = [v["fit_seconds"] for v in self.store.model_versions(self.study.study_id) if v.get("fit_seconds")]
+            earlier = [v["fit_seconds"] for v in self.store.read.model_versions(self.study.study_id) if v.get("fit_seconds")]
             expected = float(np.median(earlier)) if earlier else None
             self._fit = {"started": time.time(), "expected": expected, "reported": False, "label": label, "pid": event["pid"]}
             if expected is None:
@@ -495,7 +495,7 @@ class StudyApp:
         """Every table as CSV from one snapshot, zipped in memory, its manifest last."""
         buf = io.BytesIO()
         with tempfile.TemporaryDirectory() as d, zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
-            write_tables(self.store, Path(d))
+            write_tables(self.store.read, Path(d))
             files = sorted(Path(d).iterdir(), key=lambda f: f.name == MANIFEST)
             for f in files:
                 zf.write(f, arcname=f.name)
@@ -548,10 +548,10 @@ class StudyApp:
     def _sync_others(self) -> None:
         """Participants that other servers on this database run (or ran) are listed too,
         with the server that holds them."""
-        holders = {r["pid"]: r["owner"] for r in self.store.leases(self.study.study_id) if r["expires"] > time.time()}
+        holders = {r["pid"]: r["owner"] for r in self.store.read.leases(self.study.study_id) if r["expires"] > time.time()}
         with self._lock:
             local = set(self._sessions)
-        for p in self.store.participants(self.study.study_id, simulated=False):
+        for p in self.store.read.participants(self.study.study_id, simulated=False):
             if p["pid"] in local:
                 continue
             holder = holders.get(p["pid"])
@@ -570,13 +570,13 @@ class StudyApp:
         """Means per condition so far of the domain's first measures (each real participant's
         mean, averaged), and how many participants are done; None before any episode."""
         study_id, plugin = self.study.study_id, self.study.plugin
-        people = {p["id"]: p for p in self.store.participants(study_id, simulated=False)}
+        people = {p["id"]: p for p in self.store.read.participants(study_id, simulated=False)}
         if not people:
             return None
-        eps = [e for e in self.store.episodes(status="finished") if e["participant_id"] in people and not e["practice"]]
+        eps = [e for e in self.store.read.episodes(status="finished") if e["participant_id"] in people and not e["practice"]]
         for e in eps:
             if e["id"] not in self._measured:
-                steps = [json.loads(s["measures"]) for s in self.store.steps(e["id"])]
+                steps = [json.loads(s["measures"]) for s in self.store.read.steps(e["id"])]
                 self._measured[e["id"]] = plugin.episode_measures(steps)
         conditions = [c for c in plugin.condition_names() if any(e["condition"] == c for e in eps)]
         names = list(plugin.analysis.measures or (self._measured[eps[0]["id"]] if eps else ()))[:4]

@@ -258,9 +258,9 @@ def _cmd_simulate_study(args: argparse.Namespace) -> int:
 @contextlib.contextmanager
 def _existing_store(path: str):
     """Open an ase-study database read-only (replay, export never create or change one)."""
-    from sessions.store import Store
+    from sessions.store import Reader
 
-    store = Store(path, read_only=True)
+    store = Reader.open(path)
     try:
         yield store
     finally:
@@ -623,9 +623,9 @@ def main(argv: list[str] | None = None) -> int:
 
 def _one_line(exc: BaseException) -> str:
     if isinstance(exc, sqlite3.Error):
-        from sessions.store import Store
+        from sessions.store.connection import describe
 
-        return f"database: {Store._describe(exc)}"
+        return f"database: {describe(exc)}"
     if isinstance(exc, OSError) and exc.strerror and exc.filename:
         return f"{exc.filename}: {exc.strerror}"
     if isinstance(exc, RecursionError):

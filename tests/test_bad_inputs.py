@@ -192,7 +192,7 @@ def test_protocol_check_reports_every_file(tmp_path):
 def test_a_full_disk_is_one_line_and_the_data_so_far_survive(tmp_path, monkeypatch, capsys):
     """SQLite's page limit stands in for a full disk: the run stops with one line, and
     what was committed before is still readable."""
-    import sessions.store.core as store_module
+    import sessions.store.connection as store_module
     from study_app.cli import main
 
     real = store_module.sqlite3.connect

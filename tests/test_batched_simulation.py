@@ -19,7 +19,7 @@ from sessions.protocol import read_protocol_text, shipped_protocol, validate_pro
 from sessions.run.replay import replay
 from sessions.run.runner import Study
 from sessions.run.simulate import run_participants
-from sessions.store import Store
+from sessions.store import Reader, Store
 
 IGNORED = {
     "id",
@@ -121,7 +121,7 @@ def test_a_batched_store_replays_exactly(tmp_path: Path):
     protocol, text = _protocol("gridnav")
     store, _ = _run(protocol, text, True, 4, db=tmp_path / "batched.sqlite")
     store.close()
-    results = replay(Store(tmp_path / "batched.sqlite", read_only=True))
+    results = replay(Reader.open(tmp_path / "batched.sqlite"))
     assert len(results) == 4 * 18 and all(r.ok for r in results)
 
 

@@ -21,7 +21,7 @@ from domains.registry import get_plugin
 from sessions.run.replay import replay
 from sessions.run.simulate import run_simulation
 from sessions.run.sweep import add_sweep_arguments, run_sweep
-from sessions.store import Store
+from sessions.store import Reader
 
 PLUGIN = get_plugin("carracing")
 
@@ -88,7 +88,7 @@ def test_replay_reproduces_every_shown_frame(weights, tmp_path):
             str(db),
         ],
     )
-    store = Store(db, read_only=True)
+    store = Reader.open(db)
     results = replay(store)
     assert len(results) == 3 and all(r.ok for r in results), [(r.mismatches, r.error) for r in results]
     shown = [json.loads(s["shown"]) for ep in store.episodes() for s in store.steps(ep["id"])]
@@ -123,7 +123,7 @@ def test_replay_reproduces_every_shown_frame(weights, tmp_path):
     con.execute("UPDATE steps SET shown = ? WHERE episode_id = ? AND t = ?", (json.dumps(value), row[0], row[1]))
     con.commit()
     con.close()
-    store = Store(db, read_only=True)
+    store = Reader.open(db)
     assert sum(not r.ok for r in replay(store)) == 1
     store.close()
 

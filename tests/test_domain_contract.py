@@ -147,7 +147,7 @@ def test_fit_store_load_round_trip(case, tmp_path):
     store = Store(tmp_path / "s.sqlite")
     study = store.ensure_study("t", plugin.name, 0, "{}")
     vid = store.add_model_version(study, None, version, [], 0.0)
-    back = store.load_model_version(vid)
+    back = store.read.load_model_version(vid)
     assert back.params == json.loads(json.dumps(version.params)) and back.sha256 == version.sha256
     # the loaded version drives the learning condition exactly as the fitted one does
     direct = _episode(plugin, options, plugin.learning_conditions()[0], seed=9, user_model=family.load(version, options))
@@ -179,9 +179,9 @@ def test_two_episode_dry_run_replays_exactly(case, tmp_path):
         run_participants(study, 1, progress=False)
     finally:
         study.retrainer.shutdown()
-    eps = store.episodes(status="finished")
+    eps = store.read.episodes(status="finished")
     assert len(eps) == 2 and eps[1]["model_version_id"] is not None
-    results = replay(store)
+    results = replay(store.read)
     assert len(results) == 2 and all(r.ok for r in results), [(r.mismatches, r.error) for r in results]
     store.close()
 

@@ -11,7 +11,7 @@ import pytest
 from domains import registry
 from sessions.analysis.study import StudyAnalysis
 from sessions.run.simulate import simulate_study
-from sessions.store import Store
+from sessions.store import Reader
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "frozenlake"
 STUDY = EXAMPLE / "frozenlake_fog" / "study.yaml"
@@ -41,7 +41,7 @@ def study(tmp_path) -> StudyAnalysis:
     db = tmp_path / "fog.sqlite"
     summary = simulate_study(STUDY, PARTICIPANTS, db, progress=False)
     assert summary["episodes"] == {"finished": PARTICIPANTS * 15}
-    return StudyAnalysis(Store(db, read_only=True), simulated=True)
+    return StudyAnalysis(Reader.open(db), simulated=True)
 
 
 def test_ase_beats_unassisted(fog, tmp_path):
@@ -74,6 +74,6 @@ def test_ase_beats_unassisted_for_a_user_outside_its_family(fog, tmp_path):
     path.write_text(yaml.safe_dump(data))
     db = tmp_path / "outside.sqlite"
     simulate_study(path, 6 * PARTICIPANTS, db, progress=False)
-    d = StudyAnalysis(Store(db, read_only=True), simulated=True).paired("success", "ase", "unassisted")
+    d = StudyAnalysis(Reader.open(db), simulated=True).paired("success", "ase", "unassisted")
     assert d["n"] == 6 * PARTICIPANTS * 5
     assert d["diff"] > 0.05 and d["p"] < 0.05, d

@@ -81,7 +81,7 @@ def test_episodes_end_at_the_goal_and_post_goal_steps_stay_out_of_store_fit_and_
     json.dumps(out, allow_nan=False)
     store = Store(db)
     try:
-        analysis = StudyAnalysis(store)
+        analysis = StudyAnalysis(store.read)
         eps = analysis.episodes()
         assert len(eps) == 4 * 4
         for ep in eps:
@@ -92,7 +92,7 @@ def test_episodes_end_at_the_goal_and_post_goal_steps_stay_out_of_store_fit_and_
         (version,) = [v for v in analysis.model_versions() if v["trained_on"]]
         baseline = [ep.id for ep in analysis.episodes(block="baseline")]
         assert sorted(version["trained_on"]) == sorted(baseline)
-        assert all(r.ok for r in replay(store))
+        assert all(r.ok for r in replay(store.read))
     finally:
         store.close()
     # the option is the domain's: off, every episode runs its 25 steps

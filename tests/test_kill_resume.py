@@ -63,17 +63,17 @@ def test_sigkill_mid_episode_then_resume(tmp_path):
     assert "1 resumed" in done.stdout
 
     store = Store(db)
-    eps = store.episodes()
+    eps = store.read.episodes()
     killed = next(e for e in eps if e["id"] == killed_episode)
-    assert killed["status"] == "aborted" and len(store.steps(killed_episode)) >= seen[killed_episode]
-    for p in store.participants(1):
+    assert killed["status"] == "aborted" and len(store.read.steps(killed_episode)) >= seen[killed_episode]
+    for p in store.read.participants(1):
         assert p["status"] == "finished"
         finished = Counter(e["schedule_index"] for e in eps if e["participant_id"] == p["id"] and e["status"] == "finished")
         assert set(finished.values()) == {1} and len(finished) == 7  # every episode once, none twice
-    steps = store.query("SELECT episode_id, t, COUNT(*) AS n FROM steps GROUP BY episode_id, t HAVING n > 1")
+    steps = store.read.query("SELECT episode_id, t, COUNT(*) AS n FROM steps GROUP BY episode_id, t HAVING n > 1")
     assert steps == []
     redo = [e for e in eps if e["schedule_index"] == killed["schedule_index"] and e["participant_id"] == killed["participant_id"]]
     assert [e["attempt"] for e in redo] == [0, 1] and redo[0]["env_seed"] == redo[1]["env_seed"]
-    results = replay(store)
+    results = replay(store.read)
     assert results and all(r.ok for r in results)
     store.close()

@@ -185,17 +185,19 @@ def test_stored_simulation_pairs_starts_and_replays_exactly(tmp_path):
     simulate(4, "--episodes", "3", "--train-episodes", "2", "--db", str(db))
     store = Store(db)
     try:
-        eps = store.query("SELECT id, block, condition, env_seed, model_version_id FROM episodes WHERE status = 'finished' ORDER BY id")
+        eps = store.read.query(
+            "SELECT id, block, condition, env_seed, model_version_id FROM episodes WHERE status = 'finished' ORDER BY id"
+        )
         by_block = {b: [e for e in eps if e["block"] == b] for b in ("unassisted", "training", "assisted")}
         assert [len(v) for v in by_block.values()] == [3, 2, 3]
         assert [e["env_seed"] for e in by_block["assisted"]] == [e["env_seed"] for e in by_block["unassisted"]]
         assert not {e["env_seed"] for e in by_block["training"]} & {e["env_seed"] for e in by_block["unassisted"]}
         assert all(e["model_version_id"] is None for e in by_block["unassisted"])
-        versions = {v["id"]: json.loads(v["trained_on"]) for v in store.query("SELECT id, trained_on FROM model_versions")}
+        versions = {v["id"]: json.loads(v["trained_on"]) for v in store.read.query("SELECT id, trained_on FROM model_versions")}
         una_ids = [e["id"] for e in by_block["unassisted"]]
         assert versions[by_block["training"][0]["model_version_id"]] == una_ids  # fitted before training, on unassisted only
         assert sorted(versions[by_block["assisted"][0]["model_version_id"]]) == una_ids + [e["id"] for e in by_block["training"]]
-        results = replay(store)
+        results = replay(store.read)
         assert len(results) == 8 and all(r.ok for r in results), [(r.episode_id, r.error, r.mismatches[:3]) for r in results if not r.ok]
     finally:
         store.close()

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from sessions.store import SCHEMA_VERSION, Store
+from sessions.store import SCHEMA_VERSION, Reader, Store
 
 SMALL = Path(__file__).resolve().parent / "data" / "gridnav_small.yaml"
 
@@ -22,8 +22,8 @@ def test_schema_4_events_and_link_key(tmp_path):
     assert store.schema_version == SCHEMA_VERSION == 5
     store.add_participant_event(sid, "P01", "screening", {"rtt_ms": 12.5, "fps": 29})
     store.add_participant_event(sid, "P02", "consent_declined")
-    assert [e["data"]["fps"] for e in store.participant_events(sid, "P01")] == [29]
-    assert [e["pid"] for e in store.participant_events(sid, kind="consent_declined")] == ["P02"]
+    assert [e["data"]["fps"] for e in store.read.participant_events(sid, "P01")] == [29]
+    assert [e["pid"] for e in store.read.participant_events(sid, kind="consent_declined")] == ["P02"]
     key = store.link_key(sid)
     assert len(key) == 32 and store.link_key(sid) == key
     store.close()
@@ -42,13 +42,13 @@ def test_a_schema_3_store_migrates_to_4(tmp_path):
     con.execute("PRAGMA user_version = 3")
     con.commit()
     con.close()
-    reader = Store(db, read_only=True)
+    reader = Reader.open(db)
     assert reader.schema_version == 3 and reader.participant_events(1) == []
     reader.close()
     writer = Store(db)
-    assert writer.query("PRAGMA user_version")[0]["user_version"] == SCHEMA_VERSION and "study_runs" in writer.tables()
+    assert writer.read.query("PRAGMA user_version")[0]["user_version"] == SCHEMA_VERSION and "study_runs" in writer.read.tables()
     writer.add_participant_event(1, "P01", "consent")
-    assert len(writer.participant_events(1)) == 1 and len(writer.link_key(1)) == 32
+    assert len(writer.read.participant_events(1)) == 1 and len(writer.link_key(1)) == 32
 
 
 def test_signed_links_verify_and_refuse_forgeries():
@@ -77,7 +77,7 @@ def test_links_command_prints_signed_links_from_the_stores_key(tmp_path):
     from study_app.links import LinkSigner
 
     store = Store(db)
-    study = store.study("gridnav-small")
+    study = store.read.study("gridnav-small")
     signer = LinkSigner(store.link_key(study["id"]), "gridnav-small")
     pid, url = lines[4].split("\t")
     assert signer.verify(pid, url.rsplit("k=", 1)[1])

@@ -200,7 +200,7 @@ def test_small_q4_simulation_through_the_store(weights, tmp_path):
         assert c["n"] == 4 and len(c["accuracy"]) == 28
     store = Store(db)
     try:
-        analysis = StudyAnalysis(store)
+        analysis = StudyAnalysis(store.read)
         versions = {v["id"]: v for v in analysis.model_versions()}
         ids = lambda block: sorted(e.id for e in analysis.episodes(block=block))  # noqa: E731
         assert len(versions) == 2 and all(v["artifact_sha256"] for v in versions.values())
@@ -214,7 +214,7 @@ def test_small_q4_simulation_through_the_store(weights, tmp_path):
         digits = lambda block, cond=None: [e.steps()[0]["digit"] for e in analysis.episodes(cond, block)]  # noqa: E731
         assert digits("eval_0") == digits("eval_2") == digits("final", "naive_ase") == digits("final", "unassisted")
         assert {e.steps()[0]["digit"] for e in analysis.episodes(block="initial")} != set(digits("eval_0"))
-        results = replay(store)
+        results = replay(store.read)
         assert len(results) == 3 * 4 + 20 + 4 * 3 + 4 + 10 and all(r.ok for r in results), [r for r in results if not r.ok][:3]
         # the last fit read out the other way: the same version, its own block, its own choices
         hidden = analysis.episodes(block="readout_hidden")
@@ -223,7 +223,7 @@ def test_small_q4_simulation_through_the_store(weights, tmp_path):
 
         assert [_rows_shown(e) for e in hidden] != [_rows_shown(e) for e in analysis.episodes(block="eval_2")]
         # and an episode of that block replays alone (the version loads with the block's readout)
-        alone = replay(store, schedule_index=hidden[0].row["schedule_index"])
+        alone = replay(store.read, schedule_index=hidden[0].row["schedule_index"])
         assert len(alone) == 1 and alone[0].ok
     finally:
         store.close()

@@ -64,8 +64,8 @@ def test_store_holds_interleaved_episodes_of_28_scored_steps(dry_run):
     codec = RowCodec()
     try:
         orders = []
-        for p in store.participants(1):
-            eps = store.episodes(p["id"])
+        for p in store.read.participants(1):
+            eps = store.read.episodes(p["id"])
             conds = [e["condition"] for e in eps]
             assert conds == [it.condition for it in build_schedule(protocol, p["idx"]) if it.kind == "episode"]
             assert sorted(conds) == ["ase", "ase", "random", "random", "unassisted", "unassisted"]
@@ -73,7 +73,7 @@ def test_store_holds_interleaved_episodes_of_28_scored_steps(dry_run):
             for e in eps:
                 assert e["status"] == "finished" and json.loads(e["task"]) is None and json.loads(e["question"]) is None
                 assert json.loads(e["options"])["weights"] == protocol.options["weights"]
-                steps = store.steps(e["id"])
+                steps = store.read.steps(e["id"])
                 assert [s["t"] for s in steps] == list(range(N_ROWS))
                 stored = [json.loads(s["shown"]) for s in steps]
                 assert all(isinstance(x, list) and len(x) == 2 and len(x[1]) == 28 for x in stored)  # [row, "bits"]
@@ -92,7 +92,7 @@ def test_store_holds_interleaved_episodes_of_28_scored_steps(dry_run):
                 assert len({json.loads(s["measures"])["digit"] for s in steps}) == 1
                 assert e["model_version_id"] is None  # the encoder family: nothing is fitted
         assert orders[0] != orders[1]  # the interleaving is per participant
-        answers = [json.loads(s["action"]) for e in store.episodes() for s in store.steps(e["id"])]
+        answers = [json.loads(s["action"]) for e in store.read.episodes() for s in store.read.steps(e["id"])]
         assert NOT_SURE in answers and set(answers) - {NOT_SURE}
     finally:
         store.close()
@@ -102,16 +102,16 @@ def test_replay_reproduces_every_shown_observation(dry_run):
     _, db = dry_run
     store = Store(db)
     try:
-        results = replay(store)
+        results = replay(store.read)
         assert len(results) == 12 and all(r.ok for r in results), [(r.episode_id, r.mismatches, r.error) for r in results if not r.ok]
         assert sum(r.steps for r in results) == 12 * N_ROWS
         # and a changed stored observation is caught
-        ep = store.episodes()[-1]
-        shown = json.loads(store.steps(ep["id"])[3]["shown"])
+        ep = store.read.episodes()[-1]
+        shown = json.loads(store.read.steps(ep["id"])[3]["shown"])
         flipped = [shown[0], ("1" if shown[1][0] == "0" else "0") + shown[1][1:]]
         with sqlite3.connect(db) as con:
             con.execute("UPDATE steps SET shown = ? WHERE episode_id = ? AND t = 3", (json.dumps(flipped), ep["id"]))
-        (bad,) = replay(store, schedule_index=ep["schedule_index"], pid="sim-001")
+        (bad,) = replay(store.read, schedule_index=ep["schedule_index"], pid="sim-001")
         assert bad.mismatches == [3]
     finally:
         store.close()
@@ -129,22 +129,22 @@ def test_live_q4_study_refits_f_theta_between_episodes_and_replays_exactly(tmp_p
     assert summary["episodes"] == {"finished": 14}
     store = Store(db)
     try:
-        versions = store.model_versions(1)
+        versions = store.read.model_versions(1)
         by_id = {int(v["id"]): v for v in versions}
         # participant 0: a fit before the ASE block on its baseline, then one after each ASE episode
         # (the last is for nobody's episode); participant 1 starts from everyone's earlier data
         sizes = [len(json.loads(v["trained_on"])) for v in versions]
         assert sizes == [4, 5, 6, 7, 4 + 7, 4 + 7 + 1, 4 + 7 + 2, 4 + 7 + 3], sizes
         assert all(v["artifact"] and v["artifact_sha256"] for v in versions)
-        for p in store.participants(1):
-            ase = [e for e in store.episodes(p["id"]) if e["condition"] == "ase"]
+        for p in store.read.participants(1):
+            ase = [e for e in store.read.episodes(p["id"]) if e["condition"] == "ase"]
             used = [e["model_version_id"] for e in ase]
             assert None not in used and used == sorted(used) and len(set(used)) == 3  # the newest fit each time
             assert json.loads(by_id[used[0]]["params"])["kind"] == "rnn"
-            for e in store.episodes(p["id"]):
+            for e in store.read.episodes(p["id"]):
                 if e["condition"] != "ase":
                     assert e["model_version_id"] is None
-        results = replay(store)
+        results = replay(store.read)
         assert len(results) == 14 and all(r.ok for r in results), [(r.episode_id, r.mismatches, r.error) for r in results if not r.ok]
     finally:
         store.close()

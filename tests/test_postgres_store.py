@@ -19,7 +19,7 @@ from sessions.protocol.schedule import build_schedule
 from sessions.run.replay import replay
 from sessions.run.runner import SessionRunner, Study
 from sessions.run.simulate import SimulatedParticipant, simulate_study
-from sessions.store import SCHEMA_VERSION, LeaseHeld, NotAStudyDatabase, Store
+from sessions.store import SCHEMA_VERSION, LeaseHeld, NotAStudyDatabase, Reader, Store
 from sessions.store.export import MANIFEST, export_store
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,7 +29,7 @@ SMALL = ROOT / "tests" / "data" / "gridnav_small.yaml"
 def test_a_dry_run_on_postgres_replays_exports_and_analyses(postgres_url, tmp_path):
     summary = simulate_study(SMALL, 2, postgres_url, progress=False)
     assert summary["ran"] == 2 and summary["episodes"] == {"finished": 14}
-    store = Store(postgres_url, read_only=True)
+    store = Reader.open(postgres_url)
     try:
         assert store.postgres and store.schema_version >= 4
         assert [r.ok for r in replay(store)] == [True] * 14
@@ -42,7 +42,7 @@ def test_a_dry_run_on_postgres_replays_exports_and_analyses(postgres_url, tmp_pa
             store.query("DELETE FROM steps")  # a reader's session cannot write
     finally:
         store.close()
-    assert "***" not in Store(postgres_url, read_only=True).path  # no password here to hide
+    assert "***" not in Reader.open(postgres_url).path  # no password here to hide
 
 
 def test_a_second_server_is_refused_a_live_participant(postgres_url):
@@ -142,7 +142,7 @@ def _servers_and_a_dry_run(url: str, n: int) -> list[dict]:
 
 
 def _check_shared_database(url: str, n: int) -> dict:
-    store = Store(url, read_only=True)
+    store = Reader.open(url)
     protocol = load_protocol(SMALL)
     studies = {r["name"]: r["id"] for r in store.query("SELECT * FROM studies")}
     real = store.participants(studies["gridnav-small"])
@@ -191,11 +191,11 @@ def test_a_postgres_database_of_schema_3_gains_the_newer_tables(postgres_url):
         con.execute("DROP TABLE link_keys")
         con.execute("DROP TABLE study_runs")
         con.execute("UPDATE ase_schema SET version = 3")
-    reader = Store(postgres_url, read_only=True)
+    reader = Reader.open(postgres_url)
     assert reader.schema_version == 3 and "participant_events" not in reader.tables()
     reader.close()
     store = Store(postgres_url)
-    assert store.schema_version == SCHEMA_VERSION and {"participant_events", "link_keys", "study_runs"} <= store.tables()
+    assert store.schema_version == SCHEMA_VERSION and {"participant_events", "link_keys", "study_runs"} <= store.read.tables()
     assert len(store.link_key(store.ensure_study("s", "gridnav", 0, ""))) == 32
     store.close()
 
@@ -207,6 +207,6 @@ def test_participant_events_are_written_and_read_back_on_postgres(postgres_url):
     first = store.add_participant_event(sid, "P01", "screening", {"rtt_ms": 12.5})
     second = store.add_participant_event(sid, "P01", "consent")
     assert second > first
-    events = store.participant_events(sid, "P01")
+    events = store.read.participant_events(sid, "P01")
     assert [(e["id"], e["kind"], e["data"]) for e in events] == [(first, "screening", {"rtt_ms": 12.5}), (second, "consent", {})]
     store.close()

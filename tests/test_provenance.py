@@ -16,7 +16,7 @@ import pytest
 
 from sessions.run.replay import replay, version_notes
 from sessions.run.simulate import simulate_study
-from sessions.store import SCHEMA_VERSION, Store, provenance
+from sessions.store import SCHEMA_VERSION, Reader, Store, provenance
 from sessions.store.export import MANIFEST, export_store
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -54,7 +54,7 @@ def _copy(db: Path, tmp_path: Path) -> Path:
 
 
 def test_each_run_is_recorded_with_the_versions_that_ran_it(study_db):
-    store = Store(study_db, read_only=True)
+    store = Reader.open(study_db)
     (study,) = store.query("SELECT * FROM studies")
     runs = store.runs(study["id"])
     store.close()
@@ -108,7 +108,7 @@ def test_a_store_of_the_previous_release_opens_replays_exports_and_analyses(stud
     con.execute("PRAGMA user_version = 4")
     con.commit()
     con.close()
-    reader = Store(db, read_only=True)
+    reader = Reader.open(db)
     assert reader.schema_version == 4 and reader.runs() == [] and version_notes(reader) == []
     assert all(r.ok for r in replay(reader))
     export_store(reader, tmp_path / "export")
@@ -120,10 +120,10 @@ def test_a_store_of_the_previous_release_opens_replays_exports_and_analyses(stud
     assert "No provenance recorded" in write_report(report, tmp_path / "rep").read_text()
     reader.close()
     writer = Store(db)  # a writer migrates it; the next run is recorded
-    assert writer.schema_version == SCHEMA_VERSION == 5 and "study_runs" in writer.tables()
+    assert writer.schema_version == SCHEMA_VERSION == 5 and "study_runs" in writer.read.tables()
     writer.close()
     simulate_study(SMALL, 3, db, progress=False)
-    store = Store(db, read_only=True)
+    store = Reader.open(db)
     assert len(store.runs()) == 1
     store.close()
 
@@ -133,7 +133,7 @@ def test_export_and_report_carry_every_run(study_db, tmp_path):
     from sessions.analysis.report_html import write_report
     from sessions.analysis.study import StudyAnalysis
 
-    store = Store(study_db, read_only=True)
+    store = Reader.open(study_db)
     export_store(store, tmp_path / "export")
     report = build_report(StudyAnalysis(store, None, None))
     store.close()
@@ -172,7 +172,7 @@ def test_replay_notes_each_version_that_differs_and_still_replays(study_db, tmp_
 def test_the_postgres_store_records_runs_too(postgres_url):
     simulate_study(SMALL, 1, postgres_url, progress=False)
     simulate_study(SMALL, 2, postgres_url, progress=False)
-    store = Store(postgres_url, read_only=True)
+    store = Reader.open(postgres_url)
     runs = store.runs()
     store.close()
     assert len(runs) == 2 and all(r["provenance"]["ase_study"] == metadata.version("ase-study") for r in runs)

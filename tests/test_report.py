@@ -163,9 +163,9 @@ def test_analyze_refuses_a_store_with_several_studies_until_one_is_named(dry_run
 
 
 def test_export_has_readable_columns_and_a_codebook_of_every_column(dry_run, tmp_path):
-    from sessions.store import Store
+    from sessions.store import Reader
 
-    store = Store(dry_run, read_only=True)
+    store = Reader.open(dry_run)
     export_store(store, tmp_path / "out")
     store.close()
     out = tmp_path / "out"

@@ -26,19 +26,19 @@ def finished_db(tmp_path_factory):
 
 def test_store_holds_every_episode_step_and_answer(finished_db):
     store = Store(finished_db)
-    (study,) = store.query("SELECT * FROM studies")
-    people = store.participants(study["id"])
+    (study,) = store.read.query("SELECT * FROM studies")
+    people = store.read.participants(study["id"])
     assert [p["pid"] for p in people] == ["sim-000", "sim-001", "sim-002"] and all(p["status"] == "finished" for p in people)
     for p in people:
-        eps = store.episodes(p["id"])
+        eps = store.read.episodes(p["id"])
         assert [e["status"] for e in eps] == ["finished"] * 7
         for e in eps:
-            steps = store.steps(e["id"])
+            steps = store.read.steps(e["id"])
             assert [s["t"] for s in steps] == list(range(25))
             assert {"distance", "at_goal", "belief_true"} <= set(json.loads(steps[0]["measures"]))
             assert json.loads(e["answer_task"]) == json.loads(e["task"])  # simulated users answer truthfully
             assert e["ended"] >= e["started"]
-        answers = store.query("SELECT * FROM questionnaire_answers WHERE participant_id = ?", (p["id"],))
+        answers = store.read.query("SELECT * FROM questionnaire_answers WHERE participant_id = ?", (p["id"],))
         assert len(answers) == 2 + 2 + 1 and all(1 <= a["answer"] <= 7 for a in answers)
     store.close()
 
@@ -46,8 +46,8 @@ def test_store_holds_every_episode_step_and_answer(finished_db):
 def test_counterbalanced_orders_alternate_between_participants(finished_db):
     store = Store(finished_db)
     firsts = []
-    for p in store.participants(1):
-        eps = [e for e in store.episodes(p["id"]) if e["block"] == "baseline"]
+    for p in store.read.participants(1):
+        eps = [e for e in store.read.episodes(p["id"]) if e["block"] == "baseline"]
         firsts.append(eps[0]["condition"])
     assert firsts == ["unassisted", "naive_ase", "unassisted"]
     store.close()
@@ -55,15 +55,17 @@ def test_counterbalanced_orders_alternate_between_participants(finished_db):
 
 def test_user_model_is_pooled_over_earlier_participants_and_recorded(finished_db):
     store = Store(finished_db)
-    versions = store.model_versions(1)
+    versions = store.read.model_versions(1)
     assert len(versions) == 3
-    baseline_ids = {p["idx"]: [e["id"] for e in store.episodes(p["id"]) if e["block"] == "baseline"] for p in store.participants(1)}
+    baseline_ids = {
+        p["idx"]: [e["id"] for e in store.read.episodes(p["id"]) if e["block"] == "baseline"] for p in store.read.participants(1)
+    }
     for k, v in enumerate(versions):
         expected = sorted(i for j in range(k + 1) for i in baseline_ids[j])
         assert sorted(json.loads(v["trained_on"])) == expected  # participants 0..k, baseline blocks only
         assert json.loads(v["params"])["theta"] < 0.3  # a user blind to set (a)
-    for p in store.participants(1):
-        for e in store.episodes(p["id"]):
+    for p in store.read.participants(1):
+        for e in store.read.episodes(p["id"]):
             if e["condition"] == "ase":
                 assert e["model_version_id"] == versions[p["idx"]]["id"]
             else:
@@ -73,7 +75,7 @@ def test_user_model_is_pooled_over_earlier_participants_and_recorded(finished_db
 
 def test_replay_reproduces_every_shown_observation(finished_db):
     store = Store(finished_db)
-    results = replay(store)
+    results = replay(store.read)
     assert len(results) == 21 and all(r.ok for r in results), [r for r in results if not r.ok]
     store.close()
 
@@ -84,10 +86,10 @@ def test_replay_detects_a_tampered_observation(finished_db, tmp_path):
     copy = tmp_path / "tampered.sqlite"
     shutil.copy(finished_db, copy)
     store = Store(copy)
-    ep = store.episodes(status="finished")[4]
-    row = store.steps(ep["id"])[5]
-    store._exec("UPDATE steps SET shown = ? WHERE episode_id = ? AND t = 5", (json.dumps(json.loads(row["shown"]) + 1), ep["id"]))
-    bad = [r for r in replay(store) if not r.ok]
+    ep = store.read.episodes(status="finished")[4]
+    row = store.read.steps(ep["id"])[5]
+    store.conn.execute("UPDATE steps SET shown = ? WHERE episode_id = ? AND t = 5", (json.dumps(json.loads(row["shown"]) + 1), ep["id"]))
+    bad = [r for r in replay(store.read) if not r.ok]
     assert len(bad) == 1 and bad[0].episode_id == ep["id"] and bad[0].mismatches == [5]
     store.close()
 
@@ -102,7 +104,7 @@ def test_finished_participant_id_cannot_be_reused(finished_db):
 
 def test_export_writes_every_table(finished_db, tmp_path):
     store = Store(finished_db)
-    files = export_store(store, tmp_path / "out")
+    files = export_store(store.read, tmp_path / "out")
     names = {f.name for f in files}
     assert {"studies.csv", "participants.csv", "episodes.csv", "steps.csv", "questionnaire_answers.csv", "model_versions.csv"} <= names
     assert sum(1 for _ in open(tmp_path / "out" / "steps.csv")) == 21 * 25 + 1
@@ -136,22 +138,22 @@ def test_interrupted_episode_is_kept_aborted_and_resumed(tmp_path, resume):
     study = Study(protocol, store)
     with pytest.raises(ConnectionError):
         SessionRunner(study, "p1", CrashAt(study, 0, episode_number=2, step=10)).run()
-    (aborted,) = store.episodes(status="aborted")
-    assert aborted["schedule_index"] == 2 and len(store.steps(aborted["id"])) == 10
+    (aborted,) = store.read.episodes(status="aborted")
+    assert aborted["schedule_index"] == 2 and len(store.read.steps(aborted["id"])) == 10
     runner = SessionRunner(study, "p1", SimulatedParticipant(study, 0))  # the same id comes back
     assert runner.remaining()[0].index == 2
     runner.run()
-    eps = store.episodes()
+    eps = store.read.episodes()
     again = [e for e in eps if e["schedule_index"] == 2]
     assert [e["attempt"] for e in again] == [0, 1] and [e["status"] for e in again] == ["aborted", "finished"]
     same_seed = again[0]["env_seed"] == again[1]["env_seed"]
     assert same_seed == (resume == "replay")
     if resume == "replay":  # same seeds, same simulated user: the first ten steps repeat exactly
-        first = [(s["shown"], s["action"]) for s in store.steps(again[0]["id"])]
-        second = [(s["shown"], s["action"]) for s in store.steps(again[1]["id"])][:10]
+        first = [(s["shown"], s["action"]) for s in store.read.steps(again[0]["id"])]
+        second = [(s["shown"], s["action"]) for s in store.read.steps(again[1]["id"])][:10]
         assert first == second
     assert sum(e["status"] == "finished" for e in eps) == 7  # nothing duplicated
-    assert all(r.ok for r in replay(store))
+    assert all(r.ok for r in replay(store.read))
     study.retrainer.shutdown()
     store.close()
 
@@ -161,20 +163,20 @@ def test_lander_study_retrains_after_each_training_episode(tmp_path):
     db = tmp_path / "lander.sqlite"
     simulate_study(DATA.parent.parent / "protocols" / "lander.yaml", 1, db, progress=False)
     store = Store(db)
-    eps = store.episodes(status="finished")
+    eps = store.read.episodes(status="finished")
     assert [e["block"] for e in eps] == ["practice"] * 5 + ["unassisted"] * 10 + ["training"] * 5 + ["assisted"] * 10
     versions = [e["model_version_id"] for e in eps if e["block"] == "training"]
     assert versions == sorted(set(versions)) and len(versions) == 5  # a new model for every training episode
-    trained = [len(json.loads(v["trained_on"])) for v in store.model_versions(1)]
+    trained = [len(json.loads(v["trained_on"])) for v in store.read.model_versions(1)]
     assert trained == [10, 11, 12, 13, 14, 15]
     assert len({e["model_version_id"] for e in eps if e["block"] == "assisted"}) == 1
-    assert all(r.ok for r in replay(store))
+    assert all(r.ok for r in replay(store.read))
     store.close()
 
 
 def test_export_of_an_empty_store_writes_headers(tmp_path):
     store = Store(tmp_path / "empty.sqlite")
-    export_store(store, tmp_path / "out")
+    export_store(store.read, tmp_path / "out")
     header = (tmp_path / "out" / "steps.csv").read_text().splitlines()
     assert header == [
         "episode_id,t,ambient,ambient_name,shown,shown_name,action,reward,measures,frame_sent,frame_sent_iso,"
@@ -204,8 +206,8 @@ def test_a_failed_fit_is_tried_again_not_cached(tmp_path, monkeypatch):
     assert summary["episodes"].get("aborted", 0) == 0 and len(calls) >= 2
     store = Store(tmp_path / "f.sqlite")
     try:
-        versions = store.query("SELECT id FROM model_versions")
-        ase = [e for e in store.episodes(status="finished") if e["condition"] == "ase"]
+        versions = store.read.query("SELECT id FROM model_versions")
+        ase = [e for e in store.read.episodes(status="finished") if e["condition"] == "ase"]
         assert versions and ase and all(e["model_version_id"] == versions[0]["id"] for e in ase)
     finally:
         store.close()

@@ -21,7 +21,7 @@ from sessions.protocol import load_protocol
 from sessions.run.replay import replay
 from sessions.run.runner import SessionRunner, Study
 from sessions.run.simulate import SimulatedParticipant, run_participants, simulate_study
-from sessions.store import SCHEMA_VERSION, LeaseHeld, NotAStudyDatabase, Store, StoreVanished
+from sessions.store import SCHEMA_VERSION, LeaseHeld, NotAStudyDatabase, Reader, Store, StoreVanished
 from sessions.store.export import MANIFEST, export_store
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -111,7 +111,7 @@ def test_a_second_runner_for_a_live_participant_is_refused(tmp_path):
         with pytest.raises(LeaseHeld, match=r"participant 'P01' is already being run by .*process"):
             SessionRunner(study_b, "P01", SimulatedParticipant(study_b, 0))
         first.run()  # the holder finishes and lets go
-        assert b.leases(study_b.study_id) == []
+        assert b.read.leases(study_b.study_id) == []
         study_a.retrainer.shutdown()
         study_b.retrainer.shutdown()
     finally:
@@ -146,7 +146,7 @@ def test_two_dry_runs_with_different_prefixes_share_a_database(tmp_path):
     ]
     outs = [p.communicate(timeout=300) for p in runs]
     assert [p.returncode for p in runs] == [0, 0], outs
-    store = Store(db, read_only=True)
+    store = Reader.open(db)
     try:
         people = store.participants(1)
         assert sorted(p["pid"] for p in people) == ["A-000", "A-001", "B-000", "B-001"]
@@ -160,7 +160,7 @@ def test_two_dry_runs_with_different_prefixes_share_a_database(tmp_path):
             assert len(ids) == len(set(ids))
     finally:
         store.close()
-    assert all(r.ok for r in replay(Store(db, read_only=True)))
+    assert all(r.ok for r in replay(Reader.open(db)))
 
 
 def test_two_dry_runs_with_the_same_prefix_the_second_is_refused(tmp_path):
@@ -209,7 +209,7 @@ def test_a_dry_run_on_a_live_study_database_is_refused_unless_named_apart(tmp_pa
     assert "--study NAME" in refused.stderr and digest(db) == before
     apart = cli("simulate-study", SMALL, "--participants", "2", "--db", db, "--study", "gridnav-small-dry")
     assert apart.returncode == 0, apart.stderr
-    store = Store(db, read_only=True)
+    store = Reader.open(db)
     names = {r["name"]: r["id"] for r in store.query("SELECT * FROM studies")}
     assert set(names) == {"gridnav-small", "gridnav-small-dry"}
     assert [p["pid"] for p in store.participants(names["gridnav-small"])] == ["P01"]
@@ -228,10 +228,10 @@ def test_simulated_participants_take_no_slot_and_no_part_in_a_real_fit(tmp_path)
     assert real.index == 0
     real.run()
     study.retrainer.wait_idle()
-    row = store.participant(study.study_id, "P01")
+    row = store.read.participant(study.study_id, "P01")
     assert row["idx"] == 0 and row["simulated"] == 0
-    own = {e["id"] for e in store.episodes(row["id"])}
-    fits = [v for v in store.model_versions(study.study_id) if v["for_participant"] == row["id"]]
+    own = {e["id"] for e in store.read.episodes(row["id"])}
+    fits = [v for v in store.read.model_versions(study.study_id) if v["for_participant"] == row["id"]]
     assert fits and all(set(json.loads(v["trained_on"])) <= own for v in fits)
     study.retrainer.shutdown()
     store.close()
@@ -248,11 +248,11 @@ def test_a_participant_is_stored_when_the_first_episode_starts(tmp_path):
     study = Study(load_protocol(SMALL), store)
     for k in range(5):  # five links opened, nobody played
         runner = SessionRunner(study, f"T{k}", SimulatedParticipant(study, 0))
-        store.release_lease(study.study_id, runner.pid)
-    assert store.participants(study.study_id) == []
+        store.leases.release(study.study_id, runner.pid)
+    assert store.read.participants(study.study_id) == []
     runner = SessionRunner(study, "P01", SimulatedParticipant(study, 0))
     runner.run()
-    assert [(p["pid"], p["idx"]) for p in store.participants(study.study_id)] == [("P01", 0)]
+    assert [(p["pid"], p["idx"]) for p in store.read.participants(study.study_id)] == [("P01", 0)]
     study.retrainer.shutdown()
     store.close()
 
@@ -281,7 +281,7 @@ def test_replay_and_export_work_on_a_read_only_archive(tmp_path):
     os.chmod(db, 0o444)
     os.chmod(db.parent, 0o555)
     try:
-        store = Store(db, read_only=True)
+        store = Reader.open(db)
         assert all(r.ok for r in replay(store)) and store.schema_version == SCHEMA_VERSION
         export_store(store, tmp_path / "out")
         store.close()
@@ -298,7 +298,7 @@ def test_a_previous_release_database_opens_replays_exports_and_migrates(tmp_path
     db = old_release_db(tmp_path / "old.sqlite")
     assert sqlite3.connect(db).execute("PRAGMA user_version").fetchone()[0] == 0
     before = digest(db)
-    reader = Store(db, read_only=True)  # read as it is, nothing migrated
+    reader = Reader.open(db)  # read as it is, nothing migrated
     assert reader.schema_version == 2
     assert [r.ok for r in replay(reader)] == [True] * 14
     export_store(reader, tmp_path / "out_old")
@@ -308,14 +308,14 @@ def test_a_previous_release_database_opens_replays_exports_and_migrates(tmp_path
     assert rows["steps"] == 350 and rows["episodes"] == 14
 
     writer = Store(db)  # a writer migrates it, in place
-    assert writer.query("PRAGMA user_version")[0]["user_version"] == SCHEMA_VERSION
-    assert writer.query("PRAGMA integrity_check")[0]["integrity_check"] == "ok"
-    assert writer.query("PRAGMA foreign_key_check") == []
-    assert writer.has_column("steps", "paused_s") and writer.has_column("participants", "simulated")
-    assert [(p["pid"], p["simulated"]) for p in writer.participants(1)] == [("sim-000", 1), ("sim-001", 1)]
-    assert len(writer.query("SELECT * FROM steps")) == 350
+    assert writer.read.query("PRAGMA user_version")[0]["user_version"] == SCHEMA_VERSION
+    assert writer.read.query("PRAGMA integrity_check")[0]["integrity_check"] == "ok"
+    assert writer.read.query("PRAGMA foreign_key_check") == []
+    assert writer.read.has_column("steps", "paused_s") and writer.read.has_column("participants", "simulated")
+    assert [(p["pid"], p["simulated"]) for p in writer.read.participants(1)] == [("sim-000", 1), ("sim-001", 1)]
+    assert len(writer.read.query("SELECT * FROM steps")) == 350
     writer.close()
-    assert [r.ok for r in replay(Store(db, read_only=True))] == [True] * 14
+    assert [r.ok for r in replay(Reader.open(db))] == [True] * 14
     # and the study carries on: a third dry-run participant joins the migrated study
     summary = simulate_study(SMALL, 3, db, progress=False)
     assert summary["ran"] == 1 and summary["skipped"] == 2

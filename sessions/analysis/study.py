@@ -21,7 +21,7 @@ from scipy import stats
 
 from domains.registry import get_plugin
 from sessions.protocol import Protocol, parse_protocol
-from sessions.store import Store
+from sessions.store import Reader
 
 
 def finite_or_none(x: Any) -> Any:
@@ -103,11 +103,11 @@ class StudyAnalysis:
 
     @classmethod
     def open(cls, path: str | Path, study: str | None = None, simulated: bool | None = None, **include: bool) -> StudyAnalysis:
-        return cls(Store(path, read_only=True), study, simulated, **include)
+        return cls(Reader.open(path), study, simulated, **include)
 
     def __init__(
         self,
-        store: Store,
+        store: Reader,
         study: str | None = None,
         simulated: bool | None = None,
         *,

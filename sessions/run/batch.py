@@ -53,17 +53,17 @@ def run_batched(study: Study, participants: int, *, prefix: str = "sim", progres
     try:
         for k in range(participants):
             pid = f"{prefix}-{k:03d}"
-            existing = store.participant(study.study_id, pid)
+            existing = store.read.participant(study.study_id, pid)
             if existing and existing["status"] == "finished":
                 skipped += 1
                 continue
-            store.acquire_lease(study.study_id, pid)
+            store.leases.acquire(study.study_id, pid)
             leased.append(pid)
             row = store.add_or_resume_participant(study.study_id, pid, True)
             if existing:
                 resumed += 1
                 store.abort_running(row["id"])
-            done = store.done_items(row["id"])
+            done = store.read.done_items(row["id"])
             people.append(
                 _Participant(
                     pid,
@@ -94,7 +94,7 @@ def run_batched(study: Study, participants: int, *, prefix: str = "sim", progres
         store.check_file()
     finally:
         for pid in leased:
-            store.release_lease(study.study_id, pid)
+            store.leases.release(study.study_id, pid)
     return {"ran": len(people), "resumed": resumed, "skipped": skipped}
 
 
@@ -137,7 +137,7 @@ def _play(study: Study, wave: list[tuple[_Participant, EpisodeItem]]) -> None:
     conditions = plugin.conditions()
     validated: dict[str, DomainOptions] = {}
     for person, item in wave:
-        attempt = store.attempts(person.row["id"], item.index)
+        attempt = store.read.attempts(person.row["id"], item.index)
         seeds = episode_seeds(
             protocol.seed, int(person.row["idx"]), item.index, attempt if protocol.resume == "replace" else 0, task=item.task
         )
@@ -146,7 +146,7 @@ def _play(study: Study, wave: list[tuple[_Participant, EpisodeItem]]) -> None:
         cond = conditions[item.condition]
         version_id = None
         if cond.learns:
-            latest = store.latest_model(study.study_id, person.row["id"])
+            latest = store.read.latest_model(study.study_id, person.row["id"])
             version_id = None if latest is None else int(latest["id"])
         jobs.append(
             EpisodeJob(

@@ -372,12 +372,12 @@ def _check_study_and_replay(plugin: DomainPlugin, opts, problems: list[str]) -> 
                 run_participants(study, 1, progress=False)
             finally:
                 study.retrainer.shutdown()
-            episodes = store.episodes(status="finished")
+            episodes = store.read.episodes(status="finished")
             if len(episodes) != len(protocol.blocks):
                 problems.append(f"study: {len(episodes)} of {len(protocol.blocks)} episodes finished")
             if len(protocol.blocks) > 1 and episodes and episodes[-1]["model_version_id"] is None:
                 problems.append("study: the learning episode ran without a fitted user model; fit must return a ModelVersion")
-            for r in replay(store):
+            for r in replay(store.read):
                 if not r.ok:
                     detail = r.error or f"shown observation differs at steps {r.mismatches[:10]}"
                     problems.append(

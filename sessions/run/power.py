@@ -182,7 +182,7 @@ def simulated_study(task: StudyTask) -> dict[str, dict]:
             run_participants(study, task.participants, progress=False)
         finally:
             study.retrainer.shutdown()
-        return analyse_study(StudyAnalysis(store, protocol.name), task.tests)
+        return analyse_study(StudyAnalysis(store.read, protocol.name), task.tests)
     finally:
         store.close()
 
@@ -203,9 +203,9 @@ def pilot_moments(db: str | Path, protocol: Protocol, tests: Sequence[PowerTest]
     condition means (read-only); and what was read, for the report."""
     from sessions.analysis.report import _blocks, complete_cases, measure_table
     from sessions.analysis.study import StudyAnalysis
-    from sessions.store import Store
+    from sessions.store import Reader
 
-    store = Store(db, read_only=True)
+    store = Reader.open(db)
     try:
         names = [s["name"] for s in store.query("SELECT name FROM studies ORDER BY id")]
         if protocol.name not in names and len(names) != 1:

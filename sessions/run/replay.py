@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from assistant.loop import run_episode
 from domains.registry import get_plugin
 from sessions.run.runner import UserModels, episode_assistant
-from sessions.store import Store
+from sessions.store import Reader
 from sessions.store.provenance import collect, differences
 
 
@@ -51,7 +51,7 @@ class ReplayResult:
         return not self.mismatches and self.error is None
 
 
-def replay_episode(store: Store, plugin, user_models: UserModels, episode: dict) -> ReplayResult:
+def replay_episode(store: Reader, plugin, user_models: UserModels, episode: dict) -> ReplayResult:
     stored = store.steps(episode["id"])
     pid = store.query("SELECT pid FROM participants WHERE id = ?", (episode["participant_id"],))[0]["pid"]
     result = ReplayResult(episode["id"], pid, len(stored))
@@ -86,7 +86,7 @@ def replay_episode(store: Store, plugin, user_models: UserModels, episode: dict)
     return result
 
 
-def replay(store: Store, pid: str | None = None, schedule_index: int | None = None) -> list[ReplayResult]:
+def replay(store: Reader, pid: str | None = None, schedule_index: int | None = None) -> list[ReplayResult]:
     results = []
     for study in store.query("SELECT * FROM studies ORDER BY id"):
         plugin = get_plugin(study["domain"])
@@ -101,7 +101,7 @@ def replay(store: Store, pid: str | None = None, schedule_index: int | None = No
     return results
 
 
-def version_notes(store: Store) -> list[str]:
+def version_notes(store: Reader) -> list[str]:
     """One line per version (`sessions.store.provenance.COMPARED`) that differs between this process
     and the runs that recorded each study: a replay that mismatches may owe it to them."""
     notes = []

@@ -40,11 +40,13 @@ class Retrainer:
         # model never learns from dry-run participants, nor the reverse)
         people = [
             p
-            for p in store.participants(self.study.study_id)
+            for p in store.read.participants(self.study.study_id)
             if p["id"] == participant_row["id"]
             or (spec.pool == "study" and p["simulated"] == participant_row["simulated"] and p["idx"] < participant_row["idx"])
         ]
-        return [ep for p in people for ep in store.episodes(p["id"], status="finished") if not ep["practice"] and ep["block"] in blocks]
+        return [
+            ep for p in people for ep in store.read.episodes(p["id"], status="finished") if not ep["practice"] and ep["block"] in blocks
+        ]
 
     def demos(self, episodes: list[dict]) -> list[Demo]:
         """What the user-model fit trains on: shown observations (decoded by the domain's
@@ -52,7 +54,7 @@ class Retrainer:
         decode = self.study.plugin.codec.decode
         out = []
         for ep in episodes:
-            steps = self.study.store.steps(ep["id"])
+            steps = self.study.store.read.steps(ep["id"])
             out.append(
                 Demo(
                     [decode(json.loads(s["shown"])) for s in steps], [json.loads(s["action"]) for s in steps], json.loads(ep["answer_task"])
@@ -69,7 +71,7 @@ class Retrainer:
             pending = self._pending.get(key)
             if pending is not None and not (pending.done() and pending.exception() is not None):
                 return pending  # running, or done: a failed fit is not cached, it is tried again
-            latest = self.study.store.latest_model(self.study.study_id, participant_row["id"])
+            latest = self.study.store.read.latest_model(self.study.study_id, participant_row["id"])
             if latest is not None and json.loads(latest["trained_on"]) == ids:
                 done: Future = Future()
                 done.set_result(latest["id"])
@@ -109,7 +111,7 @@ class Retrainer:
         # one fit per participant and data at a time across every server on this database;
         # one that finished meanwhile elsewhere is used, not fitted again
         with study.store.exclusive(study.study_id, int(participant_row["id"])):
-            latest = study.store.latest_model(study.study_id, participant_row["id"])
+            latest = study.store.read.latest_model(study.study_id, participant_row["id"])
             if latest is not None and json.loads(latest["trained_on"]) == ids:
                 return int(latest["id"])
             try:

@@ -26,7 +26,7 @@ from domains.registry import get_plugin
 from sessions.protocol import Protocol
 from sessions.protocol.schedule import EpisodeItem, QuestionnaireItem, build_schedule, episode_seeds
 from sessions.run.retraining import Retrainer
-from sessions.store import ParticipantIdInUse, Store
+from sessions.store import ParticipantIdInUse, Reader, Store
 from sessions.store.provenance import collect as collect_provenance
 
 
@@ -95,7 +95,7 @@ class Study:
         self.study_id = store.ensure_study(protocol.name, protocol.domain, protocol.seed, protocol_text or protocol.model_dump_json())
         store.record_run(self.study_id, collect_provenance(protocol.domain))
         self.retrainer = Retrainer(self)
-        self.user_models = UserModels(self.plugin, store)
+        self.user_models = UserModels(self.plugin, store.read)
 
     def schedule(self, participant_index: int):
         return build_schedule(self.protocol, participant_index)
@@ -108,7 +108,7 @@ class UserModels:
     """Stored user-model versions as the domain's family loads them, once per version and
     options (a block's options may change how a version loads, e.g. mnist's ``readout``)."""
 
-    def __init__(self, plugin: DomainPlugin, store: Store):
+    def __init__(self, plugin: DomainPlugin, store: Reader):
         self.plugin, self.store = plugin, store
         self._loaded: dict[tuple[int, str], Any] = {}
         self._lock = threading.Lock()
@@ -160,17 +160,17 @@ class SessionRunner:
         self.control = control or SessionControl()
         self.on_status = on_status or (lambda status: None)
         store = study.store
-        self.row = store.participant(study.study_id, pid)
+        self.row = store.read.participant(study.study_id, pid)
         if self.row is not None and self.row["status"] == "finished":
             raise ParticipantIdInUse(f"participant id {pid!r} has already finished this study; use a new id")
         if self.row is not None and bool(self.row["simulated"]) != simulated:
             kind = "a simulated" if self.row["simulated"] else "a real"
             raise ParticipantIdInUse(f"participant id {pid!r} is already {kind} participant of this study; use another id")
-        store.acquire_lease(study.study_id, pid)
+        store.leases.acquire(study.study_id, pid)
         self.recovered = 0
         if self.row is not None:
             self.recovered = store.abort_running(self.row["id"])  # a crash left these running: keep, mark aborted
-        self._index = int(self.row["idx"]) if self.row is not None else store.next_index(study.study_id, simulated)
+        self._index = int(self.row["idx"]) if self.row is not None else store.read.next_index(study.study_id, simulated)
         self.schedule = study.schedule(self._index)
 
     def _ensure_row(self) -> dict:
@@ -197,14 +197,14 @@ class SessionRunner:
         self.on_status({"pid": self.pid, "index": self.index, **fields})
 
     def remaining(self) -> list:
-        done = self.study.store.done_items(self.row["id"]) if self.row is not None else set()
+        done = self.study.store.read.done_items(self.row["id"]) if self.row is not None else set()
         return [it for it in self.schedule if it.index not in done]
 
     def run(self) -> None:
         try:
             self._run()
         finally:
-            self.study.store.release_lease(self.study.study_id, self.pid)
+            self.study.store.leases.release(self.study.study_id, self.pid)
 
     def _run(self) -> None:
         store, protocol = self.study.store, self.study.protocol
@@ -240,7 +240,7 @@ class SessionRunner:
         conditions only; None: the family's initial model)."""
         if not self.study.plugin.conditions()[item.condition].learns:
             return None
-        row = self.study.store.latest_model(self.study.study_id, self._ensure_row()["id"])
+        row = self.study.store.read.latest_model(self.study.study_id, self._ensure_row()["id"])
         return None if row is None else int(row["id"])
 
     def run_episode(self, item: EpisodeItem, number: int, total: int) -> Episode:
@@ -249,7 +249,7 @@ class SessionRunner:
         if item.retrain_before:
             self._status(block=item.block, condition=item.condition, state="waiting for the user model")
             study.retrainer.ensure(row, item, item.retrain_before, wait=item.retrain_before.wait)
-        attempt = store.attempts(row["id"], item.index)
+        attempt = store.read.attempts(row["id"], item.index)
         seeds = episode_seeds(
             study.protocol.seed, self.index, item.index, attempt if study.protocol.resume == "replace" else 0, task=item.task
         )

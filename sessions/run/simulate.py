@@ -59,9 +59,9 @@ def run_participants(
         counts = _run_one_by_one(study, participants, pace=pace, progress=progress, prefix=prefix)
     study.retrainer.wait_idle()
     store.check_file()
-    prefixed = [p["id"] for p in store.participants(study.study_id, simulated=True) if p["pid"].startswith(f"{prefix}-")]
+    prefixed = [p["id"] for p in store.read.participants(study.study_id, simulated=True) if p["pid"].startswith(f"{prefix}-")]
     episodes: dict[str, int] = {}
-    for ep in store.episodes():
+    for ep in store.read.episodes():
         if ep["participant_id"] in prefixed:
             episodes[ep["status"]] = episodes.get(ep["status"], 0) + 1
     return {**counts, "episodes": episodes}
@@ -74,7 +74,7 @@ def _run_one_by_one(study: Study, participants: int, *, pace: float, progress: b
     name = study.protocol.name
     for k in tqdm(range(participants), desc=f"{name} participants", disable=None if progress is None else not progress):
         pid = f"{prefix}-{k:03d}"
-        existing = store.participant(study.study_id, pid)
+        existing = store.read.participant(study.study_id, pid)
         if existing and existing["status"] == "finished":
             skipped += 1
             continue
@@ -94,8 +94,8 @@ def dry_run_store(db: str | Path, study_name: str, batch_steps: bool = False):
     first participant was written (a failed start leaves no database behind)."""
     store = Store(db, batch_steps=batch_steps)
     try:
-        row = store.study(study_name)
-        real = store.participants(row["id"], simulated=False) if row else []
+        row = store.read.study(study_name)
+        real = store.read.participants(row["id"], simulated=False) if row else []
         if real:
             raise ValueError(
                 f"{store.path} holds {len(real)} real participant(s) of study {study_name!r}; a dry run must "
@@ -103,7 +103,7 @@ def dry_run_store(db: str | Path, study_name: str, batch_steps: bool = False):
             )
         yield store
     except BaseException:
-        if not store.memory and not store.query("SELECT 1 FROM participants LIMIT 1"):
+        if not store.conn.memory and not store.read.query("SELECT 1 FROM participants LIMIT 1"):
             store.close()
             store.discard()
         raise
@@ -312,7 +312,7 @@ def simulate(plugin: DomainPlugin, args: argparse.Namespace, progress: bool | No
             run_participants(study, 1, progress=progress)
         finally:
             study.retrainer.shutdown()
-        return simulation_report(plugin, StudyAnalysis(store, protocol.name))
+        return simulation_report(plugin, StudyAnalysis(store.read, protocol.name))
 
 
 def run_simulation(domain: str, argv: list[str] | None = None, progress: bool | None = False) -> dict:

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from domains.registry import DomainNotAvailable, get_plugin
-from sessions.store import TABLES, Store, StoreError, provenance
+from sessions.store import TABLES, Reader, StoreError, provenance
 from sessions.store.codebook import CODEBOOK, EPOCH_COLUMNS
 
 MANIFEST = "manifest.json"
@@ -46,7 +46,7 @@ def _iso(value: Any) -> str | None:
     return datetime.fromtimestamp(float(value), tz=UTC).isoformat(timespec="milliseconds")
 
 
-def _readable(store: Store, table: str, rows: list[dict], columns: list[str]) -> list[str]:
+def _readable(store: Reader, table: str, rows: list[dict], columns: list[str]) -> list[str]:
     """Add readable twins in place: ``<time>_iso`` beside each epoch column, and for steps
     the observations' names (the domain codec's ``describe``). Returns the new columns."""
     added = []
@@ -75,7 +75,7 @@ def _readable(store: Store, table: str, rows: list[dict], columns: list[str]) ->
     return order
 
 
-def write_tables(store: Store, folder: Path) -> dict[str, int]:
+def write_tables(store: Reader, folder: Path) -> dict[str, int]:
     """Every table of ``store`` as CSV (+ Parquet) in ``folder``, from one snapshot, with
     readable twins of times and observations and ``codebook.csv``; the manifest last.
     Returns the row counts."""
@@ -123,7 +123,7 @@ def write_tables(store: Store, folder: Path) -> dict[str, int]:
     return counts
 
 
-def write_provenance(store: Store, path: Path) -> int:
+def write_provenance(store: Reader, path: Path) -> int:
     """Every run of every study with the versions that ran it (`sessions.store.provenance`), as CSV;
     only the header for a store from before schema 5. Returns the row count."""
     names = {r["id"]: r["name"] for r in store.query("SELECT id, name FROM studies")}
@@ -154,7 +154,7 @@ def atomic_folder(out_dir: str | Path):
         raise
 
 
-def export_store(store: Store, out_dir: str | Path) -> list[Path]:
+def export_store(store: Reader, out_dir: str | Path) -> list[Path]:
     """Write the store's tables into the new folder ``out_dir``, atomically; the files written."""
     with atomic_folder(out_dir) as partial:
         write_tables(store, partial)

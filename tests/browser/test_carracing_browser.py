@@ -62,11 +62,11 @@ def test_carracing_held_keys_frames_at_rate_and_lag(open_url, tmp_path, artifact
                 time.sleep(hold)
         assert current_page(page) == "closing", app.errors
         received = np.asarray(page.evaluate("window.__ase.fl"), dtype=float)  # [frame id, ms since the epoch]
-        row = app.store.participant(app.study.study_id, "C1")
-        eps = app.store.episodes(row["id"])
+        row = app.store.read.participant(app.study.study_id, "C1")
+        eps = app.store.read.episodes(row["id"])
         assert [e["status"] for e in eps] == ["finished"] * 2
         for e in eps:
-            steps = app.store.steps(e["id"])
+            steps = app.store.read.steps(e["id"])
             assert len(steps) == 100
             actions = [json.loads(s["action"]) for s in steps]
             assert {1, 2} <= set(actions) and 0 in actions  # both keys held, and released

@@ -93,11 +93,11 @@ def test_a_prolific_session_from_its_url_to_the_redirect_with_the_code(make_app,
         page.wait_for_url("**/done?**", timeout=15000)  # followed by itself after redirect_after_s
         assert [p for p in landing.seen if "favicon" not in p] == ["/done?cc=C0DE42&who=5f0c1a2b3c4d5e6f7a8b9c0d"]
         sid = app.study.study_id
-        row = app.store.participant(sid, "5f0c1a2b3c4d5e6f7a8b9c0d")
+        row = app.store.read.participant(sid, "5f0c1a2b3c4d5e6f7a8b9c0d")
         assert row["status"] == "finished"
-        kinds = [e["kind"] for e in app.store.participant_events(sid, row["pid"])]
+        kinds = [e["kind"] for e in app.store.read.participant_events(sid, row["pid"])]
         assert kinds == ["consent", "crowdsourcing"]
-        ids = app.store.participant_events(sid, row["pid"], kind="crowdsourcing")[0]["data"]
+        ids = app.store.read.participant_events(sid, row["pid"], kind="crowdsourcing")[0]["data"]
         assert ids == {
             "platform": "prolific",
             "PROLIFIC_PID": "5f0c1a2b3c4d5e6f7a8b9c0d",
@@ -127,13 +127,13 @@ def test_consent_declined_keeps_only_the_refusal(make_app, open_url, tmp_path):
         assert "Nothing about you was kept" in page.inner_text("body")
         page.wait_for_url("**/declined?**", timeout=15000)
         sid = app.study.study_id
-        assert app.store.participants(sid) == [] and app.store.episodes() == []
-        events = app.store.participant_events(sid)
+        assert app.store.read.participants(sid) == [] and app.store.read.episodes() == []
+        events = app.store.read.participant_events(sid)
         assert [(e["pid"], e["kind"], e["data"]) for e in events] == [("N01", "consent_declined", {})]
-        assert app.store.query("SELECT COUNT(*) AS n FROM questionnaire_answers")[0]["n"] == 0
+        assert app.store.read.query("SELECT COUNT(*) AS n FROM questionnaire_answers")[0]["n"] == 0
         again = open_url(app.server.url + "?pid=N01")
         wait_page(again, "declined")
-        assert len(app.store.participant_events(sid)) == 1
+        assert len(app.store.read.participant_events(sid)) == 1
     finally:
         landing.close()
 

@@ -20,7 +20,7 @@ def test_the_experimenter_sees_results_so_far_and_downloads_the_report(tmp_path,
         page = open_url(app.server.participant_url("R1"))
         presses, deadline = 0, time.monotonic() + 120
         # practice, then the baseline's four episodes (two per condition)
-        while time.monotonic() < deadline and len(app.store.episodes(status="finished")) < 5:
+        while time.monotonic() < deadline and len(app.store.read.episodes(status="finished")) < 5:
             now, presses = play_step(page, presses)
             if now == "task" and presses == 4:  # a practice step: the shading of every pose still possible
                 docs_screenshot(page, "task_gridnav")

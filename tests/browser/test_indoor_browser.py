@@ -46,10 +46,10 @@ def test_indoor_episode_is_shown_and_spoken(open_url, tmp_path, artifacts):
             _, presses = play_step(page, presses, keys="wwdwawsw")
         assert current_page(page) == "closing", app.errors
         assert shot
-        row = app.store.participant(app.study.study_id, "I1")
-        (ep,) = app.store.episodes(row["id"])
+        row = app.store.read.participant(app.study.study_id, "I1")
+        (ep,) = app.store.read.episodes(row["id"])
         assert ep["status"] == "finished" and ep["condition"] == "ase"
-        steps = app.store.steps(ep["id"])
+        steps = app.store.read.steps(ep["id"])
         assert 1 <= len(steps) <= 8 and len(steps) == presses
         shown = [json.loads(s["shown"]) for s in steps]
         # every report on screen was said aloud, in order, once (reports every step by default)

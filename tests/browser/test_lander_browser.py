@@ -43,11 +43,11 @@ def test_lander_session_with_held_keys_logs_rate_and_lag(open_url, tmp_path, art
             else:
                 time.sleep(hold)
         assert current_page(page) == "closing", app.errors
-        row = app.store.participant(app.study.study_id, "L1")
-        eps = app.store.episodes(row["id"])
+        row = app.store.read.participant(app.study.study_id, "L1")
+        eps = app.store.read.episodes(row["id"])
         assert [e["status"] for e in eps] == ["finished"] * 3 and eps[2]["model_version_id"]
         for e in eps:
-            steps = app.store.steps(e["id"])
+            steps = app.store.read.steps(e["id"])
             actions = [json.loads(s["action"]) for s in steps]
             assert len(steps) > 30 and {1, 2} <= set(actions) and 0 in actions  # both thrusters, and idle
             sent = np.array([s["frame_sent"] for s in steps])

@@ -36,11 +36,11 @@ def test_mnist_digits_answered_with_keys(open_url, tmp_path, artifacts):
             _, presses = play_step(page, presses, keys="7777777n1")
         assert current_page(page) == "closing", app.errors
         assert presses == 3 * 28
-        row = app.store.participant(app.study.study_id, "M1")
-        eps = app.store.episodes(row["id"])
+        row = app.store.read.participant(app.study.study_id, "M1")
+        eps = app.store.read.episodes(row["id"])
         assert sorted(e["condition"] for e in eps) == ["ase", "random", "unassisted"]
         for e in eps:
-            steps = app.store.steps(e["id"])
+            steps = app.store.read.steps(e["id"])
             assert len(steps) == 28
             actions = [json.loads(s["action"]) for s in steps]
             assert set(actions) <= {1, 7, 10}  # the digits pressed, and "not sure"

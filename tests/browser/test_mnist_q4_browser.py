@@ -42,7 +42,7 @@ def test_f_theta_is_retrained_between_episodes_of_a_person(open_url, tmp_path, a
         assert current_page(page) == "closing", app.errors
         assert presses == 4 * 28
         app.study.retrainer.wait_idle()
-        store = app.store
+        store = app.store.read
         row = store.participant(app.study.study_id, "Q1")
         eps = store.episodes(row["id"])
         assert [e["condition"] for e in eps][2:] == ["ase", "ase"]

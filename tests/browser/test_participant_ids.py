@@ -24,14 +24,14 @@ def test_links_opened_and_closed_take_no_slot(make_app, browser):
     while any(app.server.participant(f"T{k}").connected for k in range(5)):  # the server saw them go
         assert time.monotonic() < deadline
         time.sleep(0.02)
-    assert app.store.participants(app.study.study_id) == []
+    assert app.store.read.participants(app.study.study_id) == []
     ctx = browser.new_context()
     page = ctx.new_page()
     page.goto(app.server.participant_url("P01"))
     wait_page(page, "instructions")
     page.click("#ase-continue")
     wait_page(page, "task")
-    rows = app.store.participants(app.study.study_id)
+    rows = app.store.read.participants(app.study.study_id)
     assert [(r["pid"], r["idx"]) for r in rows] == [("P01", 0)]  # the first to play gets the first slot
     ctx.close()
 

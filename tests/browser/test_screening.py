@@ -32,7 +32,7 @@ def _app(make_app, tmp_path, on_fail="refuse"):
 
 
 def _screening(app, pid):
-    events = app.store.participant_events(app.study.study_id, pid)
+    events = app.store.read.participant_events(app.study.study_id, pid)
     return [e for e in events if e["kind"].startswith("screening")]
 
 
@@ -54,7 +54,7 @@ def test_screening_passes_here_and_stores_the_figures(make_app, open_url, tmp_pa
     # measured, not judged: how fast loopback is on a loaded machine is no test's business
     assert d["frames_sent"] == 40 and 0 < d["frames_shown"] <= 40 and d["rtt_ms"] > 0 and d["rtt_p90_ms"] >= d["rtt_ms"]
     assert d["width"] == 1000 and d["height"] == 760
-    assert app.store.participants(app.study.study_id) == []  # screening is no episode: no slot taken
+    assert app.store.read.participants(app.study.study_id) == []  # screening is no episode: no slot taken
 
 
 def _throttle(page, latency_ms: float, kbps: float):
@@ -135,7 +135,7 @@ def test_screening_refuses_a_throttled_connection(make_app, open_url, tmp_path, 
         d = ev["data"]
         print(f"\nscreening through a 200 ms-each-way link: rtt median {d['rtt_ms']} ms, p90 {d['rtt_p90_ms']} ms, {d['fps']} frames/s")
         assert ev["kind"] == "screening_refused" and not d["passed"] and (d["rtt_ms"] is None or d["rtt_ms"] > 250)
-        assert app.store.participants(app.study.study_id) == []
+        assert app.store.read.participants(app.study.study_id) == []
     finally:
         link.close()
 

@@ -21,8 +21,8 @@ SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
 
 
 def stored(app, pid):
-    row = app.store.participant(app.study.study_id, pid)
-    return row, app.store.episodes(row["id"])
+    row = app.store.read.participant(app.study.study_id, pid)
+    return row, app.store.read.episodes(row["id"])
 
 
 def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts, tmp_path, capfd):
@@ -46,8 +46,8 @@ def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts,
     row, eps = stored(app, "P01")
     assert row["status"] == "finished"
     assert [e["status"] for e in eps] == ["finished"] * 7
-    assert all(len(app.store.steps(e["id"])) == 25 for e in eps)
-    steps = [s for e in eps for s in app.store.steps(e["id"])]
+    assert all(len(app.store.read.steps(e["id"])) == 25 for e in eps)
+    steps = [s for e in eps for s in app.store.read.steps(e["id"])]
     from sessions.store import STEP_TIMING_FIELDS
 
     assert all(s[k] is not None for s in steps for k in STEP_TIMING_FIELDS)  # every timing field is kept
@@ -55,7 +55,7 @@ def test_a_whole_session_typed_id_to_closing_page(make_app, open_url, artifacts,
     assert [e["condition"] for e in eps] == ["unassisted"] * 3 + ["naive_ase"] * 2 + ["ase"] * 2
     ase = [e for e in eps if e["condition"] == "ase"]
     assert all(e["model_version_id"] for e in ase)  # trained on the baseline before the ASE block
-    answers = app.store.query("SELECT * FROM questionnaire_answers WHERE participant_id = ?", (row["id"],))
+    answers = app.store.read.query("SELECT * FROM questionnaire_answers WHERE participant_id = ?", (row["id"],))
     assert len(answers) == 5 and {a["answer"] for a in answers} == {3}  # the third radio of 1..7
     # the operator's terminal said who came and went
     err = capfd.readouterr().err
@@ -114,7 +114,7 @@ def test_closing_the_tab_mid_episode_and_reopening_loses_no_step(make_app, open_
     assert row["status"] == "finished"
     assert [e["status"] for e in eps] == ["finished"] * 7  # the interrupted episode simply continued
     for e in eps:
-        assert [s["t"] for s in app.store.steps(e["id"])] == list(range(25))
+        assert [s["t"] for s in app.store.read.steps(e["id"])] == list(range(25))
 
 
 def test_a_reopened_tab_after_the_grace_period_replays_the_episode(make_app, open_url):
@@ -127,10 +127,10 @@ def test_a_reopened_tab_after_the_grace_period_replays_the_episode(make_app, ope
             break
     first.context.close()
     deadline = time.monotonic() + 10
-    while time.monotonic() < deadline and not app.store.episodes(status="aborted"):
+    while time.monotonic() < deadline and not app.store.read.episodes(status="aborted"):
         time.sleep(0.1)
-    (aborted,) = app.store.episodes(status="aborted")
-    kept = len(app.store.steps(aborted["id"]))
+    (aborted,) = app.store.read.episodes(status="aborted")
+    kept = len(app.store.read.steps(aborted["id"]))
     assert kept >= 9  # every step answered before the tab closed is in the store
     again = open_url(app.server.participant_url("D4"))
     play_session(again, app.errors)

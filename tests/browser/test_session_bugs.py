@@ -39,9 +39,9 @@ def test_an_aborted_participant_who_reloads_is_told_so_until_resumed(make_app, o
     exp.click('button[data-cmd="abort"][data-pid="A1"]')
     wait_page(page, "aborted")
     sid = app.study.study_id
-    _wait(lambda: app.store.participant(sid, "A1")["status"] == "aborted")
+    _wait(lambda: app.store.read.participant(sid, "A1")["status"] == "aborted")
     _wait(lambda: app.registry.get("A1").state == "aborted")  # recorded as an abort, not a disconnect
-    assert [e["status"] for e in app.store.episodes()] == ["aborted"]
+    assert [e["status"] for e in app.store.read.episodes()] == ["aborted"]
     page.reload()
     page.wait_for_function("window.__ase && window.__ase.el !== null", timeout=20000)
     wait_page(page, "aborted")  # not the instructions with a Continue that does nothing
@@ -53,12 +53,12 @@ def test_an_aborted_participant_who_reloads_is_told_so_until_resumed(make_app, o
     page.wait_for_function(
         "['instructions', 'task'].includes(document.querySelector('[data-ase-page]').dataset.asePage)", timeout=20000
     )  # resumes at the aborted episode (nothing finished yet: instructions first)
-    _wait(lambda: app.store.participant(sid, "A1")["status"] == "active")
+    _wait(lambda: app.store.read.participant(sid, "A1")["status"] == "active")
     _into_task(page)
     play_step(page, 0)
-    _wait(lambda: len(app.store.episodes()) == 2)
-    assert [e["status"] for e in app.store.episodes()] == ["aborted", "running"]
-    assert [e["kind"] for e in app.store.participant_events(sid, "A1")] == ["resumed"]
+    _wait(lambda: len(app.store.read.episodes()) == 2)
+    assert [e["status"] for e in app.store.read.episodes()] == ["aborted", "running"]
+    assert [e["kind"] for e in app.store.read.participant_events(sid, "A1")] == ["resumed"]
 
 
 def test_a_key_pressed_during_a_pause_gets_a_cue_to_press_again(server, open_tab, pool):

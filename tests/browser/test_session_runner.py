@@ -37,17 +37,17 @@ def test_a_gridnav_session_through_the_runner_in_the_browser(server, open_tab, t
     presses = play_session(page, errors)
     assert not errors
     assert presses == 7 * 25
-    (row,) = store.participants(study.study_id)
+    (row,) = store.read.participants(study.study_id)
     assert row["status"] == "finished"
-    eps = store.episodes(row["id"])
+    eps = store.read.episodes(row["id"])
     assert [e["status"] for e in eps] == ["finished"] * 7
     for e in eps:
-        steps = store.steps(e["id"])
+        steps = store.read.steps(e["id"])
         assert [s["t"] for s in steps] == list(range(25))
         assert all(s["frame_sent"] and s["action_at"] >= s["frame_sent"] for s in steps)
         assert all(s["lag_steps"] == 0 for s in steps)  # each press answered the frame on screen
         assert json.loads(e["answer"]) == 0  # the first option's index, as sessions expects
-    answers = store.query("SELECT answer FROM questionnaire_answers WHERE participant_id = ?", (row["id"],))
+    answers = store.read.query("SELECT answer FROM questionnaire_answers WHERE participant_id = ?", (row["id"],))
     assert [a["answer"] for a in answers] == [3] * 5  # 2 items after each baseline condition, 1 after ase
     assert server.registry.get("runner-1").state == "finished"
     store.close()
