@@ -40,7 +40,7 @@ IGNORED = {
 }
 
 
-def _dump(store: Store, study_name: str) -> dict:
+def _dump(store: Reader, study_name: str) -> dict:
     """Everything a run decides, keyed by participant and schedule position (no ids, no clocks)."""
     study = store.study(study_name)
     out = {}
@@ -102,7 +102,7 @@ def test_batched_participants_write_the_store_one_by_one_writes(case):
     one, counts_one = _run(protocol, text, False, n)
     many, counts_many = _run(protocol, text, True, n)
     assert counts_one == counts_many
-    a, b = _dump(one, protocol.name), _dump(many, protocol.name)
+    a, b = _dump(one.read, protocol.name), _dump(many.read, protocol.name)
     assert a.keys() == b.keys() and len(a) == n
     for pid in a:
         assert a[pid][:2] == b[pid][:2] and a[pid][3] == b[pid][3], pid
@@ -149,7 +149,7 @@ def test_an_interrupted_batched_run_resumes_to_the_same_store(monkeypatch):
     counts = run_participants(study, 3, progress=False)
     study.retrainer.shutdown()
     assert counts["resumed"] == 3 and counts["episodes"] == {"finished": 3 * 18}
-    a, b = _dump(whole, protocol.name), _dump(store, protocol.name)
+    a, b = _dump(whole.read, protocol.name), _dump(store.read, protocol.name)
     for pid in a:
         assert a[pid][2].keys() == b[pid][2].keys()
         for index in a[pid][2]:  # batched both times: bit for bit
