@@ -23,7 +23,7 @@ class Admission:
 
     def admit(self, participant) -> bool:
         """False when the session ends here (declined, screened out)."""
-        events = self.store.participant_events(self.study_id, participant.pid)
+        events = self.store.read.participant_events(self.study_id, participant.pid)
         kinds = {e["kind"] for e in events}
         if not self._consent(participant, kinds):
             return False

@@ -102,7 +102,7 @@ class StudyApp:
         registry.on_command(self.sessions.on_command)
         self.desk.attach()
         self.study.retrainer.listeners.append(self.fits.on_event)
-        for v in self.store.model_versions(self.study.study_id):
+        for v in self.store.read.model_versions(self.study.study_id):
             registry.add_params(v["id"], json.loads(v["params"]), note=f"{len(json.loads(v['trained_on']))} episodes")
         self.fits.start()
         self.preparation.start()

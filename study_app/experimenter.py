@@ -140,7 +140,7 @@ class ExperimenterDesk:
         """Every table as CSV from one snapshot, zipped in memory, its manifest last."""
         buf = io.BytesIO()
         with tempfile.TemporaryDirectory() as d, zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
-            write_tables(self.store, Path(d))
+            write_tables(self.store.read, Path(d))
             files = sorted(Path(d).iterdir(), key=lambda f: f.name == MANIFEST)
             for f in files:
                 zf.write(f, arcname=f.name)

@@ -39,7 +39,7 @@ class FitProgress:
         registry = self.registry
         if event["state"] == "started":
             label = f"fitting the user model for {event['pid']} on {event['episodes']} episodes"
-            earlier = [v["fit_seconds"] for v in self.store.model_versions(self.study_id) if v.get("fit_seconds")]
+            earlier = [v["fit_seconds"] for v in self.store.read.model_versions(self.study_id) if v.get("fit_seconds")]
             expected = float(np.median(earlier)) if earlier else None
             self._fit = {"started": time.time(), "expected": expected, "reported": False, "label": label, "pid": event["pid"]}
             if expected is None:

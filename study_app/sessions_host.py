@@ -136,7 +136,7 @@ class SessionsHost:
         try:
             runner = SessionRunner(self.study, pid, participant, realtime=True, control=control, on_status=on_status)
         except ParticipantIdInUse as exc:
-            row = self.store.participant(self.study.study_id, pid)
+            row = self.store.read.participant(self.study.study_id, pid)
             log(f"participant {pid} came back after finishing: {exc}")
             if row is not None and row["status"] == "finished":
                 participant.show_done(FINISHED_TEXT, title=FINISHED_TITLE)
@@ -198,7 +198,7 @@ class SessionsHost:
             participant.show_message("Something went wrong. Please tell the experimenter.", title="Sorry")
         finally:
             with contextlib.suppress(Exception):  # run() releases it too; not every path gets there
-                self.store.release_lease(self.study.study_id, pid)
+                self.store.leases.release(self.study.study_id, pid)
         return False
 
     def _configure(self, participant, control: SessionControl) -> None:
@@ -223,21 +223,21 @@ class SessionsHost:
 
     def _feedback(self, pid: str, blocks: set[str]) -> str | None:
         """How this participant's last episode went, when its block asks for feedback."""
-        row = self.store.participant(self.study.study_id, pid)
+        row = self.store.read.participant(self.study.study_id, pid)
         if row is None:
             return None
-        eps = [e for e in self.store.episodes(row["id"]) if e["status"] == "finished"]
+        eps = [e for e in self.store.read.episodes(row["id"]) if e["status"] == "finished"]
         if not eps or eps[-1]["block"] not in blocks:
             return None
         last = eps[-1]
-        steps = self.store.steps(last["id"])
+        steps = self.store.read.steps(last["id"])
         return episode_feedback(last, json.loads(steps[-1]["measures"]) if steps else {})
 
     def _aborted(self, participant) -> None:
         """The experimenter aborted: kept as aborted in the store (so a reload is told so)
         until the experimenter resumes the session."""
         pid = participant.pid
-        row = self.store.participant(self.study.study_id, pid)
+        row = self.store.read.participant(self.study.study_id, pid)
         if row is not None and row["status"] != "finished":
             self.store.set_participant_status(row["id"], "aborted")
         self.registry.update(pid, state="aborted", ended=time.time())
@@ -254,7 +254,7 @@ class SessionsHost:
         with self._lock:
             running = pid in self._live
         if command == "abort" and not running:
-            row = self.store.participant(self.study.study_id, pid)  # nobody playing: keep them out until resumed
+            row = self.store.read.participant(self.study.study_id, pid)  # nobody playing: keep them out until resumed
             if row is not None and row["status"] != "finished":
                 self.store.set_participant_status(row["id"], "aborted")
                 self.registry.update(pid, state="aborted")
@@ -262,7 +262,7 @@ class SessionsHost:
     def _unabort(self, pid: str) -> None:
         """The experimenter's "Resume session": an aborted participant may go on (at the first
         unfinished episode, as after any interruption); a tab that is open starts at once."""
-        row = self.store.participant(self.study.study_id, pid)
+        row = self.store.read.participant(self.study.study_id, pid)
         if row is not None and row["status"] == "finished":
             return
         if row is not None:

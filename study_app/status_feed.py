@@ -31,7 +31,7 @@ class StatusFeed:
 
     def start(self) -> None:
         """List the participants stored so far (offline until their tab comes), then keep up."""
-        for p in self.store.participants(self.study.study_id, simulated=False):
+        for p in self.store.read.participants(self.study.study_id, simulated=False):
             self.registry.update(p["pid"], state=p["status"], connection="offline")
         self._thread.start()
 
@@ -47,9 +47,9 @@ class StatusFeed:
     def sync_others(self) -> None:
         """Participants that other servers on this database run (or ran) are listed too,
         with the server that holds them."""
-        holders = {r["pid"]: r["owner"] for r in self.store.leases(self.study.study_id) if r["expires"] > time.time()}
+        holders = {r["pid"]: r["owner"] for r in self.store.read.leases(self.study.study_id) if r["expires"] > time.time()}
         local = self.local_pids()
-        for p in self.store.participants(self.study.study_id, simulated=False):
+        for p in self.store.read.participants(self.study.study_id, simulated=False):
             if p["pid"] in local:
                 continue
             holder = holders.get(p["pid"])
@@ -59,13 +59,13 @@ class StatusFeed:
         """Means per condition so far of the domain's first measures (each real participant's
         mean, averaged), and how many participants are done; None before any episode."""
         study_id, plugin, store = self.study.study_id, self.study.plugin, self.store
-        people = {p["id"]: p for p in store.participants(study_id, simulated=False)}
+        people = {p["id"]: p for p in store.read.participants(study_id, simulated=False)}
         if not people:
             return None
-        eps = [e for e in store.episodes(status="finished") if e["participant_id"] in people and not e["practice"]]
+        eps = [e for e in store.read.episodes(status="finished") if e["participant_id"] in people and not e["practice"]]
         for e in eps:
             if e["id"] not in self._measured:
-                steps = [json.loads(s["measures"]) for s in store.steps(e["id"])]
+                steps = [json.loads(s["measures"]) for s in store.read.steps(e["id"])]
                 self._measured[e["id"]] = plugin.episode_measures(steps)
         conditions = [c for c in plugin.condition_names() if any(e["condition"] == c for e in eps)]
         names = list(plugin.analysis.measures or (self._measured[eps[0]["id"]] if eps else ()))[:4]

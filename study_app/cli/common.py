@@ -50,9 +50,9 @@ def runnable_protocol(path: str):
 @contextlib.contextmanager
 def existing_store(path: str):
     """Open an ase-study database read-only (replay, export never create or change one)."""
-    from sessions.store import Store
+    from sessions.store import Reader
 
-    store = Store(path, read_only=True)
+    store = Reader.open(path)
     try:
         yield store
     finally:

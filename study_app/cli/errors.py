@@ -44,9 +44,9 @@ def problems(exc: BaseException) -> list[str]:
 
 def one_line(exc: BaseException) -> str:
     if isinstance(exc, sqlite3.Error):
-        from sessions.store import Store
+        from sessions.store.connection import describe
 
-        return f"database: {Store._describe(exc)}"
+        return f"database: {describe(exc)}"
     if isinstance(exc, OSError) and exc.strerror and exc.filename:
         return f"{exc.filename}: {exc.strerror}"
     if isinstance(exc, RecursionError):
