@@ -83,7 +83,7 @@ def study(path: Path, participants: int, batched: bool, db: Path) -> dict:
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         finally:
             s.retrainer.shutdown()
-        steps = store.query("SELECT COUNT(*) AS n FROM steps")[0]["n"]
+        steps = store.read.query("SELECT COUNT(*) AS n FROM steps")[0]["n"]
         store.close()
     return {
         "wall": wall,

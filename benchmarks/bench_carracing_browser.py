@@ -247,9 +247,9 @@ def browser_run(n: int, steps: int, delay: int, profile: Profile, condition: str
                 raise SystemExit(f"the server failed: {app.errors[0]!r}")
             rates, lags, shares, total_steps = [], [], [], 0
             for pid, received in zip(pids, out["received"]):
-                row = app.store.participant(app.study.study_id, pid)
-                for e in app.store.episodes(row["id"]):
-                    st = app.store.steps(e["id"])
+                row = app.store.read.participant(app.study.study_id, pid)
+                for e in app.store.read.episodes(row["id"]):
+                    st = app.store.read.steps(e["id"])
                     total_steps += len(st)
                     sent = np.array([s["frame_sent"] for s in st])
                     rates.append((len(sent) - 1) / (sent[-1] - sent[0]))

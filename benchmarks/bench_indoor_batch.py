@@ -75,8 +75,8 @@ def study(protocol, text: str, participants: int, batched: bool) -> tuple[int, i
             dt, cpu = time.perf_counter() - t0, time.process_time() - c0
         finally:
             s.retrainer.shutdown()
-        steps = store.query("SELECT count(*) AS n FROM steps")[0]["n"]
-        episodes = store.query("SELECT count(*) AS n FROM episodes")[0]["n"]
+        steps = store.read.query("SELECT count(*) AS n FROM steps")[0]["n"]
+        episodes = store.read.query("SELECT count(*) AS n FROM episodes")[0]["n"]
     return steps, episodes, dt, cpu
 
 

@@ -24,7 +24,7 @@ from sessions.protocol import read_protocol_text, shipped_protocol, validate_pro
 from sessions.run.replay import replay
 from sessions.run.runner import Study
 from sessions.run.simulate import run_participants
-from sessions.store import Store
+from sessions.store import Reader, Store
 
 IGNORED = {
     "id",
@@ -45,7 +45,7 @@ IGNORED = {
 }
 
 
-def _dump(store: Store, study_name: str) -> dict:
+def _dump(store: Reader, study_name: str) -> dict:
     """Everything a run decides, keyed by participant and schedule position (no ids, no clocks)."""
     study = store.study(study_name)
     out = {}
@@ -120,7 +120,7 @@ def test_batched_lander_participants_write_the_store_one_by_one_writes(case):
     one, counts_one = _run(protocol, text, False, n)
     many, counts_many = _run(protocol, text, True, n)
     assert counts_one == counts_many and counts_one["episodes"]
-    a, b = _dump(one, protocol.name), _dump(many, protocol.name)
+    a, b = _dump(one.read, protocol.name), _dump(many.read, protocol.name)
     assert a.keys() == b.keys() and len(a) == n
     steps = 0
     for pid in a:
@@ -138,7 +138,7 @@ def test_a_batched_lander_store_replays_exactly(tmp_path: Path):
     protocol, text = _protocol("lander", FEW)
     store, counts = _run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
     store.close()
-    results = replay(Store(tmp_path / "batched.sqlite", read_only=True))
+    results = replay(Reader.open(tmp_path / "batched.sqlite"))
     assert len(results) == sum(counts["episodes"].values()) == 2 * sum(FEW.values()) and all(r.ok for r in results)
 
 

@@ -19,7 +19,7 @@ from test_example_frozenlake import STUDY, fog  # noqa: F401  (fog: the example'
 
 from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
 from sessions.replay import replay
-from sessions.store import Store
+from sessions.store import Reader, Store
 
 
 def _small_indoor(episodes: int = 2, fit: bool = False, **changes):
@@ -34,7 +34,7 @@ def _small_indoor(episodes: int = 2, fit: bool = False, **changes):
 
 
 def _assert_same_store(one: Store, many: Store, name: str, n: int) -> None:
-    a, b = _dump(one, name), _dump(many, name)
+    a, b = _dump(one.read, name), _dump(many.read, name)
     assert a.keys() == b.keys() and len(a) == n
     steps = 0
     for pid in a:
@@ -109,7 +109,7 @@ def test_a_batched_indoor_store_replays_exactly(tmp_path: Path):
     protocol, text = _small_indoor()
     store, _ = _run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
     store.close()
-    results = replay(Store(tmp_path / "batched.sqlite", read_only=True))
+    results = replay(Reader.open(tmp_path / "batched.sqlite"))
     assert len(results) == 2 * 4 * 2 and all(r.ok for r in results)
 
 
