@@ -23,7 +23,7 @@ import yaml
 from sessions.protocol import parse_protocol
 from sessions.run.runner import SessionRunner, Study
 from sessions.store import Store
-from study_app.frames import encode_frame
+from study_app.participation.frames import encode_frame
 
 PROTOCOL = """
 name: capacity

@@ -90,10 +90,10 @@ STAGES = [
     ("  of which VAE encode (live frame)", "domains.carracing.networks", "WorldModel", "encode"),
     ("screen frame (decode + enlarge)", "domains.carracing.render", "CarRacingScreen", "frame"),
     ("  of which VAE decode (predicted frame)", "domains.carracing.networks", "WorldModel", "decode"),
-    ("image encoding (JPEG)", "study_app.participant", None, "encode_frame"),
-    ("websocket send (viser)", "study_app.view", "ClientView", "push_frame"),
+    ("image encoding (JPEG)", "study_app.participation.participant", None, "encode_frame"),
+    ("websocket send (viser)", "study_app.web.view", "ClientView", "push_frame"),
     ("store commit", "sessions.store", "Store", "append_step"),
-    ("participant.act (all of the above on the frame)", "study_app.participant", "BrowserParticipant", "act"),
+    ("participant.act (all of the above on the frame)", "study_app.participation.participant", "BrowserParticipant", "act"),
 ]
 
 
@@ -214,7 +214,7 @@ def _pct(a, q) -> float:
 
 
 def browser_run(n: int, steps: int, delay: int, profile: Profile, condition: str = "ase") -> dict:
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     with tempfile.TemporaryDirectory() as d:
         app = StudyApp(
@@ -314,7 +314,7 @@ class FrameDrawingClient:
         self.screen.reset(task)
 
     def act(self, shown):
-        from study_app.frames import encode_frame
+        from study_app.participation.frames import encode_frame
 
         encode_frame(self.screen.frame(shown), "jpeg")
         self.sent.append(time.monotonic())

@@ -1,6 +1,6 @@
 """Real-time frame streaming through the browser path: frames/s received, latency, step lag.
 
-Runs the synthetic real-time domain (``study_app.synthetic``: held keys, frames drawn with
+Runs the synthetic real-time domain (``study_app.serving.synthetic``: held keys, frames drawn with
 numpy, ``--size`` like Lunar Lander's 600x400) through ``assistant.loop.run_episode`` with a
 ``RealTimeClock`` and one `BrowserParticipant` per headless Debian Chromium tab (each in its
 own browser context), at each ``--rates`` with each ``--participants`` count at once. The
@@ -31,8 +31,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from assistant.base import Unassisted  # noqa: E402
 from assistant.loop import RealTimeClock, run_episode  # noqa: E402
-from study_app import synthetic  # noqa: E402
-from study_app.server import StudyServer  # noqa: E402
+from study_app.serving import synthetic  # noqa: E402
+from study_app.serving.server import StudyServer  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = [

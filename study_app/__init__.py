@@ -1,24 +1,13 @@
-"""The browser study app (viser) and the `ase-study` command line.
+"""The browser study app (viser) and the `ase-study` command line, in four rooms, each
+importing only those listed before it:
 
-- `app.StudyApp` (``ase-study serve``): builds and starts the pieces of a served study and
-  stops them: `sessions_host.SessionsHost` (a session thread per participant, with
-  `admission`), `preparation`, `fit_progress`, `status_feed`, `experimenter` (the
-  experimenter's page and what it asks of the study) and `lifetime` (closing, a vanished
-  store).
-- `server.StudyServer`: the viser server; one private view per tab; participants by pid;
-  the experimenter view behind a token.
-- `participant.BrowserParticipant`: a person in a tab as a `Participant` of the one step
-  loop, plus the session hooks (instructions, questionnaires, progress, closing): a thin
-  adapter over `tab.TabController` (the attached tab, its events, pause and abort),
-  `input_policy` (turn-based, real-time), `step_timer` (timing on an injected clock),
-  `screen_feed` (the episode's frames), `interludes` (the pages between episodes), `forms`
-  and `screening`; `ParticipantDisconnected` / `ParticipantAborted`.
-- `status.StatusRegistry`: what the experimenter view shows (runner and app write it).
-- `keys`: the browser -> server channel (key-down/up, blur, clicks) and why it exists.
-- `frames`: frame encoding and the per-step timing records; `pages`: every page's HTML,
-  from the Jinja2 templates in ``templates/``; ``static/``: the page's JS and CSS
-  (`assets` reads both with importlib.resources); `feedback`: per-episode feedback.
-- `demo`: ``python -m study_app.demo``; `synthetic`: a tiny real-time domain for tests.
+- `study_app.web`: the page layer over viser (client, key channel, pages, links);
+- `study_app.participation`: one participant in a tab as a loop `Participant`;
+- `study_app.serving`: a served study, ``ase-study serve`` (`serving.app.StudyApp`);
+- `study_app.cli`: the command line, one module per verb group.
+
+``templates/`` and ``static/`` hold every page's HTML, JS and CSS (package data);
+``domain_template/`` is what ``ase-study new-domain`` writes.
 """
 
 from sessions.store.provenance import package_version as _package_version

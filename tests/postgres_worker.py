@@ -14,7 +14,7 @@ import threading
 
 from sessions.run.runner import SessionRunner
 from sessions.run.simulate import SimulatedParticipant
-from study_app.app import StudyApp
+from study_app.serving.app import StudyApp
 
 
 def main(db: str, protocol: str, prefix: str, n: int) -> None:

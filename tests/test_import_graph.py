@@ -6,8 +6,9 @@ function hides a circle from Python, not from a reader. Two rules:
 - no cycle between modules;
 - the layers point one way, study_app -> sessions -> domains -> assistant: no module
   imports a package above its own;
-- inside `sessions`, the rooms point one way too: run -> analysis -> store -> protocol ->
-  extras (`sessions/__init__.py` says what each owns).
+- inside `sessions` and `study_app`, the rooms point one way too: run -> analysis -> store
+  -> protocol -> extras, and cli -> serving -> participation -> web (each package's
+  ``__init__.py`` says what its rooms own).
 """
 
 from __future__ import annotations
@@ -84,19 +85,29 @@ def upward(graph: dict[str, set[str]]) -> list[str]:
     return sorted(f"{m} imports {t}" for m, ts in graph.items() for t in ts if LAYER[t.partition(".")[0]] > LAYER[m.partition(".")[0]])
 
 
-ROOMS = ("sessions.extras", "sessions.protocol", "sessions.store", "sessions.analysis", "sessions.run")  # lowest first
+ROOMS = {  # lowest first
+    "sessions": ("sessions.extras", "sessions.protocol", "sessions.store", "sessions.analysis", "sessions.run"),
+    "study_app": ("study_app.web", "study_app.participation", "study_app.serving", "study_app.cli"),
+}
+OUTSIDE_ROOMS = {"sessions", "sessions._moved", "study_app"}  # the packages themselves, the 0.1 aliases
 
 
-def _room(module: str) -> int | None:
-    return next((rank for rank, room in enumerate(ROOMS) if module == room or module.startswith(room + ".")), None)
+def _room(module: str) -> tuple[str, int] | None:
+    package = module.partition(".")[0]
+    rooms = ROOMS.get(package, ())
+    return next(((package, rank) for rank, room in enumerate(rooms) if module == room or module.startswith(room + ".")), None)
 
 
 def upward_rooms(graph: dict[str, set[str]]) -> list[str]:
-    """Imports from a room of `sessions` into a room above it (`sessions` itself and its
-    `_moved` aliases belong to no room)."""
-    return sorted(
-        f"{m} imports {t}" for m, ts in graph.items() for t in ts if _room(m) is not None and _room(t) is not None and _room(t) > _room(m)
-    )
+    """Imports from a room of a package into a room above it in the same package."""
+    out = []
+    for m, ts in graph.items():
+        here = _room(m)
+        for t in ts:
+            there = _room(t)
+            if here and there and here[0] == there[0] and there[1] > here[1]:
+                out.append(f"{m} imports {t}")
+    return sorted(out)
 
 
 def test_no_import_cycle():
@@ -108,9 +119,10 @@ def test_layers_point_down():
     assert upward(import_graph()) == []
 
 
-def test_the_rooms_of_sessions_point_down():
+def test_the_rooms_point_down():
     graph = import_graph()
-    assert all(_room(m) is not None for m in graph if m.startswith("sessions.") and m != "sessions._moved"), "a module outside the rooms"
+    outside = sorted(m for m in graph if m.partition(".")[0] in ROOMS and m not in OUTSIDE_ROOMS and _room(m) is None)
+    assert outside == [], "modules in no room"
     assert upward_rooms(graph) == []
 
 
@@ -167,13 +179,13 @@ def test_relative_imports_and_upward_imports_are_seen(tree):
         {
             "sessions/a.py": "from . import b\n",
             "sessions/b.py": "from .a import thing\n",
-            "assistant/low.py": "def f():\n    import study_app.server\n",
-            "study_app/server.py": "import assistant.low\n",
+            "assistant/low.py": "def f():\n    import study_app.serving.server\n",
+            "study_app/serving/server.py": "import assistant.low\n",
         },
     )
     graph = import_graph(tree)
     assert {"sessions.a", "sessions.b"} in [set(c) for c in cycles(graph)]
-    assert upward(graph) == ["assistant.low imports study_app.server"]
+    assert upward(graph) == ["assistant.low imports study_app.serving.server"]
 
 
 def test_an_import_up_the_rooms_is_seen(tree):
@@ -187,3 +199,16 @@ def test_an_import_up_the_rooms_is_seen(tree):
         },
     )
     assert upward_rooms(import_graph(tree)) == ["sessions.store.core imports sessions.run.power"]
+
+
+def test_an_import_up_the_rooms_of_study_app_is_seen(tree):
+    _write(
+        tree,
+        {
+            "study_app/web/__init__.py": "",
+            "study_app/web/keys.py": "from study_app.serving.app import StudyApp\n",
+            "study_app/serving/__init__.py": "",
+            "study_app/serving/app.py": "from study_app.web import keys\n",
+        },
+    )
+    assert upward_rooms(import_graph(tree)) == ["study_app.web.keys imports study_app.serving.app"]

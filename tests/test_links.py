@@ -52,7 +52,7 @@ def test_a_schema_3_store_migrates_to_4(tmp_path):
 
 
 def test_signed_links_verify_and_refuse_forgeries():
-    from study_app.links import LinkSigner
+    from study_app.web.links import LinkSigner
 
     a, b = LinkSigner(b"k" * 32, "study"), LinkSigner(b"j" * 32, "study")
     k = a.sign("P01")
@@ -74,7 +74,7 @@ def test_links_command_prints_signed_links_from_the_stores_key(tmp_path):
     assert len(lines) == 12 and lines[0].startswith("P01\thttps://study.example.org/x/?pid=P01&k=")
     again = _cli("links", str(SMALL), "--participants", "2", "--db", str(db), "--base-url", "https://study.example.org/x/")
     assert again.stdout.strip().splitlines() == lines[:2]  # the same key: the same links
-    from study_app.links import LinkSigner
+    from study_app.web.links import LinkSigner
 
     store = Store(db)
     study = store.read.study("gridnav-small")
@@ -113,7 +113,7 @@ def test_a_short_experimenter_token_is_refused_in_one_line(tmp_path):
 
 
 def test_serving_beyond_the_loopback_warns_about_plain_http(tmp_path, capsys):
-    from study_app.app import StudyApp, is_loopback
+    from study_app.serving.app import StudyApp, is_loopback
 
     assert is_loopback("127.0.0.1") and is_loopback("localhost") and not is_loopback("0.0.0.0")
     with StudyApp(SMALL, tmp_path / "a.sqlite", host="0.0.0.0", port=0) as app:
@@ -126,7 +126,7 @@ def test_serving_beyond_the_loopback_warns_about_plain_http(tmp_path, capsys):
 
 
 def test_retraining_progress_is_estimated_from_earlier_fits_when_the_domain_reports_none(tmp_path):
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     with StudyApp(SMALL, tmp_path / "r.sqlite", port=0) as app:
         app.fits.on_event({"state": "started", "pid": "P01", "episodes": 4})

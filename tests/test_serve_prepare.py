@@ -4,7 +4,7 @@ the background and shows its progress to the experimenter; no browser needed."""
 import threading
 from pathlib import Path
 
-from study_app.app import StudyApp
+from study_app.serving.app import StudyApp
 
 SMALL = Path(__file__).resolve().parent / "data" / "gridnav_small.yaml"
 

@@ -7,9 +7,9 @@ from __future__ import annotations
 import threading
 from types import SimpleNamespace
 
-from study_app.lifetime import Lifetime
-from study_app.sessions_host import SessionsHost
-from study_app.status import StatusRegistry
+from study_app.participation.status import StatusRegistry
+from study_app.serving.lifetime import Lifetime
+from study_app.serving.sessions_host import SessionsHost
 
 
 def _host(monkeypatch, ends: list[bool]):

@@ -67,7 +67,7 @@ def test_simulate_study_stops_when_the_database_folder_is_removed(tmp_path):
 
 
 def test_serve_stops_and_tells_the_experimenter_when_the_database_is_removed(tmp_path):
-    from study_app.app import StudyApp, serve_forever
+    from study_app.serving.app import StudyApp, serve_forever
 
     folder = tmp_path / "live"
     folder.mkdir()

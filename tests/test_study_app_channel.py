@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from domains.base import Controls
-from study_app.keys import PREFIX, BrowserEvent, Channel, HeldKeys, KeyEvent, capture_keys, keymap_of, normalize_key
-from study_app.participant import BrowserParticipant, ParticipantAborted, ParticipantDisconnected, _question_parts
-from study_app.status import StatusRegistry
+from study_app.participation.participant import BrowserParticipant, ParticipantAborted, ParticipantDisconnected, _question_parts
+from study_app.participation.status import StatusRegistry
+from study_app.web.keys import PREFIX, BrowserEvent, Channel, HeldKeys, KeyEvent, capture_keys, keymap_of, normalize_key
 
 
 class _Handle:
@@ -256,7 +256,7 @@ def test_registry_takes_runner_status_dicts():
 def test_a_hello_that_arrives_while_the_view_is_built_waits_for_its_layers():
     """The tab says hello as soon as the page layer reaches it, before ``add_html`` has
     returned on the server: the hello's first page must still be drawn (else no session starts)."""
-    from study_app.view import ClientView
+    from study_app.web.view import ClientView
 
     drawn, errors = [], []
 

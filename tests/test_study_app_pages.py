@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from domains.base import Controls
-from study_app import pages
-from study_app.assets import paragraphs
-from study_app.keys import BrowserEvent, KeyEvent
-from study_app.participant import BrowserParticipant, ParticipantDisconnected
-from study_app.step_timer import FakeClock
+from study_app.participation.participant import BrowserParticipant, ParticipantDisconnected
+from study_app.participation.step_timer import FakeClock
+from study_app.web import pages
+from study_app.web.assets import paragraphs
+from study_app.web.keys import BrowserEvent, KeyEvent
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -88,7 +88,7 @@ def test_a_pages_main_button_takes_the_focus_and_likert_columns_are_equal():
         anchors=("Strongly disagree", "Strongly agree"),
     )
     assert form.count("<col>") == 7 and 'class="item"' in form  # every option column alike: table-layout fixed
-    from study_app.assets import static_text
+    from study_app.web.assets import static_text
 
     css = static_text("study.css")
     assert re.search(r"table\.ase-likert \{[^}]*table-layout: fixed", css)
@@ -277,7 +277,7 @@ def test_pause_and_abort_take_one_path_to_the_session_control():
 
 # -- the study app ---------------------------------------------------------------------------
 def test_a_waiting_participant_sees_the_refit_and_the_operator_sees_who_joins(tmp_path, capsys):
-    from study_app.app import StudyApp, log
+    from study_app.serving.app import StudyApp, log
 
     app = StudyApp(ROOT / "tests" / "data" / "gridnav_small.yaml", tmp_path / "s.sqlite", port=0)
     try:
@@ -298,7 +298,7 @@ def test_a_waiting_participant_sees_the_refit_and_the_operator_sees_who_joins(tm
 
 def test_links_are_printed_only_once_the_domain_is_prepared(tmp_path, monkeypatch, capsys):
     from domains.gridnav.plugin import GridNavPlugin
-    from study_app.app import StudyApp, wait_prepared
+    from study_app.serving.app import StudyApp, wait_prepared
 
     release = threading.Event()
 
@@ -323,7 +323,7 @@ def test_links_are_printed_only_once_the_domain_is_prepared(tmp_path, monkeypatc
 
 
 def test_feedback_says_how_the_episode_went():
-    from study_app.feedback import episode_feedback
+    from study_app.participation.feedback import episode_feedback
 
     assert episode_feedback({"question": None}, {"landed": True, "touchdown": True}) == "You landed safely."
     assert episode_feedback({"question": None}, {"crashed": True, "touchdown": True}) == "The lander crashed."

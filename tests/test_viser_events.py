@@ -1,4 +1,4 @@
-"""viser's message buffers wake their sender safely from the stepping threads (study_app.viser_events)."""
+"""viser's message buffers wake their sender safely from the stepping threads (study_app.web.viser_events)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import threading
 
 from viser.infra._async_message_buffer import AsyncMessageBuffer
 
-from study_app import viser_events
+from study_app.web import viser_events
 
 
 def test_a_set_from_another_thread_wakes_the_waiter_on_its_loop():

@@ -37,7 +37,7 @@ STEP_TIMING_FIELDS = (
     "paused_s",
 )
 """What a participant's ``step_timing()`` reports, each kept in its own column of ``steps``
-(see `study_app.frames.StepTiming` for what they mean)."""
+(see `study_app.participation.frames.StepTiming` for what they mean)."""
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS studies (

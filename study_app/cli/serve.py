@@ -36,7 +36,7 @@ _base_url = arg_type(
 
 def _cmd_serve(args: argparse.Namespace) -> int:
     from sessions.protocol import shipped_protocol
-    from study_app.app import StudyApp, serve_forever
+    from study_app.serving.app import StudyApp, serve_forever
 
     path = args.protocol or str(shipped_protocol("gridnav"))
     runnable_protocol(path)
@@ -58,7 +58,7 @@ def _cmd_links(args: argparse.Namespace) -> int:
     """One signed link per participant, from the study's key in the store (made on first use)."""
     from sessions.protocol import read_protocol_text
     from sessions.store import Store
-    from study_app.links import LinkSigner
+    from study_app.web.links import LinkSigner
 
     protocol = runnable_protocol(args.protocol)
     if protocol.links != "signed":

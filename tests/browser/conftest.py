@@ -60,7 +60,7 @@ def browser():
 
 @pytest.fixture
 def server():
-    from study_app.server import StudyServer
+    from study_app.serving.server import StudyServer
 
     s = StudyServer("127.0.0.1", 0, participant_options={"min_dwell_s": 0.0}, refresh_s=0.1)
     yield s
@@ -115,7 +115,7 @@ SMALL_PROTOCOL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.y
 def make_app(tmp_path):
     """``make_app(protocol=gridnav_small, db=tmp/study.sqlite, **StudyApp kwargs)``: a study
     server on a free port, closed after the test."""
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     apps = []
 

@@ -24,7 +24,7 @@ blocks:
 
 
 def test_the_experimenter_watches_a_participants_beliefs_step_by_step(tmp_path, open_url, artifacts):
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     path = tmp_path / "belief.yaml"
     path.write_text(PROTOCOL)

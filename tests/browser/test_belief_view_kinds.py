@@ -70,7 +70,7 @@ def _watch(app, open_url, pid, keys, steps, artifacts, shot):
 
 
 def test_the_lander_belief_view_follows_the_predicted_perception(tmp_path, open_url, artifacts):
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     path = tmp_path / "lander.yaml"
     path.write_text(LANDER)
@@ -83,7 +83,7 @@ def test_the_lander_belief_view_follows_the_predicted_perception(tmp_path, open_
 
 def test_the_mnist_belief_view_decodes_the_beliefs(tmp_path, open_url, artifacts):
     from domains.mnist.testing import tiny_weights
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     path = tmp_path / "mnist.yaml"
     path.write_text(MNIST.replace("WEIGHTS", str(tiny_weights(tmp_path, micro=True))))

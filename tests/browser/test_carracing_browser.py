@@ -31,7 +31,7 @@ def _protocol(tmp_path) -> str:
 
 
 def test_carracing_held_keys_frames_at_rate_and_lag(open_url, tmp_path, artifacts):
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     app = StudyApp(_protocol(tmp_path), tmp_path / "cr.sqlite", port=0, participant_options={"min_dwell_s": 0.0})
     try:

@@ -7,7 +7,7 @@ import time
 import pytest
 from browser_helpers import channel_barrier, wait_page
 
-from study_app.participant import ParticipantAborted
+from study_app.participation.participant import ParticipantAborted
 
 
 def _wait(cond, timeout=10.0):

@@ -13,7 +13,7 @@ SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
 
 
 def test_the_experimenter_sees_results_so_far_and_downloads_the_report(tmp_path, open_url, artifacts):
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     app = StudyApp(SMALL, tmp_path / "study.sqlite", port=0, participant_options={"min_dwell_s": 0.0})
     try:

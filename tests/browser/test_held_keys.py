@@ -8,7 +8,7 @@ import time
 
 from assistant.base import Unassisted
 from assistant.loop import RealTimeClock, run_episode
-from study_app import synthetic
+from study_app.serving import synthetic
 
 RATE = 20.0
 

@@ -25,7 +25,7 @@ blocks:
 
 def test_indoor_episode_is_shown_and_spoken(open_url, tmp_path, artifacts):
     from domains.indoor.render import speech_text
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     path = tmp_path / "indoor_small.yaml"
     path.write_text(PROTOCOL)

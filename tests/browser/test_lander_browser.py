@@ -13,7 +13,7 @@ LANDER = Path(__file__).resolve().parents[1] / "data" / "lander_small.yaml"
 
 
 def test_lander_session_with_held_keys_logs_rate_and_lag(open_url, tmp_path, artifacts):
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     app = StudyApp(LANDER, tmp_path / "lander.sqlite", port=0, participant_options={"min_dwell_s": 0.0})
     try:

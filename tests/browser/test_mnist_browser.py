@@ -14,7 +14,7 @@ SMALL = Path(__file__).resolve().parents[1] / "data" / "mnist_small.yaml"
 
 def test_mnist_digits_answered_with_keys(open_url, tmp_path, artifacts):
     from domains.mnist.testing import tiny_weights
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     weights = tiny_weights(tmp_path, micro=True)
     proto = yaml.safe_load(SMALL.read_text())

@@ -19,7 +19,7 @@ Q4 = Path(__file__).resolve().parents[2] / "protocols" / "mnist_q4.yaml"
 def test_f_theta_is_retrained_between_episodes_of_a_person(open_url, tmp_path, artifacts):
     from domains.mnist.testing import tiny_weights
     from sessions.run.replay import replay
-    from study_app.app import StudyApp
+    from study_app.serving.app import StudyApp
 
     proto = yaml.safe_load(Q4.read_text())
     proto["options"].update(weights=tiny_weights(tmp_path, micro=True), fit={"iterations": 40, "batch_size": 8})

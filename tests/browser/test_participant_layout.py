@@ -43,7 +43,7 @@ def _check(page, name, width, artifacts, docs: str | None = None):
 
 @pytest.mark.parametrize("width", list(WIDTHS))
 def test_every_participant_page_fits_the_window(width, server, open_tab, pool, artifacts):
-    from study_app.app import FINISHED_TEXT, FINISHED_TITLE
+    from study_app.serving.app import FINISHED_TEXT, FINISHED_TITLE
 
     h = WIDTHS[width]
     pid_page = open_tab("", width=width, height=h)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from study_app.server import StudyServer
+from study_app.serving.server import StudyServer
 
 
 def test_a_restarted_server_gets_the_same_participant_back_without_a_reload(browser):

@@ -10,7 +10,7 @@ from browser_helpers import frame_base, gridnav_setup, wait_frame, wait_page
 from assistant.base import Unassisted
 from assistant.loop import run_episode
 from domains.registry import get_plugin
-from study_app.participant import ParticipantDisconnected
+from study_app.participation.participant import ParticipantDisconnected
 
 GRIDNAV = get_plugin("gridnav")
 

@@ -1,4 +1,4 @@
-"""Try the browser path by hand: ``python -m study_app.demo [--port 8080] [--realtime]``.
+"""Try the browser path by hand: ``python -m study_app.serving.demo [--port 8080] [--realtime]``.
 
 Serves gridnav episodes (turn-based, W/A/S/D) through `BrowserParticipant` and the one step
 loop, with instructions, a task question, a Likert questionnaire and a closing page; with
@@ -16,8 +16,8 @@ import time
 
 from assistant.base import Unassisted
 from assistant.loop import RealTimeClock, run_episode
-from study_app.participant import BrowserParticipant, ParticipantDisconnected
-from study_app.server import StudyServer
+from study_app.participation.participant import BrowserParticipant, ParticipantDisconnected
+from study_app.serving.server import StudyServer
 
 INSTRUCTIONS = {
     "gridnav": (
@@ -36,7 +36,7 @@ ITEMS = ["The task was easy.", "I felt in control of what happened.", "The scree
 
 def _episode_setup(p: BrowserParticipant, realtime: bool, index: int, total: int):
     if realtime:
-        from study_app import synthetic
+        from study_app.serving import synthetic
 
         env = synthetic.DotEnv(max_steps=200)
         p.configure(
@@ -111,7 +111,7 @@ class Demo:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m study_app.demo", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m study_app.serving.demo", description=__doc__.split("\n\n")[0])
     ap.add_argument("--host", default="127.0.0.1", help="interface to listen on (0.0.0.0: every interface)")
     ap.add_argument("--port", type=int, default=8080, help="port (0: any free port)")
     ap.add_argument("--episodes", type=int, default=2)

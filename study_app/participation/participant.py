@@ -6,16 +6,16 @@ session hooks the runner calls between episodes (``begin_episode``, ``show_instr
 ``answer_questionnaire``, ``show_progress``, ``show_message``, ``show_closing``), and
 composes:
 
-- `study_app.tab.TabController`: whichever tab is attached, what it shows, its events,
+- `study_app.participation.tab.TabController`: whichever tab is attached, what it shows, its events,
   the experimenter's pause and abort (one control path);
-- an input policy (`study_app.input_policy`): `TurnBased` or `RealTime`, per the domain's
+- an input policy (`study_app.participation.input_policy`): `TurnBased` or `RealTime`, per the domain's
   controls;
-- `study_app.step_timer.StepTimer` on an injected clock: every step's `StepTiming`;
-- `study_app.screen_feed.ScreenFeed`: the episode's screen, its frames and step text;
-- `study_app.interludes.Interludes`: the protocol's pages between episodes and at the end
+- `study_app.participation.step_timer.StepTimer` on an injected clock: every step's `StepTiming`;
+- `study_app.participation.screen_feed.ScreenFeed`: the episode's screen, its frames and step text;
+- `study_app.participation.interludes.Interludes`: the protocol's pages between episodes and at the end
   (feedback, breaks, block intros, debrief, completion code);
-- `study_app.forms`: pages that wait for an answer (continue, consent, forms);
-- `study_app.screening`: the device and connection checks.
+- `study_app.participation.forms`: pages that wait for an answer (continue, consent, forms);
+- `study_app.participation.screening`: the device and connection checks.
 
 What the tab shows and does (its view, visibility, held keys, the page's request, the
 experimenter's pause and abort) is read and commanded on ``participant.tab`` directly.
@@ -35,15 +35,16 @@ from typing import Any
 
 import numpy as np
 
-from study_app import forms, pages, screening
-from study_app.frames import StepTiming
-from study_app.input_policy import RealTime, TurnBased
-from study_app.interludes import Interludes
-from study_app.keys import capture_keys, keymap_of
-from study_app.screen_feed import ScreenFeed
-from study_app.status import StatusRegistry
-from study_app.step_timer import Clock, StepTimer
-from study_app.tab import ParticipantAborted, ParticipantDisconnected, TabController
+from study_app.participation import forms, screening
+from study_app.participation.frames import StepTiming
+from study_app.participation.input_policy import RealTime, TurnBased
+from study_app.participation.interludes import Interludes
+from study_app.participation.screen_feed import ScreenFeed
+from study_app.participation.status import StatusRegistry
+from study_app.participation.step_timer import Clock, StepTimer
+from study_app.participation.tab import ParticipantAborted, ParticipantDisconnected, TabController
+from study_app.web import pages
+from study_app.web.keys import capture_keys, keymap_of
 
 __all__ = ["BrowserParticipant", "ParticipantAborted", "ParticipantDisconnected"]
 
@@ -93,7 +94,7 @@ class BrowserParticipant:
       clicks that arrive much earlier.
     - ``confirm_task`` / ``confirm_questionnaire``: a "check your answers" step after the
       task question / a questionnaire (the protocol's ``confirm``).
-    - ``clock``: where every duration is read (`study_app.step_timer`; tests pass a FakeClock).
+    - ``clock``: where every duration is read (`study_app.participation.step_timer`; tests pass a FakeClock).
 
     `SessionsHost` sets the protocol's pages around the episodes on ``interludes`` and
     where the experimenter's pause and abort go on to on ``tab.on_control``.
@@ -351,11 +352,11 @@ class BrowserParticipant:
             self.tab.show(page_id, lambda: pages.closing_body(title, text, None, url, after_s), redirect=(url, after_s) if url else None)
 
     def check_device(self, *, keyboard: bool = True, min_width: int = 0, min_height: int = 0) -> dict:
-        """`study_app.screening.check_device` on this participant's tab."""
+        """`study_app.participation.screening.check_device` on this participant's tab."""
         return screening.check_device(self.tab, keyboard=keyboard, min_width=min_width, min_height=min_height)
 
     def check_connection(self, *, seconds: float = 3.0, rate_hz: float = 30.0, size: tuple[int, int] = (360, 480)) -> dict:
-        """`study_app.screening.check_connection` on this participant's tab."""
+        """`study_app.participation.screening.check_connection` on this participant's tab."""
         return screening.check_connection(self.tab, seconds=seconds, rate_hz=rate_hz, size=size)
 
     def wait_for_start(self, timeout: float | None = None) -> bool:

@@ -1,7 +1,7 @@
 """The browser code and page templates that ship inside the package.
 
 ``static/`` holds the page's JavaScript and CSS (put into viser's ``index.html`` by
-`study_app.client`), ``templates/`` the Jinja2 templates of every page (autoescaped: any
+`study_app.web.client`), ``templates/`` the Jinja2 templates of every page (autoescaped: any
 string from outside, protocol wording, items, ids, is escaped unless a template says
 otherwise). Both are read with `importlib.resources`, so an installed wheel has them too
 (``pyproject.toml`` lists them as package data).

@@ -7,12 +7,12 @@ on the study's address. Two guards, in a copy of viser's ``index.html`` served i
 the installed one:
 
 1. ``static/url_guard.js`` at the top of ``<head>``: every query parameter but ours
-   (`study_app.links.KEPT_PARAMS`) is removed before the client boots;
+   (`study_app.web.links.KEPT_PARAMS`) is removed before the client boots;
 2. a Content-Security-Policy ``connect-src 'self'``: the browser itself refuses any
    websocket or fetch to another origin, whatever the client was told.
 
 The study's own browser side goes into the same ``<head>``: ``static/study.js`` (the
-channel, keys, frames; `study_app.keys`) and ``static/study.css``.
+channel, keys, frames; `study_app.web.keys`) and ``static/study.css``.
 
 viser 1.1.1 gives no option for its HTTP root, so `viser_server` builds the server with
 `WebsockServer` swapped for a subclass that serves from the patched copy (under a lock,
@@ -38,10 +38,10 @@ import viser
 import viser.infra
 import websockets.http11
 
-from study_app import viser_events
-from study_app.assets import static_text
-from study_app.keys import study_js
-from study_app.links import KEPT_PARAMS
+from study_app.web import viser_events
+from study_app.web.assets import static_text
+from study_app.web.keys import study_js
+from study_app.web.links import KEPT_PARAMS
 
 CSP = "connect-src 'self'; base-uri 'none'; form-action 'self'; object-src 'none'"
 MAX_REQUEST_LINE = 64 << 10
@@ -90,7 +90,7 @@ def viser_server(host: str, port: int) -> viser.ViserServer:
     if websockets.http11.MAX_LINE_LENGTH < MAX_REQUEST_LINE:
         websockets.http11.MAX_LINE_LENGTH = MAX_REQUEST_LINE
     build_dir()
-    viser_events.install()  # frames are pushed from the stepping threads (see study_app.viser_events)
+    viser_events.install()  # frames are pushed from the stepping threads (see study_app.web.viser_events)
     with _construct_lock:
         original = viser.infra.WebsockServer
         viser.infra.WebsockServer = _GuardedWebsockServer

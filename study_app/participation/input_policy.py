@@ -17,10 +17,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from study_app.frames import StepTiming
-from study_app.keys import KeyEvent
-from study_app.step_timer import StepTimer
-from study_app.tab import TabController
+from study_app.participation.frames import StepTiming
+from study_app.participation.step_timer import StepTimer
+from study_app.participation.tab import TabController
+from study_app.web.keys import KeyEvent
 
 START_KEY = "space"
 """Starts (and continues) a real-time episode, besides any task key."""

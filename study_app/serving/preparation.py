@@ -9,8 +9,8 @@ import time
 import traceback
 from collections.abc import Callable
 
-from study_app.lifetime import Lifetime, log
-from study_app.status import StatusRegistry
+from study_app.participation.status import StatusRegistry
+from study_app.serving.lifetime import Lifetime, log
 
 WAIT_TEXT = "The study is being prepared and will start by itself."
 

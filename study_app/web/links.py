@@ -26,7 +26,7 @@ PROLIFIC = ("PROLIFIC_PID", "STUDY_ID", "SESSION_ID")
 MTURK = ("workerId", "assignmentId", "hitId")
 OURS = ("pid", "k", "token")
 KEPT_PARAMS = OURS + PROLIFIC + MTURK
-"""The only query parameters a page keeps: `study_app.client`'s guard removes every other
+"""The only query parameters a page keeps: `study_app.web.client`'s guard removes every other
 one before viser's client reads the URL (``websocket``, ``playbackPath``, ...)."""
 
 MAX_QUERY = 4096  # characters of a query we look at; longer is refused with a message

@@ -3,7 +3,7 @@
 It holds everything the browser's events change (under one condition variable: viser runs
 callbacks concurrently, see the notes): the attached view, visibility, held keys and
 presses, clicks, the page and the frame on screen, and the experimenter's pause and abort.
-The participant's calls (`study_app.participant`) block on it from the runner's thread;
+The participant's calls (`study_app.participation.participant`) block on it from the runner's thread;
 the tab's events arrive on viser's callback threads (``attach``, ``detach``,
 ``handle_events``).
 
@@ -19,10 +19,10 @@ import threading
 from collections import deque
 from collections.abc import Callable, Sequence
 
-from study_app import pages
-from study_app.keys import GIF_1PX, BrowserEvent, HeldKeys, KeyEvent
-from study_app.status import StatusRegistry
-from study_app.step_timer import Clock, SystemClock
+from study_app.participation.status import StatusRegistry
+from study_app.participation.step_timer import Clock, SystemClock
+from study_app.web import pages
+from study_app.web.keys import GIF_1PX, BrowserEvent, HeldKeys, KeyEvent
 
 
 class ParticipantDisconnected(ConnectionError):

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from study_app import forms, pages
-from study_app.tab import TabController
+from study_app.participation import forms
+from study_app.participation.tab import TabController
+from study_app.web import pages
 
 
 class Interludes:

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import time
 
-from study_app.links import completion_url
-from study_app.status import StatusRegistry
+from study_app.participation.status import StatusRegistry
+from study_app.web.links import completion_url
 
 
 class Admission:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import time
 
-from study_app import pages
-from study_app.frames import probe_frame
-from study_app.tab import TabController
+from study_app.participation.frames import probe_frame
+from study_app.participation.tab import TabController
+from study_app.web import pages
 
 
 def _size(tab: TabController) -> dict:

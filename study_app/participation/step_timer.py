@@ -12,8 +12,8 @@ import threading
 import time
 from typing import Protocol
 
-from study_app.frames import StepTiming
-from study_app.keys import KeyEvent
+from study_app.participation.frames import StepTiming
+from study_app.web.keys import KeyEvent
 
 
 class Clock(Protocol):

@@ -14,10 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from study_app import pages
-from study_app.frames import encode_frame
-from study_app.status import LagWindow
-from study_app.tab import TabController
+from study_app.participation.frames import encode_frame
+from study_app.participation.status import LagWindow
+from study_app.participation.tab import TabController
+from study_app.web import pages
 
 
 class ScreenFeed:

@@ -1,12 +1,12 @@
 """`StudyServer`: the viser server, its tabs, participants by pid, and the experimenter view
-(drawn and redrawn by `study_app.experimenter.ExperimenterPage`).
+(drawn and redrawn by `study_app.serving.experimenter.ExperimenterPage`).
 
 Each tab gets a private `ClientView` on connect. Its first channel message ("hello")
 carries the page's query string and decides what the tab becomes:
 
 - ``?token=<experimenter token>`` (compared in constant time): the experimenter view; any
   other token: a page that says only that the link is not valid;
-- a participant's link (`study_app.links`: a signed ``?pid=&k=``, a typed ``?pid=``,
+- a participant's link (`study_app.web.links`: a signed ``?pid=&k=``, a typed ``?pid=``,
   Prolific's or MTurk's parameters, as the protocol's ``links`` says): that participant's
   view (the same `BrowserParticipant` on every reconnect, so a new tab with the same link
   resumes what was waiting). Taking over a session that is live in another tab needs the
@@ -16,7 +16,7 @@ carries the page's query string and decides what the tab becomes:
   secret are then written into the URL, so a reload resumes too).
 
 A tab that says hello again for another participant leaves the first one first. The page
-itself is viser's client with a guard (`study_app.client`): it connects only to this server.
+itself is viser's client with a guard (`study_app.web.client`): it connects only to this server.
 
 Nothing is ever created on ``server.gui`` or ``server.scene`` (both are shared by every
 tab), so participants see nothing of one another or of the experimenter.
@@ -32,14 +32,14 @@ from collections.abc import Callable
 from urllib.parse import quote
 
 from sessions.protocol import valid_pid
-from study_app import pages
-from study_app.client import viser_server
-from study_app.experimenter import ExperimenterPage
-from study_app.keys import BrowserEvent
-from study_app.links import MAX_QUERY, Arrival, LinkSigner, arrival, link_query, query_of
-from study_app.participant import BrowserParticipant
-from study_app.status import StatusRegistry
-from study_app.view import ClientView
+from study_app.participation.participant import BrowserParticipant
+from study_app.participation.status import StatusRegistry
+from study_app.serving.experimenter import ExperimenterPage
+from study_app.web import pages
+from study_app.web.client import viser_server
+from study_app.web.keys import BrowserEvent
+from study_app.web.links import MAX_QUERY, Arrival, LinkSigner, arrival, link_query, query_of
+from study_app.web.view import ClientView
 
 ParticipantCallback = Callable[[BrowserParticipant, bool], None]
 
@@ -76,7 +76,7 @@ class StudyServer:
         show_start: bool = True,
     ):
         """``pid_allowed``: the ids this study accepts (default: any well-formed id).
-        ``links``: signed, typed, prolific or mturk (`study_app.links`); ``signer`` signs
+        ``links``: signed, typed, prolific or mturk (`study_app.web.links`); ``signer`` signs
         and checks signed links. ``title`` is what participants see; ``experimenter_title``
         heads the experimenter's page. ``show_start``: the experimenter's Start buttons
         (only useful when sessions wait for them, ``--require-start``)."""

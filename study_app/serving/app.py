@@ -3,14 +3,14 @@
 `StudyApp` only builds the pieces and starts and stops them; each owns its job and its
 thread where it has one:
 
-- `study_app.server.StudyServer`: the viser server, its tabs and the experimenter's page;
-- `study_app.sessions_host.SessionsHost`: the participants' sessions, one thread per pid
+- `study_app.serving.server.StudyServer`: the viser server, its tabs and the experimenter's page;
+- `study_app.serving.sessions_host.SessionsHost`: the participants' sessions, one thread per pid
   (admission, reattaching tabs, the grace period, the experimenter's commands);
-- `study_app.preparation.Preparation`: the domain's one-off preparation;
-- `study_app.fit_progress.FitProgress`: the retrainer's fits as people see them;
-- `study_app.status_feed.StatusFeed`: what the experimenter's page reads from the store;
-- `study_app.experimenter.ExperimenterDesk`: downloads, the report, the belief view;
-- `study_app.lifetime.Lifetime`: closing, and the store's vanishing (``watch_s``).
+- `study_app.serving.preparation.Preparation`: the domain's one-off preparation;
+- `study_app.serving.fit_progress.FitProgress`: the retrainer's fits as people see them;
+- `study_app.serving.status_feed.StatusFeed`: what the experimenter's page reads from the store;
+- `study_app.serving.experimenter.ExperimenterDesk`: downloads, the report, the belief view;
+- `study_app.serving.lifetime.Lifetime`: closing, and the store's vanishing (``watch_s``).
 """
 
 from __future__ import annotations
@@ -26,14 +26,14 @@ from pathlib import Path
 from sessions.protocol import parse_protocol, read_protocol_text
 from sessions.run.runner import Study
 from sessions.store import Store, StoreVanished
-from study_app.experimenter import ExperimenterDesk
-from study_app.fit_progress import FitProgress
-from study_app.lifetime import Lifetime, log
-from study_app.links import LinkSigner
-from study_app.preparation import Preparation
-from study_app.server import StudyServer
-from study_app.sessions_host import FINISHED_TEXT, FINISHED_TITLE, USED_TEXT, USED_TITLE, SessionsHost
-from study_app.status_feed import StatusFeed
+from study_app.serving.experimenter import ExperimenterDesk
+from study_app.serving.fit_progress import FitProgress
+from study_app.serving.lifetime import Lifetime, log
+from study_app.serving.preparation import Preparation
+from study_app.serving.server import StudyServer
+from study_app.serving.sessions_host import FINISHED_TEXT, FINISHED_TITLE, USED_TEXT, USED_TITLE, SessionsHost
+from study_app.serving.status_feed import StatusFeed
+from study_app.web.links import LinkSigner
 
 __all__ = [
     "FINISHED_TEXT",

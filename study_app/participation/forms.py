@@ -4,8 +4,8 @@ questionnaire), with an optional "check your answers" step."""
 
 from __future__ import annotations
 
-from study_app import pages
-from study_app.tab import TabController
+from study_app.participation.tab import TabController
+from study_app.web import pages
 
 
 def continue_page(tab: TabController, text: str, *, title: str, button: str, page_id: str) -> None:

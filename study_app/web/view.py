@@ -10,8 +10,8 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable, Sequence
 
-from study_app import pages
-from study_app.keys import Channel, Event, frame_html, probe_html
+from study_app.web import pages
+from study_app.web.keys import Channel, Event, frame_html, probe_html
 
 BUILD_WAIT_S = 10.0
 """How long a tab's first events wait for its view's layers to be created."""

@@ -2,9 +2,9 @@
 
 The participant pages are Jinja2 templates in ``study_app/templates/`` (autoescaped), their
 style is ``static/study.css`` and their behaviour ``static/study.js`` (both put into the
-page's ``<head>`` by `study_app.client`). Our layers cover the whole window, so a
+page's ``<head>`` by `study_app.web.client`). Our layers cover the whole window, so a
 participant has nothing of viser's to fiddle with. Buttons talk to the server through
-``window.__ase`` (see ``study_app.keys``). Every string from outside (protocol wording,
+``window.__ase`` (see ``study_app.web.keys``). Every string from outside (protocol wording,
 items, pids) is escaped.
 """
 
@@ -14,8 +14,8 @@ import html
 from collections.abc import Sequence
 from typing import Any
 
-from study_app.assets import paragraphs, render
-from study_app.keys import GIF_1PX, boot_html
+from study_app.web.assets import paragraphs, render
+from study_app.web.keys import GIF_1PX, boot_html
 
 
 def esc(text: Any) -> str:
@@ -23,7 +23,7 @@ def esc(text: Any) -> str:
 
 
 def text_to_html(text: str) -> str:
-    """Plain text to paragraphs (`study_app.assets.paragraphs`)."""
+    """Plain text to paragraphs (`study_app.web.assets.paragraphs`)."""
     return str(paragraphs(text))
 
 

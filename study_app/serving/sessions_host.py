@@ -23,14 +23,14 @@ import traceback
 
 from sessions.run.runner import SessionAborted, SessionControl, SessionRunner
 from sessions.store import LeaseHeld, ParticipantIdInUse, StoreVanished
-from study_app.admission import Admission
-from study_app.experimenter import ExperimenterDesk
-from study_app.feedback import episode_feedback
-from study_app.lifetime import Lifetime, log
-from study_app.links import completion_url
-from study_app.participant import ParticipantAborted, ParticipantDisconnected
-from study_app.preparation import Preparation
-from study_app.status import StatusRegistry
+from study_app.participation.feedback import episode_feedback
+from study_app.participation.participant import ParticipantAborted, ParticipantDisconnected
+from study_app.participation.status import StatusRegistry
+from study_app.serving.admission import Admission
+from study_app.serving.experimenter import ExperimenterDesk
+from study_app.serving.lifetime import Lifetime, log
+from study_app.serving.preparation import Preparation
+from study_app.web.links import completion_url
 
 FINISHED_TITLE = "You have finished"
 FINISHED_TEXT = (

@@ -8,7 +8,7 @@ need held keys (press starts, release stops, auto-repeat ignored, everything rel
 the window loses focus), and the study pages need answers back from plain HTML forms. So we
 build a small channel of our own, from two things viser does render:
 
-1. ``static/study.js`` is put into viser's ``index.html`` (`study_app.client`) and installs,
+1. ``static/study.js`` is put into viser's ``index.html`` (`study_app.web.client`) and installs,
    once per page load, capture-phase ``keydown``/``keyup``/``blur``/``visibilitychange``
    listeners on ``window`` (capture on ``window`` runs before viser's camera listeners on
    ``document``; we stop propagation of task keys there, so they move nothing else on the
@@ -31,7 +31,7 @@ a new connection (viser reconnects the same page on its own) gets a new nonce an
 sequence.
 
 Each key event carries the id of the frame on screen when it happened; the participant
-turns that into the lag in steps of every action (see ``study_app.participant``).
+turns that into the lag in steps of every action (see ``study_app.participation.participant``).
 
 This reaches below viser's public API (its DOM and React internals), so viser is pinned in
 ``pyproject.toml`` and ``tests/browser`` exercises every path in Debian Chromium.
@@ -86,7 +86,7 @@ def script_constants() -> dict:
 
 def study_js() -> str:
     """The browser side of the channel (``static/study.js``), ready for a ``<script>``."""
-    from study_app.assets import static_text
+    from study_app.web.assets import static_text
 
     return static_text("study.js").replace("__CONST__", json.dumps(script_constants()))
 
@@ -103,7 +103,7 @@ def boot_html(
 ) -> str:
     """Hidden ``<img>`` whose onload (re)boots the channel with this page's config
     (``__ase.boot``). ``go``: (URL, seconds) to send the browser on (an http(s) URL from the protocol)."""
-    from study_app.assets import render
+    from study_app.web.assets import render
 
     cfg: dict[str, Any] = {"n": nonce, "keys": [normalize_key(k) for k in keys], "a": int(ack), "dwell": int(dwell_ms)}
     if go and go[0]:

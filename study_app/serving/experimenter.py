@@ -28,9 +28,9 @@ from PIL import Image
 
 from assistant.divergence import belief_kl
 from sessions.store.export import MANIFEST, write_tables
-from study_app import pages
-from study_app.status import StatusRegistry
-from study_app.view import ClientView
+from study_app.participation.status import StatusRegistry
+from study_app.web import pages
+from study_app.web.view import ClientView
 
 
 class ExperimenterPage:

@@ -13,8 +13,8 @@ import threading
 import time
 from collections.abc import Callable
 
-from study_app.lifetime import Lifetime
-from study_app.status import StatusRegistry
+from study_app.participation.status import StatusRegistry
+from study_app.serving.lifetime import Lifetime
 
 
 class StatusFeed:

@@ -14,7 +14,7 @@ import time
 from collections.abc import Callable
 
 from sessions.store import StoreVanished
-from study_app.status import StatusRegistry
+from study_app.participation.status import StatusRegistry
 
 
 def log(message: str) -> None:

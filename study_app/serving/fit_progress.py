@@ -15,8 +15,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from study_app.lifetime import Lifetime
-from study_app.status import StatusRegistry
+from study_app.participation.status import StatusRegistry
+from study_app.serving.lifetime import Lifetime
 
 
 class FitProgress:

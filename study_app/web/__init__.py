@@ -1,0 +1,10 @@
+"""The page layer over viser: what a browser loads and sends.
+
+`client` (viser's client, served so a page connects only to its own server; `viser_events`
+makes its message events safe to set from stepping threads), `keys` (the browser -> server
+channel: key-down/up, blur, clicks), `pages` (every page's HTML from the Jinja2 templates
+in ``study_app/templates``), `assets` (those templates and ``study_app/static``), `view`
+(one tab's private view), `links` (who a tab is: signed links, crowdsourcing ids).
+
+Imports nothing of `study_app` outside this room.
+"""
