@@ -33,9 +33,10 @@ class _Participant:
     sim: SimulatedParticipant
     items: list  # what is left of the schedule, in order
     fitted: set = field(default_factory=set)  # schedule indices whose retrain_before is done
+    playing: list = field(default_factory=list)  # taken into the wave being made: not played yet
 
     def remaining_in(self, blocks) -> bool:
-        return any(it.kind == "episode" and it.block in blocks for it in self.items)
+        return any(it.kind == "episode" and it.block in blocks for it in [*self.playing, *self.items])
 
 
 def batches(study: Study) -> bool:
@@ -103,6 +104,8 @@ def _next_wave(study: Study, people: list[_Participant]) -> list[tuple[_Particip
     their data are complete, then its episodes up to the next fit."""
     wave = []
     for person in people:
+        person.playing = []
+    for person in people:
         taken = False
         while person.items:
             item = person.items[0]
@@ -113,22 +116,34 @@ def _next_wave(study: Study, people: list[_Participant]) -> list[tuple[_Particip
                 continue
             spec = item.retrain_before
             if spec and item.index not in person.fitted:
-                if taken or not _data_complete(person, people, spec):
+                if taken or not _data_complete(person, people, spec, item.block):
                     break
                 study.retrainer.ensure(person.row, item, spec, wait=True)
                 person.fitted.add(item.index)
+            if item.retrain_after and not _pooled_complete(person, people, item.retrain_after, item.block):
+                break
             wave.append((person, person.items.pop(0)))
+            person.playing.append(item)
             taken = True
             if item.retrain_after:
                 break
     return wave
 
 
-def _data_complete(person: _Participant, people: list[_Participant], spec) -> bool:
+def _data_complete(person: _Participant, people: list[_Participant], spec, block: str) -> bool:
     """The blocks a fit trains on are done: the participant's own, and with ``pool: study``
     those of everyone before it (all of them, as when participants came one by one)."""
-    before = [p for p in people if p.row["idx"] < person.row["idx"]] if spec.pool == "study" else []
-    return not any(p.remaining_in(spec.data_blocks) for p in [*before, person])
+    return _pooled_complete(person, people, spec, block) and not person.remaining_in(spec.data_blocks)
+
+
+def _pooled_complete(person: _Participant, people: list[_Participant], spec, block: str) -> bool:
+    """With ``pool: study``, everyone before the participant has finished the blocks the fit
+    pools: its data blocks, and with ``include_block`` the fit's own block (a fit after each
+    episode of it, or before it, sees them whole when participants come one by one)."""
+    if spec.pool != "study":
+        return True
+    blocks = {*spec.data_blocks, block} if spec.include_block else set(spec.data_blocks)
+    return not any(p.remaining_in(blocks) for p in people if p.row["idx"] < person.row["idx"])
 
 
 def _play(study: Study, wave: list[tuple[_Participant, EpisodeItem]]) -> None:

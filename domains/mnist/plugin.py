@@ -138,6 +138,12 @@ class MNISTPlugin(LatentPlugin):
 
         return MNISTBandwidthEnv(split=options.split, data_dir=options.data_dir)
 
+    def run_batch(self, jobs):
+        """Simulated episodes stepped together, bit for bit as one at a time (`domains.mnist.batch`)."""
+        from domains.mnist import batch
+
+        return batch.run_batch(jobs, self.measures) if batch.supports(jobs) else None
+
     def reset_options(self, options: MNISTOptions, practice: bool) -> dict | None:
         return None if options.index is None else {"index": int(options.index)}
 

@@ -1,0 +1,234 @@
+"""Simulated MNIST episodes stepped together (`MNISTPlugin.run_batch`).
+
+Each job is one episode of `assistant.loop.run_episode` with a `MNISTBandwidthEnv`, one of
+the domain's conditions and a `users.LatentLabelUser`; here all of them advance one row at
+a time together. Per step, every episode's simulated user (its LSTM and labelling head)
+and every ASE episode's candidate search (Eq. 3: each unshown row fed to the predicted
+user's LSTM, the one landing nearest the target latent shown) are a few array calls over
+all the jobs that share a network, not a Python loop of tiny ones.
+
+The same numbers, not merely close ones: the networks are `NumpyLSTM` / `NumpyMLP`
+copies in float64, and each job keeps its own leading axis, so every product is the
+matrix product its one-at-a-time step makes (`np.matmul` over a stack calls the same
+BLAS kernel per job: [1, H] @ [H, 4H] for a state, [K, 56] @ [56, 4H] for K candidates),
+and the elementwise functions and the reductions over the last axis are the same per
+element. A row's input product ``x @ w_ih`` is made once per episode for all 28 rows when
+it is exact whatever the order of its sum (`_exact_inputs`), and gathered per step.
+Every random draw still comes from the episode's own generators, in the order the
+one-at-a-time path makes them, so a batched episode is the same episode, bit for bit
+(`tests/test_mnist_batch.py` compares the stores row by row and replays the batched one).
+
+Observations come back in the codec's stored form (``[row, "0110..."]``, what
+`RowCodec.encode` gives for a row and passes through unchanged; ``decode`` makes the
+exact float32 row of it), made once per digit: encoding 56 floats per step would cost
+more than the step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from gymnasium.utils import seeding
+
+from assistant.latent import LatentSynthesisAssistant, NumpyLSTM, _sigmoid
+from assistant.loop import Episode, Step
+from domains.base import AssistantContext, BatchedEpisode, EpisodeJob
+from domains.mnist.conditions import CONDITIONS, RandomRows
+from domains.mnist.data import N_ROWS, OBS_DIM, SIDE, RowCodec, load_digits, row_observation
+from domains.mnist.env import NOT_SURE, score
+from domains.mnist.users import SIMULATED_USERS, LatentLabelUser
+
+CHUNK = 512  # jobs stepped as one array: large enough to amortise a call, small enough for the cache
+_CODEC = RowCodec()
+
+
+def supports(jobs: list[EpisodeJob]) -> bool:
+    """Jobs this module can step: the domain's own conditions and simulated users."""
+    return all(j.condition in CONDITIONS and any(j.user is u for u in SIMULATED_USERS.values()) for j in jobs)
+
+
+def run_batch(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
+    """Every job's episode, as `run_episode` would have run it alone (see the module doc);
+    ``measures``: the plugin's step measures."""
+    out: list[BatchedEpisode] = []
+    for start in range(0, len(jobs), CHUNK):
+        out.extend(_run_chunk(jobs[start : start + CHUNK], measures))
+    return out
+
+
+# -- the networks on stacked jobs ------------------------------------------------------------
+def _lstm_step(model: NumpyLSTM, h: np.ndarray, c: np.ndarray, x_proj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`NumpyLSTM.step` for [J, K, .] arrays, given the input products ``x_proj = x @ w_ih``
+    ([J, K, 4H]); ``h``, ``c`` are [J, 1, H] (broadcast over K, as the step broadcasts one state)."""
+    gates = x_proj + (h @ model.w_hh + model.bias)
+    H = model.hidden
+    i, f = _sigmoid(gates[..., :H]), _sigmoid(gates[..., H : 2 * H])
+    g, o = np.tanh(gates[..., 2 * H : 3 * H]), _sigmoid(gates[..., 3 * H :])
+    c = f * c + i * g
+    return o * np.tanh(c), c
+
+
+def _mean(model: NumpyLSTM, h: np.ndarray) -> np.ndarray:
+    return h if model.readout is None else model.readout(h)
+
+
+def _mlp(head, x: np.ndarray) -> np.ndarray:
+    """`NumpyMLP` (or any callable head) on [J, 1, d] states, one product per job."""
+    layers = getattr(head, "layers", None)
+    if layers is None:
+        return np.stack([head(row) for row in x])
+    for kind, w, b in layers:
+        x = x @ w + b if kind == "linear" else np.maximum(x, 0.0)
+    return x
+
+
+def _exact_inputs(w_ih: np.ndarray) -> bool:
+    """Whether ``x @ w_ih`` is exact for every row observation x (a one-hot row index and 0/1
+    pixels), so that it is the same number in any order of summation (BLAS sums in an order
+    that depends on the shape): the weights are float32 numbers (as copied from torch), and
+    every sum of a subset of a column's weights fits in float64's 53 bits above the finest
+    weight's last bit."""
+    nonzero = np.abs(w_ih[w_ih != 0])
+    if nonzero.size == 0:
+        return True
+    if not np.array_equal(w_ih.astype(np.float32).astype(np.float64), w_ih):
+        return False
+    ulp = 2.0 ** (np.floor(np.log2(nonzero.min())) - 23)
+    return float(np.abs(w_ih).sum(axis=0).max()) < 2.0**53 * ulp
+
+
+@dataclass
+class _Net:
+    """One LSTM and the jobs that run it: their rows of the chunk and their state."""
+
+    model: NumpyLSTM
+    rows: np.ndarray
+    h: np.ndarray
+    c: np.ndarray
+    proj: np.ndarray | None  # [J, 28, 4H]: each job's rows times w_ih, when exact (else None)
+
+    @classmethod
+    def of(cls, model: NumpyLSTM, rows: list[int], obs: np.ndarray) -> _Net:
+        rows_ = np.asarray(rows, dtype=int)
+        z = np.zeros((len(rows_), 1, model.hidden))
+        proj = obs[rows_] @ model.w_ih if _exact_inputs(model.w_ih) else None
+        return cls(model, rows_, z, z.copy(), proj)
+
+    def inputs(self, keys: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """``x @ w_ih`` of the rows ``keys`` [J, K] of each job's digit: [J, K, 4H]."""
+        j = np.arange(len(self.rows))[:, None]
+        if self.proj is not None:
+            return self.proj[j, keys]
+        return obs[self.rows[:, None], keys] @ self.model.w_ih
+
+
+def _groups(models: list) -> dict[int, tuple[object, list[int]]]:
+    out: dict[int, tuple[object, list[int]]] = {}
+    for i, m in enumerate(models):
+        if m is not None:
+            out.setdefault(id(m), (m, []))[1].append(i)
+    return out
+
+
+# -- one chunk of jobs ---------------------------------------------------------------------
+def _run_chunk(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
+    n = len(jobs)
+    # the envs: one digit each, drawn as `MNISTBandwidthEnv.reset` draws it
+    images = np.zeros((n, N_ROWS, SIDE), dtype=np.uint8)
+    labels, index, stored = np.zeros(n, dtype=int), np.zeros(n, dtype=int), []
+    encoded: dict[tuple, list] = {}
+    for i, job in enumerate(jobs):
+        split = job.options.split
+        xs, ys = load_digits(job.options.data_dir).split(split)
+        ro = job.reset_options or {}
+        if "index" in ro:
+            k = int(ro["index"])
+            if not 0 <= k < len(ys):
+                raise ValueError(f"index {k} out of range for the {split} split ({len(ys)} digits)")
+        else:
+            k = int(seeding.np_random(job.seeds["env"])[0].integers(0, len(ys)))
+        images[i], labels[i], index[i] = xs[k], int(ys[k]), k
+        key = (job.options.data_dir, split, k)
+        if key not in encoded:
+            encoded[key] = [_CODEC.encode(row_observation(xs[k], r)) for r in range(N_ROWS)]
+        stored.append(encoded[key])
+    obs = np.zeros((n, N_ROWS, OBS_DIM))  # every job's 28 row observations, float64 as the networks take them
+    obs[:, np.arange(N_ROWS), np.arange(N_ROWS)] = 1.0
+    obs[:, :, SIDE:] = images
+
+    # the assistants, built by the conditions themselves; what they are decides how they step
+    assistants = [
+        CONDITIONS[j.condition].make(AssistantContext(j.options, np.random.default_rng(j.seeds["assistant"]), j.user_model)) for j in jobs
+    ]
+    order = np.zeros((n, N_ROWS), dtype=int)
+    order[:] = np.arange(N_ROWS)  # unassisted: top to bottom
+    latent = [a.model if isinstance(a, LatentSynthesisAssistant) else None for a in assistants]
+    for i, a in enumerate(assistants):
+        if isinstance(a, RandomRows):
+            order[i] = a.rng.permutation(N_ROWS)
+        elif latent[i] is None and a.name != "unassisted":
+            raise TypeError(f"mnist batch: cannot step the {type(a).__name__} assistant")
+    searches = []
+    for model, rows in _groups(latent).values():
+        net = _Net.of(model, rows, obs)
+        h, c = net.h, net.c
+        for t in range(N_ROWS):  # the target: the model's state after all 28 rows, top to bottom
+            h, c = _lstm_step(model, h, c, net.inputs(np.full((len(rows), 1), t), obs))
+        searches.append((net, _mean(model, h)))  # target [J, 1, d]
+    shown_mask = np.zeros((n, N_ROWS), dtype=bool)
+
+    # the simulated users
+    users = [j.user.make(j.options, j.user_options, np.random.default_rng(j.seeds["user"])) for j in jobs]
+    for u in users:
+        if type(u) is not LatentLabelUser:
+            raise TypeError(f"mnist batch: cannot step the {type(u).__name__} user")
+    labellers = []  # (the LSTM's jobs, the head, which of them sample their label)
+    for _, rows in _groups([(u.encoder, u.head) for u in users]).values():
+        net = _Net.of(users[rows[0]].encoder, rows, obs)
+        labellers.append((net, users[rows[0]].head, [r for r, i in enumerate(rows) if users[i].temperature > 0]))
+    not_sure_below = np.array([u.not_sure_below for u in users])
+
+    infos = [{"label": int(labels[i]), "index": int(index[i])} for i in range(n)]
+    episodes = [Episode(task=None, seed=j.seeds["env"]) for j in jobs]
+    rows_all = np.arange(n)
+    for t in range(N_ROWS):
+        # the assistants choose what to show
+        shown = order[:, t].copy()
+        for net, target in searches:
+            keys = np.nonzero(~shown_mask[net.rows])[1].reshape(len(net.rows), N_ROWS - t)  # unshown rows, ascending
+            nh, nc = _lstm_step(net.model, net.h, net.c, net.inputs(keys, obs))
+            d2 = np.sum((_mean(net.model, nh) - target) ** 2, axis=-1)  # [J, K]: `nearest_latent`
+            best = d2.min(axis=1, keepdims=True)
+            tied = np.isclose(d2, best, rtol=1e-6, atol=1e-9) | (d2 == best)  # `argmin_random_tie`
+            k = np.argmax(tied, axis=1)
+            for r in np.flatnonzero(tied.sum(axis=1) > 1):
+                k[r] = int(assistants[net.rows[r]].rng.choice(np.flatnonzero(tied[r])))
+            j = np.arange(len(net.rows))
+            net.h, net.c = nh[j, k][:, None], nc[j, k][:, None]
+            shown[net.rows] = keys[j, k]
+        shown_mask[rows_all, shown] = True
+        # the users label what they were shown
+        action = np.zeros(n, dtype=int)
+        probs = np.zeros((n, 10))
+        for net, head, sampling in labellers:
+            net.h, net.c = _lstm_step(net.model, net.h, net.c, net.inputs(shown[net.rows][:, None], obs))
+            logits = _mlp(head, _mean(net.model, net.h))[:, 0]  # [J, 10]
+            z = logits - logits.max(axis=1, keepdims=True)  # `users._softmax`
+            e = np.exp(z)
+            probs[net.rows] = e / e.sum(axis=1, keepdims=True)
+            label = np.argmax(logits, axis=1)
+            for r in sampling:
+                u = users[net.rows[r]]
+                label[r] = np.argmax(logits[r] / u.temperature + u.rng.gumbel(size=logits.shape[1:]))
+            action[net.rows] = label
+        action[probs.max(axis=1) < not_sure_below] = NOT_SURE
+        # the envs score the answers
+        for i in range(n):
+            a = int(action[i])
+            m = measures(infos[i], a, None)
+            m["p_true"] = float(probs[i, labels[i]])
+            episodes[i].steps.append(
+                Step(t=t, ambient=stored[i][t], shown=stored[i][shown[i]], action=a, reward=float(score(a, int(labels[i]))), measures=m)
+            )
+    return [BatchedEpisode(ep, u.answer_task) for ep, u in zip(episodes, users)]
