@@ -13,13 +13,12 @@ row by row, and replays it).
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 from tqdm import tqdm
 
-from assistant.loop import run_episode
+from assistant.loop import Step, run_episode
 from domains.base import BatchedEpisode, DomainOptions, DomainPlugin, EpisodeJob
 from sessions.runner import Study, episode_assistant
 from sessions.schedule import EpisodeItem, QuestionnaireItem, episode_seeds
@@ -177,11 +176,20 @@ def _play(study: Study, wave: list[tuple[_Participant, EpisodeItem]]) -> None:
         meta.append((person, item, attempt, version_id))
     results = plugin.run_batch(jobs) or [_one_at_a_time(study, job, version_id) for job, (_, _, _, version_id) in zip(jobs, meta)]
     encode = plugin.codec.encode
+    held, store.batch_steps = store.batch_steps, True  # an episode is whole before it is written: one transaction, not one per step
+    try:
+        _write(study, jobs, meta, results, encode)
+    finally:
+        store.batch_steps = held
+
+
+def _write(study: Study, jobs: list[EpisodeJob], meta: list, results: list[BatchedEpisode], encode) -> None:
+    plugin, store = study.plugin, study.store
     for job, (person, item, attempt, version_id), result in zip(jobs, meta, results):
         episode = result.episode
         eid = store.begin_episode(person.row["id"], item, attempt, job.seeds, version_id, episode.task, job.options.model_dump(mode="json"))
         for step in episode.steps:
-            store.append_step(eid, dataclasses.replace(step, ambient=encode(step.ambient), shown=encode(step.shown)), None)
+            store.append_step(eid, Step(step.t, encode(step.ambient), encode(step.shown), step.action, step.reward, step.measures), None)
         question = plugin.task_question(episode.task, np.random.default_rng(job.seeds["env"]), job.options)
         if question is None:
             store.finish_episode(eid, None, None, episode.task)

@@ -27,11 +27,12 @@ more than the step.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from gymnasium.utils import seeding
 
-from assistant.latent import LatentSynthesisAssistant, NumpyLSTM, _sigmoid
+from assistant.latent import LatentSynthesisAssistant, NumpyLSTM
 from assistant.loop import Episode, Step
 from domains.base import AssistantContext, BatchedEpisode, EpisodeJob
 from domains.mnist.conditions import CONDITIONS, RandomRows
@@ -60,13 +61,23 @@ def run_batch(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
 # -- the networks on stacked jobs ------------------------------------------------------------
 def _lstm_step(model: NumpyLSTM, h: np.ndarray, c: np.ndarray, x_proj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """`NumpyLSTM.step` for [J, K, .] arrays, given the input products ``x_proj = x @ w_ih``
-    ([J, K, 4H]); ``h``, ``c`` are [J, 1, H] (broadcast over K, as the step broadcasts one state)."""
+    ([J, K, 4H]); ``h``, ``c`` are [J, 1, H] (broadcast over K, as the step broadcasts one
+    state). The same operations on the same numbers, in place where the step makes temporaries
+    (`assistant.latent._sigmoid` is ``0.5 * (tanh(0.5 x) + 1)``)."""
     gates = x_proj + (h @ model.w_hh + model.bias)
     H = model.hidden
-    i, f = _sigmoid(gates[..., :H]), _sigmoid(gates[..., H : 2 * H])
-    g, o = np.tanh(gates[..., 2 * H : 3 * H]), _sigmoid(gates[..., 3 * H :])
-    c = f * c + i * g
-    return o * np.tanh(c), c
+    g = np.tanh(gates[..., 2 * H : 3 * H])
+    for s in (gates[..., : 2 * H], gates[..., 3 * H :]):  # the sigmoid of i, f and o
+        np.multiply(s, 0.5, out=s)
+        np.tanh(s, out=s)
+        s += 1.0
+        s *= 0.5
+    np.multiply(gates[..., :H], g, out=g)  # i * g
+    c = gates[..., H : 2 * H] * c  # f * c
+    c += g
+    h = np.tanh(c)
+    h *= gates[..., 3 * H :]  # o * tanh(c)
+    return h, c
 
 
 def _mean(model: NumpyLSTM, h: np.ndarray) -> np.ndarray:
@@ -123,12 +134,20 @@ class _Net:
         return obs[self.rows[:, None], keys] @ self.model.w_ih
 
 
-def _groups(models: list) -> dict[int, tuple[object, list[int]]]:
-    out: dict[int, tuple[object, list[int]]] = {}
-    for i, m in enumerate(models):
-        if m is not None:
-            out.setdefault(id(m), (m, []))[1].append(i)
-    return out
+def _groups(nets: list[tuple | None]) -> list[list[int]]:
+    """The jobs that run the same networks (the same objects), in job order."""
+    out: dict[tuple, list[int]] = {}
+    for i, net in enumerate(nets):
+        if net is not None:
+            out.setdefault(tuple(id(x) for x in net), []).append(i)
+    return list(out.values())
+
+
+@lru_cache(maxsize=4096)
+def _stored_rows(data_dir: str | None, split: str, k: int) -> tuple:
+    """The codec's stored form of digit k's 28 rows (`RowCodec.encode`)."""
+    image = load_digits(data_dir).split(split)[0][k]
+    return tuple(_CODEC.encode(row_observation(image, r)) for r in range(N_ROWS))
 
 
 # -- one chunk of jobs ---------------------------------------------------------------------
@@ -137,7 +156,6 @@ def _run_chunk(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
     # the envs: one digit each, drawn as `MNISTBandwidthEnv.reset` draws it
     images = np.zeros((n, N_ROWS, SIDE), dtype=np.uint8)
     labels, index, stored = np.zeros(n, dtype=int), np.zeros(n, dtype=int), []
-    encoded: dict[tuple, list] = {}
     for i, job in enumerate(jobs):
         split = job.options.split
         xs, ys = load_digits(job.options.data_dir).split(split)
@@ -149,10 +167,7 @@ def _run_chunk(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
         else:
             k = int(seeding.np_random(job.seeds["env"])[0].integers(0, len(ys)))
         images[i], labels[i], index[i] = xs[k], int(ys[k]), k
-        key = (job.options.data_dir, split, k)
-        if key not in encoded:
-            encoded[key] = [_CODEC.encode(row_observation(xs[k], r)) for r in range(N_ROWS)]
-        stored.append(encoded[key])
+        stored.append(_stored_rows(job.options.data_dir, split, k))
     obs = np.zeros((n, N_ROWS, OBS_DIM))  # every job's 28 row observations, float64 as the networks take them
     obs[:, np.arange(N_ROWS), np.arange(N_ROWS)] = 1.0
     obs[:, :, SIDE:] = images
@@ -170,7 +185,8 @@ def _run_chunk(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
         elif latent[i] is None and a.name != "unassisted":
             raise TypeError(f"mnist batch: cannot step the {type(a).__name__} assistant")
     searches = []
-    for model, rows in _groups(latent).values():
+    for rows in _groups([None if m is None else (m,) for m in latent]):
+        model = latent[rows[0]]
         net = _Net.of(model, rows, obs)
         h, c = net.h, net.c
         for t in range(N_ROWS):  # the target: the model's state after all 28 rows, top to bottom
@@ -184,7 +200,7 @@ def _run_chunk(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
         if type(u) is not LatentLabelUser:
             raise TypeError(f"mnist batch: cannot step the {type(u).__name__} user")
     labellers = []  # (the LSTM's jobs, the head, which of them sample their label)
-    for _, rows in _groups([(u.encoder, u.head) for u in users]).values():
+    for rows in _groups([(u.encoder, u.head) for u in users]):
         net = _Net.of(users[rows[0]].encoder, rows, obs)
         labellers.append((net, users[rows[0]].head, [r for r, i in enumerate(rows) if users[i].temperature > 0]))
     not_sure_below = np.array([u.not_sure_below for u in users])
@@ -224,11 +240,9 @@ def _run_chunk(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
             action[net.rows] = label
         action[probs.max(axis=1) < not_sure_below] = NOT_SURE
         # the envs score the answers
-        for i in range(n):
-            a = int(action[i])
+        p_true = probs[rows_all, labels].tolist()
+        for i, a, row, p in zip(rows_all.tolist(), action.tolist(), shown.tolist(), p_true):
             m = measures(infos[i], a, None)
-            m["p_true"] = float(probs[i, labels[i]])
-            episodes[i].steps.append(
-                Step(t=t, ambient=stored[i][t], shown=stored[i][shown[i]], action=a, reward=float(score(a, int(labels[i]))), measures=m)
-            )
+            m["p_true"] = p  # `LatentLabelUser.internal_measures`
+            episodes[i].steps.append(Step(t, stored[i][t], stored[i][row], a, score(a, infos[i]["label"]), m))
     return [BatchedEpisode(ep, u.answer_task) for ep, u in zip(episodes, users)]
