@@ -8,7 +8,9 @@ sets them):
 - ``ase-study simulate-study protocols/mnist_sim.yaml`` (12 simulated participants, 600
   episodes each, a database file, as the CLI runs it) one by one (`sessions.runner`) and
   batched (`sessions.batch` with `domains.mnist.batch`), in steps/s and episodes/s, each
-  with its ratio to the floor; the two stores are compared row for row;
+  with its ratio to the floor and the domain's share (seconds in ``run_batch``; the rest
+  is the runner and the store); the two stores are compared row for row; and the batched
+  run once more into an in-memory store written per episode (as ``simulate`` and ``power``);
 - ``ase-study power`` on a shipped MNIST protocol (``--power-protocol``, default
   protocols/mnist.yaml; 12 participants, ``--power-studies`` studies, 2 workers), its wall
   time as the command takes it (a subprocess: Ray's start included).
@@ -32,6 +34,7 @@ import yaml
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from domains.mnist import batch as mnist_batch  # noqa: E402
 from domains.registry import get_plugin  # noqa: E402
 from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol  # noqa: E402
 from sessions.runner import Study  # noqa: E402
@@ -56,22 +59,55 @@ def bare_env(episodes: int) -> tuple[int, float]:
     return steps, time.perf_counter() - t0
 
 
-def study(protocol, text, participants: int, db: Path, batched: bool) -> tuple[int, float]:
-    """(steps, seconds) of a dry run to a database file, as ``simulate-study`` runs it."""
-    t0 = time.perf_counter()
-    with dry_run_store(db, protocol.name) as store:
-        s = Study(protocol, store, text)
+class _Timed:
+    """Seconds spent in `domains.mnist.batch.run_batch` (the domain's share of a batched run)."""
+
+    def __init__(self):
+        self.seconds = 0.0
+        self._run = mnist_batch.run_batch
+
+    def __call__(self, *args, **kwargs):
+        t0 = time.perf_counter()
         try:
-            run_participants(s, participants, progress=False, batched=batched)
+            return self._run(*args, **kwargs)
         finally:
-            s.retrainer.shutdown()
-    seconds = time.perf_counter() - t0
+            self.seconds += time.perf_counter() - t0
+
+
+def study(protocol, text, participants: int, db: Path | str, batched: bool) -> tuple[int, float, float]:
+    """(steps, seconds, of them in the domain's run_batch) of a dry run: to a database file
+    as ``simulate-study`` runs it, or ``":memory:"`` with steps written per episode as
+    ``simulate`` and ``power`` run it."""
+    timed = _Timed()
+    mnist_batch.run_batch = timed
+    t0 = time.perf_counter()
+    try:
+        if db == ":memory:":
+            store = Store(db, batch_steps=True)
+            s = Study(protocol, store, text)
+            try:
+                run_participants(s, participants, progress=False, batched=batched)
+            finally:
+                s.retrainer.shutdown()
+            seconds = time.perf_counter() - t0
+            steps = store.query("SELECT COUNT(*) AS n FROM steps")[0]["n"]
+            store.close()
+            return int(steps), seconds, timed.seconds
+        with dry_run_store(db, protocol.name) as store:
+            s = Study(protocol, store, text)
+            try:
+                run_participants(s, participants, progress=False, batched=batched)
+            finally:
+                s.retrainer.shutdown()
+        seconds = time.perf_counter() - t0
+    finally:
+        mnist_batch.run_batch = timed._run
     store = Store(db, read_only=True)
     try:
         steps = store.query("SELECT COUNT(*) AS n FROM steps")[0]["n"]
     finally:
         store.close()
-    return int(steps), seconds
+    return int(steps), seconds, timed.seconds
 
 
 def same_rows(a: Path, b: Path) -> bool:
@@ -122,12 +158,20 @@ def main() -> None:
             if n <= 0:
                 continue
             db = Path(tmp) / f"{'batched' if batched else 'one'}.sqlite"
-            steps, dt = study(protocol, text, n, db, batched)
+            steps, dt, domain = study(protocol, text, n, db, batched)
             dbs[batched] = (db, n)
             rate = steps / dt
             print(
                 f"simulate-study mnist_sim, {'batched   ' if batched else 'one by one'}: {rate:>9,.0f} steps/s "
-                f"{rate / per_episode:>8,.1f} episodes/s, {floor / rate:5.1f}x the env ({n} participants, {steps} steps in {dt:.2f} s)"
+                f"{rate / per_episode:>8,.1f} episodes/s, {floor / rate:5.1f}x the env ({n} participants, {steps} steps in {dt:.2f} s"
+                + (f"; {domain:.2f} s of it in the domain's run_batch, the rest runner and store)" if batched else ")")
+            )
+        if args.participants > 0:
+            steps, dt, domain = study(protocol, text, args.participants, ":memory:", True)
+            rate = steps / dt
+            print(
+                f"the same, batched, in-memory store (as simulate and power): {rate:>9,.0f} steps/s, {floor / rate:5.1f}x the env "
+                f"({dt:.2f} s, {domain:.2f} s in run_batch)"
             )
         if len(dbs) == 2 and dbs[True][1] == dbs[False][1]:
             print(f"the two stores hold the same rows: {same_rows(dbs[True][0], dbs[False][0])}")

@@ -183,3 +183,20 @@ def test_ties_are_broken_by_each_episode_generator(weights):
         assert [(s.t, s.action, s.reward, s.measures) for s in alone.steps] == [(s.t, s.action, s.reward, s.measures) for s in steps]
         shown_orders.add(tuple(s.shown[0] for s in steps))
     assert len(shown_orders) == len(jobs)  # the ties were broken at random, differently per episode
+
+
+def test_jobs_it_cannot_step_go_one_at_a_time(weights):
+    """A simulated user the domain does not ship (or a condition it has not) is not batched:
+    ``run_batch`` says so (None) and `sessions.batch` runs the wave through the step loop."""
+    from domains.base import EpisodeJob, SimulatedUser
+    from domains.registry import get_plugin
+
+    plugin = get_plugin("mnist")
+    options = plugin.options({"weights": weights})
+    shipped = plugin.simulated_users()["bandwidth"]
+    own = SimulatedUser(shipped.Options, shipped.make, "the bandwidth user, declared elsewhere")
+    seeds = {"env": 1, "assistant": 2, "user": 3}
+    job = EpisodeJob("random", options, seeds, None, shipped, shipped.Options())
+    assert batch.supports([job]) and plugin.run_batch([job]) is not None
+    assert plugin.run_batch([job, EpisodeJob("random", options, seeds, None, own, shipped.Options())]) is None
+    assert plugin.run_batch([EpisodeJob("oracle", options, seeds, None, shipped, shipped.Options())]) is None
