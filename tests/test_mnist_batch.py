@@ -147,7 +147,8 @@ def test_row_products_are_exact_only_when_they_can_be():
 
 def test_ties_are_broken_by_each_episode_generator(weights):
     """A user model that cannot tell rows apart (all weights 0) ties every candidate at every
-    step; each batched episode breaks them with its own generator, as it does alone."""
+    step; each batched episode breaks them with its own generator, as it does alone, also
+    where episodes on the same digit searched as one until the tie parted them."""
     import torch
 
     from assistant.latent import NumpyLSTM
@@ -163,7 +164,7 @@ def test_ties_are_broken_by_each_episode_generator(weights):
     model = NumpyLSTM(lstm)
     user = plugin.simulated_users()["bandwidth"]
     jobs = [
-        EpisodeJob("ase", options, {"env": s, "assistant": 100 + s, "user": 200 + s}, None, user, user.Options(temperature=1.0), model)
+        EpisodeJob("ase", options, {"env": s % 2, "assistant": 100 + s, "user": 200 + s}, None, user, user.Options(temperature=1.0), model)
         for s in range(5)
     ]
     encode = plugin.codec.encode

@@ -52,10 +52,15 @@ def supports(jobs: list[EpisodeJob]) -> bool:
 def run_batch(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
     """Every job's episode, as `run_episode` would have run it alone (see the module doc);
     ``measures``: the plugin's step measures."""
-    out: list[BatchedEpisode] = []
+    # episodes on the same digit (the same env seed: a block's ``tasks``) side by side, so that
+    # ASE episodes with the same model on it search once (`_run_chunk`)
+    order = sorted(range(len(jobs)), key=lambda i: (jobs[i].condition, str(jobs[i].seeds["env"])))
+    out: list[BatchedEpisode | None] = [None] * len(jobs)
     for start in range(0, len(jobs), CHUNK):
-        out.extend(_run_chunk(jobs[start : start + CHUNK], measures))
-    return out
+        part = order[start : start + CHUNK]
+        for i, result in zip(part, _run_chunk([jobs[i] for i in part], measures)):
+            out[i] = result
+    return out  # type: ignore[return-value]
 
 
 # -- the networks on stacked jobs ------------------------------------------------------------
@@ -184,14 +189,19 @@ def _run_chunk(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
             order[i] = a.rng.permutation(N_ROWS)
         elif latent[i] is None and a.name != "unassisted":
             raise TypeError(f"mnist batch: cannot step the {type(a).__name__} assistant")
-    searches = []
+    searches = []  # (the search's net over one job per class, its members, the target [C, 1, d])
+    digit = [(j.options.data_dir, j.options.split, int(index[i])) for i, j in enumerate(jobs)]
     for rows in _groups([None if m is None else (m,) for m in latent]):
         model = latent[rows[0]]
-        net = _Net.of(model, rows, obs)
+        classes: dict[tuple, list[int]] = {}  # the same model on the same digit searches alike until a tie
+        for i in rows:
+            classes.setdefault(digit[i], []).append(i)
+        members = list(classes.values())
+        net = _Net.of(model, [m[0] for m in members], obs)
         h, c = net.h, net.c
         for t in range(N_ROWS):  # the target: the model's state after all 28 rows, top to bottom
-            h, c = _lstm_step(model, h, c, net.inputs(np.full((len(rows), 1), t), obs))
-        searches.append((net, _mean(model, h)))  # target [J, 1, d]
+            h, c = _lstm_step(model, h, c, net.inputs(np.full((len(members), 1), t), obs))
+        searches.append((net, members, _mean(model, h)))
     shown_mask = np.zeros((n, N_ROWS), dtype=bool)
 
     # the simulated users
@@ -211,18 +221,36 @@ def _run_chunk(jobs: list[EpisodeJob], measures) -> list[BatchedEpisode]:
     for t in range(N_ROWS):
         # the assistants choose what to show
         shown = order[:, t].copy()
-        for net, target in searches:
+        for s_i, (net, members, target) in enumerate(searches):
             keys = np.nonzero(~shown_mask[net.rows])[1].reshape(len(net.rows), N_ROWS - t)  # unshown rows, ascending
             nh, nc = _lstm_step(net.model, net.h, net.c, net.inputs(keys, obs))
-            d2 = np.sum((_mean(net.model, nh) - target) ** 2, axis=-1)  # [J, K]: `nearest_latent`
+            d2 = np.sum((_mean(net.model, nh) - target) ** 2, axis=-1)  # [C, K]: `nearest_latent`
             best = d2.min(axis=1, keepdims=True)
             tied = np.isclose(d2, best, rtol=1e-6, atol=1e-9) | (d2 == best)  # `argmin_random_tie`
             k = np.argmax(tied, axis=1)
+            split = []  # (class, choice, its members) of the classes a tie parts
             for r in np.flatnonzero(tied.sum(axis=1) > 1):
-                k[r] = int(assistants[net.rows[r]].rng.choice(np.flatnonzero(tied[r])))
+                chosen: dict[int, list[int]] = {}
+                for i in members[r]:  # each member breaks the tie with its own generator
+                    chosen.setdefault(int(assistants[i].rng.choice(np.flatnonzero(tied[r]))), []).append(i)
+                (k[r], members[r]), *rest = chosen.items()
+                split += [(r, kk, mm) for kk, mm in rest]
             j = np.arange(len(net.rows))
             net.h, net.c = nh[j, k][:, None], nc[j, k][:, None]
-            shown[net.rows] = keys[j, k]
+            for r in range(len(members)):
+                shown[members[r]] = keys[r, k[r]]
+            if split:
+                src = np.array([r for r, _, _ in split])
+                kk = np.array([x for _, x, _ in split])
+                net.rows = np.concatenate([net.rows, [mm[0] for _, _, mm in split]])
+                net.h = np.concatenate([net.h, nh[src, kk][:, None]])
+                net.c = np.concatenate([net.c, nc[src, kk][:, None]])
+                if net.proj is not None:
+                    net.proj = np.concatenate([net.proj, net.proj[src]])
+                members += [mm for _, _, mm in split]
+                for r, x, mm in split:
+                    shown[mm] = keys[r, x]
+                searches[s_i] = (net, members, np.concatenate([target, target[src]]))
         shown_mask[rows_all, shown] = True
         # the users label what they were shown
         action = np.zeros(n, dtype=int)
