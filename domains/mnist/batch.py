@@ -5,7 +5,10 @@ the domain's conditions and a `users.LatentLabelUser`; here all of them advance 
 a time together. Per step, every episode's simulated user (its LSTM and labelling head)
 and every ASE episode's candidate search (Eq. 3: each unshown row fed to the predicted
 user's LSTM, the one landing nearest the target latent shown) are a few array calls over
-all the jobs that share a network, not a Python loop of tiny ones.
+all the jobs that share a network, not a Python loop of tiny ones. ASE episodes with the
+same model on the same digit (a block's ``tasks`` give every participant the same digits)
+make the same search, so it is made once for all of them, until a tie, broken by each
+episode's own generator, parts them.
 
 The same numbers, not merely close ones: the networks are `NumpyLSTM` / `NumpyMLP`
 copies in float64, and each job keeps its own leading axis, so every product is the
