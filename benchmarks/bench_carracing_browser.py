@@ -327,7 +327,7 @@ class FrameDrawingClient:
 def capacity_run(n: int, steps: int, delay: int) -> tuple[float, float, float]:
     """(worst, median fraction of the rate, server CPU ms per step) of n sessions at once."""
     from sessions.protocol import parse_protocol
-    from sessions.runner import SessionRunner, Study
+    from sessions.run.runner import SessionRunner, Study
     from sessions.store import Store
 
     with tempfile.TemporaryDirectory() as d:

@@ -64,8 +64,8 @@ def bare_env(protocol, episodes: int) -> tuple[int, float, float]:
 
 def study(protocol, text: str, participants: int, batched: bool) -> tuple[int, int, float, float]:
     """A dry run as simulate-study makes it (a SQLite file), one by one or batched."""
-    from sessions.runner import Study
-    from sessions.simulate import dry_run_store, run_participants
+    from sessions.run.runner import Study
+    from sessions.run.simulate import dry_run_store, run_participants
 
     with tempfile.TemporaryDirectory() as tmp, dry_run_store(Path(tmp) / "dry-run.sqlite", protocol.name) as store:
         s = Study(protocol, store, text)
@@ -113,7 +113,7 @@ def main() -> None:
         steps, episodes, dt, cpu = study(protocol, text, args.participants, batched)
         show(f"simulate-study, {'batched' if batched else 'one by one'}", steps, episodes, dt, cpu, env_steps / env_cpu)
     if args.power_studies:
-        from sessions.power import format_power, power_analysis
+        from sessions.run.power import format_power, power_analysis
 
         full, _ = protocol_with(args.power_episodes)
         t0 = time.perf_counter()

@@ -18,7 +18,7 @@ from test_batched_simulation import _dump, _protocol, _run
 from test_example_frozenlake import STUDY, fog  # noqa: F401  (fog: the example's plugin, a fixture)
 
 from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
-from sessions.replay import replay
+from sessions.run.replay import replay
 from sessions.store import Reader, Store
 
 
