@@ -264,8 +264,13 @@ def _default(o: Any):
     raise TypeError(f"cannot store {type(o).__name__}")
 
 
+_ENCODER = json.JSONEncoder(default=_default, separators=(",", ":"), sort_keys=True)
+"""What ``json.dumps(value, default=_default, separators=(",", ":"), sort_keys=True)`` builds on
+every call, built once (the encoder keeps no state between calls, so threads may share it)."""
+
+
 def dumps(value: Any) -> str:
     """Canonical JSON for stored values (numpy arrays become lists; floats round-trip exactly)."""
     if type(value) is int:  # most observations and actions: json.dumps gives the same, 10x slower
         return str(value)
-    return json.dumps(value, default=_default, separators=(",", ":"), sort_keys=True)
+    return _ENCODER.encode(value)
