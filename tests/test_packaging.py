@@ -60,8 +60,8 @@ def test_the_wheel_installed_elsewhere_runs_a_study_from_an_empty_folder_and_wri
         ROOT,
         src,
         ignore=shutil.ignore_patterns(
-            ".git", ".venv*", "__pycache__", "build", "dist", "*.egg-info", ".cache", "tests", "*.sqlite*", "site"
-        ),
+            ".git", ".venv*", "__pycache__", "build", "dist", "*.egg-info", ".cache", "tests", "*.sqlite*", "site", "artifacts"
+        ),  # artifacts/: screenshots, which other pytest-xdist workers may be writing as it copies
     )
     wheels = tmp_path / "wheels"
     r = subprocess.run(
