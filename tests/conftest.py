@@ -6,12 +6,16 @@ import pytest
 
 
 def pytest_collection_modifyitems(items):
-    """Under pytest-xdist (``scripts/test.sh`` runs ``-n auto --dist loadgroup``) the Car Racing
-    tests run on one worker: on a clean machine the first of them trains the tiny world model
-    (minutes, `domains.carracing.testing`), and another worker would sit idle on the cache's lock."""
+    """Under pytest-xdist (``scripts/test.sh`` runs ``-n auto --dist loadgroup``) the tests that
+    share something costly run on one worker: the Car Racing ones (on a clean machine the first
+    trains the tiny world model, minutes, `domains.carracing.testing`, and another worker would sit
+    idle on the cache's lock) and the PostgreSQL ones (one throwaway server, not one per worker).
+    The local Ray tests mark themselves (``xdist_group("ray")``)."""
     for item in items:
         if "carracing" in item.nodeid.lower():
             item.add_marker(pytest.mark.xdist_group("carracing"))
+        elif "postgres" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("postgres"))
 
 
 @pytest.fixture(scope="session")

@@ -18,6 +18,8 @@ def draw(task):
 
 
 TASKS = [(s, 1 + s % 3) for s in range(8)]
+# a local Ray per test at a time on this machine, under pytest-xdist too (tests/conftest.py)
+pytestmark = pytest.mark.xdist_group("ray")
 
 
 @pytest.fixture

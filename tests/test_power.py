@@ -155,6 +155,7 @@ def power_json(capsys, *argv) -> dict:
     return json.loads(capsys.readouterr().out)
 
 
+@pytest.mark.xdist_group("ray")  # one local Ray at a time on this machine (tests/test_parallel.py)
 def test_the_power_curve_is_the_same_with_one_and_two_ray_workers(capsys, tmp_path):
     import ray  # a dependency: missing, the test fails (it must not skip in CI)
 
