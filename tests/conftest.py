@@ -6,16 +6,23 @@ import pytest
 
 
 def pytest_collection_modifyitems(items):
-    """Under pytest-xdist (``scripts/test.sh`` runs ``-n auto --dist loadgroup``) the tests that
-    share something costly run on one worker: the Car Racing ones (on a clean machine the first
-    trains the tiny world model, minutes, `domains.carracing.testing`, and another worker would sit
-    idle on the cache's lock) and the PostgreSQL ones (one throwaway server, not one per worker).
-    The local Ray tests mark themselves (``xdist_group("ray")``)."""
+    """Under pytest-xdist (``scripts/test.sh`` runs ``-n auto --dist loadgroup``) the tests of
+    one file run on one worker, so a module's fixtures (simulations, trained fits) are made
+    once, and so do the tests that share something costly across files: the Car Racing ones
+    (on a clean machine the first trains the tiny world model, minutes,
+    `domains.carracing.testing`; another worker would sit idle on the cache's lock) and the
+    PostgreSQL ones (one throwaway server, not one per worker). The local Ray tests mark
+    themselves (``xdist_group("ray")``)."""
     for item in items:
+        if item.get_closest_marker("xdist_group"):
+            continue
         if "carracing" in item.nodeid.lower():
-            item.add_marker(pytest.mark.xdist_group("carracing"))
+            group = "carracing"
         elif "postgres" in getattr(item, "fixturenames", ()):
-            item.add_marker(pytest.mark.xdist_group("postgres"))
+            group = "postgres"
+        else:
+            group = item.nodeid.split("::")[0]
+        item.add_marker(pytest.mark.xdist_group(group))
 
 
 @pytest.fixture(scope="session")

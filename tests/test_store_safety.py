@@ -165,8 +165,10 @@ def test_two_dry_runs_with_different_prefixes_share_a_database(tmp_path):
 
 def test_two_dry_runs_with_the_same_prefix_the_second_is_refused(tmp_path):
     db = tmp_path / "same.sqlite"
+    # paced slowly enough to be still running when the second command has started (seconds on a
+    # loaded machine); it is stopped as soon as the second has answered
     first = subprocess.Popen(
-        [sys.executable, "-m", "study_app.cli", "simulate-study", str(SMALL), "--participants", "1", "--db", str(db), "--pace", "0.05"],
+        [sys.executable, "-m", "study_app.cli", "simulate-study", str(SMALL), "--participants", "1", "--db", str(db), "--pace", "0.5"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
