@@ -16,6 +16,11 @@ if ! ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 && ! command -v initdb 
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql >/dev/null || \
     echo "warning: could not install postgresql; its tests will fail" >&2
 fi
+# The tests' tiny models, trained once per machine into the user cache (a second when cached),
+# the two families side by side.
+.venv/bin/python scripts/warm_test_models.py --only carracing & warm_carracing=$!
+.venv/bin/python scripts/warm_test_models.py --only mnist
+wait "$warm_carracing"
 # On every core (pytest-xdist); the tests that share a cached model or a server run on one worker
 # (their xdist_group, tests/conftest.py). ASE_STUDY_TEST_WORKERS=0 runs them in this process.
 exec .venv/bin/python -m pytest -n "${ASE_STUDY_TEST_WORKERS:-auto}" --dist loadgroup "$@"
