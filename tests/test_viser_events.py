@@ -22,7 +22,7 @@ def test_a_set_from_another_thread_wakes_the_waiter_on_its_loop():
 
         async def waiter():
             await event.wait()
-            woke.append(threading.current_thread() is threading.main_thread())
+            woke.append(threading.current_thread() is runner)
 
         def setter():
             event.set()
@@ -37,7 +37,10 @@ def test_a_set_from_another_thread_wakes_the_waiter_on_its_loop():
             t.join()
             await asyncio.wait_for(task, 5)
 
-        loop.run_until_complete(main())
+        # the loop runs in a thread of its own: the test's thread may already run one (playwright's)
+        runner = threading.Thread(target=lambda: loop.run_until_complete(main()))
+        runner.start()
+        runner.join(30)
         assert woke == [("set on the loop", False), True]
     finally:
         loop.close()

@@ -152,7 +152,7 @@ class ExperimenterDesk:
         from sessions.analysis.report_html import write_report
         from sessions.analysis.study import StudyAnalysis
 
-        analysis = StudyAnalysis(self.store, self.name, simulated=False)
+        analysis = StudyAnalysis(self.store.read, self.name, simulated=False)
         if not analysis.episodes():
             raise ValueError("no finished episode of a real participant yet")
         buf = io.BytesIO()
