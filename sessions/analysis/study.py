@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
 from domains.registry import get_plugin
 from sessions.protocol import Protocol, parse_protocol
@@ -36,6 +35,8 @@ def finite_or_none(x: Any) -> Any:
 
 
 def mean_se(values: Iterable[float]) -> tuple[float, float]:
+    from scipy import stats  # half a second to import: not for commands that never analyse
+
     v = np.asarray(list(values), dtype=float)
     if v.size == 0:
         return float("nan"), float("nan")
@@ -192,6 +193,8 @@ class StudyAnalysis:
                     "n": len(d),
                 }
             )
+        from scipy import stats
+
         t, p = stats.ttest_rel(da, db)
         return finite_or_none({"diff": float(d.mean()), "se": float(stats.sem(d)), "t": float(t), "p": float(p), "n": len(d)})
 
