@@ -11,69 +11,18 @@ gridnav's matrix products.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+from store_comparison import assert_same_store, run, step_count
 
 from domains.base import EpisodeJob
 from domains.lander.plugin import PLUGIN
 from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
 from sessions.run.replay import replay
-from sessions.run.runner import Study
-from sessions.run.simulate import run_participants
-from sessions.store import Reader, Store
-
-IGNORED = {
-    "id",
-    "participant_id",
-    "episode_id",
-    "model_version_id",
-    "started",
-    "ended",
-    "created",
-    "started_iso",
-    "ended_iso",
-    "trained_at",
-    "fit_started",
-    "fit_finished",
-    "seconds",
-    "logged",
-    "logged_iso",
-}
-
-
-def _dump(store: Reader, study_name: str) -> dict:
-    """Everything a run decides, keyed by participant and schedule position (no ids, no clocks)."""
-    study = store.study(study_name)
-    out = {}
-    for p in store.participants(study["id"]):
-        episodes = {}
-        for ep in store.episodes(p["id"]):
-            version = store.load_model_version(ep["model_version_id"]).params if ep["model_version_id"] else None
-            steps = [
-                {k: (json.loads(v) if k in ("measures", "ambient", "shown") else v) for k, v in s.items() if k not in IGNORED}
-                for s in store.steps(ep["id"])
-            ]
-            episodes[ep["schedule_index"]] = ({k: v for k, v in ep.items() if k not in IGNORED}, version, steps)
-        answers = store.query(
-            "SELECT schedule_index, item, answer FROM questionnaire_answers WHERE participant_id = ? ORDER BY schedule_index, item",
-            (p["id"],),
-        )
-        out[p["pid"]] = (p["idx"], p["status"], episodes, [tuple(a.values()) for a in answers])
-    return out
-
-
-def _run(protocol, text, batched: bool, participants: int, db=":memory:"):
-    store = Store(db)
-    study = Study(protocol, store, text)
-    try:
-        counts = run_participants(study, participants, progress=False, batched=batched)
-    finally:
-        study.retrainer.shutdown()
-    return store, counts
+from sessions.store import Reader
 
 
 def _protocol(name: str, episodes: dict, **changes):
@@ -117,26 +66,16 @@ CASES = {
 def test_batched_lander_participants_write_the_store_one_by_one_writes(case):
     name, episodes, changes, n = CASES[case]
     protocol, text = _protocol(name, episodes, **changes)
-    one, counts_one = _run(protocol, text, False, n)
-    many, counts_many = _run(protocol, text, True, n)
+    one, counts_one = run(protocol, text, False, n, batch_steps=False)
+    many, counts_many = run(protocol, text, True, n, batch_steps=False)
     assert counts_one == counts_many and counts_one["episodes"]
-    a, b = _dump(one.read, protocol.name), _dump(many.read, protocol.name)
-    assert a.keys() == b.keys() and len(a) == n
-    steps = 0
-    for pid in a:
-        assert a[pid][:2] == b[pid][:2] and a[pid][3] == b[pid][3], pid
-        assert a[pid][2].keys() == b[pid][2].keys(), pid
-        for index in a[pid][2]:
-            (ep_a, version_a, steps_a), (ep_b, version_b, steps_b) = a[pid][2][index], b[pid][2][index]
-            assert ep_a == ep_b and version_a == version_b, (pid, index)
-            assert steps_a == steps_b, (pid, index)
-            steps += len(steps_a)
-    assert steps > 50 * sum(counts_one["episodes"].values())  # whole episodes, not a few steps
+    batched = assert_same_store(one, many, protocol.name, n)
+    assert step_count(batched) > 50 * sum(counts_one["episodes"].values())  # whole episodes, not a few steps
 
 
 def test_a_batched_lander_store_replays_exactly(tmp_path: Path):
     protocol, text = _protocol("lander", FEW)
-    store, counts = _run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
+    store, counts = run(protocol, text, True, 2, db=tmp_path / "batched.sqlite", batch_steps=False)
     store.close()
     results = replay(Reader.open(tmp_path / "batched.sqlite"))
     assert len(results) == sum(counts["episodes"].values()) == 2 * sum(FEW.values()) and all(r.ok for r in results)

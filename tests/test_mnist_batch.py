@@ -16,40 +16,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from store_comparison import assert_same_store, run
 
 from domains.mnist import batch
 from domains.mnist.testing import tiny_weights
 from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
 from sessions.run.replay import replay
-from sessions.run.runner import Study
-from sessions.run.simulate import run_participants
-from sessions.store import Reader, Store
-
-CLOCKS = {"id", "participant_id", "episode_id", "model_version_id", "started", "ended", "created", "logged", "trained_at"}
-CLOCKS |= {"started_iso", "ended_iso", "logged_iso", "fit_started", "fit_finished", "seconds"}
+from sessions.store import Reader
 
 
 @pytest.fixture(scope="module")
 def weights(tmp_path_factory):
     return tiny_weights(tmp_path_factory.mktemp("mnist_batch"), micro=True)
-
-
-def _dump(store: Reader, study_name: str) -> dict:
-    """Everything a run decides, keyed by participant and schedule position (no ids, no clocks)."""
-    out = {}
-    for p in store.participants(store.study(study_name)["id"]):
-        episodes = {}
-        for ep in store.episodes(p["id"]):
-            version = store.load_model_version(ep["model_version_id"]) if ep["model_version_id"] else None
-            steps = [{k: v for k, v in s.items() if k not in CLOCKS} for s in store.steps(ep["id"])]
-            episodes[ep["schedule_index"]] = (
-                {k: v for k, v in ep.items() if k not in CLOCKS},
-                None if version is None else (version.params, version.artifact),
-                steps,
-            )
-        answers = store.query("SELECT schedule_index, item, answer FROM questionnaire_answers WHERE participant_id = ?", (p["id"],))
-        out[p["pid"]] = (p["idx"], p["status"], episodes, [tuple(a.values()) for a in answers])
-    return out
 
 
 def _protocol(name: str, weights: str, edit=None):
@@ -59,16 +37,6 @@ def _protocol(name: str, weights: str, edit=None):
     if edit:
         edit(data)
     return validate_protocol(data, path), yaml.safe_dump(data, sort_keys=False)
-
-
-def _run(protocol, text, batched: bool, participants: int, db=":memory:"):
-    store = Store(db, batch_steps=True)
-    study = Study(protocol, store, text)
-    try:
-        counts = run_participants(study, participants, progress=False, batched=batched)
-    finally:
-        study.retrainer.shutdown()
-    return store, counts
 
 
 def _episodes(n: int):
@@ -104,20 +72,11 @@ CASES = {
 def test_batched_participants_write_the_store_one_by_one_writes(case, weights):
     name, edit, n = CASES[case]
     protocol, text = _protocol(name, weights, edit)
-    many, counts_many = _run(protocol, text, True, n)
-    one, counts_one = _run(protocol, text, False, n)
+    many, counts_many = run(protocol, text, True, n)
+    one, counts_one = run(protocol, text, False, n)
     assert counts_one == counts_many
-    a, b = _dump(one.read, protocol.name), _dump(many.read, protocol.name)
-    assert a.keys() == b.keys() and len(a) == n
-    for pid in a:
-        assert a[pid][:2] == b[pid][:2] and a[pid][3] == b[pid][3], pid
-        assert a[pid][2].keys() == b[pid][2].keys(), pid
-        for index in a[pid][2]:
-            (ep_a, version_a, steps_a), (ep_b, version_b, steps_b) = a[pid][2][index], b[pid][2][index]
-            assert ep_a == ep_b and version_a == version_b, (pid, index)
-            assert len(steps_a) == len(steps_b) == 28, (pid, index)
-            for sa, sb in zip(steps_a, steps_b):
-                assert sa == sb, (pid, index, sa["t"])
+    b = assert_same_store(one, many, protocol.name, n)
+    assert all(len(steps) == 28 for p in b.values() for _, _, steps in p[2].values())
     if case == "a sampling user, not sure":  # the case exercises what it names
         actions = [s["action"] for p in b.values() for _, _, steps in p[2].values() for s in steps]
         assert "10" in actions and len(set(actions)) > 3
@@ -125,7 +84,7 @@ def test_batched_participants_write_the_store_one_by_one_writes(case, weights):
 
 def test_a_batched_store_replays_exactly(tmp_path: Path, weights):
     protocol, text = _protocol("mnist_sim", weights, _episodes(3))
-    store, _ = _run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
+    store, _ = run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
     store.close()
     results = replay(Reader.open(tmp_path / "batched.sqlite"))
     assert len(results) == 2 * 9 and all(r.ok for r in results)

@@ -14,12 +14,13 @@ from pathlib import Path
 
 import pytest
 import yaml
-from test_batched_simulation import _dump, _protocol, _run
+from store_comparison import assert_same_store, run, step_count
+from test_batched_simulation import _protocol
 from test_example_frozenlake import STUDY, fog  # noqa: F401  (fog: the example's plugin, a fixture)
 
 from sessions.protocol import read_protocol_text, shipped_protocol, validate_protocol
 from sessions.run.replay import replay
-from sessions.store import Reader, Store
+from sessions.store import Reader
 
 
 def _small_indoor(episodes: int = 2, fit: bool = False, **changes):
@@ -31,25 +32,6 @@ def _small_indoor(episodes: int = 2, fit: bool = False, **changes):
         if fit and block["name"] == "ase":
             block["retrain"] = {"data_blocks": ["naive_ase"], "before_block": True}
     return _protocol("indoor_sim", blocks=blocks, **changes)
-
-
-def _assert_same_store(one: Store, many: Store, name: str, n: int) -> None:
-    a, b = _dump(one.read, name), _dump(many.read, name)
-    assert a.keys() == b.keys() and len(a) == n
-    steps = 0
-    for pid in a:
-        assert a[pid][:2] == b[pid][:2] and a[pid][3] == b[pid][3], pid
-        assert a[pid][2].keys() == b[pid][2].keys(), pid
-        for index in a[pid][2]:
-            (ep_a, version_a, steps_a), (ep_b, version_b, steps_b) = a[pid][2][index], b[pid][2][index]
-            assert ep_a == ep_b and version_a == version_b, (pid, index)
-            assert len(steps_a) == len(steps_b), (pid, index)
-            for sa, sb in zip(steps_a, steps_b):
-                ma, mb = sa.pop("measures"), sb.pop("measures")
-                assert sa == sb, (pid, index, sa["t"])
-                assert ma == pytest.approx(mb, rel=1e-12, abs=1e-12), (pid, index, sa["t"])
-            steps += len(steps_a)
-    assert steps > 0
 
 
 INDOOR = {
@@ -71,10 +53,10 @@ INDOOR = {
 @pytest.mark.parametrize("case", INDOOR)
 def test_batched_indoor_writes_the_store_one_by_one_writes(case):
     protocol, text = _small_indoor(fit=case == "fit, lapses", **INDOOR[case])
-    one, counts_one = _run(protocol, text, False, 2)
-    many, counts_many = _run(protocol, text, True, 2)
+    one, counts_one = run(protocol, text, False, 2)
+    many, counts_many = run(protocol, text, True, 2)
     assert counts_one == counts_many
-    _assert_same_store(one, many, protocol.name, 2)
+    assert step_count(assert_same_store(one, many, protocol.name, 2, measures_tolerance=1e-12)) > 0
 
 
 def test_a_user_the_kind_does_not_know_steps_through_its_own_act(monkeypatch):
@@ -98,16 +80,16 @@ def test_a_user_the_kind_does_not_know_steps_through_its_own_act(monkeypatch):
 
     monkeypatch.setitem(users.SIMULATED_USERS, "bandwidth", dataclasses.replace(users.SIMULATED_USERS["bandwidth"], make=make))
     protocol, text = _small_indoor(episodes=1)
-    one, _ = _run(protocol, text, False, 1)
+    one, _ = run(protocol, text, False, 1)
     by_hand = OwnUser.acted
-    many, _ = _run(protocol, text, True, 1)
+    many, _ = run(protocol, text, True, 1)
     assert by_hand > 0 and OwnUser.acted == 2 * by_hand  # the batched run called act() as often
-    _assert_same_store(one, many, protocol.name, 1)
+    assert step_count(assert_same_store(one, many, protocol.name, 1, measures_tolerance=1e-12)) > 0
 
 
 def test_a_batched_indoor_store_replays_exactly(tmp_path: Path):
     protocol, text = _small_indoor()
-    store, _ = _run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
+    store, _ = run(protocol, text, True, 2, db=tmp_path / "batched.sqlite")
     store.close()
     results = replay(Reader.open(tmp_path / "batched.sqlite"))
     assert len(results) == 2 * 4 * 2 and all(r.ok for r in results)
@@ -132,7 +114,7 @@ def test_batched_frozenlake_writes_the_store_one_by_one_writes(fog, case):  # no
     data.update(LAKE[case])
     text = yaml.safe_dump(data, sort_keys=False)
     protocol = validate_protocol(data, STUDY)
-    one, counts_one = _run(protocol, text, False, 2)
-    many, counts_many = _run(protocol, text, True, 2)
+    one, counts_one = run(protocol, text, False, 2)
+    many, counts_many = run(protocol, text, True, 2)
     assert counts_one == counts_many
-    _assert_same_store(one, many, protocol.name, 2)
+    assert step_count(assert_same_store(one, many, protocol.name, 2, measures_tolerance=1e-12)) > 0
