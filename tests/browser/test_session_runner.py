@@ -11,24 +11,23 @@ import json
 import threading
 from pathlib import Path
 
-import pytest
 from browser_helpers import play_session
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
 
 
 def test_a_gridnav_session_through_the_runner_in_the_browser(server, open_tab, tmp_path):
-    runner_mod = pytest.importorskip("sessions.run.runner")
     from sessions.protocol import load_protocol
+    from sessions.run.runner import SessionRunner, Study
     from sessions.store import Store
 
     store = Store(tmp_path / "study.sqlite")
-    study = runner_mod.Study(load_protocol(SMALL), store)
+    study = Study(load_protocol(SMALL), store)
     errors = []
 
     def run(p):
         try:
-            runner_mod.SessionRunner(study, p.pid, p, realtime=True, on_status=server.registry.on_status).run()
+            SessionRunner(study, p.pid, p, realtime=True, on_status=server.registry.on_status).run()
         except BaseException as exc:  # surfaced by the test thread
             errors.append(exc)
 
