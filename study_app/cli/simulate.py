@@ -125,43 +125,59 @@ def _cmd_power(args: argparse.Namespace) -> int:
     return 0
 
 
+def _per_domain(sub, verb: str, help_: str, declared, add_arguments, func, json_help: str) -> None:
+    """``ase-study VERB DOMAIN ...``: one subcommand per loadable domain whose plugin declares
+    the verb (a broken domain is named by ``ase-study domains``, not here)."""
+    parser = sub.add_parser(verb, help=help_)
+    domains = parser.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
+    for name, plugin in loadable_domains().items():
+        if declared(plugin):
+            p = domains.add_parser(name, help=plugin.description)
+            add_arguments(p, plugin)
+            p.add_argument("--json", action="store_true", help=json_help)
+            p.set_defaults(func=func)
+
+
 def add_simulate(sub) -> None:
     from sessions.run.simulate import add_simulation_arguments
 
-    sim = sub.add_parser("simulate", help="run a domain's simulation protocol with simulated participants (Algorithm 1)")
-    dom_sub = sim.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
-    for name, plugin in loadable_domains().items():  # a broken one is named by `ase-study domains`
-        if plugin.simulation is not None:
-            p = dom_sub.add_parser(name, help=plugin.description)
-            add_simulation_arguments(p, plugin)
-            p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
-            p.set_defaults(func=_cmd_simulate)
+    _per_domain(
+        sub,
+        "simulate",
+        "run a domain's simulation protocol with simulated participants (Algorithm 1)",
+        lambda plugin: plugin.simulation is not None,
+        add_simulation_arguments,
+        _cmd_simulate,
+        "print one JSON object instead of a table",
+    )
 
 
 def add_train(sub) -> None:
     from sessions.run.flags import add_model_flags
 
-    train = sub.add_parser("train", help="train a domain's networks and cache the weights")
-    train_sub = train.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
-    for name, plugin in loadable_domains().items():
-        if plugin.train_command is not None:
-            p = train_sub.add_parser(name, help=plugin.description)
-            add_model_flags(p, plugin.train_command.Options, TRAIN)
-            p.add_argument("--json", action="store_true", help="print one JSON object")
-            p.set_defaults(func=_cmd_train)
+    _per_domain(
+        sub,
+        "train",
+        "train a domain's networks and cache the weights",
+        lambda plugin: plugin.train_command is not None,
+        lambda p, plugin: add_model_flags(p, plugin.train_command.Options, TRAIN),
+        _cmd_train,
+        "print one JSON object",
+    )
 
 
 def add_sweep(sub) -> None:
     from sessions.run.sweep import add_sweep_arguments
 
-    sweep = sub.add_parser("sweep", help="run a domain's simulation over a grid of settings and seeds (e.g. carracing's delays, Q5)")
-    sweep_sub = sweep.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
-    for name, plugin in loadable_domains().items():
-        if plugin.sweep_command is not None:
-            p = sweep_sub.add_parser(name, help=plugin.description)
-            add_sweep_arguments(p, plugin, count)
-            p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
-            p.set_defaults(func=_cmd_sweep)
+    _per_domain(
+        sub,
+        "sweep",
+        "run a domain's simulation over a grid of settings and seeds (e.g. carracing's delays, Q5)",
+        lambda plugin: plugin.sweep_command is not None,
+        lambda p, plugin: add_sweep_arguments(p, plugin, count),
+        _cmd_sweep,
+        "print one JSON object instead of a table",
+    )
 
 
 def add_simulate_study(sub) -> None:
