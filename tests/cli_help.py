@@ -20,12 +20,13 @@ SNAPSHOT = ROOT / "tests" / "data" / "cli_help.json"
 COLUMNS = "100"
 
 
-def _walk(parser: argparse.ArgumentParser, path: tuple[str, ...]):
+def walk(parser: argparse.ArgumentParser, path: tuple[str, ...]):
+    """Every (command path, parser) of ``parser`` and its subcommands, depth first."""
     yield path, parser
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
             for name, sub in action.choices.items():
-                yield from _walk(sub, (*path, name))
+                yield from walk(sub, (*path, name))
 
 
 def help_texts() -> dict[str, str]:
@@ -39,7 +40,7 @@ def help_texts() -> dict[str, str]:
     registry._declared = lambda: shipped  # type: ignore[assignment]
     os.environ["COLUMNS"] = COLUMNS
     try:
-        return {" ".join(path): parser.format_help() for path, parser in _walk(build_parser(), ("ase-study",))}
+        return {" ".join(path): parser.format_help() for path, parser in walk(build_parser(), ("ase-study",))}
     finally:
         registry._declared = declared  # type: ignore[assignment]
         if old_columns is None:

@@ -3,12 +3,12 @@ generated from: every protocol key, every domain's options, every command and fl
 
 from __future__ import annotations
 
-import argparse
 import importlib.util
 import io
 from pathlib import Path
 
 import pytest
+from cli_help import walk
 from pydantic import BaseModel
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -64,19 +64,11 @@ def test_protocol_reference_shows_defaults_as_yaml_and_constraints(gen):
     assert "| `episodes` | int | **required** | strict, > 0, ≤ 10000 |" in text
 
 
-def _walk(parser: argparse.ArgumentParser, path: tuple[str, ...]):
-    yield path, parser
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            for name, sub in action.choices.items():
-                yield from _walk(sub, (*path, name))
-
-
 def test_cli_reference_lists_every_command_and_flag(gen):
     from study_app.cli import build_parser
 
     text = gen.cli_reference()
-    for path, parser in _walk(build_parser(), ("ase-study",)):
+    for path, parser in walk(build_parser(), ("ase-study",)):
         assert f"`{' '.join(path)}`" in text, f"{' '.join(path)} missing"
         for action in parser._actions:
             for flag in action.option_strings:
