@@ -12,13 +12,12 @@ import contextlib
 import os
 import socket
 import sqlite3
-import sys
 import threading
 import time
 import uuid
-from pathlib import Path
 
 from sessions.store.connection import Connection
+from sessions.store.provenance import command
 
 LEASE_TTL_S = 30.0
 """A lease not renewed for this long is free; the holder renews it every third of this."""
@@ -26,15 +25,6 @@ LEASE_TTL_S = 30.0
 
 class LeaseHeld(ValueError):
     """Another runner holds this participant."""
-
-
-def _program() -> str:
-    """What this process is, for a lease's owner: ``ase-study simulate-study``, ``pytest``..."""
-    path = Path(sys.argv[0]) if sys.argv and sys.argv[0] else Path("python")
-    name = path.name
-    if name == "ase-study" or path.parts[-2:] == ("cli", "__main__.py"):  # python -m study_app.cli
-        return "ase-study" + (f" {sys.argv[1]}" if len(sys.argv) > 1 else "")
-    return name
 
 
 def _process_alive(pid: int) -> bool:
@@ -56,7 +46,7 @@ class Leases:
     def __init__(self, conn: Connection, owner: str | None = None):
         self._conn = conn
         self.host = socket.gethostname()
-        self.owner = owner or f"{_program()} (process {os.getpid()} on {self.host}, {uuid.uuid4().hex[:8]})"
+        self.owner = owner or f"{command()} (process {os.getpid()} on {self.host}, {uuid.uuid4().hex[:8]})"
         self._held: set[tuple[int, str]] = set()
         self._heartbeat: threading.Thread | None = None
         self._closed = threading.Event()

@@ -83,11 +83,13 @@ def domain_version(domain: str) -> tuple[str | None, str | None]:
     return entry.distribution, entry.version
 
 
-def _command() -> str:
-    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "python"
-    if name in ("ase-study", "cli.py", "__main__.py"):
+def command() -> str:
+    """What this process is: ``ase-study simulate-study`` (the console script, or ``python -m
+    study_app.cli``), else the program's name (``pytest``, ``bench_batch.py``)."""
+    path = Path(sys.argv[0]) if sys.argv and sys.argv[0] else Path("python")
+    if path.name in ("ase-study", "cli.py") or path.parts[-2:] == ("cli", "__main__.py"):  # cli.py: release 0.1's module
         return "ase-study" + (f" {sys.argv[1]}" if len(sys.argv) > 1 else "")
-    return name
+    return path.name
 
 
 @functools.cache
@@ -107,7 +109,7 @@ def _collect(domain: str) -> tuple[tuple[str, object], ...]:
 
 def collect(domain: str) -> dict:
     """This process's record for a run of a ``domain`` study (computed once per process)."""
-    return {**dict(_collect(domain)), "command": _command()}
+    return {**dict(_collect(domain)), "command": command()}
 
 
 def differences(recorded: list[dict], current: dict) -> list[str]:
