@@ -37,6 +37,7 @@ from study_app.participation.status import StatusRegistry
 from study_app.serving.experimenter import ExperimenterPage
 from study_app.web import pages
 from study_app.web.client import viser_server
+from study_app.web.door import Door
 from study_app.web.keys import BrowserEvent
 from study_app.web.links import MAX_QUERY, Arrival, LinkSigner, arrival, link_query, query_of
 from study_app.web.view import ClientView
@@ -102,7 +103,7 @@ class StudyServer:
         self._participants: dict[str, BrowserParticipant] = {}
         self._callbacks: list[ParticipantCallback] = [on_participant] if on_participant else []
         self.registry.on_command(self._apply_command)
-        self._server = viser_server(host, port)
+        self._server = viser_server(host, port, door=self._door())
         self._server.gui.configure_theme(show_logo=False, show_share_button=False, dark_mode=False)
         self._server.on_client_connect(self._on_connect)
         self._server.on_client_disconnect(self._on_disconnect)
@@ -110,6 +111,10 @@ class StudyServer:
             self.registry, title=self.experimenter_title, show_start=show_start, views=self._experimenter_views, refresh_s=refresh_s
         )
         self.experimenter.start()
+
+    def _door(self) -> Door:
+        """What every request and connection passes before viser (`study_app.web.door`)."""
+        return Door()
 
     # -- addresses ----------------------------------------------------------------------------
     @property

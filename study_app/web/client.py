@@ -40,6 +40,7 @@ import websockets.http11
 
 from study_app.web import viser_events
 from study_app.web.assets import static_text
+from study_app.web.door import Door, installed
 from study_app.web.keys import study_js
 from study_app.web.links import KEPT_PARAMS
 
@@ -85,8 +86,9 @@ class _GuardedWebsockServer(viser.infra.WebsockServer):
 _construct_lock = threading.Lock()
 
 
-def viser_server(host: str, port: int) -> viser.ViserServer:
-    """A `viser.ViserServer` whose pages connect only to itself (see the module doc)."""
+def viser_server(host: str, port: int, door: Door | None = None) -> viser.ViserServer:
+    """A `viser.ViserServer` whose pages connect only to itself (see the module doc), with
+    ``door``'s policies in front of every request and connection (`study_app.web.door`)."""
     if websockets.http11.MAX_LINE_LENGTH < MAX_REQUEST_LINE:
         websockets.http11.MAX_LINE_LENGTH = MAX_REQUEST_LINE
     build_dir()
@@ -95,7 +97,7 @@ def viser_server(host: str, port: int) -> viser.ViserServer:
         original = viser.infra.WebsockServer
         viser.infra.WebsockServer = _GuardedWebsockServer
         try:
-            with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own banner; we print ours
+            with installed(door or Door()), contextlib.redirect_stdout(io.StringIO()):  # viser prints its banner; we print ours
                 return viser.ViserServer(host=host, port=port, verbose=False)
         finally:
             viser.infra.WebsockServer = original
