@@ -1,7 +1,8 @@
-"""The browser study app (viser) and the `ase-study` command line, in four rooms, each
+"""The browser study app (viser) and the `ase-study` command line, in five rooms, each
 importing only those listed before it:
 
 - `study_app.web`: the page layer over viser (client, key channel, pages, links);
+- `study_app.bot`: a scripted participant over the real websocket (``ase-study bot``);
 - `study_app.participation`: one participant in a tab as a loop `Participant`;
 - `study_app.serving`: a served study, ``ase-study serve`` (`serving.app.StudyApp`);
 - `study_app.cli`: the command line, one module per verb group.

@@ -7,7 +7,7 @@ function hides a circle from Python, not from a reader. Two rules:
 - the layers point one way, study_app -> sessions -> domains -> assistant: no module
   imports a package above its own;
 - inside `sessions` and `study_app`, the rooms point one way too: run -> analysis -> store
-  -> protocol -> extras, and cli -> serving -> participation -> web (each package's
+  -> protocol -> extras, and cli -> serving -> participation -> bot -> web (each package's
   ``__init__.py`` says what its rooms own).
 """
 
@@ -87,7 +87,7 @@ def upward(graph: dict[str, set[str]]) -> list[str]:
 
 ROOMS = {  # lowest first
     "sessions": ("sessions.extras", "sessions.protocol", "sessions.store", "sessions.analysis", "sessions.run"),
-    "study_app": ("study_app.web", "study_app.participation", "study_app.serving", "study_app.cli"),
+    "study_app": ("study_app.web", "study_app.bot", "study_app.participation", "study_app.serving", "study_app.cli"),
 }
 OUTSIDE_ROOMS = {"sessions", "sessions._moved", "study_app"}  # the packages themselves, the 0.1 aliases
 

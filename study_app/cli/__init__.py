@@ -3,7 +3,7 @@
 One module per verb group, each with a ``COMMANDS`` table (verb -> the function that adds its
 subparser): `study_app.cli.simulate` (simulate, train, sweep, simulate-study, power),
 `study_app.cli.domains` (domains, check-domain, new-domain), `study_app.cli.protocol`
-(protocols, init, protocol), `study_app.cli.serve` (serve, links) and `study_app.cli.analysis`
+(protocols, init, protocol), `study_app.cli.serve` (serve, links), `study_app.cli.bot` (bot) and `study_app.cli.analysis`
 (replay, analyze, export); `study_app.cli.common` holds what they share and
 `study_app.cli.errors` the one error path. A verb loads what it needs lazily, so
 ``ase-study simulate`` never imports the web server and ``--help`` is instant.
@@ -15,12 +15,12 @@ import argparse
 import sys
 
 from study_app import __version__
-from study_app.cli import analysis, domains, protocol, serve, simulate
+from study_app.cli import analysis, bot, domains, protocol, serve, simulate
 from study_app.cli.analysis import format_report
 from study_app.cli.common import Parser
 from study_app.cli.errors import run_command
 
-GROUPS = (simulate, domains, protocol, serve, analysis)
+GROUPS = (simulate, domains, protocol, serve, analysis, bot)
 # the order ``ase-study --help`` lists the verbs in
 ORDER = (
     "simulate",
@@ -32,6 +32,7 @@ ORDER = (
     "protocol",
     "serve",
     "links",
+    "bot",
     "simulate-study",
     "replay",
     "analyze",
