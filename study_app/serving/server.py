@@ -1,8 +1,13 @@
 """`StudyServer`: the viser server, its tabs, participants by pid, and the experimenter view
 (drawn and redrawn by `study_app.serving.experimenter.ExperimenterPage`).
 
+Before any of this, the gate (`study_app.web.gate`) has let the tab's websocket in only for a
+valid link or the experimenter's token (every other handshake gets a 403, and a browser without
+a valid link gets a small page of the gate's instead of viser's), and kept who it named.
+
 Each tab gets a private `ClientView` on connect. Its first channel message ("hello")
-carries the page's query string and decides what the tab becomes:
+carries the page's query string and decides what the tab becomes (a hello that names
+another participant or role than the tab's handshake did makes the tab invalid):
 
 - ``?token=<experimenter token>`` (compared in constant time): the experimenter view; any
   other token: a page that says only that the link is not valid;
@@ -12,8 +17,9 @@ carries the page's query string and decides what the tab becomes:
   resumes what was waiting). Taking over a session that is live in another tab needs the
   link's secret (the signature, the typed session's ``k``, Prolific's SESSION_ID, MTurk's
   assignmentId); without it the new tab is told the session is open elsewhere;
-- nothing (typed ids only): a form asking for the participant id (the id and the session's
-  secret are then written into the URL, so a reload resumes too).
+- nothing (typed ids only): the gate's form asking for the participant id, which reloads the
+  page with ``?pid=`` (the server then writes the session's secret into the URL, so a reload
+  resumes too).
 
 A tab that says hello again for another participant leaves the first one first. The page
 itself is viser's client with a guard (`study_app.web.client`): it connects only to this server.
@@ -31,15 +37,15 @@ import traceback
 from collections.abc import Callable
 from urllib.parse import quote
 
-from sessions.protocol import valid_pid
 from study_app.participation.participant import BrowserParticipant
 from study_app.participation.status import StatusRegistry
 from study_app.serving.experimenter import ExperimenterPage
 from study_app.web import pages
 from study_app.web.client import viser_server
 from study_app.web.door import Door
+from study_app.web.gate import Gate
 from study_app.web.keys import BrowserEvent
-from study_app.web.links import MAX_QUERY, Arrival, LinkSigner, arrival, link_query, query_of
+from study_app.web.links import Arrival, LinkSigner, link_query
 from study_app.web.view import ClientView
 
 ParticipantCallback = Callable[[BrowserParticipant, bool], None]
@@ -75,12 +81,18 @@ class StudyServer:
         signer: LinkSigner | None = None,
         experimenter_title: str | None = None,
         show_start: bool = True,
+        hello_timeout_s: float = 5.0,
+        max_per_address: int = 8,
+        max_connections: int = 512,
     ):
         """``pid_allowed``: the ids this study accepts (default: any well-formed id).
         ``links``: signed, typed, prolific or mturk (`study_app.web.links`); ``signer`` signs
         and checks signed links. ``title`` is what participants see; ``experimenter_title``
         heads the experimenter's page. ``show_start``: the experimenter's Start buttons
-        (only useful when sessions wait for them, ``--require-start``)."""
+        (only useful when sessions wait for them, ``--require-start``).
+        ``hello_timeout_s``: a connection let in that says no hello within this is closed;
+        ``max_per_address``, ``max_connections``: concurrent websockets per client address
+        (behind a proxy: the proxy's, unless ``trusted_proxy`` is set) and in all."""
         if links not in ("signed", "typed", "prolific", "mturk"):
             raise ValueError(f"links: expected signed, typed, prolific or mturk, got {links!r}")
         if links == "signed" and signer is None:
@@ -88,7 +100,8 @@ class StudyServer:
         if token is not None and len(token) < MIN_TOKEN_LENGTH:
             raise ValueError(f"--token: at least {MIN_TOKEN_LENGTH} characters (got {len(token)}); leave it out for a random one")
         self.title = title
-        self.public_url: str | None = None  # the address participants use (a TLS proxy's), for printed links
+        self.public_url: str | None = None  # the address participants use (a TLS proxy's): printed links, Origin
+        self.trusted_proxy = False  # whether X-Forwarded-For names the client (a proxy of the operator's)
         self.experimenter_title = experimenter_title or f"{title}: experimenter"
         self.links = links
         self.signer = signer
@@ -103,7 +116,20 @@ class StudyServer:
         self._participants: dict[str, BrowserParticipant] = {}
         self._callbacks: list[ParticipantCallback] = [on_participant] if on_participant else []
         self.registry.on_command(self._apply_command)
+        self._gate = Gate(
+            token=self.token,
+            links=links,
+            signer=signer,
+            pid_allowed=pid_allowed,
+            title=title,
+            public_url=lambda: self.public_url,
+            trusted_proxy=lambda: self.trusted_proxy,
+            max_per_address=max_per_address,
+            max_connections=max_connections,
+            hello_timeout_s=hello_timeout_s,
+        )
         self._server = viser_server(host, port, door=self._door())
+        self._gate.port = self.port
         self._server.gui.configure_theme(show_logo=False, show_share_button=False, dark_mode=False)
         self._server.on_client_connect(self._on_connect)
         self._server.on_client_disconnect(self._on_disconnect)
@@ -114,7 +140,7 @@ class StudyServer:
 
     def _door(self) -> Door:
         """What every request and connection passes before viser (`study_app.web.door`)."""
-        return Door()
+        return Door(check_request=self._gate.check_request, on_response=self._gate.on_response)
 
     # -- addresses ----------------------------------------------------------------------------
     @property
@@ -204,6 +230,7 @@ class StudyServer:
         self.experimenter.stop()
         with contextlib.redirect_stdout(io.StringIO()):
             self._server.stop()
+        self._gate.close()
 
     def __enter__(self) -> StudyServer:
         return self
@@ -212,8 +239,13 @@ class StudyServer:
         self.stop()
 
     # -- tabs -------------------------------------------------------------------------------
+    def _connection(self, client_id: int):
+        """The websocket of a viser client (viser 1.1.1 keeps them by client id)."""
+        return self._server._websock_server._live_connections.get(client_id)
+
     def _on_connect(self, client) -> None:
         view = ClientView(client, self.title, self._on_events)
+        view.identity = self._gate.identity(self._connection(client.client_id))
         with self._lock:
             self._views[client.client_id] = view
 
@@ -236,7 +268,7 @@ class StudyServer:
         for ev in events:
             if isinstance(ev, BrowserEvent) and ev.kind == "hello":
                 self._hello(view, ev)
-            elif isinstance(ev, BrowserEvent) and ev.kind == "ui" and view.role in ("pending", "experimenter"):
+            elif isinstance(ev, BrowserEvent) and ev.kind == "ui" and view.role == "experimenter":
                 self._ui(view, ev)
             else:
                 rest.append(ev)
@@ -247,41 +279,20 @@ class StudyServer:
 
     def _hello(self, view: ClientView, ev: BrowserEvent) -> None:
         self._leave(view)  # a tab that says hello again (for another id) leaves the first one
+        self._gate.greeted(self._connection(view.client_id))
         view.info = {k: ev.data.get(k) for k in ("w", "h", "touch", "fine", "vis", "foc")}
-        raw = str(ev.data.get("q", ""))
-        if len(raw) > MAX_QUERY:
+        verdict = self._gate.judge(str(ev.data.get("q", "")))
+        if verdict.identity is None or verdict.identity != view.identity:
+            # not who the handshake named (a crafted hello, or a tab the gate did not let in)
             view.role = "invalid"
-            view.set_page(
-                pages.message_body(
-                    "This link is not valid",
-                    f"The link is {len(raw):,} characters long, far longer than a study link. "
-                    "Please check that you opened the link you were given.",
-                ),
-                page_id="invalid",
-            )
-            return
-        q = query_of(raw)
-        token = q.get("token")
-        if token is not None:
-            if hmac.compare_digest(token.encode("utf-8"), self.token.encode("utf-8")):
-                self.experimenter.open(view)
-            else:
-                view.role = "invalid"
-                view.set_page(pages.message_body("Not found", "This link is not valid."), page_id="invalid")
-            return
-        who = arrival(q, self.links, self.signer)
-        problem = who.problem or (self._pid_problem(who.pid) if who.pid is not None else "")
-        if who.ask_id:
-            view.role = "pending"
-            view.set_page(pages.pid_body(), page_id="pid")
-        elif problem and self.links == "typed":
-            view.role = "pending"
-            view.set_page(pages.pid_body(problem), page_id="pid")
-        elif problem:
-            view.role = "invalid"
-            view.set_page(pages.message_body("Cannot start", problem), page_id="invalid")
+            title, text = ("This link is not valid", "Please check that you opened the link you were given.")
+            if verdict.page is not None:
+                title, text = verdict.page[2], verdict.page[3]
+            view.set_page(pages.message_body(title, text), page_id="invalid")
+        elif verdict.identity.role == "experimenter":
+            self.experimenter.open(view)
         else:
-            self._attach(view, who)
+            self._attach(view, verdict.arrival)
 
     def _leave(self, view: ClientView) -> None:
         if view.role == "participant" and view.pid is not None:
@@ -292,23 +303,11 @@ class StudyServer:
 
     def _pid_problem(self, pid: str) -> str:
         """Why ``pid`` cannot be used ("" when it can)."""
-        if not valid_pid(pid):  # the whole string: "P01\n" is not "P01"
-            return "That is not a valid participant ID (letters, digits, - _ . only)."
-        if self.pid_allowed is not None and not self.pid_allowed(pid):
-            return "That participant ID is not on this study's list. Please check it, or ask the experimenter."
-        return ""
+        return self._gate.pid_problem(pid)
 
     def _ui(self, view: ClientView, ev: BrowserEvent) -> None:
-        d = ev.data
-        if view.role == "pending" and d.get("r") == "pid":
-            pid = str(d.get("v", ""))[:MAX_QUERY].strip()
-            problem = self._pid_problem(pid)
-            if not problem:
-                self._attach(view, Arrival(pid=pid))
-            else:
-                view.set_page(pages.pid_body(problem), page_id="pid")
-        elif view.role == "experimenter" and d.get("r") == "exp":
-            self.experimenter.handle(view, d)
+        if ev.data.get("r") == "exp":
+            self.experimenter.handle(view, ev.data)
 
     def _attach(self, view: ClientView, who: Arrival) -> None:
         pid = who.pid

@@ -108,7 +108,6 @@
     }
     A.ui({r: rid, a: 'submit', v: v});
   };
-  A.sendPid = function () { var el = document.getElementById('ase-pid'); A.ui({r: 'pid', a: 'pid', v: el ? el.value : ''}); };
 
   /* -- listeners, installed once per page load -- */
   window.addEventListener('resize', function () {

@@ -8,8 +8,11 @@ the installed one:
 
 1. ``static/url_guard.js`` at the top of ``<head>``: every query parameter but ours
    (`study_app.web.links.KEPT_PARAMS`) is removed before the client boots;
-2. a Content-Security-Policy ``connect-src 'self'``: the browser itself refuses any
+2. a Content-Security-Policy ``connect-src 'self' data:``: the browser itself refuses any
    websocket or fetch to another origin, whatever the client was told.
+
+The guard also gives the page's websocket the page's query (who the tab is), which
+`study_app.web.gate` checks before viser accepts the connection.
 
 The study's own browser side goes into the same ``<head>``: ``static/study.js`` (the
 channel, keys, frames; `study_app.web.keys`) and ``static/study.css``.
@@ -44,7 +47,10 @@ from study_app.web.door import Door, installed
 from study_app.web.keys import study_js
 from study_app.web.links import KEPT_PARAMS
 
-CSP = "connect-src 'self'; base-uri 'none'; form-action 'self'; object-src 'none'"
+CSP = "connect-src 'self' data:; base-uri 'none'; form-action 'self'; object-src 'none'"
+"""The page's policy, in its ``<meta>`` (`study_app.web.gate` also sends it as a header, with
+what a ``<meta>`` cannot say). ``data:`` in connect-src: viser's client fetches its own inlined
+WebAssembly and images from ``data:`` URLs; nothing is fetched from another origin."""
 MAX_REQUEST_LINE = 64 << 10
 
 _build_lock = threading.Lock()

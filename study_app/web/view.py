@@ -22,8 +22,9 @@ class ClientView:
         self.client = client
         self.client_id = client.client_id
         self.title = title
-        self.role = "unknown"  # unknown, pending (asked for an id), participant, experimenter, invalid, replaced
+        self.role = "unknown"  # unknown, participant, experimenter, invalid, refused, replaced
         self.pid: str | None = None
+        self.identity = None  # who the tab's websocket named at its handshake (`study_app.web.gate.Identity`)
         self.connected = True
         self.url: str | None = None  # replaceState'd into every page (a typed-in pid survives a reload)
         self.info: dict = {}  # what the tab said in its hello: window size, touch-only, pointer

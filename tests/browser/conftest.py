@@ -70,7 +70,8 @@ def server():
 @pytest.fixture
 def open_url(browser):
     """``open_url(url) -> page``, each in its own browser context (own cookies, own storage:
-    like two people on two machines). Waits until our page layer is up."""
+    like two people on two machines). Waits until our page layer is up: viser's page with
+    the channel, or a page the gate serves instead (no link, a link that is not valid)."""
     contexts = []
 
     def open_(url: str, *, width: int = 1000, height: int = 760):
@@ -78,7 +79,9 @@ def open_url(browser):
         contexts.append(ctx)
         page = ctx.new_page()
         page.goto(url)
-        page.wait_for_function("window.__ase !== undefined && window.__ase.el !== null", timeout=20000)
+        page.wait_for_function(
+            "(window.__ase !== undefined && window.__ase.el !== null) || document.body.dataset.aseStatic !== undefined", timeout=20000
+        )
         return page
 
     yield open_

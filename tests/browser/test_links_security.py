@@ -9,7 +9,7 @@ import threading
 import time
 from pathlib import Path
 
-from browser_helpers import server_barrier, wait_page
+from browser_helpers import wait_page
 
 SMALL = Path(__file__).resolve().parents[1] / "data" / "gridnav_small.yaml"
 
@@ -117,23 +117,29 @@ def test_a_ten_thousand_character_pid_gets_a_clear_page(make_app, open_url):
     assert app.server.participants() == []
 
 
-def test_a_second_hello_for_another_id_leaves_the_first(server, open_tab):
+def test_a_second_hello_for_another_id_is_refused_and_leaves_the_first(server, open_tab):
+    """The tab's websocket was let in for U1 (its handshake named U1): a hello on it that names
+    U2 makes the tab invalid. U1 is left, no U2 is created, nothing of U1 reaches the tab."""
     tab = open_tab("?pid=U1")
     u1 = server.wait_for_participant("U1")
     u1.show_message("U1's page", title="U1")
     wait_page(tab, "message")
     tab.evaluate("window.__ase.send({e:'hello', q:'?pid=U2'})")
-    u2 = server.wait_for_participant("U2")
+    wait_page(tab, "invalid")
     deadline = time.monotonic() + 10
     while u1.connected and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not u1.connected and server.registry.get("U1").connection == "disconnected"
-    u2.show_message("U2's page", title="U2")
-    tab.wait_for_function('document.body.innerText.includes("U2\'s page")')
-    u1.tab.control("pause")  # the experimenter pauses U1: nothing of U1 reaches U2's tab
+    assert server.participant("U2") is None and "not valid" in tab.inner_text("body")
+    u1.tab.control("pause")  # the experimenter pauses U1: nothing of U1 reaches the tab
     u1.show_message("U1 again", title="U1")
-    server_barrier(tab, u2)  # everything sent to this tab so far has arrived
-    assert "U1 again" not in tab.inner_text("body") and "U2's page" in tab.inner_text("body")
+    (view,) = server._views.values()
+    view.set_header(0, 1, "barrier 1")  # everything sent to this tab so far has arrived
+    tab.wait_for_function("document.body.innerText.includes('barrier 1')")
+    assert "U1 again" not in tab.inner_text("body") and "U1's page" not in tab.inner_text("body")
+    tab.evaluate("window.__ase.send({e:'hello', q:'?token=' + 'x'.repeat(24)})")  # nor another role
+    tab.wait_for_function("document.body.innerText.includes('Not found')")
+    assert not any(v.role == "experimenter" for v in server._views.values())
 
 
 def test_participants_see_the_protocols_title_not_its_description(make_app, open_url, tmp_path):

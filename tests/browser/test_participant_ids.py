@@ -37,13 +37,14 @@ def test_links_opened_and_closed_take_no_slot(make_app, browser):
 
 
 def test_an_id_with_a_trailing_newline_is_not_a_second_participant(make_app, open_url):
-    """viser's page trims the query before our hello, so ``?pid=P01%0A`` arrives as
-    ``P01`` itself; an id that does arrive with a newline is refused (fullmatch)."""
+    """``?pid=P01%0A`` with P01's signature is not P01's link: the gate refuses it (the id
+    must match whole), with a page, before any websocket."""
     app = make_app()
     page = open_url(app.server.participant_url("P01"))
     wait_page(page, "instructions")
     again = open_url(app.server.participant_url("P01").replace("pid=P01", "pid=P01%0A"))  # the same signed link
-    wait_page(again, "instructions")
+    wait_page(again, "invalid")
+    assert "not valid" in again.inner_text("body")
     assert sorted(p.pid for p in app.server.participants()) == ["P01"]
     assert "not a valid participant ID" in app.server._pid_problem("P01\n")
 
