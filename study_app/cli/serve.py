@@ -49,6 +49,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
         require_start=args.require_start,
         reconnect_grace_s=args.reconnect_grace,
         public_url=args.public_url,
+        trust_proxy=args.trust_proxy,
     )
     serve_forever(app)  # raises when the database vanished while serving
     return 0
@@ -107,7 +108,14 @@ def add_serve(sub) -> None:
         "--public-url",
         type=_base_url,
         default=None,
-        help="the address participants use (e.g. https://study.example.org/ behind a TLS proxy), for the printed links",
+        help="the address participants use (e.g. https://study.example.org/ behind a TLS proxy), for the printed links "
+        "and the websocket Origin check",
+    )
+    serve.add_argument(
+        "--trust-proxy",
+        action="store_true",
+        help="the proxy in front is yours: its X-Forwarded-For names each client (for the cap of 8 websockets per "
+        "address; without it every connection through a proxy counts as the proxy's)",
     )
     serve.set_defaults(func=_cmd_serve)
 

@@ -67,6 +67,7 @@ class StudyApp:
         participant_options: dict | None = None,
         watch_s: float = 2.0,
         public_url: str | None = None,
+        trust_proxy: bool = False,
     ):
         path = Path(protocol_path)
         text = read_protocol_text(path)
@@ -80,6 +81,7 @@ class StudyApp:
                 host, port, token, require_start, {"reconnect_grace_s": reconnect_grace_s, **(participant_options or {})}
             )
             self.server.public_url = public_url
+            self.server.trusted_proxy = trust_proxy  # X-Forwarded-For names the client (study_app.web.gate)
         except BaseException:
             self.store.close()
             self.store.discard()

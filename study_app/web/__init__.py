@@ -4,7 +4,9 @@
 makes its message events safe to set from stepping threads), `keys` (the browser -> server
 channel: key-down/up, blur, clicks), `pages` (every page's HTML from the Jinja2 templates
 in ``study_app/templates``), `assets` (those templates and ``study_app/static``), `view`
-(one tab's private view), `links` (who a tab is: signed links, crowdsourcing ids).
+(one tab's private view), `links` (who a tab is: signed links, crowdsourcing ids), `door`
+(what every request and connection passes before viser), `gate` (the study's policy there: who
+may open a websocket, the pages shown instead of viser's, security headers).
 
 Imports nothing of `study_app` outside this room.
 """
