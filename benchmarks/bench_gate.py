@@ -31,7 +31,12 @@ from websockets.exceptions import InvalidStatus
 
 ROOT = Path(__file__).resolve().parent.parent
 SERVER = """
-import sys, time
+import sys
+# the checkout in argv[1], not the one installed in editable mode (its finder would win over sys.path)
+sys.meta_path = [f for f in sys.meta_path if "Editable" not in getattr(f, "__name__", type(f).__name__)]
+sys.path.insert(0, sys.argv[1])
+import study_app
+assert study_app.__file__.startswith(sys.argv[1]), study_app.__file__
 from study_app.serving.server import StudyServer
 s = StudyServer("127.0.0.1", 0)
 print(s.port, flush=True)
@@ -85,8 +90,8 @@ def main() -> None:
     ap.add_argument("--idle", type=int, default=400)
     ap.add_argument("--source", type=Path, default=ROOT, help="the checkout whose study_app the server runs")
     args = ap.parse_args()
-    env = {**os.environ, "PYTHONPATH": str(args.source.resolve())}
-    proc = subprocess.Popen([sys.executable, "-c", SERVER], stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, text=True)
+    source = str(args.source.resolve())
+    proc = subprocess.Popen([sys.executable, "-c", SERVER, source], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
         port = int(proc.stdout.readline())
         url = f"ws://127.0.0.1:{port}/"

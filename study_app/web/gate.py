@@ -29,6 +29,7 @@ was, so an anonymous connection could flood the server that every participant sh
 from __future__ import annotations
 
 import asyncio
+import functools
 import hmac
 import http
 import logging
@@ -219,9 +220,9 @@ class Gate:
             if pid is not None and pid != pid.strip() and not self.pid_problem(pid.strip()):
                 # a typed id with a space around it: the same id (as the form in viser's page did)
                 return Response(303, "See Other", Headers({"Location": "?pid=" + quote(pid.strip(), safe=""), "Content-Length": "0"}))
-            return self._page(200, "pid", pages.pid_body(verdict.form_error))
+            return self._page(200, "pid", "", verdict.form_error)
         status, page_id, title, text = verdict.page or (403, "invalid", "Cannot start", "")
-        return self._page(status, page_id, pages.message_body(title, text))
+        return self._page(status, page_id, title, text)
 
     def on_response(self, connection, request, response):
         for k, v in HEADERS.items():
@@ -319,17 +320,25 @@ class Gate:
         body = f"{phrase}\n".encode()
         return Response(status, phrase, Headers({"Content-Type": "text/plain; charset=utf-8", "Content-Length": str(len(body))}), body)
 
-    def _page(self, status: int, page_id: str, body: str) -> Response:
-        html = render(
-            "gate.html",
-            title=self.title,
-            page_id=page_id,
-            css=Markup(static_text("study.css")),
-            header=Markup(pages.header_html(self.title)),
-            body=Markup(body),
-        ).encode("utf-8")
+    def _page(self, status: int, page_id: str, heading: str, text: str) -> Response:
+        html = _document(self.title, page_id, heading, text)
         headers = Headers({"Content-Type": "text/html; charset=utf-8", "Content-Length": str(len(html)), "Cache-Control": "no-store"})
         return Response(status, http.HTTPStatus(status).phrase, headers, html)
+
+
+@functools.lru_cache(maxsize=64)
+def _document(title: str, page_id: str, heading: str, text: str) -> bytes:
+    """A page of the gate's (the id form with ``text`` as its error, or a message), rendered once
+    (a flood of requests for the same page renders nothing)."""
+    body = pages.pid_body(text) if page_id == "pid" else pages.message_body(heading, text)
+    return render(
+        "gate.html",
+        title=title,
+        page_id=page_id,
+        css=Markup(static_text("study.css")),
+        header=Markup(pages.header_html(title)),
+        body=Markup(body),
+    ).encode("utf-8")
 
 
 class _HandshakeLog(logging.Filter):
