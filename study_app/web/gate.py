@@ -232,7 +232,9 @@ class Gate:
     def _handshake(self, connection, request, query: str) -> Response | None:
         address = self._address(connection, request)
         if not self._origin_ok(request):
-            return self._refuse(address, 403, "a websocket from a foreign origin", request.headers.get("Origin", ""))
+            origin = request.headers.get("Origin", "")
+            hint = f"{origin} (if that is this study's address behind a proxy: serve --public-url {origin}/)"
+            return self._refuse(address, 403, "a websocket from a foreign origin", hint)
         verdict = self.judge(query)
         if verdict.identity is None:
             return self._refuse(address, 403, "a websocket without a valid link")
