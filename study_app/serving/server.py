@@ -244,8 +244,7 @@ class StudyServer:
         return self._server._websock_server._live_connections.get(client_id)
 
     def _on_connect(self, client) -> None:
-        view = ClientView(client, self.title, self._on_events)
-        view.identity = self._gate.identity(self._connection(client.client_id))
+        view = ClientView(client, self.title, self._on_events, identity=self._gate.identity(self._connection(client.client_id)))
         with self._lock:
             self._views[client.client_id] = view
 

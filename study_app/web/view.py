@@ -18,13 +18,14 @@ BUILD_WAIT_S = 10.0
 
 
 class ClientView:
-    def __init__(self, client, title: str, handler: Callable[[ClientView, list[Event]], None]):
+    def __init__(self, client, title: str, handler: Callable[[ClientView, list[Event]], None], identity=None):
+        """``identity``: who the tab's websocket named at its handshake (`study_app.web.gate.Identity`)."""
         self.client = client
         self.client_id = client.client_id
         self.title = title
         self.role = "unknown"  # unknown, participant, experimenter, invalid, refused, replaced
         self.pid: str | None = None
-        self.identity = None  # who the tab's websocket named at its handshake (`study_app.web.gate.Identity`)
+        self.identity = identity  # set before the first event can arrive: the hello is checked against it
         self.connected = True
         self.url: str | None = None  # replaceState'd into every page (a typed-in pid survives a reload)
         self.info: dict = {}  # what the tab said in its hello: window size, touch-only, pointer
