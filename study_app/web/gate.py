@@ -36,7 +36,7 @@ import logging
 import threading
 import weakref
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 from urllib.parse import quote, urlsplit
 
@@ -125,7 +125,6 @@ class _Connection:
     identity: Identity
     address: str
     greeted: bool = False
-    extra: dict = field(default_factory=dict)
 
 
 class Gate:
