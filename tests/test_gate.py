@@ -204,3 +204,22 @@ def test_malformed_requests_are_logged_once_per_address_with_a_count(make_server
     assert len(malformed) == 2 and "from 127.0.0.1" in malformed[0] and malformed[1].startswith("ase-study: 10 times")
     assert len([ln for ln in lines if "without a valid link" in ln]) == 2  # the first, and the 10th
     assert not [r for r in caplog.records if r.name.startswith("websockets") and r.levelno >= logging.ERROR]
+
+
+def test_security_md_names_tests_that_exist():
+    """SECURITY.md says which tests show each defence: every file and test it names exists
+    (``::name`` alone is a test of the file named before it)."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "SECURITY.md").read_text()
+    named, current = [], None
+    for path, name in re.findall(r"`(tests/[\w/]+\.py)?(?:::(\w+))?`", text):
+        current = path or current
+        if path or name:
+            named.append((current, name))
+    assert len(named) >= 10
+    for path, name in named:
+        source = (root / path).read_text()
+        assert not name or f"def {name}(" in source, f"SECURITY.md names {path}::{name}, which does not exist"
