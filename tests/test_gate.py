@@ -223,3 +223,26 @@ def test_security_md_names_tests_that_exist():
     for path, name in named:
         source = (root / path).read_text()
         assert not name or f"def {name}(" in source, f"SECURITY.md names {path}::{name}, which does not exist"
+
+
+def test_serve_takes_the_cap_per_address(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from study_app.serving.app import StudyApp
+
+    small = Path(__file__).resolve().parent / "data" / "gridnav_small.yaml"
+    app = StudyApp(small, tmp_path / "s.sqlite", port=0, connections_per_address=2, trust_proxy=True)
+    try:
+        assert app.server._gate.max_per_address == 2 and app.server.trusted_proxy is True
+        held = [connect(app.server, app.server.participant_url(f"P0{i}")[len(app.server.url) :]) for i in (1, 2)]
+        assert refused(app.server, app.server.participant_url("P03")[len(app.server.url) :]).response.status_code == 429
+        for ws in held:
+            ws.close()
+    finally:
+        app.close()
+    out = subprocess.run(
+        [sys.executable, "-m", "study_app.cli", "serve", str(small), "--connections-per-address", "0"], capture_output=True, text=True
+    )
+    assert out.returncode == 2 and "--connections-per-address" in out.stderr and "Traceback" not in out.stderr

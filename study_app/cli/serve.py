@@ -13,6 +13,7 @@ from sessions.run.flags import arg_type
 from study_app.cli.common import DEFAULT_DB, check, count, runnable_protocol, seconds
 
 _port = arg_type(Annotated[int, Field(ge=0, le=65535)], "a port number 0-65535")
+_per_address = arg_type(Annotated[int, Field(ge=1, le=10000)], "a whole number 1-10000")
 
 
 def _is_base_url(text: str) -> bool:
@@ -50,6 +51,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
         reconnect_grace_s=args.reconnect_grace,
         public_url=args.public_url,
         trust_proxy=args.trust_proxy,
+        connections_per_address=args.connections_per_address,
     )
     serve_forever(app)  # raises when the database vanished while serving
     return 0
@@ -116,6 +118,14 @@ def add_serve(sub) -> None:
         action="store_true",
         help="the proxy in front is yours: its X-Forwarded-For names each client (for the cap of 8 websockets per "
         "address; without it every connection through a proxy counts as the proxy's)",
+    )
+    serve.add_argument(
+        "--connections-per-address",
+        type=_per_address,
+        default=8,
+        metavar="N",
+        help="websockets one client address may hold at once (default 8; more for many participants behind one "
+        "address, or to load-test from one machine)",
     )
     serve.set_defaults(func=_cmd_serve)
 

@@ -68,12 +68,14 @@ class StudyApp:
         watch_s: float = 2.0,
         public_url: str | None = None,
         trust_proxy: bool = False,
+        connections_per_address: int = 8,
     ):
         path = Path(protocol_path)
         text = read_protocol_text(path)
         self.protocol = parse_protocol(text, path)
         check_can_listen(host, port)  # before the store: a failed start leaves no database behind
         self.host = host
+        self._connections_per_address = connections_per_address  # study_app.web.gate's cap
         self.store = Store(db)
         try:
             self.study = Study(self.protocol, self.store, text)
@@ -125,6 +127,7 @@ class StudyApp:
             signer=LinkSigner(self.store.link_key(self.study.study_id), proto.name),
             experimenter_title=f"{proto.name}: experimenter" + (f" ({proto.description})" if proto.description else ""),
             show_start=require_start,
+            max_per_address=self._connections_per_address,
         )
 
     # -- what callers read ----------------------------------------------------------------
