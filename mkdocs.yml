@@ -79,6 +79,7 @@ nav:
       - Links, crowdsourcing, consent, screening: guide/participants.md
       - TLS and reverse proxies: guide/tls.md
       - PostgreSQL (several servers): guide/postgresql.md
+      - Load-testing a deployment: guide/load-testing.md
       - The experimenter's page: guide/monitoring.md
       - Data, export and replay: guide/data.md
       - Analysis and power: guide/analysis.md

@@ -56,14 +56,15 @@ def test_pages_and_frames_are_read_as_the_browser_reads_them():
     assert frame.frame == (17, 9) and frame.page_id is None
     assert read_layer(probe_html("data:image/png;base64,AAAA", 4, 2)).probe == (4, 2)
     closing = read_layer(pages.page("abc", 0, pages.closing_body("Thank you", "Done."), page_id="closing"))
-    assert closing.terminal and closing.text.startswith("Thank you")
+    assert closing.terminal and closing.text == "Thank you: Done."
     assert not read_layer(pages.page("abc", 0, pages.message_body("Please wait", "..."), page_id="busy")).terminal
 
 
 def test_the_websocket_url_keeps_the_links_path_and_its_own_query():
-    assert websocket_url("http://h:8080/study/?pid=P01&k=abc&utm_source=x") == ("ws://h:8080/study/?pid=P01&k=abc", "?pid=P01&k=abc")
-    assert websocket_url("https://study.example.org/?pid=P01")[0] == "wss://study.example.org/?pid=P01"
-    for bad in ("ftp://h/?pid=1", "h:8080/?pid=1", "http:///?pid=1", "http://h:port/", "http://h/ x"):
+    target = websocket_url("http://h:8080/study/?pid=P01&k=abc&utm_source=x")
+    assert target == ("ws://h:8080/study/?pid=P01&k=abc", "?pid=P01&k=abc", "http://h:8080")
+    assert websocket_url("https://study.example.org/?pid=P01").url == "wss://study.example.org/?pid=P01"
+    for bad in ("ftp://h/?pid=1", "h:8080/?pid=1", "http:///?pid=1", "http://h:port/", "http://h/ x", "http://h/?token=secret"):
         with pytest.raises(ValueError, match="LINK"):
             websocket_url(bad)
 
@@ -114,8 +115,8 @@ def test_a_bot_holds_keys_in_a_real_time_study(app):
     assert [e["status"] for e in episodes] == ["finished", "finished"]
     stored = [s["frame"] for ep in steps for s in ep]
     # every stored step's frame was received, or replaced in viser's send buffer by a later one (counted)
-    assert r["steps"] == r["frames"] == len(bot.frame_ids)
-    assert r["frames"] + r["frames_skipped"] == len(stored) and set(bot.frame_ids) <= set(stored)
+    assert r["frames"] == len(bot.frame_ids) and set(bot.frame_ids) <= set(stored)
+    assert r["steps"] == r["frames"] + r["frames_skipped"] == len(stored)
     actions = {json.loads(s["action"]) for ep in steps for s in ep}
     assert {0, 1, 2} <= actions  # both thrusters held at some steps, none at others
     # the frame rate the bot received against the rate the server stepped at (both slow down

@@ -95,6 +95,10 @@ class _Reader(HTMLParser):
         elif tag == "input" and a.get("id") == "ase-pid":
             layer.asks_pid = True
 
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "h2" and self.layer.text:  # the title, then the text
+            self.layer.text += ":"
+
     def handle_data(self, data: str) -> None:
         words = " ".join(data.split())
         if words:

@@ -20,7 +20,8 @@ sends a heartbeat every second, and then acts as a willing person would:
 
 until the closing page (or a refusal), ``steps`` steps or ``seconds`` seconds. What it
 reports (`Bot.run`): ``steps`` (turn-based: keys pressed on a frame, each one step;
-real-time: frames received, each one step), ``latency_ms`` (a key's down event to the next
+real-time: the frames the server drew, each one step: those received, ``frames``, and
+those viser replaced by a later one before sending, ``frames_skipped``), ``latency_ms`` (a key's down event to the next
 new frame: median, p99, max, n), ``fps`` (real-time: new frames per second while playing),
 ``pages`` (the page ids it went through) and ``end`` (why it stopped).
 """
@@ -38,6 +39,7 @@ from collections.abc import Sequence
 
 import websockets
 from websockets.asyncio.client import ClientConnection, connect
+from websockets.typing import Origin
 
 from study_app.bot.screen import Layer, read_layer
 from study_app.bot.wire import SUBPROTOCOL, camera_message, decode_batch, gui_value, websocket_url
@@ -79,7 +81,7 @@ class Bot:
         connect_timeout: float = 10.0,
     ):
         self.link = link
-        self.ws_url, self.search = websocket_url(link)  # ValueError for a bad link
+        self.target = websocket_url(link)  # ValueError for a bad link
         if steps is not None and steps < 1:
             raise ValueError(f"steps: expected a count >= 1, got {steps}")
         self.max_steps = steps
@@ -135,7 +137,14 @@ class Bot:
         self._dirty, self._ended = asyncio.Event(), asyncio.Event()  # bound to this loop
         try:
             ws = await asyncio.wait_for(
-                connect(self.ws_url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=None, compression=None),
+                connect(
+                    self.target.url,
+                    subprotocols=[SUBPROTOCOL],
+                    origin=Origin(self.target.origin),
+                    max_size=None,
+                    open_timeout=None,
+                    compression=None,
+                ),
                 self.connect_timeout,
             )
         except TimeoutError:
@@ -199,7 +208,7 @@ class Bot:
             "end": self.end,
             "end_text": self.end_text,
             "mode": self.mode,
-            "steps": self.frames if self.mode == "real-time" else self.taps,
+            "steps": self.frames + self.skipped if self.mode == "real-time" else self.taps,
             "frames": self.frames,
             "frames_skipped": self.skipped,
             "latency_ms": latency,
@@ -300,7 +309,7 @@ class Bot:
         if isinstance(nonce, str) and nonce != self._nonce:  # a new connection: a fresh sequence, then hello
             self._nonce, self._seq, self._outbox = nonce, 0, []
             w, h = self.window
-            self._send({"e": "hello", "q": self.search, "vis": True, "foc": True, "w": w, "h": h, "touch": False, "fine": True})
+            self._send({"e": "hello", "q": self.target.search, "vis": True, "foc": True, "w": w, "h": h, "touch": False, "fine": True})
         if page:
             keys = cfg.get("keys")
             self._keys = [k for k in keys if isinstance(k, str)] if isinstance(keys, list) else []
@@ -331,6 +340,8 @@ class Bot:
                 self._stop_after_steps()
         if layer.terminal:
             self._finish("closing" if page_id == "closing" else page_id, layer.text)
+        elif page_id == "experimenter":  # a token the link checks cannot see (never click there)
+            self._finish("experimenter", "the link opened the experimenter's page; the bot takes a participant's link")
         elif layer.asks_pid:
             self._finish("pid", "the link names no participant (the page asks for an id): give the bot a participant's link")
         elif page_id == "task":
@@ -420,7 +431,7 @@ class Bot:
 
     def _stop_after_steps(self) -> bool:
         """True (and the run ends) once ``steps`` steps are done and their answers arrived."""
-        done = self.frames if self.mode == "real-time" else self.taps
+        done = self.frames + self.skipped if self.mode == "real-time" else self.taps
         if self.max_steps is not None and done >= self.max_steps:
             if self._pending is None:
                 self._finish("steps")

@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
 from urllib.parse import parse_qsl, urlencode, urlsplit, urlunsplit
 
 import msgspec
@@ -33,22 +34,33 @@ def kept_query(query: str) -> str:
     return urlencode(pairs)
 
 
-def websocket_url(link: str) -> tuple[str, str]:
-    """(websocket URL, the page's ``location.search``) for an http(s) participant link.
+class Target(NamedTuple):
+    """Where a link's page connects: the websocket URL (the link's path and kept query), the
+    page's ``location.search`` (what hello sends) and its ``Origin`` (what the browser sends)."""
 
-    The websocket URL keeps the link's path and (kept) query, as the browser's page connects."""
+    url: str
+    search: str
+    origin: str
+
+
+def websocket_url(link: str) -> Target:
+    """The `Target` of an http(s) participant link; ValueError naming LINK for anything else."""
+    expected = f"LINK: expected an http(s) link such as http://HOST:PORT/?pid=P01, got {link!r}"
     if not isinstance(link, str) or any(c.isspace() for c in link):
-        raise ValueError(f"LINK: expected an http(s) link such as http://HOST:PORT/?pid=P01, got {link!r}")
+        raise ValueError(expected)
     parts = urlsplit(link)
     if parts.scheme not in ("http", "https") or not parts.hostname:
-        raise ValueError(f"LINK: expected an http(s) link such as http://HOST:PORT/?pid=P01, got {link!r}")
+        raise ValueError(expected)
     try:
         parts.port  # noqa: B018 (raises on a port that is not a number)
     except ValueError:
         raise ValueError(f"LINK: the port of {link!r} is not a number 0-65535") from None
     query = kept_query(parts.query)
+    if "token" in dict(parse_qsl(query)):
+        raise ValueError("LINK: this is the experimenter's link (?token=...); the bot takes a participant's link")
     scheme = "wss" if parts.scheme == "https" else "ws"
-    return urlunsplit((scheme, parts.netloc, parts.path or "/", query, "")), ("?" + query if query else "")
+    url = urlunsplit((scheme, parts.netloc, parts.path or "/", query, ""))
+    return Target(url, "?" + query if query else "", f"{parts.scheme}://{parts.netloc}")
 
 
 def decode_batch(raw: bytes) -> list[dict]:
