@@ -4,6 +4,7 @@ process: what it reports must be what the store holds."""
 from __future__ import annotations
 
 import json
+import re
 import socket
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import pytest
 
 from study_app.bot import Bot, run_bots
 from study_app.bot.screen import read_layer
-from study_app.bot.wire import websocket_url
+from study_app.bot.wire import decode_batch, websocket_url
 from study_app.cli import main
 from study_app.web import pages
 from study_app.web.keys import frame_html, probe_html
@@ -67,6 +68,29 @@ def test_the_websocket_url_keeps_the_links_path_and_its_own_query():
     for bad in ("ftp://h/?pid=1", "h:8080/?pid=1", "http:///?pid=1", "http://h:port/", "http://h/ x", "http://h/?token=secret"):
         with pytest.raises(ValueError, match="LINK"):
             websocket_url(bad)
+
+
+def test_the_bot_says_hello_with_what_study_js_sends():
+    js = (Path(__file__).resolve().parents[1] / "study_app" / "static" / "study.js").read_text()
+    call = re.search(r"A\.send\(\{(e: 'hello',.*?)\}\);", js, re.S)
+    assert call, "study.js no longer says hello with A.send({e: 'hello', ...})"
+    fields = set(re.findall(r"(\w+):", call.group(1)))
+    hello = Bot("http://h:1/?pid=P01&k=x").hello()
+    assert set(hello) == fields and hello["q"] == "?pid=P01&k=x"
+
+
+def test_a_viser_message_is_decoded_and_garbage_refused():
+    import msgspec
+    import zstandard
+
+    inner = msgspec.msgpack.encode(
+        {"messages": [{"type": "GuiRemoveMessage", "uuid": "u1"}], "timestampSec": 1.0, "binaryBufferLengths": []}
+    )
+    packed = zstandard.ZstdCompressor(level=1).compress(inner)
+    raw = len(inner).to_bytes(8, "little") + len(packed).to_bytes(8, "little") + packed
+    assert decode_batch(raw) == [{"type": "GuiRemoveMessage", "uuid": "u1"}]
+    with pytest.raises(ValueError, match="not a viser message"):
+        decode_batch(b"\x05" * 8 + b"\x05" * 8 + b"garbage!")
 
 
 # -- playing sessions -------------------------------------------------------------------------

@@ -84,6 +84,9 @@ class Bot:
         self.target = websocket_url(link)  # ValueError for a bad link
         if steps is not None and steps < 1:
             raise ValueError(f"steps: expected a count >= 1, got {steps}")
+        for name, v in (("seconds", seconds), ("timeout", timeout), ("hold_s", hold_s), ("gap_s", gap_s), ("probe_s", probe_s)):
+            if v is not None and not (isinstance(v, int | float) and 0 < v < math.inf):
+                raise ValueError(f"{name}: expected a number of seconds > 0, got {v!r}")
         self.max_steps = steps
         self.max_seconds = seconds
         self.timeout = float(timeout)
@@ -162,6 +165,9 @@ class Bot:
             while self.end is None:
                 with contextlib.suppress(TimeoutError):
                     await asyncio.wait_for(self._ended.wait(), 0.1)
+                for w in workers:  # a bug in the bot is raised, not taken for a quiet server
+                    if w.done() and not w.cancelled() and w.exception() is not None:
+                        raise w.exception()  # type: ignore[misc]
                 now = time.perf_counter()
                 if self.end is None and self.max_seconds is not None and now - self._t0 >= self.max_seconds:
                     self._finish("seconds")
@@ -262,7 +268,12 @@ class Bot:
         try:
             async for raw in ws:
                 if isinstance(raw, bytes):
-                    self._batch(decode_batch(raw))
+                    try:
+                        messages = decode_batch(raw)
+                    except ValueError as exc:
+                        self._finish("unreadable", f"a message from the server could not be read ({exc})")
+                        return
+                    self._batch(messages)
                 if self.end is not None:
                     return
         except websockets.exceptions.ConnectionClosed:
@@ -290,8 +301,9 @@ class Bot:
                 self._layers.pop(uuid, None)
 
     def _layer(self, uuid: str, html: str) -> None:
-        if self._layers.get(uuid) != html:
-            self._activity = time.perf_counter()  # anything new (a busy page's progress too)
+        if self._layers.get(uuid) == html:  # sent again unchanged: nothing new to see
+            return
+        self._activity = time.perf_counter()  # anything new (a busy page's progress too)
         self._layers[uuid] = html
         layer = read_layer(html)
         if layer.boot is not None:
@@ -308,14 +320,19 @@ class Bot:
         nonce = cfg.get("n")
         if isinstance(nonce, str) and nonce != self._nonce:  # a new connection: a fresh sequence, then hello
             self._nonce, self._seq, self._outbox = nonce, 0, []
-            w, h = self.window
-            self._send({"e": "hello", "q": self.target.search, "vis": True, "foc": True, "w": w, "h": h, "touch": False, "fine": True})
+            self._send(self.hello())
         if page:
             keys = cfg.get("keys")
             self._keys = [k for k in keys if isinstance(k, str)] if isinstance(keys, list) else []
         a = cfg.get("a")
         if isinstance(a, int):
             self._ack(a)
+
+    def hello(self) -> dict:
+        """What ``static/study.js`` says first on a connection: the page's query, visible and
+        focused, its window, a keyboard and mouse."""
+        w, h = self.window
+        return {"e": "hello", "q": self.target.search, "vis": True, "foc": True, "w": w, "h": h, "touch": False, "fine": True}
 
     def _show(self, layer: Layer) -> None:
         key = (layer.page_id, tuple((b.id, json.dumps(b.ui), b.form) for b in layer.buttons), layer.closing)
@@ -475,6 +492,8 @@ class Bot:
             key = self._rng.choice(keys)
             self._key(key, True)
             await asyncio.sleep(self.hold_s * self._rng.uniform(0.5, 1.5))
+            if token != self._page_token:  # the page changed meanwhile: its keys were released then
+                return
             self._key(key, False)
             await asyncio.sleep(self.gap_s * self._rng.uniform(0.5, 1.5))
 
@@ -497,8 +516,10 @@ def cfg_ms(cfg: dict) -> float:
 
 
 async def arun_bots(links: Sequence[str], **options) -> list[dict]:
-    """Several bots at once in one event loop (one per link); their results in link order."""
-    bots = [Bot(link, **options) for link in links]
+    """Several bots at once in one event loop (one per link, the i-th with seed ``seed + i``);
+    their results in link order."""
+    seed = options.pop("seed", 0)
+    bots = [Bot(link, seed=seed + i, **options) for i, link in enumerate(links)]  # each presses its own keys
     return list(await asyncio.gather(*(b.arun() for b in bots)))
 
 

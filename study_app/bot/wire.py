@@ -64,13 +64,17 @@ def websocket_url(link: str) -> Target:
 
 
 def decode_batch(raw: bytes) -> list[dict]:
-    """The messages of one server -> client websocket message (dicts with ``type``)."""
+    """The messages of one server -> client websocket message (dicts with ``type``);
+    ValueError for bytes that are not one."""
     if not isinstance(raw, bytes | bytearray) or len(raw) < 16:
         return []
     size = int.from_bytes(raw[:8], "little")
     compressed = int.from_bytes(raw[8:16], "little")
-    inner = _zstd.decompress(bytes(raw[16 : 16 + compressed]), max_output_size=size)
-    batch = msgspec.msgpack.decode(inner)
+    try:
+        inner = _zstd.decompress(bytes(raw[16 : 16 + compressed]), max_output_size=size)
+        batch = msgspec.msgpack.decode(inner)
+    except (zstandard.ZstdError, msgspec.DecodeError) as exc:
+        raise ValueError(f"not a viser message: {exc}") from None
     messages = batch.get("messages", []) if isinstance(batch, dict) else []
     return [m for m in messages if isinstance(m, dict)]
 
