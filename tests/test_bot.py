@@ -174,10 +174,13 @@ def test_the_bot_verb_prints_its_measurements_as_json(app, capsys):
 def test_a_link_the_server_refuses_ends_the_bot_with_one_line(app, capsys):
     a = app(GRIDNAV)
     link = a.server.participant_url("C2").replace("k=", "k=forged")
-    assert main(["bot", link, "--timeout", "30"]) == 1
+    code = _exit_code(["bot", link, "--timeout", "30"])
     out = capsys.readouterr()
-    assert "invalid" in out.out
     assert len(out.err.splitlines()) == 1 and out.err.startswith("ase-study bot: ") and "not valid" in out.err
+    if code == 1:  # the server let the websocket in and drew its "not valid" page
+        assert "invalid" in out.out
+    else:  # a server that refuses the handshake itself (HTTP 403)
+        assert code == 2 and "HTTP 403" in out.err, out
 
 
 def _exit_code(argv: list[str]) -> int:

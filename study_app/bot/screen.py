@@ -15,8 +15,9 @@ from dataclasses import dataclass, field
 from html.parser import HTMLParser
 from typing import Any
 
-TERMINAL_PAGES = frozenset({"closing", "declined", "refused", "screening_refused", "aborted", "invalid", "replaced"})
-"""Pages after which nothing more happens for this tab (besides any page drawn with the closing card)."""
+TERMINAL_PAGES = frozenset({"closing", "declined", "refused", "screening_refused", "aborted", "invalid", "replaced", "full"})
+"""Pages after which nothing more happens for this tab (besides any page drawn with the closing
+card); "full" (the study is full, try again later) ends a bot too: a load test wants to know."""
 
 
 @dataclass(frozen=True)

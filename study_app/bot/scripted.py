@@ -55,6 +55,14 @@ ENDED_OK = ("closing", "steps", "seconds")
 """Ends of a run that went as asked; any other (a refusal page, a timeout, a closed connection) did not."""
 
 
+REFUSALS = {
+    403: "not a valid link for this study, or a foreign Origin",
+    429: "too many connections from this address: run more bots from other machines",
+    503: "the server holds as many connections as it allows",
+}
+"""What a refused websocket handshake means (the server's gate answers these)."""
+
+
 class BotError(ConnectionError):
     """The bot could not join: the server is unreachable or refused the websocket."""
 
@@ -153,7 +161,9 @@ class Bot:
         except TimeoutError:
             raise BotError(f"{self.link}: no answer from the server within {self.connect_timeout:g} s") from None
         except websockets.exceptions.InvalidStatus as exc:
-            raise BotError(f"{self.link}: the server refused the connection (HTTP {exc.response.status_code})") from None
+            status = exc.response.status_code
+            why = REFUSALS.get(status, exc.response.reason_phrase or "")
+            raise BotError(f"{self.link}: the server refused the connection (HTTP {status}{': ' + why if why else ''})") from None
         except (OSError, websockets.exceptions.WebSocketException) as exc:
             why = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
             raise BotError(f"{self.link}: cannot connect ({why})") from None
