@@ -56,7 +56,7 @@ ENDED_OK = ("closing", "steps", "seconds")
 
 
 REFUSALS = {
-    403: "not a valid link for this study, or a foreign Origin",
+    403: "the link is not valid for this study, or the Origin is foreign",
     429: "too many connections from this address: run more bots from other machines",
     503: "the server holds as many connections as it allows",
 }
