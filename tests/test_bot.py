@@ -151,6 +151,30 @@ def test_a_bot_holds_keys_in_a_real_time_study(app):
     assert r["max_gap_ms"] > 0 and r["latency_ms"]["n"] > 0
 
 
+def test_a_bot_presses_again_after_the_experimenters_pause_drops_its_key(app):
+    """Turn-based, a key pressed during a pause is dropped and the banner says to press again."""
+    import threading
+    import time
+
+    a = app(GRIDNAV)
+    result = {}
+    runner = threading.Thread(target=lambda: result.update(Bot(a.server.participant_url("P1"), timeout=30).run()))
+    runner.start()
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and not (a.server.participant("P1") and a.server.participant("P1").page_id == "task"):
+        time.sleep(0.05)
+    tab = a.server.participant("P1").tab
+    time.sleep(0.3)
+    tab.control("pause")
+    time.sleep(1.0)  # the bot's key on the frame shown now is dropped
+    tab.control("resume")
+    runner.join(60)
+    assert result.get("end") == "closing", result
+    _, steps = _stored(a, "P1")
+    assert result["steps"] == sum(len(s) for s in steps) == 50
+    assert sum(s["paused_s"] or 0 for ep in steps for s in ep) > 0.5  # the pause did hold a step
+
+
 def test_several_bots_at_once_each_play_their_own_session(app):
     a = app(GRIDNAV)
     results = run_bots([a.server.participant_url(p) for p in ("M1", "M2")], steps=10, timeout=30)

@@ -43,7 +43,7 @@ class Layer:
     closing: bool = False  # drawn with the closing card (the last page, or a refusal)
     asks_pid: bool = False  # the page asks for a participant id
     text: str = ""  # the words on it (the title first)
-    banner: bool = False  # the task waits (press to start or continue, paused)
+    banner: str | None = None  # the task's banner, when one is up (press to start or continue, paused)
 
     @property
     def terminal(self) -> bool:
@@ -79,6 +79,7 @@ class _Reader(HTMLParser):
     def __init__(self):
         super().__init__(convert_charrefs=True)
         self.layer = Layer()
+        self._in_banner = False
 
     def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
         a = {k: (v or "") for k, v in attrs}
@@ -88,7 +89,8 @@ class _Reader(HTMLParser):
         if "ase-closing" in a.get("class", "").split():
             layer.closing = True
         if a.get("id") == "ase-banner":
-            layer.banner = True
+            layer.banner = ""
+            self._in_banner = True
         if tag == "img" and "onload" in a:
             self._img(a["onload"])
         elif tag == "button" and "onclick" in a:
@@ -97,11 +99,14 @@ class _Reader(HTMLParser):
             layer.asks_pid = True
 
     def handle_endtag(self, tag: str) -> None:
+        self._in_banner = False
         if tag == "h2" and self.layer.text:  # the title, then the text
             self.layer.text += ":"
 
     def handle_data(self, data: str) -> None:
         words = " ".join(data.split())
+        if words and self._in_banner:
+            self.layer.banner = f"{self.layer.banner} {words}".strip()
         if words:
             self.layer.text = f"{self.layer.text} {words}" if self.layer.text else words
 

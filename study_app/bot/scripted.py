@@ -133,6 +133,7 @@ class Bot:
         self._probe_token = -1  # the page token of an open probe window (unknown mode)
         self._stints: list[list[float]] = []  # arrival times of new frames, one list per stretch of play
         self._waiting = False  # a banner is up on the task
+        self._banner_text: str | None = None  # the task's banner now
         self._recent: list[float] = []  # frame times of the last second (the heartbeat's fps)
         self._activity = time.perf_counter()
         self.end: str | None = None
@@ -362,6 +363,7 @@ class Bot:
             self._release_all()
             self._waiting = False
             self._act_due = False
+            self._banner_text = None
             if self._pending is not None:  # the episode's last key: answered by this page, not a frame
                 self._pending = None
                 self._stop_after_steps()
@@ -394,9 +396,15 @@ class Bot:
         elif button.ui is not None:
             self._send({**button.ui, "e": "ui"})
 
-    def _banner(self, up: bool) -> None:
+    def _banner(self, text: str | None) -> None:
         """A banner on the task (press to start or continue, paused): not playing. The frame it
-        is drawn on and the frames until it goes are left out of the frame rate."""
+        is drawn on and the frames until it goes are left out of the frame rate. Turn-based,
+        a banner that comes or changes while a key waits for its frame (a press the
+        experimenter's pause dropped: "press it again") gets the key pressed again."""
+        if text != self._banner_text and self._pending is not None and self.mode != "real-time":
+            self._spawn(self._later(0.2, self._page_token, self._press_again))
+        self._banner_text = text
+        up = text is not None
         if up and not self._waiting:
             self._waiting = True
             if self._stints and self._stints[-1]:
@@ -429,6 +437,12 @@ class Bot:
             self._act()
         else:
             self._act_due = True
+
+    def _press_again(self) -> None:
+        if self._pending is not None and self.mode != "real-time":  # still no frame for it
+            keys = self._task_keys()
+            if keys:
+                self._tap(self._rng.choice(keys))
 
     def _act(self) -> None:
         """What a player does on a new frame: turn-based, press a key; unknown yet, also
