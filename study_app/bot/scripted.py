@@ -14,16 +14,18 @@ sends a heartbeat every second, and then acts as a willing person would:
   answered (``pong``);
 - the task: turn-based, one of the page's task keys pressed (down, up) as soon as each
   frame arrives; real-time, keys held (down, released after ``hold_s``, ``gap_s`` with
-  none) for as long as the task page shows. Which of the two a task is, the bot finds
+  none) for as long as the task page shows; a key the experimenter's pause dropped is
+  pressed again when the banner says so. Which of the two a task is, the bot finds
   out as a person does: after its first answered key, a frame that comes with no key
   pressed (within ``probe_s``) is a real-time task;
 
 until the closing page (or a refusal), ``steps`` steps or ``seconds`` seconds. What it
 reports (`Bot.run`): ``steps`` (turn-based: keys pressed on a frame, each one step;
 real-time: the frames the server drew, each one step: those received, ``frames``, and
-those viser replaced by a later one before sending, ``frames_skipped``), ``latency_ms`` (a key's down event to the next
-new frame: median, p99, max, n), ``fps`` (real-time: new frames per second while playing),
-``pages`` (the page ids it went through) and ``end`` (why it stopped).
+those viser replaced by a later one before sending, ``frames_skipped``), ``latency_ms``
+(a key's down event to the next new frame: median, p99, max, n), ``fps`` (real-time: new
+frames per second while playing), ``max_gap_ms``, ``pages`` (the page ids it went
+through) and ``end`` (why it stopped).
 """
 
 from __future__ import annotations
