@@ -177,8 +177,10 @@ def test_a_bot_presses_again_after_the_experimenters_pause_drops_its_key(app):
 
 def test_several_bots_at_once_each_play_their_own_session(app):
     a = app(GRIDNAV)
-    results = run_bots([a.server.participant_url(p) for p in ("M1", "M2")], steps=10, timeout=30)
-    assert [r["end"] for r in results] == ["steps", "steps"]
+    nowhere = f"http://127.0.0.1:{_closed_port()}/?pid=M3"
+    results = run_bots([a.server.participant_url("M1"), a.server.participant_url("M2"), nowhere], steps=10, timeout=30)
+    assert [r["end"] for r in results] == ["steps", "steps", "unreachable"]
+    assert "cannot connect" in results[2]["end_text"] and results[2]["steps"] == 0
     for pid in ("M1", "M2"):
         _, steps = _stored(a, pid)
         assert sum(len(s) for s in steps) == 10

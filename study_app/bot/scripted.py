@@ -543,10 +543,27 @@ def cfg_ms(cfg: dict) -> float:
 
 async def arun_bots(links: Sequence[str], **options) -> list[dict]:
     """Several bots at once in one event loop (one per link, the i-th with seed ``seed + i``);
-    their results in link order."""
+    their results in link order. A bot that could not join (`BotError`: unreachable, or its
+    handshake refused, e.g. past a per-address cap) gets a result with ``end``
+    ``"unreachable"`` and the reason, so the others' measurements are not lost; when no bot
+    could join, the first `BotError` is raised."""
     seed = options.pop("seed", 0)
     bots = [Bot(link, seed=seed + i, **options) for i, link in enumerate(links)]  # each presses its own keys
-    return list(await asyncio.gather(*(b.arun() for b in bots)))
+    outcomes = await asyncio.gather(*(b.arun() for b in bots), return_exceptions=True)
+    for outcome in outcomes:
+        if isinstance(outcome, BaseException) and not isinstance(outcome, BotError):
+            raise outcome
+    errors = [o for o in outcomes if isinstance(o, BotError)]
+    if errors and len(errors) == len(outcomes):
+        raise errors[0]
+    results = []
+    for bot, outcome in zip(bots, outcomes, strict=True):
+        if isinstance(outcome, BotError):
+            bot._finish("unreachable", str(outcome))
+            results.append(bot.result())
+        else:
+            results.append(outcome)
+    return results
 
 
 def run_bots(links: Sequence[str], **options) -> list[dict]:
