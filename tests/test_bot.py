@@ -4,6 +4,7 @@ process: what it reports must be what the store holds."""
 from __future__ import annotations
 
 import json
+import re
 import socket
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import pytest
 
 from study_app.bot import Bot, run_bots
 from study_app.bot.screen import read_layer
-from study_app.bot.wire import websocket_url
+from study_app.bot.wire import decode_batch, websocket_url
 from study_app.cli import main
 from study_app.web import pages
 from study_app.web.keys import frame_html, probe_html
@@ -56,16 +57,40 @@ def test_pages_and_frames_are_read_as_the_browser_reads_them():
     assert frame.frame == (17, 9) and frame.page_id is None
     assert read_layer(probe_html("data:image/png;base64,AAAA", 4, 2)).probe == (4, 2)
     closing = read_layer(pages.page("abc", 0, pages.closing_body("Thank you", "Done."), page_id="closing"))
-    assert closing.terminal and closing.text.startswith("Thank you")
+    assert closing.terminal and closing.text == "Thank you: Done."
     assert not read_layer(pages.page("abc", 0, pages.message_body("Please wait", "..."), page_id="busy")).terminal
 
 
 def test_the_websocket_url_keeps_the_links_path_and_its_own_query():
-    assert websocket_url("http://h:8080/study/?pid=P01&k=abc&utm_source=x") == ("ws://h:8080/study/?pid=P01&k=abc", "?pid=P01&k=abc")
-    assert websocket_url("https://study.example.org/?pid=P01")[0] == "wss://study.example.org/?pid=P01"
-    for bad in ("ftp://h/?pid=1", "h:8080/?pid=1", "http:///?pid=1", "http://h:port/", "http://h/ x"):
+    target = websocket_url("http://h:8080/study/?pid=P01&k=abc&utm_source=x")
+    assert target == ("ws://h:8080/study/?pid=P01&k=abc", "?pid=P01&k=abc", "http://h:8080")
+    assert websocket_url("https://study.example.org/?pid=P01").url == "wss://study.example.org/?pid=P01"
+    for bad in ("ftp://h/?pid=1", "h:8080/?pid=1", "http:///?pid=1", "http://h:port/", "http://h/ x", "http://h/?token=secret"):
         with pytest.raises(ValueError, match="LINK"):
             websocket_url(bad)
+
+
+def test_the_bot_says_hello_with_what_study_js_sends():
+    js = (Path(__file__).resolve().parents[1] / "study_app" / "static" / "study.js").read_text()
+    call = re.search(r"A\.send\(\{(e: 'hello',.*?)\}\);", js, re.S)
+    assert call, "study.js no longer says hello with A.send({e: 'hello', ...})"
+    fields = set(re.findall(r"(\w+):", call.group(1)))
+    hello = Bot("http://h:1/?pid=P01&k=x").hello()
+    assert set(hello) == fields and hello["q"] == "?pid=P01&k=x"
+
+
+def test_a_viser_message_is_decoded_and_garbage_refused():
+    import msgspec
+    import zstandard
+
+    inner = msgspec.msgpack.encode(
+        {"messages": [{"type": "GuiRemoveMessage", "uuid": "u1"}], "timestampSec": 1.0, "binaryBufferLengths": []}
+    )
+    packed = zstandard.ZstdCompressor(level=1).compress(inner)
+    raw = len(inner).to_bytes(8, "little") + len(packed).to_bytes(8, "little") + packed
+    assert decode_batch(raw) == [{"type": "GuiRemoveMessage", "uuid": "u1"}]
+    with pytest.raises(ValueError, match="not a viser message"):
+        decode_batch(b"\x05" * 8 + b"\x05" * 8 + b"garbage!")
 
 
 # -- playing sessions -------------------------------------------------------------------------
@@ -114,8 +139,8 @@ def test_a_bot_holds_keys_in_a_real_time_study(app):
     assert [e["status"] for e in episodes] == ["finished", "finished"]
     stored = [s["frame"] for ep in steps for s in ep]
     # every stored step's frame was received, or replaced in viser's send buffer by a later one (counted)
-    assert r["steps"] == r["frames"] == len(bot.frame_ids)
-    assert r["frames"] + r["frames_skipped"] == len(stored) and set(bot.frame_ids) <= set(stored)
+    assert r["frames"] == len(bot.frame_ids) and set(bot.frame_ids) <= set(stored)
+    assert r["steps"] == r["frames"] + r["frames_skipped"] == len(stored)
     actions = {json.loads(s["action"]) for ep in steps for s in ep}
     assert {0, 1, 2} <= actions  # both thrusters held at some steps, none at others
     # the frame rate the bot received against the rate the server stepped at (both slow down
@@ -126,10 +151,36 @@ def test_a_bot_holds_keys_in_a_real_time_study(app):
     assert r["max_gap_ms"] > 0 and r["latency_ms"]["n"] > 0
 
 
+def test_a_bot_presses_again_after_the_experimenters_pause_drops_its_key(app):
+    """Turn-based, a key pressed during a pause is dropped and the banner says to press again."""
+    import threading
+    import time
+
+    a = app(GRIDNAV)
+    result = {}
+    runner = threading.Thread(target=lambda: result.update(Bot(a.server.participant_url("P1"), timeout=30).run()))
+    runner.start()
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and not (a.server.participant("P1") and a.server.participant("P1").page_id == "task"):
+        time.sleep(0.05)
+    tab = a.server.participant("P1").tab
+    time.sleep(0.3)
+    tab.control("pause")
+    time.sleep(1.0)  # the bot's key on the frame shown now is dropped
+    tab.control("resume")
+    runner.join(60)
+    assert result.get("end") == "closing", result
+    _, steps = _stored(a, "P1")
+    assert result["steps"] == sum(len(s) for s in steps) == 50
+    assert sum(s["paused_s"] or 0 for ep in steps for s in ep) > 0.5  # the pause did hold a step
+
+
 def test_several_bots_at_once_each_play_their_own_session(app):
     a = app(GRIDNAV)
-    results = run_bots([a.server.participant_url(p) for p in ("M1", "M2")], steps=10, timeout=30)
-    assert [r["end"] for r in results] == ["steps", "steps"]
+    nowhere = f"http://127.0.0.1:{_closed_port()}/?pid=M3"
+    results = run_bots([a.server.participant_url("M1"), a.server.participant_url("M2"), nowhere], steps=10, timeout=30)
+    assert [r["end"] for r in results] == ["steps", "steps", "unreachable"]
+    assert "cannot connect" in results[2]["end_text"] and results[2]["steps"] == 0
     for pid in ("M1", "M2"):
         _, steps = _stored(a, pid)
         assert sum(len(s) for s in steps) == 10
@@ -149,10 +200,13 @@ def test_the_bot_verb_prints_its_measurements_as_json(app, capsys):
 def test_a_link_the_server_refuses_ends_the_bot_with_one_line(app, capsys):
     a = app(GRIDNAV)
     link = a.server.participant_url("C2").replace("k=", "k=forged")
-    assert main(["bot", link, "--timeout", "30"]) == 1
+    code = _exit_code(["bot", link, "--timeout", "30"])
     out = capsys.readouterr()
-    assert "invalid" in out.out
     assert len(out.err.splitlines()) == 1 and out.err.startswith("ase-study bot: ") and "not valid" in out.err
+    if code == 1:  # the server let the websocket in and drew its "not valid" page
+        assert "invalid" in out.out
+    else:  # a server that refuses the handshake itself (HTTP 403)
+        assert code == 2 and "HTTP 403" in out.err, out
 
 
 def _exit_code(argv: list[str]) -> int:

@@ -14,15 +14,18 @@ sends a heartbeat every second, and then acts as a willing person would:
   answered (``pong``);
 - the task: turn-based, one of the page's task keys pressed (down, up) as soon as each
   frame arrives; real-time, keys held (down, released after ``hold_s``, ``gap_s`` with
-  none) for as long as the task page shows. Which of the two a task is, the bot finds
+  none) for as long as the task page shows; a key the experimenter's pause dropped is
+  pressed again when the banner says so. Which of the two a task is, the bot finds
   out as a person does: after its first answered key, a frame that comes with no key
   pressed (within ``probe_s``) is a real-time task;
 
 until the closing page (or a refusal), ``steps`` steps or ``seconds`` seconds. What it
 reports (`Bot.run`): ``steps`` (turn-based: keys pressed on a frame, each one step;
-real-time: frames received, each one step), ``latency_ms`` (a key's down event to the next
-new frame: median, p99, max, n), ``fps`` (real-time: new frames per second while playing),
-``pages`` (the page ids it went through) and ``end`` (why it stopped).
+real-time: the frames the server drew, each one step: those received, ``frames``, and
+those viser replaced by a later one before sending, ``frames_skipped``), ``latency_ms``
+(a key's down event to the next new frame: median, p99, max, n), ``fps`` (real-time: new
+frames per second while playing), ``max_gap_ms``, ``pages`` (the page ids it went
+through) and ``end`` (why it stopped).
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from collections.abc import Sequence
 
 import websockets
 from websockets.asyncio.client import ClientConnection, connect
+from websockets.typing import Origin
 
 from study_app.bot.screen import Layer, read_layer
 from study_app.bot.wire import SUBPROTOCOL, camera_message, decode_batch, gui_value, websocket_url
@@ -51,6 +55,14 @@ OUTBOX_MAX = 256
 
 ENDED_OK = ("closing", "steps", "seconds")
 """Ends of a run that went as asked; any other (a refusal page, a timeout, a closed connection) did not."""
+
+
+REFUSALS = {
+    403: "the link is not valid for this study, or the Origin is foreign",
+    429: "too many connections from this address: run more bots from other machines",
+    503: "the server holds as many connections as it allows",
+}
+"""What a refused websocket handshake means (the server's gate answers these)."""
 
 
 class BotError(ConnectionError):
@@ -79,9 +91,12 @@ class Bot:
         connect_timeout: float = 10.0,
     ):
         self.link = link
-        self.ws_url, self.search = websocket_url(link)  # ValueError for a bad link
+        self.target = websocket_url(link)  # ValueError for a bad link
         if steps is not None and steps < 1:
             raise ValueError(f"steps: expected a count >= 1, got {steps}")
+        for name, v in (("seconds", seconds), ("timeout", timeout), ("hold_s", hold_s), ("gap_s", gap_s), ("probe_s", probe_s)):
+            if v is not None and not (isinstance(v, int | float) and 0 < v < math.inf):
+                raise ValueError(f"{name}: expected a number of seconds > 0, got {v!r}")
         self.max_steps = steps
         self.max_seconds = seconds
         self.timeout = float(timeout)
@@ -120,6 +135,7 @@ class Bot:
         self._probe_token = -1  # the page token of an open probe window (unknown mode)
         self._stints: list[list[float]] = []  # arrival times of new frames, one list per stretch of play
         self._waiting = False  # a banner is up on the task
+        self._banner_text: str | None = None  # the task's banner now
         self._recent: list[float] = []  # frame times of the last second (the heartbeat's fps)
         self._activity = time.perf_counter()
         self.end: str | None = None
@@ -135,13 +151,22 @@ class Bot:
         self._dirty, self._ended = asyncio.Event(), asyncio.Event()  # bound to this loop
         try:
             ws = await asyncio.wait_for(
-                connect(self.ws_url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=None, compression=None),
+                connect(
+                    self.target.url,
+                    subprotocols=[SUBPROTOCOL],
+                    origin=Origin(self.target.origin),
+                    max_size=None,
+                    open_timeout=None,
+                    compression=None,
+                ),
                 self.connect_timeout,
             )
         except TimeoutError:
             raise BotError(f"{self.link}: no answer from the server within {self.connect_timeout:g} s") from None
         except websockets.exceptions.InvalidStatus as exc:
-            raise BotError(f"{self.link}: the server refused the connection (HTTP {exc.response.status_code})") from None
+            status = exc.response.status_code
+            why = REFUSALS.get(status, exc.response.reason_phrase or "")
+            raise BotError(f"{self.link}: the server refused the connection (HTTP {status}{': ' + why if why else ''})") from None
         except (OSError, websockets.exceptions.WebSocketException) as exc:
             why = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
             raise BotError(f"{self.link}: cannot connect ({why})") from None
@@ -153,6 +178,9 @@ class Bot:
             while self.end is None:
                 with contextlib.suppress(TimeoutError):
                     await asyncio.wait_for(self._ended.wait(), 0.1)
+                for w in workers:  # a bug in the bot is raised, not taken for a quiet server
+                    if w.done() and not w.cancelled() and w.exception() is not None:
+                        raise w.exception()  # type: ignore[misc]
                 now = time.perf_counter()
                 if self.end is None and self.max_seconds is not None and now - self._t0 >= self.max_seconds:
                     self._finish("seconds")
@@ -199,7 +227,7 @@ class Bot:
             "end": self.end,
             "end_text": self.end_text,
             "mode": self.mode,
-            "steps": self.frames if self.mode == "real-time" else self.taps,
+            "steps": self.frames + self.skipped if self.mode == "real-time" else self.taps,
             "frames": self.frames,
             "frames_skipped": self.skipped,
             "latency_ms": latency,
@@ -253,7 +281,12 @@ class Bot:
         try:
             async for raw in ws:
                 if isinstance(raw, bytes):
-                    self._batch(decode_batch(raw))
+                    try:
+                        messages = decode_batch(raw)
+                    except ValueError as exc:
+                        self._finish("unreadable", f"a message from the server could not be read ({exc})")
+                        return
+                    self._batch(messages)
                 if self.end is not None:
                     return
         except websockets.exceptions.ConnectionClosed:
@@ -281,8 +314,9 @@ class Bot:
                 self._layers.pop(uuid, None)
 
     def _layer(self, uuid: str, html: str) -> None:
-        if self._layers.get(uuid) != html:
-            self._activity = time.perf_counter()  # anything new (a busy page's progress too)
+        if self._layers.get(uuid) == html:  # sent again unchanged: nothing new to see
+            return
+        self._activity = time.perf_counter()  # anything new (a busy page's progress too)
         self._layers[uuid] = html
         layer = read_layer(html)
         if layer.boot is not None:
@@ -299,14 +333,19 @@ class Bot:
         nonce = cfg.get("n")
         if isinstance(nonce, str) and nonce != self._nonce:  # a new connection: a fresh sequence, then hello
             self._nonce, self._seq, self._outbox = nonce, 0, []
-            w, h = self.window
-            self._send({"e": "hello", "q": self.search, "vis": True, "foc": True, "w": w, "h": h, "touch": False, "fine": True})
+            self._send(self.hello())
         if page:
             keys = cfg.get("keys")
             self._keys = [k for k in keys if isinstance(k, str)] if isinstance(keys, list) else []
         a = cfg.get("a")
         if isinstance(a, int):
             self._ack(a)
+
+    def hello(self) -> dict:
+        """What ``static/study.js`` says first on a connection: the page's query, visible and
+        focused, its window, a keyboard and mouse."""
+        w, h = self.window
+        return {"e": "hello", "q": self.target.search, "vis": True, "foc": True, "w": w, "h": h, "touch": False, "fine": True}
 
     def _show(self, layer: Layer) -> None:
         key = (layer.page_id, tuple((b.id, json.dumps(b.ui), b.form) for b in layer.buttons), layer.closing)
@@ -326,11 +365,14 @@ class Bot:
             self._release_all()
             self._waiting = False
             self._act_due = False
+            self._banner_text = None
             if self._pending is not None:  # the episode's last key: answered by this page, not a frame
                 self._pending = None
                 self._stop_after_steps()
         if layer.terminal:
             self._finish("closing" if page_id == "closing" else page_id, layer.text)
+        elif page_id == "experimenter":  # a token the link checks cannot see (never click there)
+            self._finish("experimenter", "the link opened the experimenter's page; the bot takes a participant's link")
         elif layer.asks_pid:
             self._finish("pid", "the link names no participant (the page asks for an id): give the bot a participant's link")
         elif page_id == "task":
@@ -356,9 +398,15 @@ class Bot:
         elif button.ui is not None:
             self._send({**button.ui, "e": "ui"})
 
-    def _banner(self, up: bool) -> None:
+    def _banner(self, text: str | None) -> None:
         """A banner on the task (press to start or continue, paused): not playing. The frame it
-        is drawn on and the frames until it goes are left out of the frame rate."""
+        is drawn on and the frames until it goes are left out of the frame rate. Turn-based,
+        a banner that comes or changes while a key waits for its frame (a press the
+        experimenter's pause dropped: "press it again") gets the key pressed again."""
+        if text != self._banner_text and self._pending is not None and self.mode != "real-time":
+            self._spawn(self._later(0.2, self._page_token, self._press_again))
+        self._banner_text = text
+        up = text is not None
         if up and not self._waiting:
             self._waiting = True
             if self._stints and self._stints[-1]:
@@ -392,6 +440,12 @@ class Bot:
         else:
             self._act_due = True
 
+    def _press_again(self) -> None:
+        if self._pending is not None and self.mode != "real-time":  # still no frame for it
+            keys = self._task_keys()
+            if keys:
+                self._tap(self._rng.choice(keys))
+
     def _act(self) -> None:
         """What a player does on a new frame: turn-based, press a key; unknown yet, also
         watch whether the next frame comes by itself; real-time, nothing (keys are held)."""
@@ -420,7 +474,7 @@ class Bot:
 
     def _stop_after_steps(self) -> bool:
         """True (and the run ends) once ``steps`` steps are done and their answers arrived."""
-        done = self.frames if self.mode == "real-time" else self.taps
+        done = self.frames + self.skipped if self.mode == "real-time" else self.taps
         if self.max_steps is not None and done >= self.max_steps:
             if self._pending is None:
                 self._finish("steps")
@@ -464,6 +518,8 @@ class Bot:
             key = self._rng.choice(keys)
             self._key(key, True)
             await asyncio.sleep(self.hold_s * self._rng.uniform(0.5, 1.5))
+            if token != self._page_token:  # the page changed meanwhile: its keys were released then
+                return
             self._key(key, False)
             await asyncio.sleep(self.gap_s * self._rng.uniform(0.5, 1.5))
 
@@ -486,9 +542,28 @@ def cfg_ms(cfg: dict) -> float:
 
 
 async def arun_bots(links: Sequence[str], **options) -> list[dict]:
-    """Several bots at once in one event loop (one per link); their results in link order."""
-    bots = [Bot(link, **options) for link in links]
-    return list(await asyncio.gather(*(b.arun() for b in bots)))
+    """Several bots at once in one event loop (one per link, the i-th with seed ``seed + i``);
+    their results in link order. A bot that could not join (`BotError`: unreachable, or its
+    handshake refused, e.g. past a per-address cap) gets a result with ``end``
+    ``"unreachable"`` and the reason, so the others' measurements are not lost; when no bot
+    could join, the first `BotError` is raised."""
+    seed = options.pop("seed", 0)
+    bots = [Bot(link, seed=seed + i, **options) for i, link in enumerate(links)]  # each presses its own keys
+    outcomes = await asyncio.gather(*(b.arun() for b in bots), return_exceptions=True)
+    for outcome in outcomes:
+        if isinstance(outcome, BaseException) and not isinstance(outcome, BotError):
+            raise outcome
+    errors = [o for o in outcomes if isinstance(o, BotError)]
+    if errors and len(errors) == len(outcomes):
+        raise errors[0]
+    results = []
+    for bot, outcome in zip(bots, outcomes, strict=True):
+        if isinstance(outcome, BotError):
+            bot._finish("unreachable", str(outcome))
+            results.append(bot.result())
+        else:
+            results.append(outcome)
+    return results
 
 
 def run_bots(links: Sequence[str], **options) -> list[dict]:
