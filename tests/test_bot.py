@@ -59,6 +59,9 @@ def test_pages_and_frames_are_read_as_the_browser_reads_them():
     closing = read_layer(pages.page("abc", 0, pages.closing_body("Thank you", "Done."), page_id="closing"))
     assert closing.terminal and closing.text == "Thank you: Done."
     assert not read_layer(pages.page("abc", 0, pages.message_body("Please wait", "..."), page_id="busy")).terminal
+    task = pages.task_body("Step 1 of 25", {"W": "forward"}, "data:image/png;base64,AAAA", banner="Press the space bar to start")
+    assert read_layer(pages.page("abc", 0, task, keys=["w"], page_id="task")).banner == "Press the space bar to start"
+    assert read_layer(pages.page("abc", 0, pages.task_body("Step 1", {}, "data:,"), page_id="task")).banner is None
 
 
 def test_the_websocket_url_keeps_the_links_path_and_its_own_query():
