@@ -178,6 +178,24 @@ def test_a_bot_presses_again_after_the_experimenters_pause_drops_its_key(app):
     assert sum(s["paused_s"] or 0 for ep in steps for s in ep) > 0.5  # the pause did hold a step
 
 
+def test_a_bot_stopped_from_another_thread_reports_what_it_measured(app):
+    import threading
+    import time
+
+    a = app(LANDER)
+    bot = Bot(a.server.participant_url("S1"), timeout=30)
+    result = {}
+    runner = threading.Thread(target=lambda: result.update(bot.run()))
+    runner.start()
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and bot.frames < 10:
+        time.sleep(0.05)
+    bot.stop()
+    runner.join(10)
+    assert result["end"] == "stopped" and result["mode"] == "real-time" and result["steps"] >= 10
+    assert result["fps"] > 0 and "task" in result["pages"]
+
+
 def test_several_bots_at_once_each_play_their_own_session(app):
     a = app(GRIDNAV)
     nowhere = f"http://127.0.0.1:{_closed_port()}/?pid=M3"

@@ -53,7 +53,7 @@ SEND_INTERVAL_S = 0.05
 OUTBOX_MAX = 256
 """Unacknowledged events kept (``static/study.js`` keeps as many)."""
 
-ENDED_OK = ("closing", "steps", "seconds")
+ENDED_OK = ("closing", "steps", "seconds", "stopped")
 """Ends of a run that went as asked; any other (a refusal page, a timeout, a closed connection) did not."""
 
 
@@ -141,11 +141,17 @@ class Bot:
         self.end: str | None = None
         self.end_text = ""
         self._ended = asyncio.Event()
+        self._stop_asked = False
 
     # -- running -----------------------------------------------------------------------------
     def run(self) -> dict:
         """Join, play until the end, and return what was measured (`result`)."""
         return asyncio.run(self.arun())
+
+    def stop(self) -> None:
+        """End the run now (from any thread: a test that measures a bot while something else
+        happens stops it when that is over); its ``end`` is "stopped"."""
+        self._stop_asked = True  # read by the run's loop within 0.1 s
 
     async def arun(self) -> dict:
         self._dirty, self._ended = asyncio.Event(), asyncio.Event()  # bound to this loop
@@ -182,6 +188,8 @@ class Bot:
                     if w.done() and not w.cancelled() and w.exception() is not None:
                         raise w.exception()  # type: ignore[misc]
                 now = time.perf_counter()
+                if self._stop_asked:
+                    self._finish("stopped")
                 if self.end is None and self.max_seconds is not None and now - self._t0 >= self.max_seconds:
                     self._finish("seconds")
                 if self.end is None and now - self._activity > self.timeout:
