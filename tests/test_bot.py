@@ -59,6 +59,9 @@ def test_pages_and_frames_are_read_as_the_browser_reads_them():
     closing = read_layer(pages.page("abc", 0, pages.closing_body("Thank you", "Done."), page_id="closing"))
     assert closing.terminal and closing.text == "Thank you: Done."
     assert not read_layer(pages.page("abc", 0, pages.message_body("Please wait", "..."), page_id="busy")).terminal
+    task = pages.task_body("Step 1 of 25", {"W": "forward"}, "data:image/png;base64,AAAA", banner="Press the space bar to start")
+    assert read_layer(pages.page("abc", 0, task, keys=["w"], page_id="task")).banner == "Press the space bar to start"
+    assert read_layer(pages.page("abc", 0, pages.task_body("Step 1", {}, "data:,"), page_id="task")).banner is None
 
 
 def test_the_websocket_url_keeps_the_links_path_and_its_own_query():
@@ -173,6 +176,24 @@ def test_a_bot_presses_again_after_the_experimenters_pause_drops_its_key(app):
     _, steps = _stored(a, "P1")
     assert result["steps"] == sum(len(s) for s in steps) == 50
     assert sum(s["paused_s"] or 0 for ep in steps for s in ep) > 0.5  # the pause did hold a step
+
+
+def test_a_bot_stopped_from_another_thread_reports_what_it_measured(app):
+    import threading
+    import time
+
+    a = app(LANDER)
+    bot = Bot(a.server.participant_url("S1"), timeout=30)
+    result = {}
+    runner = threading.Thread(target=lambda: result.update(bot.run()))
+    runner.start()
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and bot.frames < 10:
+        time.sleep(0.05)
+    bot.stop()
+    runner.join(10)
+    assert result["end"] == "stopped" and result["mode"] == "real-time" and result["steps"] >= 10
+    assert result["fps"] > 0 and "task" in result["pages"]
 
 
 def test_several_bots_at_once_each_play_their_own_session(app):
