@@ -60,6 +60,12 @@ class PostgresServer:
             capture_output=True,
             timeout=120,
         )
+        self._spawn()
+        return self
+
+    def _spawn(self) -> None:
+        """The server on the data folder and port (again after `pg_stop`)."""
+        data = self.dir / "data"
         self.proc = subprocess.Popen(
             [
                 *self._run_as(),
@@ -78,7 +84,7 @@ class PostgresServer:
                 "max_connections=200",
             ],
             stdout=subprocess.DEVNULL,
-            stderr=open(self.dir / "server.log", "wb"),
+            stderr=open(self.dir / "server.log", "ab"),
         )
         deadline = time.time() + 60
         while time.time() < deadline:
@@ -90,7 +96,6 @@ class PostgresServer:
                     raise RuntimeError(f"postgres exited: {(self.dir / 'server.log').read_text()[-2000:]}") from None
                 time.sleep(0.2)
         self._wait_accepting()
-        return self
 
     def _wait_accepting(self) -> None:
         import psycopg
@@ -104,6 +109,22 @@ class PostgresServer:
                 if time.time() > deadline:
                     raise
                 time.sleep(0.2)
+
+    def pg_stop(self) -> None:
+        """``pg_ctl stop -m fast``: every session is ended (the clients see their connection
+        closed), the server shuts down; `pg_start` brings it back on the same data and port."""
+        subprocess.run(
+            [*self._run_as(), str(self.bin / "pg_ctl"), "stop", "-D", str(self.dir / "data"), "-m", "fast", "-w"],
+            check=True,
+            capture_output=True,
+            timeout=60,
+        )
+        if self.proc is not None:
+            self.proc.wait(timeout=30)
+
+    def pg_start(self) -> None:
+        """The server again, after `pg_stop`; returns once it accepts connections."""
+        self._spawn()
 
     def url(self, database: str) -> str:
         return f"postgresql://postgres@127.0.0.1:{self.port}/{database}"

@@ -16,28 +16,19 @@ import contextlib
 import os
 import sqlite3
 import threading
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from sessions.extras import MissingExtra, require
 from sessions.store import schema
+from sessions.store.errors import NotAStudyDatabase, StoreError, StoreUnavailable, StoreVanished
+from sessions.store.outage import Availability, classify
 from sessions.store.postgres import PgConnection, is_postgres_url, redact
 from sessions.store.schema import SCHEMA, SCHEMA_VERSION
 
 SQLITE_MAGIC = b"SQLite format 3\x00"
-
-
-class StoreError(ValueError):
-    """A database that cannot be used as asked (one line, naming the file)."""
-
-
-class NotAStudyDatabase(StoreError):
-    pass
-
-
-class StoreVanished(StoreError):
-    """The database file was removed or replaced while it was open."""
+T = TypeVar("T")
 
 
 def _uri_path(path: Path) -> str:
@@ -76,9 +67,11 @@ class Connection:
         self.memory = str(path) == ":memory:"
         self.created = False  # this open created the file (a failed start removes it: `discard`)
         self.lock = threading.RLock()
+        self._local = threading.local()  # how deep this thread is in units (`unit`, `_guard`)
         self._identity: tuple[int, int] | None = None
         self.schema_version: int | None = None
         self.db: Any = self._connect(durable, batch_steps)  # sqlite3.Connection or PgConnection
+        self.availability = Availability(str(self.path))
 
     # -- opening ------------------------------------------------------------------
     def _connect(self, durable: bool, batch_steps: bool):
@@ -244,35 +237,119 @@ class Connection:
             self.created = False
 
     def close(self) -> None:
+        self.availability.closing.set()  # units waiting for the database give up now
         with self.lock:
             self.db.close()
 
+    # -- a database away (sessions.store.outage) ------------------------------------------
+    def wait_out(self, limit_s: float) -> None:
+        """Units wait for a database that is away instead of failing at once: an unreachable
+        one up to ``limit_s``, a full disk as long as the store is open (a serving study)."""
+        self.availability.limit_s = float(limit_s)
+
+    def unit(self, fn: Callable[[bool], T]) -> T:
+        """``fn(again)``, one unit of work: retried whole while the database is away and the
+        connection waits (`wait_out`), otherwise `StoreUnavailable` at once. ``again``: an
+        earlier try failed, perhaps after the server committed it (its reply lost), so
+        ``fn`` must not write twice. Inside another unit or a transaction: that one retries."""
+        avail = self.availability
+        if getattr(self._local, "depth", 0) or avail.limit_s is None:
+            with self._guard():
+                return fn(False)
+        tries = [0]
+
+        def once() -> T:
+            tries[0] += 1
+            again = tries[0] > 1
+            with self._guard(wrote=again):
+                return fn(again)
+
+        return avail.retry(once)
+
+    @contextlib.contextmanager
+    def _guard(self, wrote: bool = False):
+        """The lock, as a part of a unit. The outermost part reopens a lost PostgreSQL
+        session first, turns a database away into `StoreUnavailable`, and tells the
+        availability a unit went through (``wrote``: a write that had failed did)."""
+        with self.lock:
+            local = self._local
+            outer = not getattr(local, "depth", 0)
+            local.depth = getattr(local, "depth", 0) + 1
+            try:
+                if outer and self.postgres and self.db.broken:
+                    self.db.reopen()
+                yield
+            except Exception as exc:
+                if not outer:
+                    raise
+                state = classify(exc, self.postgres and self.db.broken)
+                if state is None:
+                    raise
+                raise self.availability.failed(state, exc) from exc
+            finally:
+                local.depth -= 1
+        if outer:
+            self.availability.worked(wrote)
+
+    def probe(self) -> None:
+        """While the database is away, one try to reach it (a writer: to write, which a full
+        disk refuses and reads do not); `StoreUnavailable` when it is still away. Raises the
+        timed-out error once an unreachable database is past the limit."""
+        avail = self.availability
+        if avail.up:
+            return
+        try:
+            with self._guard(wrote=not self.read_only):
+                if self.read_only:
+                    self.db.execute("SELECT 1")
+                else:  # rewrites one row as it is: a real write, nothing changed
+                    self.db.execute("UPDATE studies SET created = created WHERE id = (SELECT MIN(id) FROM studies)")
+        except StoreUnavailable:
+            if avail.over_limit():
+                raise avail.timed_out() from None
+            raise
+
     # -- SQL ------------------------------------------------------------------------
     def tables(self) -> set[str]:
-        with self.lock:
+        def run(again: bool) -> set[str]:
             if self.postgres:
                 return self.db.tables()
             return {r["name"] for r in self.db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
 
+        return self.unit(run)
+
     def columns(self, table: str) -> list[str]:
         """The table's columns, in order."""
-        with self.lock:
+
+        def run(again: bool) -> list[str]:
             if self.postgres:
                 return self.db.columns(table)
             return [r["name"] for r in self.db.execute(f"PRAGMA table_info({table})")]
 
-    def execute(self, sql: str, args: Iterable = ()) -> Any:
-        with self.lock:
-            return self.db.execute(sql, tuple(args))
+        return self.unit(run)
 
-    def insert(self, sql: str, args: Iterable = ()) -> int:
-        """Run an INSERT; the new row's id (``RETURNING id``: a psycopg cursor has no lastrowid)."""
-        with self.lock:
-            return int(self.db.execute(sql + " RETURNING id", tuple(args)).fetchall()[0]["id"])
+    def execute(self, sql: str, args: Iterable = ()) -> Any:
+        """One statement (its own unit: an UPDATE or DELETE, which may run twice)."""
+        args = tuple(args)
+        return self.unit(lambda again: self.db.execute(sql, args))
+
+    def insert(self, sql: str, args: Iterable = (), *, existing: Callable[[], int | None] | None = None) -> int:
+        """Run an INSERT; the new row's id (``RETURNING id``: a psycopg cursor has no lastrowid).
+        ``existing()``: the id of the row if an earlier try wrote it, asked before a retry."""
+        args = tuple(args)
+
+        def run(again: bool) -> int:
+            if again and existing is not None:
+                found = existing()
+                if found is not None:
+                    return found
+            return int(self.db.execute(sql + " RETURNING id", args).fetchall()[0]["id"])
+
+        return self.unit(run)
 
     def query(self, sql: str, args: Iterable = ()) -> list[dict]:
-        with self.lock:
-            return [dict(r) for r in self.db.execute(sql, tuple(args)).fetchall()]
+        args = tuple(args)
+        return self.unit(lambda again: [dict(r) for r in self.db.execute(sql, args).fetchall()])
 
     def one(self, sql: str, args: Iterable = ()) -> dict | None:
         rows = self.query(sql, args)
@@ -280,8 +357,9 @@ class Connection:
 
     @contextlib.contextmanager
     def transaction(self, immediate: bool = False):
-        """One transaction (``immediate``: holding the database's write lock from its start)."""
-        with self.lock:
+        """One transaction (``immediate``: holding the database's write lock from its start).
+        A writer method that runs one is a unit (`unit`) to be retried whole."""
+        with self._guard(wrote=True):
             self.db.execute("BEGIN IMMEDIATE" if immediate else "BEGIN")
             try:
                 yield
@@ -294,9 +372,10 @@ class Connection:
     @contextlib.contextmanager
     def snapshot(self):
         """Reads inside see one consistent state of the database (a read transaction)."""
-        with self.lock:
+        with self._guard():
             self.db.execute("BEGIN ISOLATION LEVEL REPEATABLE READ" if self.postgres else "BEGIN")
             try:
                 yield
             finally:
-                self.db.execute("COMMIT")
+                if self.db.in_transaction:
+                    self.db.execute("COMMIT")

@@ -17,6 +17,7 @@ import time
 import uuid
 
 from sessions.store.connection import Connection
+from sessions.store.errors import StoreUnavailable
 from sessions.store.provenance import command
 
 LEASE_TTL_S = 30.0
@@ -57,6 +58,11 @@ class Leases:
         A live lease of another owner refuses; one that expired, or whose process is gone
         from this machine (a killed run), is taken over.
         """
+        self._conn.unit(lambda again: self._acquire(study_id, pid, ttl_s))
+        self._start_heartbeat(ttl_s)
+
+    def _acquire(self, study_id: int, pid: str, ttl_s: float) -> None:
+        """One try (an upsert of this owner's row: a retry writes it again)."""
         now = time.time()
         conn = self._conn
         with conn.transaction(immediate=True):
@@ -78,7 +84,6 @@ class Leases:
                 (study_id, pid, self.owner, self.host, os.getpid(), now, now, now + ttl_s),
             )
             self._held.add((study_id, pid))
-        self._start_heartbeat(ttl_s)
 
     def release(self, study_id: int, pid: str) -> None:
         with self._conn.lock:
@@ -93,23 +98,32 @@ class Leases:
             self._heartbeat.start()
 
     def _beat(self, ttl_s: float) -> None:
+        """Renew every held lease; a database away is waited out (`Connection.unit`) or, past
+        its limit, skipped: the next beat tries again."""
         while not self._closed.wait(ttl_s / 3):
-            with self._conn.lock:
-                if self._closed.is_set():
-                    return
-                now = time.time()
-                with contextlib.suppress(sqlite3.Error):
-                    for study_id, pid in list(self._held):
-                        self._conn.db.execute(
-                            "UPDATE leases SET heartbeat = ?, expires = ? WHERE study_id = ? AND pid = ? AND owner = ?",
-                            (now, now + ttl_s, study_id, pid, self.owner),
-                        )
+            with contextlib.suppress(sqlite3.Error, StoreUnavailable):
+                self._conn.unit(lambda again: self._renew(ttl_s))
+
+    def _renew(self, ttl_s: float) -> None:
+        with self._conn.lock:
+            if self._closed.is_set():
+                return
+            now = time.time()
+            for study_id, pid in list(self._held):
+                self._conn.db.execute(
+                    "UPDATE leases SET heartbeat = ?, expires = ? WHERE study_id = ? AND pid = ? AND owner = ?",
+                    (now, now + ttl_s, study_id, pid, self.owner),
+                )
 
     def close(self) -> None:
-        """Stop the heartbeat and let every lease go (before the connection closes)."""
+        """Stop the heartbeat and let every lease go (before the connection closes; a
+        database away keeps them until they expire)."""
         self._closed.set()
         with self._conn.lock:
-            with contextlib.suppress(sqlite3.Error):
-                for study_id, pid in list(self._held):
-                    self._conn.db.execute("DELETE FROM leases WHERE study_id = ? AND pid = ? AND owner = ?", (study_id, pid, self.owner))
+            with contextlib.suppress(sqlite3.Error, StoreUnavailable):
+                self._conn.unit(lambda again: self._delete_held())
             self._held.clear()
+
+    def _delete_held(self) -> None:
+        for study_id, pid in list(self._held):
+            self._conn.db.execute("DELETE FROM leases WHERE study_id = ? AND pid = ? AND owner = ?", (study_id, pid, self.owner))

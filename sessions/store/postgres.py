@@ -17,6 +17,7 @@ from urllib.parse import urlsplit, urlunsplit
 PREFIXES = ("postgresql://", "postgres://")
 WRITE_LOCK = 0x0A5E0001  # the advisory lock of "BEGIN IMMEDIATE"
 SCHEMA_LOCK = 0x0A5E0002  # held while a database's tables are created
+CONNECT_TIMEOUT_S = 10
 
 
 def is_postgres_url(value: object) -> bool:
@@ -50,11 +51,26 @@ class PgConnection:
     store's SQLite connection has them); rows are dicts."""
 
     def __init__(self, url: str, read_only: bool = False):
+        self.url, self.read_only = url, read_only
+        self._conn = self._open()
+
+    def _open(self):
         import psycopg
         from psycopg.rows import dict_row
 
-        options = "-c default_transaction_read_only=on" if read_only else None
-        self._conn = psycopg.connect(url, autocommit=True, row_factory=dict_row, options=options, connect_timeout=10)
+        options = "-c default_transaction_read_only=on" if self.read_only else None
+        return psycopg.connect(self.url, autocommit=True, row_factory=dict_row, options=options, connect_timeout=CONNECT_TIMEOUT_S)
+
+    @property
+    def broken(self) -> bool:
+        """The server closed the connection or it was lost (a restart, a network failure)."""
+        return bool(self._conn.closed or self._conn.broken)
+
+    def reopen(self) -> None:
+        """A new session in place of a lost one (`sessions.store.outage`): the server may be
+        back. Raises psycopg's ``OperationalError`` while it is not."""
+        self._conn.close()
+        self._conn = self._open()
 
     def execute(self, sql: str, args=()):
         head = sql.strip().upper()
@@ -77,7 +93,7 @@ class PgConnection:
     def in_transaction(self) -> bool:
         from psycopg.pq import TransactionStatus
 
-        return self._conn.info.transaction_status != TransactionStatus.IDLE
+        return not self.broken and self._conn.info.transaction_status != TransactionStatus.IDLE
 
     def close(self) -> None:
         self._conn.close()

@@ -35,6 +35,9 @@ _INSERT_STEP = (
     f"{', '.join(STEP_TIMING_FIELDS)}) VALUES ({', '.join('?' * (8 + len(STEP_TIMING_FIELDS)))})"
 )
 
+_INSERT_STEP_AGAIN = _INSERT_STEP + " ON CONFLICT (episode_id, t) DO NOTHING"
+"""A step retried after a lost connection: the server may have committed the first try."""
+
 _READS = frozenset(n for n in vars(Reader) if not n.startswith("_") and n not in ("open", "close", "conn"))
 """What release 0.1's ``Store`` read itself; forwarded to ``store.read`` with a warning."""
 
@@ -99,7 +102,9 @@ class Store:
         self._closed = True
         with self.conn.lock:
             for episode_id in list(self._pending_steps):
-                self._flush_steps(episode_id)
+                with self.conn.transaction():
+                    self._flush_steps(episode_id, False)
+                self._flushed(episode_id)
             self.leases.close()
             self.conn.close()
 
@@ -126,6 +131,9 @@ class Store:
 
     # -- studies and participants -------------------------------------------------
     def ensure_study(self, name: str, domain: str, seed: int, protocol_yaml: str) -> int:
+        return self.conn.unit(lambda again: self._ensure_study(name, domain, seed, protocol_yaml))
+
+    def _ensure_study(self, name: str, domain: str, seed: int, protocol_yaml: str) -> int:
         row = self.conn.one("SELECT id, domain, seed FROM studies WHERE name = ?", (name,))
         if row:
             if row["domain"] != domain or row["seed"] != seed:
@@ -141,9 +149,11 @@ class Store:
 
     def record_run(self, study_id: int, provenance: dict) -> None:
         """Append this run's provenance (`sessions.store.provenance.collect`) to the study's runs."""
-        self.conn.execute(
+        started = time.time()
+        self.conn.insert(
             "INSERT INTO study_runs (study_id, started, provenance) VALUES (?, ?, ?)",
-            (study_id, time.time(), json.dumps(provenance, sort_keys=True)),
+            (study_id, started, json.dumps(provenance, sort_keys=True)),
+            existing=lambda: self._id("study_runs", study_id=study_id, started=started),
         )
 
     def add_or_resume_participant(self, study_id: int, pid: str, simulated: bool = False) -> dict:
@@ -153,8 +163,11 @@ class Store:
         Raises `ParticipantIdInUse` for an id whose session already finished, or one that
         belongs to the other kind (a real id used by a dry run, or the reverse).
         """
+        return self.conn.unit(lambda again: self._add_or_resume_participant(study_id, pid, simulated))
+
+    def _add_or_resume_participant(self, study_id: int, pid: str, simulated: bool) -> dict:
         with self.conn.transaction(immediate=True):  # the index is read and taken under one write lock
-            row = self.read.participant(study_id, pid)
+            row = self.read.participant(study_id, pid)  # a retry finds what a lost try wrote
             if row is None:
                 self.conn.db.execute(
                     "INSERT INTO participants (study_id, pid, idx, created, simulated) VALUES (?, ?, ?, ?, ?)",
@@ -176,13 +189,18 @@ class Store:
     def add_participant_event(self, study_id: int, pid: str, kind: str, data: dict | None = None) -> int:
         """Record what happened to ``pid`` outside episodes (consent, consent_declined,
         screening, crowdsourcing, ...), with its figures as JSON; one committed row."""
+        at = time.time()
         return self.conn.insert(
             "INSERT INTO participant_events (study_id, pid, kind, data, at) VALUES (?, ?, ?, ?, ?)",
-            (study_id, pid, kind, dumps(data or {}), time.time()),
+            (study_id, pid, kind, dumps(data or {}), at),
+            existing=lambda: self._id("participant_events", study_id=study_id, pid=pid, kind=kind, at=at),
         )
 
     def link_key(self, study_id: int) -> bytes:
         """The study's secret for signed participant links, made on first use (32 random bytes)."""
+        return self.conn.unit(lambda again: self._link_key(study_id))
+
+    def _link_key(self, study_id: int) -> bytes:
         import secrets
 
         conn = self.conn
@@ -204,6 +222,8 @@ class Store:
     ) -> int:
         """``options``: the episode's complete domain options (defaults filled in), so that
         a later release's defaults never change what a replay runs (default: the item's)."""
+        started = time.time()
+        key = {"participant_id": participant_id, "schedule_index": item.index, "attempt": attempt, "started": started}
         return self.conn.insert(
             """INSERT INTO episodes (participant_id, schedule_index, attempt, block, condition, practice, options,
                    env_seed, assistant_seed, user_seed, model_version_id, task, started)
@@ -221,8 +241,9 @@ class Store:
                 seeds["user"],
                 model_version_id,
                 dumps(task),
-                time.time(),
+                started,
             ),
+            existing=lambda: self._id("episodes", **key),
         )
 
     def append_step(self, episode_id: int, step, timing: dict | None = None) -> None:
@@ -243,28 +264,45 @@ class Store:
         if self.batch_steps:
             self._pending_steps.setdefault(episode_id, []).append(row)
         else:
-            self.conn.execute(_INSERT_STEP, row)
+            self.conn.unit(lambda again: self.conn.db.execute(_INSERT_STEP_AGAIN if again else _INSERT_STEP, row))
 
-    def _flush_steps(self, episode_id: int) -> None:
-        rows = self._pending_steps.pop(episode_id, None)
+    def _flush_steps(self, episode_id: int, again: bool) -> None:
+        """Write the episode's batched steps (in the caller's transaction; forgotten once
+        that commits: `_flushed`)."""
+        rows = self._pending_steps.get(episode_id)
         if rows:
             with self.conn.lock:
-                self.conn.db.executemany(_INSERT_STEP, rows)
+                self.conn.db.executemany(_INSERT_STEP_AGAIN if again else _INSERT_STEP, rows)
+
+    def _flushed(self, episode_id: int) -> None:
+        self._pending_steps.pop(episode_id, None)
 
     def finish_episode(self, episode_id: int, question: Any, answer: Any, answer_task: Any) -> None:
-        with self.conn.transaction():
-            self._flush_steps(episode_id)
-            self.conn.db.execute(
-                "UPDATE episodes SET status = 'finished', question = ?, answer = ?, answer_task = ?, ended = ? WHERE id = ?",
-                (dumps(question), dumps(answer), dumps(answer_task), time.time(), episode_id),
-            )
+        ended = time.time()
+
+        def run(again: bool) -> None:
+            with self.conn.transaction():
+                self._flush_steps(episode_id, again)
+                self.conn.db.execute(
+                    "UPDATE episodes SET status = 'finished', question = ?, answer = ?, answer_task = ?, ended = ? WHERE id = ?",
+                    (dumps(question), dumps(answer), dumps(answer_task), ended, episode_id),
+                )
+
+        self.conn.unit(run)
+        self._flushed(episode_id)
 
     def abort_episode(self, episode_id: int) -> None:
-        with self.conn.transaction():
-            self._flush_steps(episode_id)
-            self.conn.db.execute(
-                "UPDATE episodes SET status = 'aborted', ended = ? WHERE id = ? AND status = 'running'", (time.time(), episode_id)
-            )
+        ended = time.time()
+
+        def run(again: bool) -> None:
+            with self.conn.transaction():
+                self._flush_steps(episode_id, again)
+                self.conn.db.execute(
+                    "UPDATE episodes SET status = 'aborted', ended = ? WHERE id = ? AND status = 'running'", (ended, episode_id)
+                )
+
+        self.conn.unit(run)
+        self._flushed(episode_id)
 
     def abort_running(self, participant_id: int) -> int:
         """Mark episodes left 'running' by a crash as aborted (their steps are kept)."""
@@ -279,11 +317,17 @@ class Store:
         q = item.questionnaire
         if len(answers) != len(q.items):
             raise ValueError(f"expected {len(q.items)} answers, got {len(answers)}")
+        for k, a in enumerate(answers):
+            if not 1 <= int(a) <= q.scale:
+                raise ValueError(f"answer {a!r} to item {k} is outside 1..{q.scale}")
         now = time.time()
+        self.conn.unit(lambda again: self._save_answers(participant_id, item, answers, now))
+
+    def _save_answers(self, participant_id: int, item, answers: list[int], now: float) -> None:
+        """Every answer, each an upsert: a retry writes the same rows."""
+        q = item.questionnaire
         with self.conn.transaction():
             for k, (text, a) in enumerate(zip(q.items, answers)):
-                if not 1 <= int(a) <= q.scale:
-                    raise ValueError(f"answer {a!r} to item {k} is outside 1..{q.scale}")
                 self.conn.db.execute(
                     """INSERT INTO questionnaire_answers
                        (participant_id, schedule_index, block, condition, item_index, item, answer, answered)
@@ -300,6 +344,7 @@ class Store:
         """Store a fitted user model: its params, artifact (with its hash), losses, the
         episodes it was trained on and how long the fit took."""
         finished = time.time()
+        key = {"study_id": study_id, "started": started, "finished": finished}
         return self.conn.insert(
             """INSERT INTO model_versions (study_id, for_participant, params, trained_on, losses, artifact,
                    artifact_sha256, fit_seconds, started, finished)
@@ -316,4 +361,12 @@ class Store:
                 started,
                 finished,
             ),
+            existing=lambda: self._id("model_versions", **key),
         )
+
+    def _id(self, table: str, **key: Any) -> int | None:
+        """The id of the row of ``table`` with these values (a write retried after a lost
+        connection: did the first try reach the server?)."""
+        where = " AND ".join(f"{k} = ?" for k in key)
+        row = self.conn.one(f"SELECT id FROM {table} WHERE {where}", tuple(key.values()))
+        return None if row is None else int(row["id"])
