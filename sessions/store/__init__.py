@@ -7,6 +7,8 @@
 - `sessions.store.readers`: `Reader`, every query; read-only when opened on its own;
 - `sessions.store.leases`: one runner per participant;
 - `sessions.store.postgres`: the PostgreSQL connection behind the same interface;
+- `sessions.store.outage`: a database away (a server restarting, a full disk), waited out;
+- `sessions.store.errors`: what the store refuses, one line each;
 - `sessions.store.export`: every table as CSV (and Parquet), with a codebook;
 - `sessions.store.codebook`: what every exported column means;
 - `sessions.store.provenance`: the versions of code, domain and libraries behind a study.
@@ -14,7 +16,8 @@
 Imports `domains.base` and `sessions.extras`; nothing else of `sessions`.
 """
 
-from sessions.store.connection import Connection, NotAStudyDatabase, StoreError, StoreVanished
+from sessions.store.connection import Connection
+from sessions.store.errors import NotAStudyDatabase, StoreError, StoreUnavailable, StoreVanished
 from sessions.store.leases import LEASE_TTL_S, LeaseHeld, Leases
 from sessions.store.readers import Reader
 from sessions.store.schema import SCHEMA_VERSION, STEP_TIMING_FIELDS, TABLES, dumps
@@ -22,5 +25,6 @@ from sessions.store.writer import ParticipantIdInUse, Store
 
 __all__ = [
     "LEASE_TTL_S", "SCHEMA_VERSION", "STEP_TIMING_FIELDS", "TABLES", "Connection", "LeaseHeld", "Leases",
-    "NotAStudyDatabase", "ParticipantIdInUse", "Reader", "Store", "StoreError", "StoreVanished", "dumps",
+    "NotAStudyDatabase", "ParticipantIdInUse", "Reader", "Store", "StoreError", "StoreUnavailable", "StoreVanished",
+    "dumps",
 ]  # fmt: skip

@@ -16,6 +16,7 @@ import contextlib
 import os
 import sqlite3
 import threading
+import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any, TypeVar
@@ -293,17 +294,25 @@ class Connection:
 
     def probe(self) -> None:
         """While the database is away, one try to reach it (a writer: to write, which a full
-        disk refuses and reads do not); `StoreUnavailable` when it is still away. Raises the
-        timed-out error once an unreachable database is past the limit."""
+        disk refuses and reads do not: a row of ``leases`` for no participant, expired, written
+        and removed); `StoreUnavailable` when it is still away, the timed-out error once an
+        unreachable database is past the limit."""
         avail = self.availability
         if avail.up:
             return
         try:
             with self._guard(wrote=not self.read_only):
-                if self.read_only:
+                study = None if self.read_only else self.db.execute("SELECT MIN(id) AS id FROM studies").fetchone()["id"]
+                if study is None:
                     self.db.execute("SELECT 1")
-                else:  # rewrites one row as it is: a real write, nothing changed
-                    self.db.execute("UPDATE studies SET created = created WHERE id = (SELECT MIN(id) FROM studies)")
+                else:  # a lease row that changes, then goes: SQLite writes nothing for a row rewritten as it is
+                    self.db.execute(
+                        "INSERT INTO leases (study_id, pid, owner, host, process, acquired, heartbeat, expires) "
+                        "VALUES (?, '', 'a probe of the database', '', 0, ?, ?, 0) "
+                        "ON CONFLICT (study_id, pid) DO UPDATE SET heartbeat = excluded.heartbeat",
+                        (study, time.time(), time.time()),
+                    )
+                    self.db.execute("DELETE FROM leases WHERE study_id = ? AND pid = ''", (study,))
         except StoreUnavailable:
             if avail.over_limit():
                 raise avail.timed_out() from None

@@ -157,7 +157,7 @@ class Availability:
 
         retrying = tenacity.Retrying(
             retry=tenacity.retry_if_exception_type(StoreUnavailable),
-            wait=tenacity.wait_exponential_jitter(initial=BACKOFF_INITIAL_S, max=BACKOFF_MAX_S),
+            wait=tenacity.wait_exponential(multiplier=BACKOFF_INITIAL_S, max=BACKOFF_MAX_S) + tenacity.wait_random(0, BACKOFF_INITIAL_S),
             stop=stop,
             sleep=sleep,
             before_sleep=began,

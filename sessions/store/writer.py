@@ -26,6 +26,7 @@ from typing import Any
 from domains.base import ModelVersion
 from sessions.store.connection import Connection
 from sessions.store.leases import Leases
+from sessions.store.outage import Availability
 from sessions.store.postgres import PgConnection
 from sessions.store.readers import Reader
 from sessions.store.schema import STEP_TIMING_FIELDS, dumps
@@ -95,11 +96,26 @@ class Store:
         """Remove the file this store created, after a failed start."""
         self.conn.discard()
 
+    # -- a database away (sessions.store.outage) ------------------------------------------
+    @property
+    def availability(self) -> Availability:
+        """Whether the database is up, unreachable or full, and who waits for it."""
+        return self.conn.availability
+
+    def wait_out(self, limit_s: float) -> None:
+        """Wait for a database away instead of failing (`Connection.wait_out`): a serving study."""
+        self.conn.wait_out(limit_s)
+
+    def probe(self) -> None:
+        """While the database is away, one try to write to it (`Connection.probe`)."""
+        self.conn.probe()
+
     def close(self) -> None:
         """Write the steps still batched, let the leases go, close the connection."""
         if self._closed:
             return
         self._closed = True
+        self.conn.availability.closing.set()  # nothing waits for a database away any more
         with self.conn.lock:
             for episode_id in list(self._pending_steps):
                 with self.conn.transaction():

@@ -49,8 +49,9 @@ def _cmd_serve(args: argparse.Namespace) -> int:
         require_start=args.require_start,
         reconnect_grace_s=args.reconnect_grace,
         public_url=args.public_url,
+        db_outage_limit_s=args.db_outage_limit,
     )
-    serve_forever(app)  # raises when the database vanished while serving
+    serve_forever(app)  # raises when the database vanished, or stayed away past --db-outage-limit
     return 0
 
 
@@ -102,6 +103,12 @@ def add_serve(sub) -> None:
         type=seconds,
         default=60.0,
         help="seconds a closed tab may take to come back and continue the same step (default 60)",
+    )
+    serve.add_argument(
+        "--db-outage-limit",
+        type=seconds,
+        default=120.0,
+        help="seconds to wait for a database that went away (a PostgreSQL restart) before stopping (default 120)",
     )
     serve.add_argument(
         "--public-url",

@@ -10,7 +10,8 @@ thread where it has one:
 - `study_app.serving.fit_progress.FitProgress`: the retrainer's fits as people see them;
 - `study_app.serving.status_feed.StatusFeed`: what the experimenter's page reads from the store;
 - `study_app.serving.experimenter.ExperimenterDesk`: downloads, the report, the belief view;
-- `study_app.serving.lifetime.Lifetime`: closing, and the store's vanishing (``watch_s``).
+- `study_app.serving.lifetime.Lifetime`: closing, the store's vanishing (``watch_s``), and a
+  database away for a while (``db_outage_limit_s``).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from pathlib import Path
 
 from sessions.protocol import parse_protocol, read_protocol_text
 from sessions.run.runner import Study
-from sessions.store import Store, StoreVanished
+from sessions.store import Store, StoreError
 from study_app.serving.experimenter import ExperimenterDesk
 from study_app.serving.fit_progress import FitProgress
 from study_app.serving.lifetime import Lifetime, log
@@ -52,7 +53,12 @@ __all__ = [
 class StudyApp:
     """``watch_s``: how often the store's file is checked (`Store.check_file`); a vanished
     or replaced database stops the study: every session ends, the experimenter's page says
-    why, and `serve_forever` raises the error (``ase-study serve`` exits non-zero)."""
+    why, and `serve_forever` raises the error (``ase-study serve`` exits non-zero).
+
+    ``db_outage_limit_s``: how long the study waits for a database that went away (a
+    PostgreSQL server restarting): participants are paused meanwhile and go on when it is
+    back; past the limit the study stops as for a vanished file. A full disk is waited out
+    (nobody new is admitted) until space is freed."""
 
     def __init__(
         self,
@@ -67,6 +73,7 @@ class StudyApp:
         participant_options: dict | None = None,
         watch_s: float = 2.0,
         public_url: str | None = None,
+        db_outage_limit_s: float = 120.0,
     ):
         path = Path(protocol_path)
         text = read_protocol_text(path)
@@ -74,6 +81,7 @@ class StudyApp:
         check_can_listen(host, port)  # before the store: a failed start leaves no database behind
         self.host = host
         self.store = Store(db)
+        self.store.wait_out(db_outage_limit_s)
         try:
             self.study = Study(self.protocol, self.store, text)
             self.server = self._server(
@@ -132,8 +140,8 @@ class StudyApp:
         return self.lifetime.errors
 
     @property
-    def fatal(self) -> StoreVanished | None:
-        """The store's vanishing, once it stopped the study."""
+    def fatal(self) -> StoreError | None:
+        """The store's vanishing (or a database away past the limit), once it stopped the study."""
         return self.lifetime.fatal
 
     def wait_ready(self, timeout: float | None = None) -> bool:
@@ -158,7 +166,7 @@ class StudyApp:
             )
 
     def close(self) -> None:
-        self.lifetime.closed.set()
+        self.lifetime.close()
         self.server.stop()
         self.sessions.abort_all()
         self.study.retrainer.shutdown()

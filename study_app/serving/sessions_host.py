@@ -7,6 +7,12 @@ continues the very step that was waiting (the tab attaches to the same
 marked aborted, and the participant resumes on return at the first unfinished episode of
 their schedule, as the protocol says (same seed or a fresh one).
 
+While the store's database is away (`sessions.store.outage`: a PostgreSQL server
+restarting, a full disk), nobody new is admitted: a new participant waits on a "paused"
+page and starts when it is back. A session whose store call has waited more than
+`HELD_S` is shown the pause (a banner over the task, or the paused page in place of the
+page it was on, put back afterwards): its step is retried by the store, never lost.
+
 A tab can come back while its old session is still ending (its episode already marked
 aborted, its lease not yet released). Such a tab is not left on the old session's last
 page: the session that ends by a disconnect checks, under the same lock that admits new
@@ -22,7 +28,7 @@ import time
 import traceback
 
 from sessions.run.runner import SessionAborted, SessionControl, SessionRunner
-from sessions.store import LeaseHeld, ParticipantIdInUse, StoreVanished
+from sessions.store import LeaseHeld, ParticipantIdInUse, StoreError
 from study_app.participation.feedback import episode_feedback
 from study_app.participation.participant import ParticipantAborted, ParticipantDisconnected
 from study_app.participation.status import StatusRegistry
@@ -43,6 +49,14 @@ USED_TEXT = (
     "experimenter (and give them your link)."
 )
 STOPPED = "The study has stopped. Please tell the experimenter."
+PAUSED_TITLE = "Paused for a moment"
+PAUSED_TEXT = (
+    "The study is paused for a moment while the server saves your answers. Please wait and keep this window "
+    "open: it goes on by itself, and nothing you did is lost."
+)
+PAUSED_BANNER = "Paused for a moment: please wait, the study goes on by itself"
+HELD_S = 1.0
+"""A session whose store call has waited this long is shown the pause."""
 
 
 class SessionsHost:
@@ -72,7 +86,9 @@ class SessionsHost:
         self._live: dict[str, threading.Thread] = {}  # pid -> its session, until that session has ended
         self._controls: dict[str, SessionControl] = {}
         self._ran: set[str] = set()  # every pid that had a session on this server
+        self._held: dict[str, tuple | None] = {}  # pid -> the page the pause replaced (None: a banner over the task)
         lifetime.on_fatal(self.abort_all)
+        lifetime.on_store(self.on_store)
 
     def local_pids(self) -> set[str]:
         with self._lock:
@@ -134,24 +150,26 @@ class SessionsHost:
             self.registry.on_status(status)
 
         try:
-            runner = SessionRunner(self.study, pid, participant, realtime=True, control=control, on_status=on_status)
-        except ParticipantIdInUse as exc:
-            row = self.store.read.participant(self.study.study_id, pid)
-            log(f"participant {pid} came back after finishing: {exc}")
-            if row is not None and row["status"] == "finished":
-                participant.show_done(FINISHED_TEXT, title=FINISHED_TITLE)
-            else:
-                participant.show_done(USED_TEXT, title=USED_TITLE)
-            return False
-        except LeaseHeld as exc:
-            self.registry.update(pid, state="refused", note=str(exc))
-            participant.show_message(
-                "This participant ID is in use in another session right now. Please close this tab, or tell the experimenter.",
-                title="Already open",
-            )
-            return False
-        position["episodes"] = sum(1 for it in runner.schedule if it.kind == "episode")
-        try:
+            if not self._await_store(participant):
+                return False
+            try:
+                runner = SessionRunner(self.study, pid, participant, realtime=True, control=control, on_status=on_status)
+            except ParticipantIdInUse as exc:
+                row = self.store.read.participant(self.study.study_id, pid)
+                log(f"participant {pid} came back after finishing: {exc}")
+                if row is not None and row["status"] == "finished":
+                    participant.show_done(FINISHED_TEXT, title=FINISHED_TITLE)
+                else:
+                    participant.show_done(USED_TEXT, title=USED_TITLE)
+                return False
+            except LeaseHeld as exc:
+                self.registry.update(pid, state="refused", note=str(exc))
+                participant.show_message(
+                    "This participant ID is in use in another session right now. Please close this tab, or tell the experimenter.",
+                    title="Already open",
+                )
+                return False
+            position["episodes"] = sum(1 for it in runner.schedule if it.kind == "episode")
             if participant.aborted or (runner.row is not None and runner.row["status"] == "aborted"):
                 self.registry.update(pid, state="aborted")
                 participant.show_refusal(
@@ -179,7 +197,9 @@ class SessionsHost:
             log(f"participant {pid} disconnected (during {exc.during}); the data up to there are kept")
             self.registry.update(pid, state="disconnected", note=str(exc))
             return True
-        except StoreVanished as exc:
+        except StoreError as exc:  # vanished, or unreachable past the limit (or the server closing under it)
+            if self.lifetime.closed.is_set():
+                return False
             self.lifetime.stop(exc)
             self.registry.update(pid, state="stopped", note=str(exc))
             participant.show_message(STOPPED, title="Sorry")
@@ -200,6 +220,73 @@ class SessionsHost:
             with contextlib.suppress(Exception):  # run() releases it too; not every path gets there
                 self.store.leases.release(self.study.study_id, pid)
         return False
+
+    # -- a database away ---------------------------------------------------------------------
+    def _await_store(self, participant) -> bool:
+        """A new session waits on the paused page while the store's database is away (nobody
+        is admitted onto a full disk or a database that is gone); False when the study
+        stopped meanwhile."""
+        avail = self.store.availability
+        if avail.up:
+            return True
+        pid = participant.pid
+        log(f"participant {pid} waits: the database is away")
+        self.registry.update(pid, state="waiting for the database")
+        participant.show_message(PAUSED_TEXT, title=PAUSED_TITLE, busy=True, page_id="paused")
+        while not avail.up:
+            if self.lifetime.fatal is not None:
+                participant.show_message(STOPPED, title="Sorry")
+                return False
+            if self.lifetime.closed.wait(0.1):
+                return False
+        log(f"participant {pid} starts: the database is back")
+        self.registry.update(pid, state="starting")
+        return True
+
+    def on_store(self) -> None:
+        """`Lifetime.on_store`: a session whose store call has waited `HELD_S` is shown the
+        pause; one no longer held gets back what it was shown."""
+        avail, now = self.store.availability, time.time()
+        with self._lock:
+            live = [(pid, thread.ident) for pid, thread in self._live.items()]
+        for pid in set(self._held) - {pid for pid, _ in live}:  # its session ended meanwhile
+            self._held.pop(pid, None)
+        for pid, ident in live:
+            p = self.participant(pid)
+            if p is None:
+                continue
+            since = avail.waiting_since(ident)
+            if since is not None and now - since >= HELD_S:
+                self._pause(p, since)
+            elif pid in self._held:
+                self._unpause(p)
+
+    def _pause(self, p, since: float) -> None:
+        tab = p.tab
+        with tab.cv:
+            if p.pid not in self._held:
+                if tab.page_id == "task":
+                    self._held[p.pid] = None
+                    tab.held.release_all()  # a real-time game waits for a fresh key press after it (start_on_key)
+                    tab.interrupted_at = tab.clock.monotonic()
+                else:
+                    self._held[p.pid] = tab.page
+                    p.show_message(PAUSED_TEXT, title=PAUSED_TITLE, busy=True, page_id="paused")
+                self.registry.update(p.pid, note=f"waiting for the database since {time.strftime('%H:%M:%S', time.localtime(since))}")
+            if self._held[p.pid] is None and tab.page_id == "task":
+                tab.set_banner(PAUSED_BANNER)
+
+    def _unpause(self, p) -> None:
+        tab = p.tab
+        with tab.cv:
+            page = self._held.pop(p.pid)
+            if page is None and tab.banner == PAUSED_BANNER:
+                tab.set_banner(None)
+            elif page is not None and tab.page_id == "paused":  # nothing new was shown meanwhile: back to it
+                tab.page = page
+                tab.render_page()
+                tab.status(page=page[0])
+            self.registry.update(p.pid, note="")
 
     def _configure(self, participant, control: SessionControl) -> None:
         """The protocol's pages around the episodes (block intros, breaks, per-episode feedback,

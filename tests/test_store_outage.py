@@ -1,0 +1,321 @@
+"""A study served while its database goes away and comes back (`sessions.store.outage`):
+a PostgreSQL server stopped and started again on the same data and port (a restart), a
+full disk (a small tmpfs holding the SQLite file), and one that stays away past
+``--db-outage-limit``. The participants are played in-process on the real server's
+sessions (a view that records what it is shown, key presses and clicks as the browser's
+channel delivers them): every step they made is stored once, the one playing continues,
+one who arrives meanwhile waits on the paused page and starts once it is back."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from sessions.store import StoreUnavailable
+from study_app.serving.app import StudyApp, serve_forever
+from study_app.serving.sessions_host import PAUSED_BANNER
+from study_app.web.keys import BrowserEvent, KeyEvent
+from study_app.web.links import Arrival
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+PROTOCOL = """\
+name: outage
+domain: gridnav
+seed: 3
+options: {dyn_smoothing: 0.1, end_at_goal: false}
+instructions: Reach the green goal pose.
+blocks:
+  - name: main
+    conditions: [unassisted]
+    episodes: 2
+"""
+STEPS = 2 * 25  # two episodes of 25 steps (end_at_goal: false)
+
+
+class View:
+    """What a tab is shown (page ids, frame ids); the participant's channel is `Player`."""
+
+    info: dict = {}
+
+    def __init__(self):
+        self.pages: list[str] = []
+
+    def set_header(self, *a, **k):
+        pass
+
+    def set_page(self, body, *, keys=(), url=None, page_id="", dwell_ms=0, go=None):
+        self.pages.append(page_id)
+
+    def push_frame(self, url, fid, status, speech=None):
+        pass
+
+    def push_probe(self, url, probe_id):
+        pass
+
+
+class Player(threading.Thread):
+    """One participant in a tab: answers every page (the first option), presses a task key
+    on every new frame and writes down the action of each press that made a step.
+    ``hold``: set, it presses nothing (a participant thinking)."""
+
+    def __init__(self, app: StudyApp, pid: str):
+        super().__init__(name=f"player-{pid}", daemon=True)
+        self.app, self.pid, self.view = app, pid, View()
+        self.actions: list[int] = []  # the action of every press, in order
+        self.hold = threading.Event()
+        self.stop = threading.Event()
+        app.server._attach(self.view, Arrival(pid=pid))
+        self.p = app.server.participant(pid)
+
+    @property
+    def finished(self) -> bool:
+        status = self.app.registry.get(self.pid)
+        return status is not None and status.state == "finished"
+
+    def run(self) -> None:
+        p, last_fid, last_rid, k = self.p, None, None, 0
+        while not self.stop.is_set() and not self.finished:
+            time.sleep(0.005)
+            if self.hold.is_set():
+                continue
+            tab = p.tab
+            with tab.cv:
+                page, fid, rid, policy = tab.page_id, tab.fid, tab.request, p.policy
+            if page == "task" and fid != last_fid and policy is not None:
+                key = "wads"[k % 4]
+                k += 1
+                now = time.monotonic()
+                self.actions.append(policy.keymap[key])
+                p.handle_events(self.view, [KeyEvent(key, True, fid, 0.0, now), KeyEvent(key, False, fid, 0.0, now)])
+                last_fid = fid
+            elif page != "task" and rid is not None and rid != last_rid and page not in ("paused", "saved", "busy", "message"):
+                data = {"r": rid, "a": "confirm"} if (page or "").endswith("_confirm") else {"r": rid, "a": "submit", "v": [0] * 8}
+                p.handle_events(self.view, [BrowserEvent("ui", data, time.monotonic() + 10)])
+                last_rid = rid
+
+
+def until(cond, timeout: float = 30.0, what: str = "") -> float:
+    """Poll ``cond``; the seconds it took (fails after ``timeout``)."""
+    t0 = time.monotonic()
+    while not cond():
+        assert time.monotonic() - t0 < timeout, f"timed out waiting for {what or cond}"
+        time.sleep(0.01)
+    return time.monotonic() - t0
+
+
+@pytest.fixture(scope="module")
+def own_postgres():
+    """A PostgreSQL server of these tests alone: they stop and start it."""
+    from postgres_server import PostgresServer
+
+    server = PostgresServer().start()
+    yield server
+    server.stop()
+
+
+def _steps_of(store, pid: str) -> tuple[list[int], list[dict]]:
+    """The stored actions of ``pid`` in play order, and their episodes."""
+    import json
+
+    study_id = store.read.study("outage")["id"]
+    row = store.read.participant(study_id, pid)
+    eps = store.read.episodes(row["id"])
+    actions = [json.loads(s["action"]) for e in eps for s in store.read.steps(e["id"])]
+    return actions, eps
+
+
+def test_a_postgres_restart_pauses_the_study_and_loses_no_step(own_postgres, tmp_path, capsys):
+    """PostgreSQL stopped (``pg_ctl stop -m fast``) in the middle of an episode and started
+    again 3 s later: the step pressed meanwhile waits under a pause banner and is stored
+    once it is back; a participant who arrives meanwhile waits on the paused page, then
+    plays; both finish with every step stored exactly once; the experimenter was told."""
+    (tmp_path / "outage.yaml").write_text(PROTOCOL)
+    url = own_postgres.new_database()
+    app = StudyApp(tmp_path / "outage.yaml", url, port=0, db_outage_limit_s=60, watch_s=0.2, participant_options={"min_dwell_s": 0})
+    try:
+        assert app.wait_ready(60)
+        a = Player(app, "A")
+        a.start()
+        until(lambda: len(a.actions) >= 8, what="A plays 8 steps")
+        a.hold.set()  # A thinks: the outage starts between two steps
+        until(lambda: len(_steps_of(app.store, "A")[0]) == len(a.actions), what="A's steps stored")
+        before = len(a.actions)
+
+        t_stop = time.monotonic()
+        own_postgres.pg_stop()
+        a.hold.clear()  # A presses: that step cannot be stored now
+        banner_s = until(lambda: a.p.tab.banner == PAUSED_BANNER, 10, "A's pause banner")
+        assert len(a.actions) == before + 1
+        until(lambda: "unreachable" in app.registry.alert, 5, "the experimenter's alert")
+        b = Player(app, "B")
+        b.start()
+        b_wait_s = until(lambda: b.p.page_id == "paused", 10, "B's paused page")
+        time.sleep(max(0.0, 3.0 - (time.monotonic() - t_stop)))
+        assert a.p.page_id == "task" and len(a.actions) == before + 1  # nothing went on meanwhile
+        assert b.p.page_id == "paused"
+        outage_s = time.monotonic() - t_stop
+
+        own_postgres.pg_start()
+        t_back = time.monotonic()
+        reconnect_s = until(lambda: app.store.availability.up, 10, "the store back")
+        until(lambda: len(a.actions) > before + 1, 10, "A's next frame")
+        assert a.p.tab.banner != PAUSED_BANNER
+        until(lambda: b.p.page_id not in ("paused", "message"), 10, "B starts")
+        b_start_s = time.monotonic() - t_back
+        until(lambda: a.finished and b.finished, 60, "both finish")
+        assert app.registry.alert == ""
+
+        for player in (a, b):
+            actions, eps = _steps_of(app.store, player.pid)
+            assert actions == player.actions  # every step the participant made, once, in order
+            assert len(actions) == STEPS and [e["status"] for e in eps] == ["finished", "finished"]
+        study_id = app.store.read.study("outage")["id"]
+        assert app.errors == [] and app.fatal is None
+        assert len(app.store.read.participants(study_id)) == 2
+        err = capsys.readouterr().err
+        assert err.count("waiting: the database") == 1 and err.count("is back after") == 1
+        print(
+            f"\noutage {outage_s:.2f} s; A's pause banner after {banner_s:.2f} s; B on the paused page after {b_wait_s:.2f} s; "
+            f"store back {reconnect_s:.2f} s after the server accepted again; B started {b_start_s:.2f} s after; "
+            f"steps lost 0 of {2 * STEPS}",
+            file=sys.__stderr__,
+        )
+    finally:
+        app.close()
+
+
+def test_a_database_away_past_the_limit_stops_serving(own_postgres, tmp_path):
+    """``serve_forever`` (what ``ase-study serve`` runs) raises once the database has been
+    unreachable for longer than the limit, with one line naming it, even with nobody playing."""
+    (tmp_path / "outage.yaml").write_text(PROTOCOL)
+    url = own_postgres.new_database()
+    app = StudyApp(tmp_path / "outage.yaml", url, port=0, db_outage_limit_s=1.5, watch_s=0.2)
+    own_postgres.pg_stop()
+    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}  # serve_forever sets its own
+    try:
+        t0 = time.monotonic()
+        with pytest.raises(StoreUnavailable, match=r"has been unreachable for more than 1.5 s") as caught:
+            serve_forever(app, prepare_first=False)
+        took = time.monotonic() - t0
+        assert "\n" not in str(caught.value) and "postgresql://postgres@127.0.0.1" in str(caught.value)
+        assert 1.5 <= took < 10, took
+        assert "The study has stopped" in app.registry.alert
+    finally:
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+        own_postgres.pg_start()
+
+
+def test_serve_exits_non_zero_past_the_outage_limit(own_postgres, tmp_path):
+    """The command line: ``ase-study serve --db-outage-limit 2`` on a database that goes away
+    exits 2 with one line saying so."""
+    (tmp_path / "outage.yaml").write_text(PROTOCOL)
+    url = own_postgres.new_database()
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "study_app.cli",
+            "serve",
+            str(tmp_path / "outage.yaml"),
+            "--db",
+            url,
+            "--port",
+            "0",
+            "--db-outage-limit",
+            "2",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        cwd=ROOT,
+    )
+    try:
+        assert proc.stdout is not None
+        for line in proc.stdout:  # the links are printed once it serves
+            if "experimenter" in line.lower() or "http://" in line:
+                break
+        own_postgres.pg_stop()
+        code = proc.wait(60)
+        err = proc.stderr.read() if proc.stderr else ""
+        assert code == 2, err
+        errors = [line for line in err.splitlines() if "error:" in line]
+        assert errors and all("has been unreachable for more than 2 s" in line for line in errors), err
+        assert "Traceback" not in err
+    finally:
+        with contextlib.suppress(Exception):
+            proc.kill()
+        own_postgres.pg_start()
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 2 MiB tmpfs (root only: CI runs as root) and a file that fills what is left on demand."""
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(disk)], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here (needs root): {r.stderr.strip()}")
+    try:
+        yield disk
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+def _fill(disk: Path) -> Path:
+    filler = disk / "filler"
+    with open(filler, "wb", buffering=0) as fh, contextlib.suppress(OSError):
+        while True:
+            fh.write(b"\0" * 4096)
+    return filler
+
+
+def test_a_full_disk_stops_admitting_and_resumes_when_space_returns(small_disk, tmp_path, capsys):
+    """SQLite on a tmpfs that fills up mid-episode: the step waits under a pause banner, a new
+    participant waits on the paused page, the experimenter is told; once the filler file is
+    removed both go on, and every step is stored once."""
+    (tmp_path / "outage.yaml").write_text(PROTOCOL)
+    app = StudyApp(tmp_path / "outage.yaml", small_disk / "study.sqlite", port=0, watch_s=0.2, participant_options={"min_dwell_s": 0})
+    try:
+        assert app.wait_ready(60)
+        a = Player(app, "A")
+        a.start()
+        until(lambda: len(a.actions) >= 5, what="A plays 5 steps")
+        a.hold.set()
+        until(lambda: len(_steps_of(app.store, "A")[0]) == len(a.actions), what="A's steps stored")
+        before = len(a.actions)
+        filler = _fill(small_disk)
+        a.hold.clear()
+        until(lambda: app.store.availability.outage is not None, 20, "the full disk seen")
+        assert app.store.availability.outage.state == "full"
+        until(lambda: a.p.tab.banner == PAUSED_BANNER, 10, "A's pause banner")
+        until(lambda: "disk of the database is full" in app.registry.alert, 5, "the experimenter's alert")
+        b = Player(app, "B")
+        b.start()
+        until(lambda: b.p.page_id == "paused", 10, "B's paused page")
+        time.sleep(1.0)
+        held = len(a.actions)
+        assert b.p.page_id == "paused" and held <= before + 2  # the full disk stopped the game
+        filler.unlink()
+        until(lambda: app.store.availability.up, 10, "space back")
+        until(lambda: a.finished and b.finished, 60, "both finish")
+        assert app.registry.alert == ""
+        for player in (a, b):
+            actions, eps = _steps_of(app.store, player.pid)
+            assert actions == player.actions and len(actions) == STEPS
+        err = capsys.readouterr().err
+        assert err.count("waiting: the database") == 1 and err.count("is back after") == 1
+    finally:
+        app.close()
