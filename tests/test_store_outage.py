@@ -72,6 +72,7 @@ class Player(threading.Thread):
         super().__init__(name=f"player-{pid}", daemon=True)
         self.app, self.pid, self.view = app, pid, View()
         self.actions: list[int] = []  # the action of every press, in order
+        self.pressed: list[float] = []  # when (time.monotonic()): a press follows its frame within a few ms
         self.hold = threading.Event()
         self.stop = threading.Event()
         app.server._attach(self.view, Arrival(pid=pid))
@@ -96,6 +97,7 @@ class Player(threading.Thread):
                 k += 1
                 now = time.monotonic()
                 self.actions.append(policy.keymap[key])
+                self.pressed.append(now)
                 p.handle_events(self.view, [KeyEvent(key, True, fid, 0.0, now), KeyEvent(key, False, fid, 0.0, now)])
                 last_fid = fid
             elif page != "task" and rid is not None and rid != last_rid and page not in ("paused", "saved", "busy", "message"):
@@ -142,6 +144,8 @@ def test_a_postgres_restart_pauses_the_study_and_loses_no_step(own_postgres, tmp
     (tmp_path / "outage.yaml").write_text(PROTOCOL)
     url = own_postgres.new_database()
     app = StudyApp(tmp_path / "outage.yaml", url, port=0, db_outage_limit_s=60, watch_s=0.2, participant_options={"min_dwell_s": 0})
+    changes: list[tuple[float, object]] = []
+    app.store.availability.listen(lambda outage: changes.append((time.monotonic(), outage)))
     try:
         assert app.wait_ready(60)
         a = Player(app, "A")
@@ -163,17 +167,19 @@ def test_a_postgres_restart_pauses_the_study_and_loses_no_step(own_postgres, tmp
         time.sleep(max(0.0, 3.0 - (time.monotonic() - t_stop)))
         assert a.p.page_id == "task" and len(a.actions) == before + 1  # nothing went on meanwhile
         assert b.p.page_id == "paused"
-        outage_s = time.monotonic() - t_stop
 
+        t_start = time.monotonic()
         own_postgres.pg_start()
-        t_back = time.monotonic()
-        reconnect_s = until(lambda: app.store.availability.up, 10, "the store back")
+        t_back = time.monotonic()  # the server accepts connections again
+        until(lambda: app.store.availability.up, 10, "the store back")
         until(lambda: len(a.actions) > before + 1, 10, "A's next frame")
-        assert a.p.tab.banner != PAUSED_BANNER
+        until(lambda: a.p.tab.banner != PAUSED_BANNER, 2, "A's pause banner gone")
         until(lambda: b.p.page_id not in ("paused", "message"), 10, "B starts")
         b_start_s = time.monotonic() - t_back
         until(lambda: a.finished and b.finished, 60, "both finish")
         assert app.registry.alert == ""
+        assert [o is None for _, o in changes] == [False, True]  # one outage, seen once, over once
+        back = changes[1][0]
 
         for player in (a, b):
             actions, eps = _steps_of(app.store, player.pid)
@@ -185,9 +191,11 @@ def test_a_postgres_restart_pauses_the_study_and_loses_no_step(own_postgres, tmp
         err = capsys.readouterr().err
         assert err.count("waiting: the database") == 1 and err.count("is back after") == 1
         print(
-            f"\noutage {outage_s:.2f} s; A's pause banner after {banner_s:.2f} s; B on the paused page after {b_wait_s:.2f} s; "
-            f"store back {reconnect_s:.2f} s after the server accepted again; B started {b_start_s:.2f} s after; "
-            f"steps lost 0 of {2 * STEPS}",
+            f"\nserver down {t_start - t_stop:.2f} s, then {t_back - t_start:.2f} s to accept again; the store back "
+            f"{back - t_start:.2f} s after the start ({back - t_back:+.2f} s from accepting); A's step held "
+            f"{a.pressed[before + 1] - a.pressed[before]:.2f} s, its pause banner after {banner_s:.2f} s; B on the paused "
+            f"page after {b_wait_s:.2f} s, playing {b_start_s:.2f} s after the server accepted; steps stored "
+            f"{sum(len(_steps_of(app.store, x.pid)[0]) for x in (a, b))} of {len(a.actions) + len(b.actions)} made",
             file=sys.__stderr__,
         )
     finally:
