@@ -268,18 +268,24 @@ def test_serve_exits_non_zero_past_the_outage_limit(own_postgres, tmp_path):
         own_postgres.pg_start()
 
 
-@pytest.fixture
-def small_disk(tmp_path):
-    """A 2 MiB tmpfs (root only: CI runs as root) and a file that fills what is left on demand."""
-    disk = tmp_path / "disk"
+@contextlib.contextmanager
+def _tmpfs(disk: Path, options: str = ""):
+    """A 2 MiB tmpfs at ``disk`` (root only: CI runs as root)."""
     disk.mkdir()
-    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(disk)], capture_output=True, text=True)
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size=2m{options}", "tmpfs", str(disk)], capture_output=True, text=True)
     if r.returncode != 0:
         pytest.skip(f"cannot mount a tmpfs here (needs root): {r.stderr.strip()}")
     try:
         yield disk
     finally:
         subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A small disk; `_fill` fills what is left of it on demand."""
+    with _tmpfs(tmp_path / "disk") as disk:
+        yield disk
 
 
 def _fill(disk: Path) -> Path:
@@ -327,3 +333,95 @@ def test_a_full_disk_stops_admitting_and_resumes_when_space_returns(small_disk, 
         assert err.count("waiting: the database") == 1 and err.count("is back after") == 1
     finally:
         app.close()
+
+
+def _step(t: int):
+    from assistant.loop import Step
+
+    return Step(t=t, ambient=0, shown=0, action=t % 4, reward=0.0, measures={})
+
+
+def _store_with_episode(url: str):
+    from sessions.protocol.schedule import EpisodeItem
+    from sessions.store import Store
+
+    store = Store(url)
+    study_id = store.ensure_study("outage", "gridnav", 3, "x")
+    row = store.add_or_resume_participant(study_id, "P1")
+    item = EpisodeItem(index=0, block="main", condition="unassisted", practice=False, episode_in_block=0)
+    episode = store.begin_episode(row["id"], item, 0, {"env": 1, "assistant": 2, "user": 3}, None, 0)
+    return store, episode
+
+
+def test_without_waiting_a_lost_database_is_one_line_and_the_next_call_reconnects(own_postgres):
+    """The command line's store (no `wait_out`): the first write after a restart fails at
+    once with one line naming the database, the next one reconnects."""
+    store, episode = _store_with_episode(own_postgres.new_database())
+    try:
+        store.append_step(episode, _step(0))
+        own_postgres.pg_stop()
+        own_postgres.pg_start()
+        with pytest.raises(StoreUnavailable, match=r"the database postgresql://\S+ is unreachable \(") as caught:
+            store.append_step(episode, _step(1))
+        assert "\n" not in str(caught.value)
+        store.append_step(episode, _step(1))
+        assert [s["t"] for s in store.read.steps(episode)] == [0, 1] and store.availability.up
+    finally:
+        store.close()
+
+
+@pytest.fixture
+def pg_small_disk(own_postgres):
+    """A small disk the server can write to (in its own folder, owned by its user)."""
+    import pwd
+
+    uid = pwd.getpwnam("postgres").pw_uid if own_postgres.root else os.geteuid()
+    with _tmpfs(own_postgres.dir / f"small{own_postgres._n}", f",uid={uid},mode=0700") as disk:
+        yield disk
+
+
+@pytest.fixture
+def pg_small_tablespace(own_postgres, pg_small_disk):
+    """A fresh database whose ``steps`` table lives on the small disk (a tablespace there)."""
+    import psycopg
+
+    url = own_postgres.new_database()
+    name = url.rsplit("/", 1)[1] + "_small"
+    store, episode = _store_with_episode(url)
+    with psycopg.connect(url, autocommit=True) as con:
+        con.execute(f"CREATE TABLESPACE {name} LOCATION '{pg_small_disk}'")
+        con.execute(f"ALTER TABLE steps SET TABLESPACE {name}")
+    try:
+        yield store, episode
+    finally:
+        store.close()
+        with psycopg.connect(url, autocommit=True) as con:
+            con.execute("ALTER TABLE steps SET TABLESPACE pg_default")
+            con.execute(f"DROP TABLESPACE {name}")
+
+
+def test_postgres_on_a_full_disk_waits_and_writes_each_step_once(pg_small_tablespace, pg_small_disk):
+    """PostgreSQL's ``disk_full`` (a table that cannot grow on its tablespace): the writes
+    wait, the store says the disk is full, and once space is freed every step is there once."""
+    store, episode = pg_small_tablespace
+    store.wait_out(30)
+    filler = _fill(pg_small_disk)
+    done: list[int] = []
+
+    def play() -> None:
+        for t in range(400):  # the table's last page takes a few rows before it must grow
+            store.append_step(episode, _step(t))
+            done.append(t)
+
+    player = threading.Thread(target=play, daemon=True)
+    player.start()
+    until(lambda: store.availability.outage is not None, 30, "the full disk seen")
+    assert store.availability.outage.state == "full" and "disk" in store.availability.outage.detail.lower()
+    held = len(done)
+    time.sleep(1.0)
+    assert len(done) == held and player.is_alive()  # waiting, not failing
+    filler.unlink()
+    player.join(30)
+    assert not player.is_alive() and done == list(range(400))
+    assert [s["t"] for s in store.read.steps(episode)] == list(range(400))
+    until(lambda: store.availability.up, 5, "the store up")
