@@ -68,3 +68,76 @@ def test_no_second_session_after_one_that_ended_by_itself_or_without_a_tab(monke
     release[1].set()
     assert _wait(lambda: "G2" not in host._live)
     assert runs == ["F1", "G2"]
+
+
+class _View:
+    info: dict = {}
+
+    def __init__(self):
+        self.pages: list[str] = []
+
+    def set_header(self, *a, **k):
+        pass
+
+    def set_page(self, body, *, keys=(), url=None, page_id="", dwell_ms=0, go=None):
+        self.pages.append(page_id)
+
+    def push_frame(self, url, fid, status, speech=None):
+        pass
+
+
+def test_a_session_the_store_holds_up_is_shown_the_pause_and_gets_its_page_back():
+    """`SessionsHost.on_store`: a session whose store call waits past `HELD_S` gets a pause
+    banner over a real-time task (which then waits for the space bar) or the paused page in
+    place of a waiting page; once it no longer waits, the banner goes and the page is back."""
+    import time
+
+    import numpy as np
+
+    from domains.base import Controls
+    from sessions.store.outage import Availability
+    from study_app.participation.participant import BrowserParticipant
+    from study_app.serving.sessions_host import PAUSED_BANNER
+    from study_app.web.keys import KeyEvent
+
+    registry = StatusRegistry()
+    avail = Availability("the-db")
+    study = SimpleNamespace(store=SimpleNamespace(availability=avail), protocol=None, study_id=1)
+    people: dict = {}
+    host = SessionsHost(study, registry, Lifetime(registry), preparation=None, desk=None, participant=people.get)
+    controls = Controls(keys={"a": 0}, legend={"A": "left"}, realtime=True, rate_hz=20, idle_action=-1)
+    rt = BrowserParticipant("RT", controls=controls, screen=lambda s: np.zeros((4, 4, 3), np.uint8))
+    rt_view = _View()
+    rt.attach(rt_view)
+    rt.reset(task=None)
+    started = threading.Thread(target=rt.act, args=(0,), daemon=True)
+    started.start()
+    assert _wait(lambda: rt.page_id == "task")
+    rt.handle_events(rt_view, [KeyEvent("space", True, rt.tab.fid, 0.0, time.monotonic())])
+    started.join(5)
+    rt.handle_events(rt_view, [KeyEvent("a", True, rt.tab.fid, 0.0, time.monotonic())])  # a key held when the store goes
+    waiter = BrowserParticipant("W", registry=registry)
+    waiter.attach(_View())
+    waiter.show_busy("The next part is being prepared for you.")
+    people.update(RT=rt, W=waiter)
+    host._live.update(RT=SimpleNamespace(ident=101), W=SimpleNamespace(ident=102))
+
+    avail._waiting.update({101: time.time() - 0.2, 102: time.time() - 0.2})
+    host.on_store()  # not yet a moment: nothing shown
+    assert rt.tab.banner is None and waiter.page_id == "busy"
+    avail._waiting.update({101: time.time() - 2, 102: time.time() - 2})
+    host.on_store()
+    assert rt.tab.banner == PAUSED_BANNER and rt.tab.held_keys == () and waiter.page_id == "paused"
+    assert "waiting for the database" in registry.get("W").note
+    host.on_store()  # again: the same, nothing remembered twice
+    assert waiter.page_id == "paused"
+
+    avail._waiting.clear()
+    host.on_store()
+    assert rt.tab.banner is None and waiter.page_id == "busy" and registry.get("W").note == ""
+    after = threading.Thread(target=rt.act, args=(0,), daemon=True)
+    after.start()
+    assert _wait(lambda: rt.tab.banner == "Press the space bar to continue")  # not on at once after the pause
+    rt.handle_events(rt_view, [KeyEvent("space", True, rt.tab.fid, 0.0, time.monotonic())])
+    after.join(5)
+    assert not after.is_alive()
