@@ -88,7 +88,8 @@ class Leases:
     def release(self, study_id: int, pid: str) -> None:
         with self._conn.lock:
             self._held.discard((study_id, pid))
-            self._conn.execute("DELETE FROM leases WHERE study_id = ? AND pid = ? AND owner = ?", (study_id, pid, self.owner))
+        # not under the lock: a database away is waited out here, and the others go on meanwhile
+        self._conn.execute("DELETE FROM leases WHERE study_id = ? AND pid = ? AND owner = ?", (study_id, pid, self.owner))
 
     def _start_heartbeat(self, ttl_s: float) -> None:
         with self._conn.lock:

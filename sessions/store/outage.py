@@ -106,7 +106,7 @@ class Availability:
             old = self.outage
             changed = old is None or old.state != state
             if changed:
-                self.outage = Outage(state, old.since if old is not None else time.time(), one_line(exc))
+                self.outage = Outage(state, time.time(), one_line(exc))
             outage = self.outage
         assert outage is not None
         if changed:
@@ -136,6 +136,11 @@ class Availability:
         return StoreUnavailable(
             f"the database {self.name} has been unreachable for more than {self.limit_s:g} s ({outage.detail}); stopped waiting for it"
         )
+
+    @property
+    def waiting(self) -> bool:
+        """Some unit is waiting for the database (it may be back already, the unit not yet)."""
+        return bool(self._waiting)
 
     def waiting_since(self, ident: int | None) -> float | None:
         """When the thread ``ident`` began to wait for the database (None: it does not wait)."""

@@ -10,7 +10,8 @@ The store watch also follows a database that is away for a while (`sessions.stor
 a PostgreSQL server restarting, a full disk): the operator's terminal gets one line when
 it goes and one when it is back, the experimenter's page says so meanwhile, and every
 ``on_store`` callback (the sessions host: who is held up, who is paused) runs at each
-look, which is every ``OUTAGE_EVERY_S`` while the database is away.
+look, which is every ``OUTAGE_EVERY_S`` while the database is away or a unit still waits
+for it, and once more after.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ class Lifetime:
         self._wake = threading.Event()
         self._outage: Outage | None = None  # the outage the watch has reported
         self._alert = ""  # the experimenter's alert it set (cleared when the database is back)
+        self._busy = False  # at the last look the database was away, or some unit waited for it
 
     def close(self) -> None:
         self.closed.set()
@@ -53,8 +55,8 @@ class Lifetime:
         self._on_fatal.append(callback)
 
     def on_store(self, callback: Callable[[], None]) -> None:
-        """``callback()`` at each look of the store watch while the database is away, and once
-        when it is back."""
+        """``callback()`` at each look of the store watch while the database is away (or a unit
+        still waits for it), and once after."""
         self._on_store.append(callback)
 
     def stop(self, exc: StoreError) -> None:
@@ -75,7 +77,7 @@ class Lifetime:
 
         def loop() -> None:
             while not self.closed.is_set():
-                self._wake.wait(every_s if store.availability.up else min(every_s, OUTAGE_EVERY_S))
+                self._wake.wait(min(every_s, OUTAGE_EVERY_S) if self._busy or not store.availability.up else every_s)
                 self._wake.clear()
                 if self.closed.is_set():
                     return
@@ -109,10 +111,12 @@ class Lifetime:
             if self.registry.alert == self._alert and self.fatal is None:
                 self.registry.set_alert("")
             self._alert = ""
-        was, self._outage = self._outage, outage
-        if outage is not None or was is not None:
+        self._outage = outage
+        busy = outage is not None or avail.waiting
+        if busy or self._busy:  # and once more after: whoever was paused gets their page back
             for callback in list(self._on_store):
                 callback()
+        self._busy = busy
 
     @staticmethod
     def _outage_alert(outage: Outage, limit_s: float | None) -> str:
