@@ -425,3 +425,44 @@ def test_postgres_on_a_full_disk_waits_and_writes_each_step_once(pg_small_tables
     assert not player.is_alive() and done == list(range(400))
     assert [s["t"] for s in store.read.steps(episode)] == list(range(400))
     until(lambda: store.availability.up, 5, "the store up")
+
+
+def test_a_write_whose_reply_was_lost_is_not_written_twice(own_postgres, monkeypatch):
+    """The worst moment of a restart: the server committed a write, then the connection was
+    lost before its reply came. The retry finds the row and writes nothing more: one step,
+    one episode, one event."""
+    import psycopg
+
+    from sessions.protocol.schedule import EpisodeItem
+    from sessions.store.postgres import PgConnection
+
+    store, episode = _store_with_episode(own_postgres.new_database())
+    store.wait_out(30)
+    study_id = store.read.study("outage")["id"]
+    row = store.read.participant(study_id, "P1")
+    real = PgConnection.execute
+    lost: list[str] = []
+
+    def execute(self, sql, args=()):
+        result = real(self, sql, args)
+        if sql.lstrip().startswith("INSERT") and not lost:  # committed (autocommit), and then the reply is lost
+            lost.append(sql.split("(")[0])
+            self._conn.close()
+            raise psycopg.OperationalError("server closed the connection unexpectedly")
+        return result
+
+    monkeypatch.setattr(PgConnection, "execute", execute)
+    try:
+        store.append_step(episode, _step(0))
+        assert lost and [s["t"] for s in store.read.steps(episode)] == [0]
+        lost.clear()
+        item = EpisodeItem(index=1, block="main", condition="unassisted", practice=False, episode_in_block=1)
+        second = store.begin_episode(row["id"], item, 0, {"env": 1, "assistant": 2, "user": 3}, None, 0)
+        assert lost and [e["id"] for e in store.read.episodes(row["id"])] == [episode, second]
+        lost.clear()
+        store.add_participant_event(study_id, "P1", "consent")
+        assert lost and [e["kind"] for e in store.read.participant_events(study_id, "P1")] == ["consent"]
+        assert store.availability.up
+    finally:
+        monkeypatch.undo()
+        store.close()
