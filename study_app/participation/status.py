@@ -117,7 +117,8 @@ class StatusRegistry:
             self._bump()
 
     def set_alert(self, text: str) -> None:
-        """Something that stopped the study, for the experimenter's page."""
+        """What the experimenter must know now, on their page: what stopped the study, or a
+        database away meanwhile ("" for nothing)."""
         with self._lock:
             self._alert = str(text)
             self._bump()
