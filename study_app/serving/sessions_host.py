@@ -54,6 +54,7 @@ PAUSED_TEXT = (
     "The study is paused for a moment while the server saves your answers. Please wait and keep this window "
     "open: it goes on by itself, and nothing you did is lost."
 )
+ARRIVAL_TEXT = "The study is paused for a moment. Please wait and keep this window open: it starts by itself."
 PAUSED_BANNER = "Paused for a moment: please wait, the study goes on by itself"
 HELD_S = 1.0
 """A session whose store call has waited this long is shown the pause."""
@@ -232,7 +233,7 @@ class SessionsHost:
         pid = participant.pid
         log(f"participant {pid} waits: the database is away")
         self.registry.update(pid, state="waiting for the database")
-        participant.show_message(PAUSED_TEXT, title=PAUSED_TITLE, busy=True, page_id="paused")
+        participant.show_message(ARRIVAL_TEXT, title=PAUSED_TITLE, busy=True, page_id="paused")
         while not avail.up:
             if self.lifetime.fatal is not None:
                 participant.show_message(STOPPED, title="Sorry")
