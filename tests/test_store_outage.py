@@ -217,6 +217,7 @@ def test_a_database_away_past_the_limit_stops_serving(own_postgres, tmp_path):
         took = time.monotonic() - t0
         assert "\n" not in str(caught.value) and "postgresql://postgres@127.0.0.1" in str(caught.value)
         assert 1.5 <= took < 10, took
+        print(f"\nserve_forever raised {took:.2f} s after the server stopped (limit 1.5 s)", file=sys.__stderr__)
         assert "The study has stopped" in app.registry.alert
     finally:
         for sig, handler in handlers.items():
@@ -323,7 +324,8 @@ def test_a_full_disk_stops_admitting_and_resumes_when_space_returns(small_disk, 
         held = len(a.actions)
         assert b.p.page_id == "paused" and held <= before + 2  # the full disk stopped the game
         filler.unlink()
-        until(lambda: app.store.availability.up, 10, "space back")
+        back_s = until(lambda: app.store.availability.up, 10, "space back")
+        next_s = until(lambda: len(a.actions) > held, 10, "A's next frame") + back_s
         until(lambda: a.finished and b.finished, 60, "both finish")
         assert app.registry.alert == ""
         for player in (a, b):
@@ -331,6 +333,11 @@ def test_a_full_disk_stops_admitting_and_resumes_when_space_returns(small_disk, 
             assert actions == player.actions and len(actions) == STEPS
         err = capsys.readouterr().err
         assert err.count("waiting: the database") == 1 and err.count("is back after") == 1
+        print(
+            f"\nfull disk: the store up {back_s:.2f} s after space was freed, A's next frame {next_s:.2f} s after; "
+            f"steps stored {sum(len(_steps_of(app.store, x.pid)[0]) for x in (a, b))} of {len(a.actions) + len(b.actions)} made",
+            file=sys.__stderr__,
+        )
     finally:
         app.close()
 

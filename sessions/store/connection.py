@@ -296,9 +296,13 @@ class Connection:
         """While the database is away, one try to reach it (a writer: to write, which a full
         disk refuses and reads do not: a row of ``leases`` for no participant, expired, written
         and removed); `StoreUnavailable` when it is still away, the timed-out error once an
-        unreachable database is past the limit."""
+        unreachable database is past the limit. While it is up, PostgreSQL is asked
+        ``SELECT 1``, so a server gone is seen even when nobody writes."""
         avail = self.availability
         if avail.up:
+            if self.postgres:  # a lost session shows at its next statement: one now, so an idle study learns of it too
+                with contextlib.suppress(StoreUnavailable), self._guard():
+                    self.db.execute("SELECT 1")
             return
         try:
             with self._guard(wrote=not self.read_only):

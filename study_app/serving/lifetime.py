@@ -91,6 +91,8 @@ class Lifetime:
                     if store.availability.over_limit():
                         self.stop(exc)
                         return
+                except Exception as exc:  # the watch goes on whatever one look met
+                    print(f"ase-study serve: store watch: {type(exc).__name__}: {exc}", file=sys.stderr)
                 self._follow(store)
 
         thread = threading.Thread(target=loop, name="ase-store-watch", daemon=True)
