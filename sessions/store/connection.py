@@ -7,7 +7,9 @@ sessions for readers). Every refusal is one `StoreError` line naming the file.
 
 A `Connection` is one database connection, guarded by a lock, that serves every thread
 (viser callbacks, trainers); the writer (`sessions.store.writer.Store`), its leases and
-its readers share it. `check_file` guards against writing on into a deleted file.
+its readers share it. `check_file` guards against writing on into a deleted file. Every
+statement, and every writer method that runs a transaction, is one unit of work
+(`Connection.unit`), retried whole while the database is away (`sessions.store.outage`).
 """
 
 from __future__ import annotations
