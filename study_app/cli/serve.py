@@ -52,8 +52,9 @@ def _cmd_serve(args: argparse.Namespace) -> int:
         public_url=args.public_url,
         trust_proxy=args.trust_proxy,
         connections_per_address=args.connections_per_address,
+        db_outage_limit_s=args.db_outage_limit,
     )
-    serve_forever(app)  # raises when the database vanished while serving
+    serve_forever(app)  # raises when the database vanished, or stayed away past --db-outage-limit
     return 0
 
 
@@ -105,6 +106,12 @@ def add_serve(sub) -> None:
         type=seconds,
         default=60.0,
         help="seconds a closed tab may take to come back and continue the same step (default 60)",
+    )
+    serve.add_argument(
+        "--db-outage-limit",
+        type=seconds,
+        default=120.0,
+        help="seconds to wait for a database that went away (a PostgreSQL restart) before stopping (default 120)",
     )
     serve.add_argument(
         "--public-url",
