@@ -38,6 +38,7 @@ from study_app.serving.experimenter import ExperimenterPage
 from study_app.web import pages
 from study_app.web.client import viser_server
 from study_app.web.door import Door
+from study_app.web.inbound import Inbound, Meter
 from study_app.web.keys import BrowserEvent
 from study_app.web.links import MAX_QUERY, Arrival, LinkSigner, arrival, link_query, query_of
 from study_app.web.view import ClientView
@@ -103,6 +104,7 @@ class StudyServer:
         self._participants: dict[str, BrowserParticipant] = {}
         self._callbacks: list[ParticipantCallback] = [on_participant] if on_participant else []
         self.registry.on_command(self._apply_command)
+        self.inbound = Inbound(on_close=self._noisy_connection)
         self._server = viser_server(host, port, door=self._door())
         self._server.gui.configure_theme(show_logo=False, show_share_button=False, dark_mode=False)
         self._server.on_client_connect(self._on_connect)
@@ -114,7 +116,15 @@ class StudyServer:
 
     def _door(self) -> Door:
         """What every request and connection passes before viser (`study_app.web.door`)."""
-        return Door()
+        return Door(guard=self.inbound.guard, closed=self.inbound.closed, max_message=self.inbound.max_message)
+
+    def _noisy_connection(self, meter: Meter) -> None:
+        """A connection that sent over its budget or malformed messages: on its participant's row."""
+        if meter.pid and self.participant(meter.pid) is not None:
+            self.registry.update(
+                meter.pid,
+                note=f"a connection from {meter.address} was limited: {meter.dropped:,} over budget, {meter.malformed:,} malformed",
+            )
 
     # -- addresses ----------------------------------------------------------------------------
     @property

@@ -5,6 +5,7 @@ makes its message events safe to set from stepping threads), `keys` (the browser
 channel: key-down/up, blur, clicks), `pages` (every page's HTML from the Jinja2 templates
 in ``study_app/templates``), `assets` (those templates and ``study_app/static``), `view`
 (one tab's private view), `links` (who a tab is: signed links, crowdsourcing ids).
+`inbound`: per-connection limits on what a client sends (size, rate, malformed messages).
 
 Imports nothing of `study_app` outside this room.
 """

@@ -170,8 +170,35 @@ class Channel:
         self.last_seq = 0
         self._lock = threading.Lock()
         self._handler = handler
+        self._pending = threading.Lock()  # guards the two flags below
+        self._busy = self._again = False
         self._handle = gui.add_text("ase", initial_value=f"{PREFIX}{self.nonce}:[]")
-        self._handle.on_update(lambda ev: self.feed(ev.target.value))
+        self._handle.on_update(lambda ev: self._pull(ev.target))
+
+    def _pull(self, target) -> None:
+        """viser's callback (on its thread pool, one per update): at most one per tab runs.
+
+        An update that arrives while one is being handled only marks that another value is
+        there; the running callback then reads the input's newest value (which carries every
+        event not yet acknowledged), so a tab that sends fast parks no pool thread on ``_lock``.
+        """
+        with self._pending:
+            if self._busy:
+                self._again = True
+                return
+            self._busy = True
+        try:
+            while True:
+                self.feed(target.value)
+                with self._pending:
+                    if not self._again:
+                        self._busy = False
+                        return
+                    self._again = False
+        except BaseException:
+            with self._pending:
+                self._busy = self._again = False
+            raise
 
     def feed(self, value: str) -> list[Event]:
         """Decode one value of the input and hand the new events on (also used by unit tests)."""
@@ -187,35 +214,67 @@ class Channel:
             return decoded
 
 
+MAX_VALUE = 60_000
+"""Characters of an input value we decode at most (the door's cap is 64 KiB a message; a full
+outbox of 256 events is about 25 KB)."""
+MAX_EVENTS = 512
+"""Events in one value at most (the browser's outbox keeps 256)."""
+MAX_DEPTH = 4
+"""Nesting of one event at most (an event is a flat object; a form's answer is a list in it)."""
+
+
 def parse_value(value: str, nonce: str) -> list[dict]:
-    """Events of an input value, sorted by sequence number; [] for anything malformed."""
+    """Events of an input value, sorted by sequence number; [] for anything malformed (never raises:
+    a value longer than `MAX_VALUE`, nested deeper than the recursion limit or `MAX_DEPTH`, with
+    more than `MAX_EVENTS` events, numbers JSON cannot hold)."""
     head = f"{PREFIX}{nonce}:"
-    if not isinstance(value, str) or not value.startswith(head):
+    if not isinstance(value, str) or not value.startswith(head) or len(value) > MAX_VALUE:
         return []
     try:
         raw = json.loads(value[len(head) :])
-    except ValueError:
+    except (ValueError, RecursionError, TypeError):
         return []
-    if not isinstance(raw, list):
+    if not isinstance(raw, list) or len(raw) > MAX_EVENTS:
         return []
-    out = [e for e in raw if isinstance(e, dict) and isinstance(e.get("s"), int)]
+    out = [e for e in raw if isinstance(e, dict) and _is_seq(e.get("s")) and _depth(e, MAX_DEPTH)]
     out.sort(key=lambda e: e["s"])
     return out
+
+
+def _is_seq(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and 0 < v < 2**53
+
+
+def _depth(v, room: int) -> bool:
+    """Whether ``v`` nests at most ``room`` levels of lists and objects."""
+    if isinstance(v, dict):
+        return room > 0 and all(_depth(x, room - 1) for x in v.values())
+    if isinstance(v, list):
+        return room > 0 and all(_depth(x, room - 1) for x in v)
+    return True
 
 
 def decode_event(e: dict, received: float) -> Event:
     if "k" in e:
         return KeyEvent(
-            key=str(e["k"]), down=bool(e.get("d")), frame=_int(e.get("f"), -1), browser_ms=float(e.get("t") or 0.0), received=received
+            key=str(e["k"]), down=bool(e.get("d")), frame=_int(e.get("f"), -1), browser_ms=_float(e.get("t")), received=received
         )
     data = {k: v for k, v in e.items() if k not in ("e", "s")}
     return BrowserEvent(kind=str(e.get("e", "")), data=data, received=received)
 
 
+def _float(v) -> float:
+    try:
+        x = float(v or 0.0)
+    except (TypeError, ValueError, OverflowError):
+        return 0.0
+    return x if x == x and abs(x) != float("inf") else 0.0
+
+
 def _int(v, default: int) -> int:
     try:
         return int(v)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         return default
 
 
