@@ -16,7 +16,9 @@ and prints one JSON line of what it did.
 from __future__ import annotations
 
 import json
+import signal
 import sys
+import threading
 import time
 
 import msgspec
@@ -27,6 +29,7 @@ from viser import _messages
 
 SUBPROTOCOL = f"viser-v{viser.__version__}"
 PREFIX = "ase-chan:"
+STOP = threading.Event()  # set by SIGTERM: stop and report
 
 
 def ws_url(url: str, pid: str = "ATTACK1") -> str:
@@ -88,7 +91,7 @@ def flood(url: str, seconds: float, reconnect: bool = True) -> dict:
     so a server without limits does all its work for each); a closed connection is reopened."""
     sent = connections = closed = 0
     end = time.monotonic() + seconds
-    while time.monotonic() < end:
+    while time.monotonic() < end and not STOP.is_set():
         try:
             ws, uuid, nonce = connect(url)
         except Exception:
@@ -96,7 +99,7 @@ def flood(url: str, seconds: float, reconnect: bool = True) -> dict:
             continue
         connections += 1
         try:
-            while time.monotonic() < end:
+            while time.monotonic() < end and not STOP.is_set():
                 sent += 1
                 ws.send(update(uuid, f'{PREFIX}{nonce}:[{{"s":{sent},"e":"hb"}}]'))
         except Exception:  # closed by the server
@@ -116,6 +119,8 @@ def big(url: str, count: int, megabytes: float) -> dict:
     sent = refused = 0
     body = "[" + item * n + '{"s":1,"e":"hb"}]'
     for _ in range(count):
+        if STOP.is_set():
+            break
         try:
             ws, uuid, nonce = connect(url)
         except Exception:
@@ -133,6 +138,7 @@ def big(url: str, count: int, megabytes: float) -> dict:
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGTERM, lambda *_: STOP.set())
     what, url, *rest = sys.argv[1:]
     if what == "flood":
         print(json.dumps(flood(url, float(rest[0]))), flush=True)

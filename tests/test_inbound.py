@@ -191,7 +191,11 @@ def test_a_flooding_connection_is_closed_and_logged_once(study_server, capfd):
     err = capfd.readouterr().err
     assert err.count("closed the connection from") == 1 and "Traceback" not in err, err
     f = study_server.inbound.figures()
-    assert f["closed_flooding"] == 1 and f["dropped"] > 0.9 * result["sent"] - 300
+    # what the server read of it: the budget (a burst, then its rate for about a second) and a
+    # few dropped; the rest waited in the attacker's own socket until it was closed
+    lim = study_server.inbound.limits
+    assert f["closed_flooding"] == 1 and f["dropped"] >= 1
+    assert f["accepted"] + f["dropped"] < min(lim.burst + lim.rate * 2.5 * 2, result["sent"] / 10), (f, result)
     # the server still serves a new tab
     ws, uuid, nonce = raw_ws.connect(study_server.url, pid="P01")
     ws.close()

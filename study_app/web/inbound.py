@@ -13,7 +13,9 @@ connection, before anything of viser runs:
   hello with a long link: about 25 KB (``tests/test_inbound.py`` builds it), so 64 KiB leaves
   room and is 800 times below viser's limit.
 - a token bucket per connection (`Limits.rate` messages/s, `Limits.burst`): a message over
-  budget is dropped at ``recv``: never deserialized, no task, no thread-pool work. viser
+  budget is dropped at ``recv``: never deserialized, no task, no thread-pool work, and the
+  connection is not read again until its budget allows one more (the rest of a flood waits in
+  the client's own socket, costing the server not even the parsing of its frames). viser
   throttles the channel to one update per 50 ms, so a browser sends about 20 a second at most
   (``benchmarks/bench_flood.py`` counts what Chromium sends); a connection over budget for
   more than `Limits.flood_s` is closed (1008) and logged in one line.
@@ -38,6 +40,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 from urllib.parse import parse_qs, urlsplit
+
+CLOSE_S = 1.0
+"""How long a flooding connection's close waits for its peer before dropping it."""
 
 
 @dataclass(frozen=True)
@@ -117,6 +122,7 @@ class Inbound:
                 if self._admit(meter, raw):
                     return raw
                 if meter.closing:
+                    await connection.wait_closed()  # not read meanwhile: then recv raises ConnectionClosed
                     continue
                 if meter.flood_since is not None and self._clock() - meter.flood_since >= self.limits.flood_s:
                     meter.closing = True
@@ -127,8 +133,17 @@ class Inbound:
                         f"{meter.dropped:,} messages over its budget of {self.limits.rate:g}/s"
                         f" for {self.limits.flood_s:g} s ({meter.malformed:,} malformed)"
                     )
-                    # not awaited: recv keeps draining (and dropping) so the peer's close frame is read
+                    # a flood is not read on: its close frame waits behind it, so the close gives up
+                    # after CLOSE_S and drops the TCP connection
+                    connection.close_timeout = CLOSE_S
                     asyncio.ensure_future(connection.close(1008, "too many messages"))
+                    await connection.wait_closed()
+                    continue
+                if meter.flood_since is not None:
+                    # over budget: not read again before its budget allows one more message, so the
+                    # rest of a flood waits in its own socket (websockets stops reading at 16 queued
+                    # frames) and costs this process nothing, not even parsing its frames
+                    await asyncio.sleep(max(0.0, (1.0 - meter.tokens) / self.limits.rate))
 
         connection.recv = recv
 
