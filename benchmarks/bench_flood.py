@@ -58,8 +58,13 @@ def serve(mode: str, protocol: str, db: str) -> None:
     from study_app.web.door import Door
 
     seen: dict[str, list] = collections.defaultdict(list)
-    if mode == "before":
+    if mode == "before":  # as the server was before study_app.web.inbound (issue 23)
+        from study_app.web import keys
+
         StudyServer._door = lambda self: Door()  # viser's own limits only
+        keys.MAX_VALUE = keys.MAX_EVENTS = sys.maxsize  # no cap on the channel's value
+        keys.MAX_DEPTH = sys.getrecursionlimit()
+        keys.Channel._pull = lambda self, target: self.feed(target.value)  # a pool job per update, all parked on the lock
     else:
         admit = inbound.Inbound._admit
 
@@ -135,52 +140,10 @@ class Attacker:
 
 
 # -- the honest participant (Chromium) ---------------------------------------------------------
-# study.js's own keydown listener stops the event (a task key moves nothing else): note the
-# moment it hands a key-down to the channel instead
-KEYDOWN = (
-    "(() => { const A = window.__ase, send = A.send; A.send = function (ev) {"
-    " if (ev.k !== undefined && ev.d) window.__benchKd = performance.now(); return send.apply(this, arguments); }; })()"
-)
+def play_gridnav(page, steps: int, on_task) -> list[float]:
+    from browser_helpers import step_latencies
 
-
-def arrived_after(page, fid: int) -> float | None:
-    """performance.now() at which the first frame after ``fid`` was shown (window.__ase.fl)."""
-    return page.evaluate(
-        f"(() => {{ const e = window.__ase.fl.find(x => x[0] > {fid}); return e ? e[1] - performance.timeOrigin : null; }})()"
-    )
-
-
-def play_gridnav(page, steps: int, on_task, deadline_s: float = 240.0) -> list[float]:
-    """Key-down to next-frame latencies (ms) of ``steps`` presses; pages between are played."""
-    from browser_helpers import CURRENT, current_page, play_step
-
-    page.evaluate(KEYDOWN)
-    lat: list[float] = []
-    started = False
-    end = time.monotonic() + deadline_s
-    while len(lat) < steps and time.monotonic() < end:
-        now = current_page(page)
-        if now == "closing":
-            break
-        if now != "task":
-            play_step(page, 0)
-            continue
-        if not started:
-            started = True
-            on_task()
-        f = page.evaluate("window.__ase.f")
-        if f < 0 or page.evaluate("window.__asePressedOn") == f:
-            page.wait_for_function(
-                f"(window.__ase.f >= 0 && window.__ase.f !== window.__asePressedOn) || {CURRENT} !== 'task'", timeout=60000
-            )
-            continue
-        page.evaluate(f"window.__asePressedOn = {f}")
-        page.keyboard.press("wasd"[len(lat) % 4])
-        page.wait_for_function(f"window.__ase.f > {f} || {CURRENT} !== 'task'", timeout=60000)
-        t, kd = arrived_after(page, f), page.evaluate("window.__benchKd")
-        if t is not None and kd is not None and current_page(page) == "task":
-            lat.append(t - kd)
-    return lat
+    return step_latencies(page, steps, on_task)
 
 
 def play_lander(page, on_task, deadline_s: float = 180.0) -> tuple[float, float]:

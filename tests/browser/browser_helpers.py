@@ -121,3 +121,52 @@ def docs_screenshot(page, name: str, **kwargs) -> None:
     (docs/gen_pages.py copies them in at build time; a missing one shows a placeholder)."""
     DOCS_SHOTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(DOCS_SHOTS / f"{name}.png"), **kwargs)
+
+
+# study.js's own keydown listener stops the event (a task key moves nothing else): note the
+# moment it hands a key-down to the channel instead
+_KEYDOWN = (
+    "(() => { const A = window.__ase, send = A.send; A.send = function (ev) {"
+    " if (ev.k !== undefined && ev.d) window.__aseKeyDownAt = performance.now(); return send.apply(this, arguments); }; })()"
+)
+
+
+def _arrived_after(page, fid: int) -> float | None:
+    """performance.now() at which the first frame after ``fid`` was shown (window.__ase.fl)."""
+    return page.evaluate(
+        f"(() => {{ const e = window.__ase.fl.find(x => x[0] > {fid}); return e ? e[1] - performance.timeOrigin : null; }})()"
+    )
+
+
+def step_latencies(page, steps: int, on_task=None, deadline_s: float = 240.0) -> list[float]:
+    """Key-down to next-frame latencies (ms, measured in the page) of ``steps`` presses in a
+    turn-based task; the pages between are played (`play_step`). ``on_task()``: called once,
+    when the first task page is up."""
+    page.evaluate(_KEYDOWN)
+    lat: list[float] = []
+    started = False
+    end = time.monotonic() + deadline_s
+    while len(lat) < steps and time.monotonic() < end:
+        now = current_page(page)
+        if now == "closing":
+            break
+        if now != "task":
+            play_step(page, 0)
+            continue
+        if not started:
+            started = True
+            if on_task is not None:
+                on_task()
+        f = page.evaluate("window.__ase.f")
+        if f < 0 or page.evaluate("window.__asePressedOn") == f:
+            page.wait_for_function(
+                f"(window.__ase.f >= 0 && window.__ase.f !== window.__asePressedOn) || {CURRENT} !== 'task'", timeout=60000
+            )
+            continue
+        page.evaluate(f"window.__asePressedOn = {f}")
+        page.keyboard.press("wasd"[len(lat) % 4])
+        page.wait_for_function(f"window.__ase.f > {f} || {CURRENT} !== 'task'", timeout=60000)
+        t, kd = _arrived_after(page, f), page.evaluate("window.__aseKeyDownAt")
+        if t is not None and kd is not None and current_page(page) == "task":
+            lat.append(t - kd)
+    return lat
