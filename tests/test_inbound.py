@@ -269,3 +269,16 @@ def test_study_server_door_has_the_limits(study_server):
     door = study_server._door()
     assert door.max_message == Limits().max_message < 50 * 1024 * 1024
     assert door.guard == study_server.inbound.guard and door.closed == study_server.inbound.closed
+
+
+def test_a_participant_whose_connection_was_limited_has_a_note_for_the_experimenter(study_server):
+    ws, uuid, nonce = raw_ws.connect(study_server.url, pid="P07")
+    ws.send(raw_ws.update(uuid, f'{keys.PREFIX}{nonce}:[{{"s":1,"e":"hello","q":"?pid=P07"}}]'))
+    study_server.wait_for_participant("P07", timeout=20)
+    ws.send(b"\xc1")  # one malformed message
+    ws.close()
+    deadline = time.monotonic() + 10
+    while "was limited" not in (study_server.registry.get("P07").note or ""):
+        assert time.monotonic() < deadline, study_server.registry.get("P07")
+        time.sleep(0.05)
+    assert "1 malformed" in study_server.registry.get("P07").note
