@@ -10,7 +10,7 @@ would share the server's GIL and slow it whatever the server does):
     python tests/raw_ws.py flood URL SECONDS      # changing channel values at full speed
     python tests/raw_ws.py big URL COUNT MB       # COUNT channel values of MB megabytes each
 
-and prints one JSON line of what it did.
+and prints one JSON line of what it did (``flood`` prints "flooding" first, once it is).
 """
 
 from __future__ import annotations
@@ -86,9 +86,10 @@ def connect(url: str, pid: str = "ATTACK1", timeout: float = 20.0):
     raise TimeoutError(f"no channel input from {url} within {timeout} s")
 
 
-def flood(url: str, seconds: float, reconnect: bool = True) -> dict:
+def flood(url: str, seconds: float, reconnect: bool = True, announce: bool = False) -> dict:
     """Send changing channel values as fast as possible for ``seconds`` (each a valid heartbeat,
-    so a server without limits does all its work for each); a closed connection is reopened."""
+    so a server without limits does all its work for each); a closed connection is reopened.
+    ``announce``: print "flooding" once the first connection is open."""
     sent = connections = closed = 0
     end = time.monotonic() + seconds
     while time.monotonic() < end and not STOP.is_set():
@@ -98,6 +99,8 @@ def flood(url: str, seconds: float, reconnect: bool = True) -> dict:
             time.sleep(0.05)
             continue
         connections += 1
+        if connections == 1 and announce:
+            print("flooding", flush=True)
         try:
             while time.monotonic() < end and not STOP.is_set():
                 sent += 1
@@ -141,7 +144,7 @@ if __name__ == "__main__":
     signal.signal(signal.SIGTERM, lambda *_: STOP.set())
     what, url, *rest = sys.argv[1:]
     if what == "flood":
-        print(json.dumps(flood(url, float(rest[0]))), flush=True)
+        print(json.dumps(flood(url, float(rest[0]), announce=True)), flush=True)
     elif what == "big":
         print(json.dumps(big(url, int(rest[0]), float(rest[1]))), flush=True)
     else:

@@ -136,8 +136,9 @@ class Inbound:
                     # a flood is not read on: its close frame waits behind it, so the close gives up
                     # after CLOSE_S and drops the TCP connection
                     connection.close_timeout = CLOSE_S
-                    asyncio.ensure_future(connection.close(1008, "too many messages"))
+                    closing = asyncio.ensure_future(connection.close(1008, "too many messages"))
                     await connection.wait_closed()
+                    await closing
                     continue
                 if meter.flood_since is not None:
                     # over budget: not read again before its budget allows one more message, so the

@@ -18,7 +18,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -36,10 +35,7 @@ def test_an_honest_participant_keeps_its_pace_while_another_connection_floods(ma
     baseline = step_latencies(page, 20)
     attacker = subprocess.Popen([sys.executable, str(RAW_WS), "flood", app.server.url, "600"], stdout=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 30
-        while app.server.inbound.figures()["dropped"] == 0:  # until the flood is under way
-            assert time.monotonic() < deadline and attacker.poll() is None, "the attacker did not start"
-            time.sleep(0.05)
+        assert attacker.stdout.readline().strip() == "flooding", "the attacker did not start"
         flooded = step_latencies(page, 20)
     finally:
         attacker.terminate()
@@ -52,5 +48,6 @@ def test_an_honest_participant_keeps_its_pace_while_another_connection_floods(ma
         f"while a connection flooded ({sent['sent']:,} messages sent, {figures['closed_flooding']} closed); load {os.getloadavg()[0]:.1f}"
     )
     assert len(baseline) == len(flooded) == 20 and not app.errors
-    assert sent["sent"] > 5000 and figures["closed_flooding"] >= 1, (sent, figures)  # the flood was real, and stopped
+    assert sent["sent"] > 5000, sent  # the flood was real
     assert f <= 2 * b + 50, (baseline, flooded)
+    assert figures["closed_flooding"] >= 1, figures  # and it was stopped
