@@ -191,11 +191,13 @@ def test_a_flooding_connection_is_closed_and_logged_once(study_server, capfd):
     err = capfd.readouterr().err
     assert err.count("closed the connection from") == 1 and "Traceback" not in err, err
     f = study_server.inbound.figures()
-    # what the server read of it: the budget (a burst, then its rate for about a second) and a
-    # few dropped; the rest waited in the attacker's own socket until it was closed
+    # what reached viser: the budget (a burst, then its rate for about a second); what was read
+    # at all: that and what websockets had already parsed (one socket read); the rest waited in
+    # the attacker's own socket until it was closed
     lim = study_server.inbound.limits
     assert f["closed_flooding"] == 1 and f["dropped"] >= 1
-    assert f["accepted"] + f["dropped"] < min(lim.burst + lim.rate * 2.5 * 2, result["sent"] / 10), (f, result)
+    assert f["accepted"] <= lim.burst + lim.rate * 2.5, f
+    assert f["accepted"] + f["dropped"] < result["sent"] / 2, (f, result)
     # the server still serves a new tab
     ws, uuid, nonce = raw_ws.connect(study_server.url, pid="P01")
     ws.close()

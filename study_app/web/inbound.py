@@ -15,7 +15,8 @@ connection, before anything of viser runs:
 - a token bucket per connection (`Limits.rate` messages/s, `Limits.burst`): a message over
   budget is dropped at ``recv``: never deserialized, no task, no thread-pool work, and the
   connection is not read again until its budget allows one more (the rest of a flood waits in
-  the client's own socket, costing the server not even the parsing of its frames). viser
+  the client's own socket: beyond one socket read that websockets has parsed, the server does
+  not even parse its frames). viser
   throttles the channel to one update per 50 ms, so a browser sends about 20 a second at most
   (``benchmarks/bench_flood.py`` counts what Chromium sends); a connection over budget for
   more than `Limits.flood_s` is closed (1008) and logged in one line.
@@ -25,8 +26,8 @@ connection, before anything of viser runs:
   deep nesting), is dropped and counted, and logged once per connection, not a traceback per
   message.
 
-websockets itself holds at most ``max_queue`` (16) frames per connection before it stops
-reading the socket, and the channel (`study_app.web.keys.Channel`) runs at most one callback
+websockets stops reading a socket once ``max_queue`` (16) frames wait (after the read that
+brought them), and the channel (`study_app.web.keys.Channel`) runs at most one callback
 per tab at a time, so neither the event loop's tasks nor the pool grow with one client's speed.
 """
 
@@ -37,7 +38,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 from urllib.parse import parse_qs, urlsplit
 
@@ -69,7 +70,6 @@ class Meter:
     malformed: int = 0  # not what our page sends
     flood_since: float | None = None
     closing: bool = False
-    kinds: dict[str, int] = field(default_factory=dict)  # accepted messages by type
 
 
 def _log(line: str) -> None:
@@ -129,9 +129,9 @@ class Inbound:
                     with self._lock:
                         self._totals["closed_flooding"] += 1
                     self._log(
-                        f"ase-study serve: closed the connection from {meter.address}{_who(meter)}: "
-                        f"{meter.dropped:,} messages over its budget of {self.limits.rate:g}/s"
-                        f" for {self.limits.flood_s:g} s ({meter.malformed:,} malformed)"
+                        f"ase-study serve: closed the connection from {meter.address}{_who(meter)}: over its budget of "
+                        f"{self.limits.rate:g} messages/s for {self.limits.flood_s:g} s ({meter.accepted:,} accepted, "
+                        f"{meter.dropped:,} dropped, {meter.malformed:,} malformed; the rest was not read)"
                     )
                     # a flood is not read on: its close frame waits behind it, so the close gives up
                     # after CLOSE_S and drops the TCP connection
@@ -187,7 +187,7 @@ class Inbound:
         if meter.tokens >= lim.burst / 2:
             meter.flood_since = None  # it slowed down: a burst, not a flood
         meter.tokens -= 1.0
-        kind, problem = self._judge(raw)
+        problem = self._problem(raw)
         if problem:
             meter.malformed += 1
             if meter.malformed == 1:
@@ -197,25 +197,24 @@ class Inbound:
                 )
             return False
         meter.accepted += 1
-        meter.kinds[kind] = meter.kinds.get(kind, 0) + 1
         return True
 
-    def _judge(self, raw: Any) -> tuple[str, str]:
-        """(the message's type, why it is not a message our page sends: "" when it is)."""
+    def _problem(self, raw: Any) -> str:
+        """Why ``raw`` is not a message our page sends ("" when it is)."""
         if not isinstance(raw, bytes):
-            return "", "a text frame"
+            return "a text frame"
         try:
             message = self._message.deserialize(raw)
         except Exception as exc:  # msgpack garbage, unknown type, missing fields, RecursionError
-            return "", f"does not deserialize ({type(exc).__name__})"
+            return f"does not deserialize ({type(exc).__name__})"
         kind = type(message).__name__
         if kind not in self.limits.kinds:
-            return kind, f"a {kind}, which this page never sends"
+            return f"a {kind}, which this page never sends"
         if kind == "GuiUpdateMessage":
             updates = getattr(message, "updates", None)
             if not isinstance(updates, dict) or set(updates) != {"value"} or not isinstance(updates["value"], str):
-                return kind, "a GUI update other than a text value"
-        return kind, ""
+                return "a GUI update other than a text value"
+        return ""
 
 
 def _address(connection) -> str:
