@@ -16,10 +16,11 @@ connection, before anything of viser runs:
   budget is dropped at ``recv``: never deserialized, no task, no thread-pool work, and the
   connection is not read again until its budget allows one more (the rest of a flood waits in
   the client's own socket: beyond one socket read that websockets has parsed, the server does
-  not even parse its frames). viser
-  throttles the channel to one update per 50 ms, so a browser sends about 20 a second at most
-  (``benchmarks/bench_flood.py`` counts what Chromium sends); a connection over budget for
-  more than `Limits.flood_s` is closed (1008) and logged in one line.
+  not even parse its frames). viser's
+  client throttles GUI updates to one per 50 ms and camera moves to one per 20 ms, so a browser
+  sends at most about 70 a second (Chromium playing with keys held and tapped: 22 in its
+  busiest second, ``benchmarks/bench_flood.py``); a connection over budget for more than
+  `Limits.flood_s` is closed (1008) and logged in one line.
 - only what our page sends is let through (`Limits.kinds`: the channel's ``GuiUpdateMessage``,
   which may set only a text ``value``, and viser's ``ViewerCameraMessage`` that registers a
   tab): anything else, or anything that does not deserialize (msgpack garbage, wrong types,
@@ -51,8 +52,8 @@ class Limits:
     """What one connection may send."""
 
     max_message: int = 64 * 1024
-    rate: float = 60.0  # messages per second, sustained
-    burst: float = 120.0  # messages at once (a tab's first second sends a few dozen)
+    rate: float = 100.0  # messages per second, sustained (viser's client: at most about 70)
+    burst: float = 200.0  # messages at once
     flood_s: float = 1.0  # over budget this long: closed
     kinds: frozenset[str] = frozenset({"GuiUpdateMessage", "ViewerCameraMessage"})
 
