@@ -12,11 +12,13 @@ changing values at full speed, reconnecting whenever it is closed; or sends chan
 - real-time (lander, 15 steps/s): frames the page received per second while its task ran,
   arrow keys held in turns.
 
-Phases: ``baseline`` (nobody else), ``flood`` and ``big``; ``--mode before`` runs the server
+Phases: ``baseline`` (nobody else), ``flood``, ``big`` and ``baseline2`` (the baseline again:
+how far the machine's load moved it during the run); ``--mode before`` runs the server
 with a pass-through door (no limits: viser's own 50 MiB and no budget), ``after`` with
-`study_app.web.inbound`. Printed per phase: the figures, the attacker's messages, the server's
-peak RSS (VmHWM) and the load average (the machine may be shared: compare within a run).
-In ``after`` mode the server also reports what the honest page sent (its peak messages per
+`study_app.web.inbound`. Printed per phase: the figures, the attacker's messages and CPU
+seconds (it runs on the same machine: what it burns, the server and browser lack), the
+server's CPU seconds, its peak RSS (VmHWM) and the load average (the machine may be shared:
+compare within a run). In ``after`` mode the server also reports what the honest page sent (its peak messages per
 second, over any 1 s, and its longest message): what the budget must allow.
 
     .venv/bin/python benchmarks/bench_flood.py [--mode before,after] [--task gridnav,lander] [--steps 40]
@@ -108,6 +110,9 @@ class Server:
         kib = {k: int(v.split()[0]) for k, v in (ln.split(":", 1) for ln in lines) if k in ("VmRSS", "VmHWM")}
         return {"rss": kib["VmRSS"] / 1024, "peak": kib["VmHWM"] / 1024}
 
+    def cpu_s(self) -> float:
+        return cpu_s(self.proc.pid)
+
     def close(self) -> dict:
         self.proc.stdin.close()
         try:
@@ -117,6 +122,12 @@ class Server:
             self.proc.kill()
             out = ""
         return json.loads(out) if out.strip() else {}
+
+
+def cpu_s(pid: int) -> float:
+    """CPU seconds (user + system) process ``pid`` has used so far."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 class Attacker:
@@ -129,14 +140,18 @@ class Attacker:
         )
 
     def stop(self) -> dict:
+        cpu = None
         if self.proc.poll() is None:
+            cpu = cpu_s(self.proc.pid)
             self.proc.terminate()
         try:
             out, _ = self.proc.communicate(timeout=20)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             out = ""
-        return json.loads(out.strip().splitlines()[-1]) if out.strip() else {"note": "stopped before it reported"}
+        report = json.loads(out.strip().splitlines()[-1]) if out.strip() else {"note": "stopped before it reported"}
+        report["cpu_s"] = cpu
+        return report
 
 
 # -- the honest participant (Chromium) ---------------------------------------------------------
@@ -191,6 +206,7 @@ def phase(browser, server: Server, task: str, kind: str, pid: str, steps: int, b
             attacker.append(Attacker(kind, server.url, big_count))
             time.sleep(1.0)  # the attack is under way before measuring
 
+    cpu0, t0 = server.cpu_s(), time.monotonic()
     try:
         if task == "gridnav":
             lat = play_gridnav(page, steps, on_task)
@@ -205,6 +221,7 @@ def phase(browser, server: Server, task: str, kind: str, pid: str, steps: int, b
     finally:
         out["attacker"] = attacker[0].stop() if attacker else {}
         ctx.close()
+    out["server_cpu_s"], out["wall_s"] = server.cpu_s() - cpu0, time.monotonic() - t0
     out["memory_mib"] = server.memory_mib()
     out["load"] = os.getloadavg()[0]
     return out
@@ -221,10 +238,12 @@ def run(args) -> list[dict]:
             for task in args.task.split(","):
                 server = Server(mode, task, Path(tmp))
                 try:
-                    for i, kind in enumerate(("baseline", "flood", "big")):
+                    # the baseline again at the end: how far the machine's load moves it in one run
+                    for i, name in enumerate(("baseline", "flood", "big", "baseline2")):
+                        kind = name.rstrip("2")
                         count = args.big_before if mode == "before" else args.big_after
                         r = phase(browser, server, task, kind, f"P{i + 1:02d}", args.steps, count)
-                        r.update(mode=mode, task=task, phase=kind)
+                        r.update(mode=mode, task=task, phase=name)
                         rows.append(r)
                         print(_line(r), flush=True)
                 finally:
@@ -251,9 +270,12 @@ def _line(r: dict) -> str:
         att = f"; attacker sent {a['sent']:,} in {a['connections']} connections ({a['closed_by_server']} closed by the server)"
     elif "count" in a:
         att = f"; attacker sent {a['sent']} of {a['count']} x {a['megabytes']:g} MB ({a['refused']} refused)"
+    if a.get("cpu_s") is not None:
+        att += f", attacker CPU {a['cpu_s']:.1f} s"
     m = r["memory_mib"]
     mem = f"server RSS {m['rss']:.0f} MiB, peak {m['peak']:.0f} MiB"
-    return f"{r['mode']:6s} {r['task']:7s} {r['phase']:8s} {fig}{att}; {mem}; load {r['load']:.1f}"
+    cpu = f"server CPU {r['server_cpu_s']:.1f} s in {r['wall_s']:.0f} s"
+    return f"{r['mode']:6s} {r['task']:7s} {r['phase']:9s} {fig}{att}; {cpu}; {mem}; load {r['load']:.1f}"
 
 
 def main() -> None:

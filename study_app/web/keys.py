@@ -26,8 +26,9 @@ sequence number. Coalescing then loses nothing, and callbacks that viser runs co
 and out of order on its thread pool are harmless: the server keeps, under a lock, only events
 with a sequence number above the last one it processed. At most one callback per tab runs at a
 time (`Channel._pull`: the others return at once), so a tab that sends fast cannot take the
-pool that every tab shares; `study_app.web.inbound` limits how fast a connection may send. The server acknowledges through the
-next page or frame it sends (``ack``), and the browser prunes its outbox. The input's value
+pool that every tab shares; `study_app.web.inbound` limits how fast a connection may send.
+The server acknowledges through the next page or frame it sends (``ack``), and the browser
+prunes its outbox. The input's value
 starts with ``ase-chan:<nonce>:`` so the JS finds it without relying on viser's DOM classes;
 a new connection (viser reconnects the same page on its own) gets a new nonce and a fresh
 sequence.
