@@ -133,10 +133,14 @@ def cpu_s(pid: int) -> float:
 class Attacker:
     """tests/raw_ws.py in a child process: ``flood`` (until stopped) or ``big`` (COUNT messages)."""
 
-    def __init__(self, kind: str, url: str, big_count: int):
+    def __init__(self, kind: str, url: str, big_count: int, nice: int = 0):
         args = ["flood", url, "3600"] if kind == "flood" else ["big", url, str(big_count), "40"]
         self.proc = subprocess.Popen(
-            [sys.executable, str(RAW_WS), *args], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=ROOT
+            ["nice", "-n", str(nice)] * bool(nice) + [sys.executable, str(RAW_WS), *args],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            text=True,
+            cwd=ROOT,
         )
 
     def stop(self) -> dict:
@@ -193,7 +197,7 @@ def play_lander(page, on_task, deadline_s: float = 180.0) -> tuple[float, float]
     return (frames / seconds if seconds else float("nan")), seconds
 
 
-def phase(browser, server: Server, task: str, kind: str, pid: str, steps: int, big_count: int) -> dict:
+def phase(browser, server: Server, task: str, kind: str, pid: str, steps: int, big_count: int, nice: int = 0) -> dict:
     ctx = browser.new_context(viewport={"width": 1000, "height": 760})
     page = ctx.new_page()
     page.goto(f"{server.url}?pid={pid}")
@@ -203,7 +207,7 @@ def phase(browser, server: Server, task: str, kind: str, pid: str, steps: int, b
 
     def on_task():
         if kind != "baseline":
-            attacker.append(Attacker(kind, server.url, big_count))
+            attacker.append(Attacker(kind, server.url, big_count, nice))
             time.sleep(1.0)  # the attack is under way before measuring
 
     cpu0, t0 = server.cpu_s(), time.monotonic()
@@ -242,7 +246,7 @@ def run(args) -> list[dict]:
                     for i, name in enumerate(("baseline", "flood", "big", "baseline2")):
                         kind = name.rstrip("2")
                         count = args.big_before if mode == "before" else args.big_after
-                        r = phase(browser, server, task, kind, f"P{i + 1:02d}", args.steps, count)
+                        r = phase(browser, server, task, kind, f"P{i + 1:02d}", args.steps, count, args.attacker_nice)
                         r.update(mode=mode, task=task, phase=name)
                         rows.append(r)
                         print(_line(r), flush=True)
@@ -285,6 +289,12 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=40, help="gridnav steps measured per phase")
     ap.add_argument("--big-before", type=int, default=2, help="40 MB messages sent to a server without limits (each costs it ~800 MB)")
     ap.add_argument("--big-after", type=int, default=20, help="40 MB messages sent to a server with limits")
+    ap.add_argument(
+        "--attacker-nice",
+        type=int,
+        default=0,
+        help="run the attacker at this niceness (it shares this machine's cores; a remote one would not)",
+    )
     ap.add_argument("--json", action="store_true", help="also print every figure as one JSON line")
     ap.add_argument("--serve", nargs=3, metavar=("MODE", "PROTOCOL", "DB"), help=argparse.SUPPRESS)
     args = ap.parse_args()

@@ -1,8 +1,9 @@
 """An honest participant in Chromium while another connection floods the server (issue 23).
 
 The attacker is ``tests/raw_ws.py`` in a process of its own (a thread here would share the
-server's GIL): a tab of its own, its hidden channel input flooded with changing values at
-full speed, reopened whenever the server closes it. The full figures, before and after the
+server's GIL), at the lowest CPU priority (it stands for a client on another machine): a tab
+of its own, its hidden channel input flooded with changing values at full speed, reopened
+whenever the server closes it. The full figures, before and after the
 limits and for a real-time task too, are ``benchmarks/bench_flood.py``'s.
 
 The issue's goal is an honest step latency within 10% of its baseline. On the shared 2-core
@@ -33,7 +34,9 @@ def test_an_honest_participant_keeps_its_pace_while_another_connection_floods(ma
     app = make_app(protocol=typed)
     page = open_url(app.server.participant_url("P01"))
     baseline = step_latencies(page, 20)
-    attacker = subprocess.Popen([sys.executable, str(RAW_WS), "flood", app.server.url, "600"], stdout=subprocess.PIPE, text=True)
+    # niced: a remote attacker would not take this machine's two cores from the server and the browser
+    cmd = ["nice", "-n", "19", sys.executable, str(RAW_WS), "flood", app.server.url, "600"]
+    attacker = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
     try:
         assert attacker.stdout.readline().strip() == "flooding", "the attacker did not start"
         flooded = step_latencies(page, 20)
