@@ -10,17 +10,16 @@ connection, before anything of viser runs:
 - ``max_message`` (`Limits.max_message`, 64 KiB): a longer frame closes the connection (1009)
   before its payload is read (``websockets``' ``max_size``). The longest message a participant
   sends is the channel's value with a full outbox (256 unacknowledged events, `study.js`) and a
-  hello with a long link: about 25 KB (``tests/test_inbound.py`` builds it), so 64 KiB leaves
-  room and is 800 times below viser's limit.
+  hello with the longest link the server reads: about 23 KB (``tests/test_inbound.py`` builds
+  it), so 64 KiB leaves room and is 800 times below viser's limit.
 - a token bucket per connection (`Limits.rate` messages/s, `Limits.burst`): a message over
   budget is dropped at ``recv``: never deserialized, no task, no thread-pool work, and the
   connection is not read again until its budget allows one more (the rest of a flood waits in
   the client's own socket: beyond one socket read that websockets has parsed, the server does
-  not even parse its frames). viser's
-  client throttles GUI updates to one per 50 ms and camera moves to one per 20 ms, so a browser
-  sends at most about 70 a second (Chromium playing with keys held and tapped: 22 in its
-  busiest second, ``benchmarks/bench_flood.py``); a connection over budget for more than
-  `Limits.flood_s` is closed (1008) and logged in one line.
+  not even parse its frames). viser's client throttles GUI updates to one per 50 ms and camera
+  moves to one per 20 ms, so a browser sends at most about 70 a second (Chromium playing with
+  keys held and tapped: 22 in its busiest second, ``benchmarks/bench_flood.py``); a connection
+  over budget for more than `Limits.flood_s` is closed (1008) and logged in one line.
 - only what our page sends is let through (`Limits.kinds`: the channel's ``GuiUpdateMessage``,
   which may set only a text ``value``, and viser's ``ViewerCameraMessage`` that registers a
   tab): anything else, or anything that does not deserialize (msgpack garbage, wrong types,
