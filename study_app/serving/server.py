@@ -44,6 +44,7 @@ from study_app.web import pages
 from study_app.web.client import viser_server
 from study_app.web.door import Door
 from study_app.web.gate import Gate
+from study_app.web.inbound import Inbound, Meter
 from study_app.web.keys import BrowserEvent
 from study_app.web.links import Arrival, LinkSigner, link_query
 from study_app.web.view import ClientView
@@ -128,6 +129,7 @@ class StudyServer:
             max_connections=max_connections,
             hello_timeout_s=hello_timeout_s,
         )
+        self.inbound = Inbound(on_close=self._noisy_connection)
         self._server = viser_server(host, port, door=self._door())
         self._gate.port = self.port
         self._server.gui.configure_theme(show_logo=False, show_share_button=False, dark_mode=False)
@@ -140,7 +142,21 @@ class StudyServer:
 
     def _door(self) -> Door:
         """What every request and connection passes before viser (`study_app.web.door`)."""
-        return Door(check_request=self._gate.check_request, on_response=self._gate.on_response)
+        return Door(
+            check_request=self._gate.check_request,
+            on_response=self._gate.on_response,
+            guard=self.inbound.guard,
+            closed=self.inbound.closed,
+            max_message=self.inbound.max_message,
+        )
+
+    def _noisy_connection(self, meter: Meter) -> None:
+        """A connection that sent over its budget or malformed messages: on its participant's row."""
+        if meter.pid and self.participant(meter.pid) is not None:
+            self.registry.update(
+                meter.pid,
+                note=f"a connection from {meter.address} was limited: {meter.dropped:,} over budget, {meter.malformed:,} malformed",
+            )
 
     # -- addresses ----------------------------------------------------------------------------
     @property

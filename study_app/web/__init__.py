@@ -7,6 +7,7 @@ in ``study_app/templates``), `assets` (those templates and ``study_app/static``)
 (one tab's private view), `links` (who a tab is: signed links, crowdsourcing ids), `door`
 (what every request and connection passes before viser), `gate` (the study's policy there: who
 may open a websocket, the pages shown instead of viser's, security headers).
+`inbound`: per-connection limits on what a client sends (size, rate, malformed messages).
 
 Imports nothing of `study_app` outside this room.
 """
