@@ -35,6 +35,18 @@ def consent(tab: TabController, text: str, *, title: str, agree: str, decline: s
                 return False
 
 
+def submitted(raw: object, n: int, k: int) -> list[int | None] | None:
+    """The answers of a submitted form of ``n`` items with ``k`` options each: one option
+    index (an int, never a bool: ``True`` is not option 1) or None (unanswered) per item.
+    None when ``raw`` is not what the page sends (not a list, another length, a bool, a
+    float, a string, an index out of range): a crafted message is refused whole."""
+    if not isinstance(raw, list) or len(raw) != n:
+        return None
+    if not all(v is None or (type(v) is int and 0 <= v < k) for v in raw):
+        return None
+    return list(raw)
+
+
 def form(
     tab: TabController,
     during: str,
@@ -65,9 +77,10 @@ def form(
             ev = tab.await_ui({rid}, during, shown_at)
             if ev.data.get("a") != "submit":
                 continue
-            raw = ev.data.get("v")
-            raw = raw if isinstance(raw, list) else []
-            values = [int(v) if isinstance(v, int) and 0 <= v < k else None for v in (raw + [None] * n)[:n]]
+            answers = submitted(ev.data.get("v"), n, k)
+            if answers is None:  # not what the page sends: shown again as it was, nothing taken
+                continue
+            values = answers
             missing = [i for i, v in enumerate(values) if v is None]
             if missing:
                 continue
