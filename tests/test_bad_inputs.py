@@ -84,9 +84,47 @@ CASES = [
     (
         "participants-negative",
         ["simulate-study", "{good}", "--db", "{db}", "--participants", "-2"],
-        "--participants: expected a whole number >= 1, got -2",
+        "--participants: expected a number of participants from 1 to 10,000, got -2",
     ),
-    ("participants-zero-plan", ["protocol", "plan", "{good}", "--participants", "0"], "--participants: expected a whole number >= 1"),
+    (
+        "participants-zero-plan",
+        ["protocol", "plan", "{good}", "--participants", "0"],
+        "--participants: expected a number of participants from 1",
+    ),
+    # every count and duration has an upper bound (these once hung or ran for hours)
+    (
+        "participants-huge-plan",
+        ["protocol", "plan", "{good}", "--participants", "10000000000"],
+        "--participants: expected a number of participants from 1 to 10,000, got 10000000000",
+    ),
+    (
+        "participants-huge-links",
+        ["links", "{good}", "--db", "{db}", "--participants", "10000000000"],
+        "--participants: expected a number of participants from 1 to 10,000, got 10000000000",
+    ),
+    (
+        "participants-huge-simulate",
+        ["simulate-study", "{good}", "--db", "{db}", "--participants", "100001"],
+        "--participants: expected a number of participants from 1 to 10,000",
+    ),
+    ("power-sizes-huge", ["power", "{good}", "--participants", "4,100000"], "--participants: expected at most 100 different"),
+    ("power-studies-huge", ["power", "{good}", "--participants", "4", "--studies", "1e9"], "--studies: expected a number of studies"),
+    (
+        "power-workers-huge",
+        ["power", "{good}", "--participants", "4", "--workers", "100000"],
+        "--workers: expected a number of workers from 1 to 1,024",
+    ),
+    (
+        "reconnect-grace-huge",
+        ["serve", "{good}", "--db", "{db}", "--reconnect-grace", "1e308"],
+        "--reconnect-grace: expected seconds from 0 to 86,400",
+    ),
+    ("pace-huge", ["simulate-study", "{good}", "--db", "{db}", "--pace", "3600"], "--pace: expected seconds from 0 to 60, got 3600"),
+    (
+        "replay-episode-negative",
+        ["replay", "--db", "{study}", "--episode", "-1"],
+        "--episode: expected a schedule index from 0 to 99,999, got -1",
+    ),
     ("pace-negative", ["simulate-study", "{good}", "--db", "{db}", "--pace", "-1"], "--pace: expected seconds"),
     ("pid-prefix-bad", ["simulate-study", "{good}", "--db", "{db}", "--pid-prefix", "a b"], "--pid-prefix: expected letters"),
     ("protocol-unreadable", ["simulate-study", _unreadable, "--db", "{db}"], "cannot read"),

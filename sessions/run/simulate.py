@@ -21,6 +21,7 @@ from domains.registry import get_plugin
 from sessions.analysis.simulation_report import simulation_of, simulation_report
 from sessions.analysis.study import StudyAnalysis
 from sessions.protocol import (
+    MAX_BLOCK_EPISODES,
     MAX_SEED,
     Protocol,
     ProtocolError,
@@ -143,7 +144,7 @@ OPTION, USER, FLAG = "option:", "user:", "flag:"  # where parsed flags are kept,
 class RunFlags(BaseModel):
     """The flags every simulation has (the rest come from the domain's models)."""
 
-    episodes: int = Field(ge=1)
+    episodes: int = Field(ge=1, le=MAX_BLOCK_EPISODES)
     seed: int | None = Field(None, ge=0, le=MAX_SEED)
 
 

@@ -8,7 +8,8 @@ import json
 import sys
 from pathlib import Path
 
-from study_app.cli.common import DEFAULT_DB, existing_store
+from sessions.protocol import MAX_EPISODES
+from study_app.cli.common import DEFAULT_DB, between, existing_store
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
@@ -90,7 +91,7 @@ def add_replay(sub) -> None:
     rep = sub.add_parser("replay", help="re-run stored episodes with their logged actions; non-zero exit on any mismatch")
     rep.add_argument("--db", default=DEFAULT_DB)
     rep.add_argument("--participant", help="participant id")
-    rep.add_argument("--episode", type=int, help="schedule index of the episode")
+    rep.add_argument("--episode", type=between(int, 0, MAX_EPISODES - 1, "a schedule index"), help="schedule index of the episode")
     rep.set_defaults(func=_cmd_replay)
 
 

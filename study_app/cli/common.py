@@ -10,7 +10,7 @@ from typing import Annotated
 from pydantic import AfterValidator, Field
 
 from domains.registry import get_plugin
-from sessions.run.flags import arg_type, count
+from sessions.run.flags import arg_type
 
 DEFAULT_DB = "ase-study.sqlite"
 
@@ -34,8 +34,35 @@ def check(test, message: str = ""):
     return AfterValidator(check)
 
 
-seconds = arg_type(Annotated[float, Field(ge=0, allow_inf_nan=False)], "seconds (a finite number >= 0)")
-__all__ = ["DEFAULT_DB", "Parser", "check", "count", "existing_store", "runnable_protocol", "seconds"]
+def between(kind: type[int] | type[float], low: float, high: float, words: str):
+    """An argparse ``type=`` for a number the CLI takes: a whole number (``int``) or a finite
+    number (``float``) from ``low`` to ``high``. Every count and duration has an upper bound,
+    so that a typo such as ``--participants 10000000000`` is refused at once in one line
+    ("argument --participants: expected <words> from 1 to 10,000, got 10000000000")
+    instead of running for hours or hanging."""
+    extra = {"allow_inf_nan": False} if kind is float else {}
+    return arg_type(Annotated[kind, Field(ge=low, le=high, **extra)], f"{words} from {low:,g} to {high:,g}")
+
+
+MAX_PARTICIPANTS = 10_000
+"""The most participants a command plans, links, simulates or admits at once."""
+MAX_WORKERS = 1024
+"""The most local worker processes a command starts."""
+
+participants = between(int, 1, MAX_PARTICIPANTS, "a number of participants")
+workers = between(int, 1, MAX_WORKERS, "a number of workers")
+__all__ = [
+    "DEFAULT_DB",
+    "MAX_PARTICIPANTS",
+    "MAX_WORKERS",
+    "Parser",
+    "between",
+    "check",
+    "existing_store",
+    "participants",
+    "runnable_protocol",
+    "workers",
+]
 
 
 def runnable_protocol(path: str):

@@ -8,7 +8,7 @@ import json
 import sys
 
 from sessions.protocol import protocol_argument
-from study_app.cli.common import count
+from study_app.cli.common import participants
 
 
 def _cmd_protocol_check(args: argparse.Namespace) -> int:
@@ -79,7 +79,7 @@ def add_protocol(sub) -> None:
     check.set_defaults(func=_cmd_protocol_check)
     plan = proto_sub.add_parser("plan", help="print every participant's schedule")
     plan.add_argument("file", type=protocol_argument, help="a protocol file or a shipped protocol's name")
-    plan.add_argument("--participants", type=count, default=12)
+    plan.add_argument("--participants", type=participants, default=12)
     plan.set_defaults(func=_cmd_protocol_plan)
 
 

@@ -10,7 +10,7 @@ from pydantic import AfterValidator, Field
 
 from sessions.protocol import protocol_argument
 from sessions.run.flags import arg_type
-from study_app.cli.common import DEFAULT_DB, check, count, runnable_protocol, seconds
+from study_app.cli.common import DEFAULT_DB, between, check, participants, runnable_protocol
 
 _port = arg_type(Annotated[int, Field(ge=0, le=65535)], "a port number 0-65535")
 
@@ -99,7 +99,7 @@ def add_serve(sub) -> None:
     serve.add_argument("--require-start", action="store_true", help="participants wait until the experimenter starts them")
     serve.add_argument(
         "--reconnect-grace",
-        type=seconds,
+        type=between(float, 0, 86_400, "seconds"),
         default=60.0,
         help="seconds a closed tab may take to come back and continue the same step (default 60)",
     )
@@ -115,7 +115,7 @@ def add_serve(sub) -> None:
 def add_links(sub) -> None:
     links = sub.add_parser("links", help="print one signed participant link per participant (protocols with links: signed)")
     links.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
-    links.add_argument("--participants", type=count, default=12)
+    links.add_argument("--participants", type=participants, default=12)
     links.add_argument(
         "--db",
         default=DEFAULT_DB,

@@ -14,7 +14,7 @@ from pydantic import AfterValidator, Field
 from domains.registry import get_plugin, loadable_domains
 from sessions.protocol import MAX_SEED, protocol_argument
 from sessions.run.flags import arg_type
-from study_app.cli.common import DEFAULT_DB, check, count, runnable_protocol, seconds
+from study_app.cli.common import DEFAULT_DB, MAX_PARTICIPANTS, between, check, participants, runnable_protocol, workers
 
 TRAIN = "train:"  # where the parsed flags of `train <domain>` are kept
 
@@ -42,7 +42,10 @@ def _png_path(path: Path) -> Path:
 _sizes = arg_type(
     Annotated[
         list[int],
-        check(lambda v: min(v) >= 2 and len(set(v)) == len(v), "expected different participant counts of at least 2 each, got {value}"),
+        check(
+            lambda v: min(v) >= 2 and max(v) <= MAX_PARTICIPANTS and len(set(v)) == len(v) and len(v) <= 100,
+            f"expected at most 100 different participant counts from 2 to {MAX_PARTICIPANTS:,} each, got {{value}}",
+        ),
     ],
     "participant counts separated by commas (4,8,12,16)",
 )
@@ -174,7 +177,7 @@ def add_sweep(sub) -> None:
         "sweep",
         "run a domain's simulation over a grid of settings and seeds (e.g. carracing's delays, Q5)",
         lambda plugin: plugin.sweep_command is not None,
-        lambda p, plugin: add_sweep_arguments(p, plugin, count),
+        lambda p, plugin: add_sweep_arguments(p, plugin, workers),
         _cmd_sweep,
         "print one JSON object instead of a table",
     )
@@ -183,9 +186,11 @@ def add_sweep(sub) -> None:
 def add_simulate_study(sub) -> None:
     sim_study = sub.add_parser("simulate-study", help="run a whole protocol with simulated participants (a dry run)")
     sim_study.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
-    sim_study.add_argument("--participants", type=count, default=12)
+    sim_study.add_argument("--participants", type=participants, default=12)
     sim_study.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
-    sim_study.add_argument("--pace", type=seconds, default=0.0, help="seconds per simulated step, to watch a dry run live")
+    sim_study.add_argument(
+        "--pace", type=between(float, 0, 60, "seconds"), default=0.0, help="seconds per simulated step, to watch a dry run live"
+    )
     sim_study.add_argument(
         "--pid-prefix",
         type=_pid_prefix,
@@ -220,7 +225,9 @@ def add_power(sub) -> None:
         metavar="N,N,...",
         help="sample sizes, e.g. 4,8,12,16 (each a multiple of the counterbalancing cycle)",
     )
-    pw.add_argument("--studies", type=count, default=200, help="studies per sample size (default 200)")
+    pw.add_argument(
+        "--studies", type=between(int, 1, 100_000, "a number of studies"), default=200, help="studies per sample size (default 200)"
+    )
     pw.add_argument("--seed", type=_seed, default=0, help="seed of the whole analysis; study k of size n gets its own (default 0)")
     pw.add_argument(
         "--measure",
@@ -238,7 +245,7 @@ def add_power(sub) -> None:
     )
     pw.add_argument("--alpha", type=_alpha, default=0.05, help="significance level (default 0.05)")
     where = pw.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=count, default=1, help="local Ray workers (default 1: no Ray, this process)")
+    where.add_argument("--workers", type=workers, default=1, help="local Ray workers (default 1: no Ray, this process)")
     where.add_argument(
         "--ray-address", default=None, metavar="ADDR", help="run on an existing Ray cluster (ray://HOST:10001, HOST:6379 or auto)"
     )
