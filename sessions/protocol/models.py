@@ -315,6 +315,12 @@ class Protocol(_Strict):
     screening: Screening | None = None
     debrief: str | None = Field(default=None, min_length=1, description="shown after the last item, before the closing page")
     completion: Completion | None = None
+    full_url: Url | None = Field(
+        default=None,
+        description="with links: prolific or mturk, where a participant turned away because the study is full may go "
+        "instead of coming back later (e.g. a Prolific completion URL whose code you set to ask for a return; "
+        "placeholders as in completion.url; default: consent.declined_url)",
+    )
     instructions: str = Field(min_length=1)
     closing: str = "Thank you for taking part. You may close this window now."
     breaks: Breaks | None = None

@@ -49,6 +49,7 @@ def _cmd_serve(args: argparse.Namespace) -> int:
         require_start=args.require_start,
         reconnect_grace_s=args.reconnect_grace,
         public_url=args.public_url,
+        max_participants=args.max_participants,
     )
     serve_forever(app)  # raises when the database vanished while serving
     return 0
@@ -108,6 +109,17 @@ def add_serve(sub) -> None:
         type=_base_url,
         default=None,
         help="the address participants use (e.g. https://study.example.org/ behind a TLS proxy), for the printed links",
+    )
+    serve.add_argument(
+        "--max-participants",
+        type=participants,
+        default=None,
+        metavar="N",
+        help="at most N participants play at once; more are asked to come back in a few minutes (nothing is stored "
+        "about them, so their link works later), as they are while any real-time session steps below 90%% of its "
+        "rate. Default: from the measured server CPU per step of the protocol's domain and this machine's cores, "
+        "floor(cores x 1000 ms / (CPU ms per step x steps per second) x 0.7); turn-based tasks count 4 steps per "
+        "second. The experimenter's page shows the limit",
     )
     serve.set_defaults(func=_cmd_serve)
 

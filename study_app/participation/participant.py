@@ -351,6 +351,12 @@ class BrowserParticipant:
         with self.tab.cv:
             self.tab.show(page_id, lambda: pages.closing_body(title, text, None, url, after_s), redirect=(url, after_s) if url else None)
 
+    def show_full(self, title: str, text: str, *, url: str | None = None, link: str = "") -> None:
+        """The study is full: come back later (a page that ends nothing: a reload tries again);
+        ``url``: where a crowdsourced participant may go instead of waiting."""
+        with self.tab.cv:
+            self.tab.show("full", lambda: pages.full_body(title, text, url, link))
+
     def check_device(self, *, keyboard: bool = True, min_width: int = 0, min_height: int = 0) -> dict:
         """`study_app.participation.screening.check_device` on this participant's tab."""
         return screening.check_device(self.tab, keyboard=keyboard, min_width=min_width, min_height=min_height)

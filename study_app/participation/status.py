@@ -122,6 +122,19 @@ class StatusRegistry:
             self._alert = str(text)
             self._bump()
 
+    def set_capacity(self, text: str, warn: bool = False) -> None:
+        """How many play, the limit and any overload (`study_app.serving.capacity`), for the
+        experimenter's page; ``warn``: full or overloaded (shown as a warning)."""
+        with self._lock:
+            if (text, warn) != getattr(self, "_capacity", ("", False)):
+                self._capacity = (str(text), bool(warn))
+                self._bump()
+
+    @property
+    def capacity(self) -> tuple[str, bool]:
+        with self._lock:
+            return getattr(self, "_capacity", ("", False))
+
     @property
     def alert(self) -> str:
         with self._lock:

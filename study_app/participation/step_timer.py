@@ -81,6 +81,19 @@ class StepTimer:
         self.timings.append(timing)
         return timing
 
+    def achieved_hz(self, window_s: float = 3.0) -> float | None:
+        """Steps per second of this episode over its last ``window_s``, from when each
+        action was handed to the loop, the time paused left out (what the server's health
+        check reads). None when not stepping now: fewer than 3 steps in the window, or the
+        last one older than the window (between episodes, on another page)."""
+        recent = self.timings[-max(3, int(window_s * 240)) :]  # a copy: the runner's thread appends
+        now = self.clock.time()
+        recent = [t for t in recent if t.action_at is not None and t.action_at >= now - window_s]
+        if len(recent) < 3:
+            return None
+        spent = sum(max(0.0, b.action_at - a.action_at - b.paused_s) for a, b in zip(recent, recent[1:]))
+        return (len(recent) - 1) / spent if spent > 0 else None
+
     @property
     def last(self) -> StepTiming | None:
         return self.timings[-1] if self.timings else None

@@ -26,6 +26,7 @@ from pathlib import Path
 from sessions.protocol import parse_protocol, read_protocol_text
 from sessions.run.runner import Study
 from sessions.store import Store, StoreVanished
+from study_app.serving.capacity import Capacity, default_max_participants, step_cost, usable_cores
 from study_app.serving.experimenter import ExperimenterDesk
 from study_app.serving.fit_progress import FitProgress
 from study_app.serving.lifetime import Lifetime, log
@@ -52,7 +53,9 @@ __all__ = [
 class StudyApp:
     """``watch_s``: how often the store's file is checked (`Store.check_file`); a vanished
     or replaced database stops the study: every session ends, the experimenter's page says
-    why, and `serve_forever` raises the error (``ase-study serve`` exits non-zero)."""
+    why, and `serve_forever` raises the error (``ase-study serve`` exits non-zero).
+    ``max_participants``: at most this many sessions at once (None: the default for the
+    domain's measured cost and this machine's cores, `capacity.default_max_participants`)."""
 
     def __init__(
         self,
@@ -67,6 +70,7 @@ class StudyApp:
         participant_options: dict | None = None,
         watch_s: float = 2.0,
         public_url: str | None = None,
+        max_participants: int | None = None,
     ):
         path = Path(protocol_path)
         text = read_protocol_text(path)
@@ -95,8 +99,16 @@ class StudyApp:
         self.desk = ExperimenterDesk(self.study, registry)
         self.preparation = Preparation(self.study, self.protocol.options, registry, self.lifetime, self.server.participants)
         self.fits = FitProgress(self.store, self.study.study_id, registry, self.lifetime, self.server.participant)
+        self.capacity = self._capacity(max_participants)
         self.sessions = SessionsHost(
-            self.study, registry, self.lifetime, self.preparation, self.desk, self.server.participant, require_start=require_start
+            self.study,
+            registry,
+            self.lifetime,
+            self.preparation,
+            self.desk,
+            self.server.participant,
+            require_start=require_start,
+            capacity=self.capacity,
         )
         self.feed = StatusFeed(self.study, registry, self.lifetime, self.sessions.local_pids)
         registry.on_command(self.sessions.on_command)
@@ -108,7 +120,20 @@ class StudyApp:
         self.preparation.start()
         self.lifetime.watch_store(self.store, watch_s)
         self.feed.start()
+        self.capacity.watch(self.lifetime.closed)
         self.server.on_participant(self.sessions.on_participant)
+
+    def _capacity(self, max_participants: int | None) -> Capacity:
+        domain, controls = self.protocol.domain, self.study.plugin.controls
+        rate = controls.rate_hz if controls.realtime else None
+        if max_participants is None:
+            cores = usable_cores()
+            max_participants = default_max_participants(domain, rate, cores)
+            cost = step_cost(domain)
+            basis = f"the default for {domain} on {cores} cores: {cost.cpu_ms:g} ms of server CPU per step"
+        else:
+            basis = "--max-participants"
+        return Capacity(max_participants, self.server.participants, self.registry, basis=basis)
 
     def _server(self, host: str, port: int, token: str | None, require_start: bool, options: dict) -> StudyServer:
         proto = self.protocol
@@ -147,6 +172,7 @@ class StudyApp:
         file = file or sys.stdout
         print(f"study {self.protocol.name!r} ({self.protocol.domain}), data in {self.store.path}", file=file)
         self.server.print_urls(file=file)
+        log(f"admitting at most {self.capacity.max_participants} participants at once ({self.capacity.basis})")
         if not is_loopback(self.host):
             print(
                 f"ase-study serve: warning: --host {self.host} serves plain HTTP to other machines: links, the "

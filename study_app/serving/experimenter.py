@@ -100,6 +100,7 @@ class ExperimenterPage:
             show_start=self.show_start,
             message=self._message.get(view.client_id, ""),
             alert=registry.alert,
+            capacity=registry.capacity,
             summary=registry.summary,
             report=registry.report is not None,
             belief=registry.belief,

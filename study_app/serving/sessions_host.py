@@ -27,6 +27,7 @@ from study_app.participation.feedback import episode_feedback
 from study_app.participation.participant import ParticipantAborted, ParticipantDisconnected
 from study_app.participation.status import StatusRegistry
 from study_app.serving.admission import Admission
+from study_app.serving.capacity import Capacity
 from study_app.serving.experimenter import ExperimenterDesk
 from study_app.serving.lifetime import Lifetime, log
 from study_app.serving.preparation import Preparation
@@ -43,6 +44,23 @@ USED_TEXT = (
     "experimenter (and give them your link)."
 )
 STOPPED = "The study has stopped. Please tell the experimenter."
+FULL_TITLE = "The study is full"
+FULL_TEXT = (
+    "Sorry, the study is full right now, so it cannot start for you yet. Nothing has been recorded. "
+    "Please try again in a few minutes: reload this page, or open your link again."
+)
+FULL_PLATFORM = {
+    "prolific": (
+        "You can keep this study open on Prolific and come back with the same link in a few minutes. "
+        "If you cannot wait, you can return the study on Prolific instead.",
+        "Return the study to Prolific",
+    ),
+    "mturk": (
+        "You can keep this HIT and come back with the same link in a few minutes. If you cannot wait, "
+        "you can return the HIT on Mechanical Turk instead.",
+        "Return the HIT",
+    ),
+}
 
 
 class SessionsHost:
@@ -56,8 +74,10 @@ class SessionsHost:
         participant,
         *,
         require_start: bool = False,
+        capacity: Capacity | None = None,
     ):
-        """``participant(pid)``: the server's `BrowserParticipant` for ``pid`` (or None)."""
+        """``participant(pid)``: the server's `BrowserParticipant` for ``pid`` (or None).
+        ``capacity``: who may start now (None: everyone)."""
         self.study = study
         self.store = study.store
         self.protocol = study.protocol
@@ -68,6 +88,7 @@ class SessionsHost:
         self.desk = desk
         self.participant = participant
         self.require_start = require_start
+        self.capacity = capacity
         self._lock = threading.Lock()
         self._live: dict[str, threading.Thread] = {}  # pid -> its session, until that session has ended
         self._controls: dict[str, SessionControl] = {}
@@ -89,7 +110,30 @@ class SessionsHost:
             if participant.pid in self._live:
                 log(f"participant {participant.pid} is back")
                 return  # the tab came back: the waiting call carries on (or the ending session starts the next)
+            if self.capacity is not None:
+                why = self.capacity.refusal(len(self._live))
+                if why and not self._finished(participant.pid):
+                    self._turn_away(participant, why)
+                    return
             self._start(participant, resumed)
+            if self.capacity is not None:
+                self.capacity.set_playing(len(self._live))
+
+    def _finished(self, pid: str) -> bool:
+        """Whether ``pid`` has finished the study (their session only says so: never full)."""
+        row = self.store.read.participant(self.study.study_id, pid)
+        return row is not None and row["status"] == "finished"
+
+    def _turn_away(self, participant, why: str) -> None:
+        """The study is full or overloaded: the "come back later" page; nothing is stored
+        (no participant row, no event), so the same link starts them later."""
+        pid = participant.pid
+        log(f"participant {pid} turned away: {why}")
+        self.registry.update(pid, state="turned away", note=f"the study was full ({why}); asked to come back later")
+        text, link = FULL_PLATFORM.get(self.protocol.links, ("", ""))
+        url = self.protocol.full_url or (self.protocol.consent.declined_url if self.protocol.consent else None)
+        url = completion_url(url, pid, participant.ids) if url and link else None
+        participant.show_full(FULL_TITLE, FULL_TEXT + ("\n\n" + text if text else ""), url=url, link=link)
 
     def _start(self, participant, resumed: bool) -> None:
         """A new session for ``participant`` (with the lock held)."""
@@ -111,6 +155,8 @@ class SessionsHost:
                 self._live.pop(participant.pid, None)
                 if disconnected and participant.connected and not self.lifetime.closed.is_set():
                     self._start(participant, True)  # a tab came back while this session was ending
+                if self.capacity is not None:
+                    self.capacity.set_playing(len(self._live))
 
     def _run(self, participant, control: SessionControl) -> bool:
         """One session, to its end; True when it ended because the tab went away."""

@@ -70,6 +70,12 @@ def closing_body(title: str, text: str, code: str | None = None, url: str | None
     return render("closing.html", title=title, text=text, code=code, url=url, after_s=after_s)
 
 
+def full_body(title: str, text: str, url: str | None = None, link: str = "") -> str:
+    """The study is full: try again later; ``url``: where a crowdsourced participant may go
+    instead of waiting (``link``: its words). No redirect: the participant chooses."""
+    return render("full.html", title=title, text=text, url=url, link=link)
+
+
 def consent_body(rid: str, title: str, text: str, agree: str, decline: str) -> str:
     return render("consent.html", rid=rid, title=title, text=text, agree=agree, decline=decline)
 
@@ -160,6 +166,7 @@ def experimenter_body(
     download: bool,
     message: str = "",
     alert: str = "",
+    capacity: tuple[str, bool] = ("", False),
     summary: dict | None = None,
     report: bool = False,
     belief: dict | None = None,
@@ -169,7 +176,8 @@ def experimenter_body(
 ) -> str:
     """The experimenter's page (``templates/experimenter.html``): live participant list with
     commands, retraining, parameters; ``alert``: something that stopped the study (shown
-    first, in red). A finished participant's controls are disabled; an aborted one's offer
+    first, in red); ``capacity``: (how many play of the limit and any overload, whether to
+    warn: full or overloaded). A finished participant's controls are disabled; an aborted one's offer
     "Resume session" (un-abort); Start only with ``show_start`` (``--require-start``).
     Elapsed times tick in the browser."""
     import time as _time
@@ -212,6 +220,8 @@ def experimenter_body(
         show_start=show_start,
         message=message,
         alert=alert,
+        capacity=capacity[0],
+        capacity_warn=capacity[1],
         watched=watched,
         belief=belief,
         kl_last=kl_last,
