@@ -90,7 +90,7 @@ STAGES = [
     ("  of which VAE encode (live frame)", "domains.carracing.networks", "WorldModel", "encode"),
     ("screen frame (decode + enlarge)", "domains.carracing.render", "CarRacingScreen", "frame"),
     ("  of which VAE decode (predicted frame)", "domains.carracing.networks", "WorldModel", "decode"),
-    ("image encoding (JPEG)", "study_app.participation.participant", None, "encode_frame"),
+    ("image encoding (JPEG)", "study_app.participation.screen_feed", None, "encode_frame"),
     ("websocket send (viser)", "study_app.web.view", "ClientView", "push_frame"),
     ("store commit", "sessions.store", "Store", "append_step"),
     ("participant.act (all of the above on the frame)", "study_app.participation.participant", "BrowserParticipant", "act"),

@@ -1,14 +1,15 @@
 """The server's CPU per step of one participant's session, for each shipped domain: the
 figures `study_app.serving.capacity` derives ``serve``'s default ``--max-participants`` from.
 
-Each domain's shipped protocol (its options, its costliest condition: ASE where it has one)
-runs one session in this process as ``ase-study serve`` runs it (`SessionRunner`, every
-step committed to an SQLite store), with a stand-in participant that draws and encodes
-every frame as `BrowserParticipant` does (JPEG for real-time domains, the domain's format
-otherwise) and then presses a random task key. The clock is virtual (no waiting), so the
+Each domain's shipped protocol (its options, its costliest condition: ASE where it has
+one; Car Racing with the tiny world model from the test cache, whose networks have the
+shapes of every preset's) runs one session in this process as ``ase-study serve`` runs it
+(`SessionRunner`, every step committed to an SQLite store), with a stand-in participant
+that draws and encodes every frame as `BrowserParticipant` does (JPEG for real-time
+domains, PNG otherwise) and then presses a random task key. The clock is virtual (no waiting), so the
 process's CPU time over the steps is the work of a step: environment, assistant, frame,
-encoding and store. Nothing crosses a websocket: viser's send adds about 0.2 ms a step
-(docs/benchmarks.md, Car Racing in the browser). The load average is printed with each
+encoding and store. Nothing crosses a websocket: `study_app.serving.capacity.VIEWER_MS`
+adds viser's part, measured with a browser (`bench_carracing_browser.py`). The load average is printed with each
 figure (the CPU time per step does not depend on it much; the wall time does).
 
     .venv/bin/python benchmarks/bench_session_cost.py [--domains gridnav,lander] [--steps 300]
@@ -67,6 +68,10 @@ def protocol_for(domain: str, steps: int) -> dict:
     options = dict(data.get("options") or {})
     if domain in ("lander", "carracing"):
         options["max_steps"] = steps
+    if domain == "carracing":  # every preset has the same networks, so the same cost per step
+        from domains.carracing.testing import tiny_weights
+
+        options["weights"] = tiny_weights()
     return {
         "name": f"cost-{domain}-{time.time_ns()}",
         "domain": domain,

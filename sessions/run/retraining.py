@@ -129,5 +129,8 @@ class Retrainer:
         for f in futures:
             f.result()
 
-    def shutdown(self) -> None:
-        self._pool.shutdown(wait=True)
+    def shutdown(self, wait: bool = True) -> None:
+        """Stop the fits: ``wait`` for the queued and running ones, or (a server stopping)
+        drop the queued ones and leave a running one to finish on its own; a fit not done
+        is done again when its participant next needs it."""
+        self._pool.shutdown(wait=wait, cancel_futures=not wait)

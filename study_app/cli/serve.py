@@ -52,7 +52,21 @@ def _cmd_serve(args: argparse.Namespace) -> int:
         max_participants=args.max_participants,
     )
     serve_forever(app)  # raises when the database vanished while serving
+    _leave_now()
     return 0
+
+
+def _leave_now() -> None:
+    """Everything is stored and the store closed: end the process at once. The interpreter's
+    own teardown took 3 to 8 s more on a loaded machine (freeing torch, Box2D and the
+    rest, joining threads still busy with a user-model fit or a callback stuck in a
+    library), which is not part of a stop that must finish within seconds."""
+    import os
+    import sys
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 def _cmd_links(args: argparse.Namespace) -> int:

@@ -73,6 +73,7 @@ class TabController:
         self.lost_at: float | None = None
         self.visible = True
         self.aborted = False
+        self.stopped = False  # the server is stopping: every waiting call gives up now
         self.paused = False
         self.interrupted_at: float | None = None  # a real-time episode was interrupted (hidden, gone, paused)
         self.started = threading.Event()
@@ -155,9 +156,12 @@ class TabController:
         self.cv.wait(timeout)
 
     def require_view(self, during: str) -> float:
-        """Raise if aborted; if no tab is attached, wait up to the grace for one. Seconds waited."""
+        """Raise if aborted or the server stops; if no tab is attached, wait up to the grace
+        for one. Seconds waited."""
         if self.aborted:
             raise ParticipantAborted(self.pid, during)
+        if self.stopped:
+            raise ParticipantDisconnected(self.pid, during, f"the server stopped while participant {self.pid!r} was in {during}()")
         if self.view is not None:
             return 0.0
         t0 = self.clock.monotonic()
@@ -169,6 +173,8 @@ class TabController:
             self.cv.wait(min(remaining, POLL_S))
             if self.aborted:
                 raise ParticipantAborted(self.pid, during)
+            if self.stopped:
+                raise ParticipantDisconnected(self.pid, during, f"the server stopped while participant {self.pid!r} was in {during}()")
         return self.clock.monotonic() - t0
 
     def await_ui(self, rids: set[str], during: str, shown_at: float) -> BrowserEvent:
@@ -207,6 +213,14 @@ class TabController:
         forward = self.on_control
         if forward is not None and command in ("pause", "resume", "abort"):
             forward(command)
+
+    def stop(self) -> None:
+        """The server is stopping: the call waiting on this tab (a step, a page) gives up at
+        once, as if the tab had gone for good (`ParticipantDisconnected`): what was stored
+        stays, the episode in progress is kept as aborted."""
+        with self.cv:
+            self.stopped = True
+            self.cv.notify_all()
 
     # -- the tab (called by StudyServer) -----------------------------------------------------
     def attach(self, view) -> None:

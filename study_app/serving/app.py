@@ -183,11 +183,15 @@ class StudyApp:
                 flush=True,
             )
 
-    def close(self) -> None:
+    def close(self, timeout_s: float = 3.0) -> None:
+        """Stop within seconds whatever the backlog: stop accepting and close every
+        connection (what they sent that is still queued is dropped), end every session (up
+        to ``timeout_s`` for their last writes; each episode in progress is kept as aborted),
+        drop the queued fits, close the store."""
         self.lifetime.closed.set()
         self.server.stop()
-        self.sessions.abort_all()
-        self.study.retrainer.shutdown()
+        self.sessions.stop(timeout_s)
+        self.study.retrainer.shutdown(wait=False)
         self.store.close()
 
     def __enter__(self) -> StudyApp:
@@ -257,8 +261,10 @@ def serve_forever(app: StudyApp, *, prepare_first: bool = True) -> None:
         while app.fatal is None:
             time.sleep(0.5)
     except KeyboardInterrupt:
-        print("stopping; every step so far is stored", file=sys.stderr)
+        log("stopping; every step so far is stored")
     finally:
+        t0 = time.monotonic()
         app.close()
+        log(f"stopped in {time.monotonic() - t0:.1f} s")
     if app.fatal is not None:
         raise app.fatal

@@ -193,12 +193,19 @@ class StudyServer:
             return ready()
 
     def stop(self) -> None:
+        """Stop accepting, close every connection, and drop the messages they sent that still
+        wait for viser's worker pool (a flood can queue minutes of them: the process would
+        work through all of them before it could exit)."""
         import contextlib
         import io
 
         self.experimenter.stop()
+        pool = getattr(self._server, "_thread_executor", None)
+        _drop_queued(pool)
         with contextlib.redirect_stdout(io.StringIO()):
             self._server.stop()
+        if pool is not None:
+            pool.shutdown(wait=False, cancel_futures=True)
 
     def __enter__(self) -> StudyServer:
         return self
@@ -368,3 +375,23 @@ class StudyServer:
     def _experimenter_views(self) -> list[ClientView]:
         with self._lock:
             return [v for v in self._views.values() if v.role == "experimenter"]
+
+
+def _drop_queued(pool) -> None:
+    """Cancel every task still queued in a `ThreadPoolExecutor` (the running ones finish),
+    leaving it open: viser's teardown still submits its disconnect callbacks to it."""
+    import queue
+
+    work = getattr(pool, "_work_queue", None)
+    if work is None:
+        return
+    while True:
+        try:
+            item = work.get_nowait()
+        except queue.Empty:
+            return
+        if item is not None:
+            item.future.cancel()
+        else:
+            work.put(None)  # a worker's wake-up to exit: keep it
+            return

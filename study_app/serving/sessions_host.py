@@ -103,6 +103,21 @@ class SessionsHost:
         for control in list(self._controls.values()):
             control.abort()
 
+    def stop(self, timeout_s: float) -> None:
+        """The server stops: every session ends now (a waiting step or page gives up at once,
+        the episode in progress is kept as aborted, as on any interruption, not as the
+        experimenter's abort); up to ``timeout_s`` for their last writes to reach the store."""
+        with self._lock:
+            live = dict(self._live)
+        self.abort_all()
+        for pid in live:
+            p = self.participant(pid)
+            if p is not None:
+                p.tab.stop()
+        deadline = time.monotonic() + timeout_s
+        for thread in live.values():
+            thread.join(max(0.0, deadline - time.monotonic()))
+
     # -- sessions ---------------------------------------------------------------------------
     def on_participant(self, participant, resumed: bool) -> None:
         """`StudyServer.on_participant`: a tab identified itself with a pid."""
@@ -230,6 +245,9 @@ class SessionsHost:
             self.registry.update(pid, state="stopped", note=str(exc))
             participant.show_message(STOPPED, title="Sorry")
         except SessionAborted:
+            if self.lifetime.closed.is_set() and self.lifetime.fatal is None:  # the server stops: not the experimenter's abort
+                log(f"participant {pid} stopped with the server; the data up to there are kept")
+                return False
             if self.lifetime.fatal is not None:
                 self.registry.update(pid, state="stopped", note=str(self.lifetime.fatal))
                 participant.show_message(STOPPED, title="Sorry")
