@@ -91,7 +91,7 @@ def measure(domain: str, steps: int) -> dict:
     with tempfile.TemporaryDirectory() as d:
         store = Store(Path(d) / "cost.sqlite")
         study = Study(parse_protocol(yaml.safe_dump(data)), store)
-        study.plugin.prepare(study.options({}))
+        study.plugin.prepare(study.options(study.protocol.options))
         client = StandIn()
         runner = SessionRunner(study, "c000", client, realtime=False)
         load0 = os.getloadavg()[0]

@@ -8,6 +8,11 @@ Two rules decide whether a new participant may start (`SessionsHost.on_participa
   of its target rate over its last ``window_s`` (what its `StepTimer` measured), the server
   is overloaded, and nobody new starts until every session has kept up for ``hold_s``.
 
+The default assumes the sessions can use every core; one Python process runs its threads
+under one interpreter lock, and the measured steps spend much of their time in C (Box2D,
+numpy, torch, PIL, SQLite) that releases it, but on many cores the health check is what
+holds the line.
+
 A participant turned away sees the "study is full" page and nothing about them is stored, so
 the same link starts them later. Nobody already playing is touched. The experimenter's page
 shows how many play, the limit, the overload and how many were turned away.
@@ -36,16 +41,20 @@ class StepCost:
 
 # `benchmarks/bench_session_cost.py` (one session of the shipped protocol's costliest
 # condition, a stand-in participant drawing and encoding every frame, SQLite store, virtual
-# clock: the process's CPU time per step) on the project's shared 2-core machine, plus
-# VIEWER_MS for viser's websocket path. Rerun it after a change that makes a step dearer.
-VIEWER_MS = 3.8
-"""viser's websocket path per frame (event loop, message packing, send): the server
-process's CPU per step in the browser minus the sum of its stages, measured for Car Racing
-with one Chromium tab (`benchmarks/bench_carracing_browser.py`, docs/benchmarks.md)."""
+# clock: the process's CPU time per step), 2026-12-18 on the project's shared 2-core machine
+# (load average in brackets), plus VIEWER_MS. Rerun it after a change that makes a step dearer.
+VIEWER_MS = 7.4
+"""viser's part of a step (its event loop, message packing, the websocket): Car Racing's
+server process took 21.2 ms of CPU per step with one Chromium tab
+(`benchmarks/bench_carracing_browser.py`, ASE, load 12-14) against 13.8 ms for the stand-in
+(load 3): measured apart, so on the safe side."""
 
 STEP_COSTS: dict[str, StepCost] = {
-    "gridnav": StepCost(20.6 + VIEWER_MS, "bench_session_cost: ase, 20.6 ms (load 2.3, 2 cores)"),
-    "lander": StepCost(1.8 + VIEWER_MS, "bench_session_cost: ase, 1.8 ms (load 2.3, 2 cores)"),
+    "gridnav": StepCost(23.0 + VIEWER_MS, "ase: 23.0 ms (load 1.5) + viser"),
+    "indoor": StepCost(22.6 + VIEWER_MS, "ase: 22.6 ms (load 1.5) + viser"),
+    "mnist": StepCost(5.1 + VIEWER_MS, "ase: 5.1 ms (load 1.4) + viser"),
+    "lander": StepCost(2.2 + VIEWER_MS, "ase: 1.8 to 2.2 ms over 3 runs (load 1.4 to 2.8) + viser"),
+    "carracing": StepCost(13.8 + VIEWER_MS, "ase, tiny world model (every preset's shapes): 13.8 ms (load 3.0) + viser"),
 }
 
 TURN_BASED_STEPS_PER_S = 4.0
