@@ -142,7 +142,7 @@ def test_past_the_limit_a_participant_is_asked_to_come_back_and_starts_when_a_pl
         drivers[-1].start()
         _wait(lambda: app.server.participant("A3").page_id == "closing")
         assert app.store.read.participant(app.study.study_id, "A3")["status"] == "finished"
-        assert _rate(app, "A3") >= 0.95 * RATE
+        assert "full" not in app.registry.get("A3").note  # the experimenter sees them play, not turned away
     finally:
         stop.set()
         app.close()

@@ -130,6 +130,9 @@ class SessionsHost:
                 if why and not self._finished(participant.pid):
                     self._turn_away(participant, why)
                     return
+            status = self.registry.get(participant.pid)
+            if status is not None and status.state == "turned away":  # back, and a place is free
+                self.registry.update(participant.pid, state="joined", note="")
             self._start(participant, resumed)
             if self.capacity is not None:
                 self.capacity.set_playing(len(self._live))
