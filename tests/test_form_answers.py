@@ -77,3 +77,20 @@ def test_the_questionnaire_is_shown_again_after_each_crafted_answer_and_returns_
     submit([0, 4])
     th.join(5)
     assert out == [[1, 5]] and v.pages[-1] == "saved"
+
+
+@pytest.mark.parametrize("typed", [123, True, ["P01"], {"v": "P01"}, "P" * 5000])
+def test_a_typed_participant_id_that_is_not_text_the_page_sends_is_refused(typed):
+    from study_app.serving.server import StudyServer
+
+    server = StudyServer("127.0.0.1", 0, links="typed")
+    try:
+        view = _View()
+        view.role, view.pid = "pending", None
+        pages_shown = []
+        view.set_page = lambda body, **kw: pages_shown.append((kw.get("page_id"), body))
+        server._ui(view, BrowserEvent("ui", {"r": "pid", "a": "pid", "v": typed}, time.monotonic()))
+        assert view.role == "pending" and server.participants() == []  # asked again, nobody attached
+        assert pages_shown[-1][0] == "pid" and "not a valid participant ID" in pages_shown[-1][1]
+    finally:
+        server.stop()

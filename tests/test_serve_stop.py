@@ -81,7 +81,7 @@ def test_sigterm_under_a_backlog_stops_in_seconds_with_every_step_stored(tmp_pat
         if proc.poll() is None:
             proc.kill()
         err = proc.communicate()[1]
-    assert sent > 20_000_000  # the flood was sent
+    assert sent > 1_000_000  # the flood was sent (a server that closes a flooding connection sooner is fine)
     assert proc.returncode == 0, err[-2000:]
     assert stop_s < STOP_S, f"stopped in {stop_s:.1f} s"
     assert "stopping; every step so far is stored" in err

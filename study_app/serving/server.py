@@ -303,7 +303,8 @@ class StudyServer:
     def _ui(self, view: ClientView, ev: BrowserEvent) -> None:
         d = ev.data
         if view.role == "pending" and d.get("r") == "pid":
-            pid = str(d.get("v", ""))[:MAX_QUERY].strip()
+            typed = d.get("v")
+            pid = typed.strip() if isinstance(typed, str) and len(typed) <= MAX_QUERY else ""  # only text the page sends
             problem = self._pid_problem(pid)
             if not problem:
                 self._attach(view, Arrival(pid=pid))
