@@ -55,3 +55,24 @@ def test_simulate_refuses_a_huge_run_naming_the_bound(flag, huge, message, capsy
     assert main(["simulate", "gridnav", flag, huge]) == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1, err
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["simulate", "lander", "--max-steps", "10000000000"], "--max-steps must be at most 100000"),
+        (["simulate", "carracing", "--max-steps", "10000000000"], "--max-steps must be at most 100000"),
+        (["simulate", "indoor", "--obs-every", "10000000000"], "--obs-every must be at most 1000"),
+        (["simulate", "mnist", "--rounds", "10000000000"], "--rounds must be at most 1000"),
+        (["simulate", "mnist", "--fit-iterations", "10000000000"], "--fit-iterations must be at most 1000000"),
+        (["simulate", "gridnav", "--user", "temperature", "--user-temperature", "1e308"], "--user-temperature must be at most 1000"),
+        (["simulate", "lander", "--user", "noisy", "--user-lapse-steps", "1e308"], "--user-lapse-steps must be at most 100000"),
+    ],
+    ids=lambda v: " ".join(v) if isinstance(v, list) else None,
+)
+def test_the_domains_counts_have_upper_bounds_too(argv, message, capsys):
+    from study_app.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1, err

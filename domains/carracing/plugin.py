@@ -49,7 +49,7 @@ SUMMARY = ("return", "offroad", "state_error")
 
 class CarRacingOptions(DomainOptions):
     delay: int = Field(5, ge=0, le=200, strict=True, description="steps per live and per delayed phase (0: no delay)")
-    max_steps: int = Field(1000, ge=1, strict=True, description="steps before an episode is cut off (50 s at 20 steps/s)")
+    max_steps: int = Field(1000, ge=1, le=100_000, strict=True, description="steps before an episode is cut off (50 s at 20 steps/s)")
     preset: Literal["tiny", "default"] = Field("default", description="the world model's training preset (tiny: for tests)")
     cache_dir: str | None = Field(
         None, description="where the trained world model is cached (default: the user cache folder, or $ASE_STUDY_CACHE, /carracing)"

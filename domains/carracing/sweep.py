@@ -28,7 +28,7 @@ class SweepOptions(DomainOptions):
     episodes: int = Field(4, ge=1, description="episodes per condition, seed and delay")
     seed: int = Field(0, ge=0, description="the first seed")
     seeds: int = Field(5, ge=1, description="seeds SEED, SEED+1, ...")
-    max_steps: int | None = Field(None, ge=1, description="steps per episode (default: the simulation protocol's)")
+    max_steps: int | None = Field(None, ge=1, le=100_000, description="steps per episode (default: the simulation protocol's)")
     conditions: list[str] | None = Field(None, description="comma-separated conditions (default all)")
     plot: str | None = Field(None, description="write a PNG of return and state error against the delay here")
     preset: Literal["tiny", "default"] | None = Field(None, description="the world model's preset (default: default)")

@@ -46,7 +46,7 @@ class ForgetfulUserOptions(BayesUserOptions):
 
 
 class TemperatureUserOptions(BayesUserOptions):
-    temperature: float = Field(2.0, gt=0.0, description="the policy's temperature (the model's is 1)")
+    temperature: float = Field(2.0, gt=0.0, le=1000.0, description="the policy's temperature (the model's is 1)")
 
 
 def make_bayes_user(options, user: BayesUserOptions, rng: np.random.Generator) -> BayesFilterUser:

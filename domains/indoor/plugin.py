@@ -55,10 +55,14 @@ class IndoorOptions(DomainOptions):
     floor_seed: int = Field(0, ge=0, strict=True, description="the generated floor (0: 1,640 poses)")
     max_steps: int = Field(100, ge=1, le=1000, strict=True, description="steps per episode (the paper: 100)")
     obs_every: int = Field(
-        1, ge=1, strict=True, description="a report every this many steps, nothing said between (1: the paper's table; the notes: 5)"
+        1,
+        ge=1,
+        le=1000,
+        strict=True,
+        description="a report every this many steps, nothing said between (1: the paper's table; the notes: 5)",
     )
     dyn_smoothing: float = Field(0.2, ge=0.0, le=1.0, description="the user model's dynamics noise (the paper's simulations: 0.2)")
-    step_cost: float = Field(3.0, gt=0.0, description="the soft-optimal policy's cost per step (above log 4 for shortest paths)")
+    step_cost: float = Field(3.0, gt=0.0, le=1000.0, description="the soft-optimal policy's cost per step (above log 4 for shortest paths)")
     ambient: Literal["share", "uniform"] = Field(
         "share", description="the ambient report: a visible category by its share of the view (the notes) or uniformly (the paper's figure)"
     )

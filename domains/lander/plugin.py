@@ -36,7 +36,7 @@ class LanderOptions(DomainOptions):
         le=1,
         description="rad: the indicator drawn shrunk toward level by this much (0.1 as in the original study; simulated users see it too)",
     )
-    max_steps: int = Field(150, ge=1, strict=True, description="steps before an episode is cut off (10 s at 15 steps/s)")
+    max_steps: int = Field(150, ge=1, le=100_000, strict=True, description="steps before an episode is cut off (10 s at 15 steps/s)")
     fit: PerceptionFitOptions = PerceptionFitOptions()
 
 

@@ -93,7 +93,7 @@ class TiltUser:
 
 
 class UserOptions(DomainOptions):
-    noise_sd: float = Field(NOISE_SD, ge=0.0, description="rad: per-step perception noise")
+    noise_sd: float = Field(NOISE_SD, ge=0.0, le=10.0, description="rad: per-step perception noise")
     lapse: float = Field(LAPSE, ge=0.0, le=1.0, description="probability of a random key press each step")
 
 
@@ -110,9 +110,9 @@ class DeadZoneUserOptions(UserOptions):
 
 
 class NoisyUserOptions(UserOptions):
-    noise_sd: float = Field(0.06, ge=0.0, description="rad: per-step perception noise")
+    noise_sd: float = Field(0.06, ge=0.0, le=10.0, description="rad: per-step perception noise")
     lapse: float = Field(0.1, ge=0.0, le=1.0, description="probability of a lapse each step")
-    lapse_steps: float = Field(5.0, ge=1.0, description="mean number of steps a lapse holds its random key")
+    lapse_steps: float = Field(5.0, ge=1.0, le=100_000.0, description="mean number of steps a lapse holds its random key")
 
 
 def _maker(name: str, perceive: Callable[[DomainOptions], Callable[[float], float]]):

@@ -225,10 +225,14 @@ class SimulationFlags(DomainOptions):
         description="q1: unassisted, random and ASE with the encoder as the user model; q4: Algorithm 1 with a learned "
         "f_theta (default: q4 for --user q4, q1 otherwise)",
     )
-    initial_episodes: int = Field(500, ge=0, description="Q4: random and naive-ASE episodes each that start D (the paper's number)")
-    rounds: int = Field(5, ge=0, description="Q4: rounds of ASE episodes, f_theta refit after each")
-    round_episodes: int = Field(1000, ge=0, description="Q4: ASE episodes per round")
-    fit_iterations: int = Field(6000, ge=1, description="Q4: Adam iterations per fit of f_theta, each fit from b_init on all of D")
+    initial_episodes: int = Field(
+        500, ge=0, le=100_000, description="Q4: random and naive-ASE episodes each that start D (the paper's number)"
+    )
+    rounds: int = Field(5, ge=0, le=1000, description="Q4: rounds of ASE episodes, f_theta refit after each")
+    round_episodes: int = Field(1000, ge=0, le=100_000, description="Q4: ASE episodes per round")
+    fit_iterations: int = Field(
+        6000, ge=1, le=1_000_000, description="Q4: Adam iterations per fit of f_theta, each fit from b_init on all of D"
+    )
     fit_schedule: Literal["cosine", "constant"] = Field("cosine", description="Q4: the fit's step size: annealed to 0 (cosine) or constant")
 
 

@@ -99,7 +99,7 @@ def q4_user(models, rng=None, **kw) -> LatentLabelUser:
 
 class LabellerOptions(DomainOptions):
     not_sure_below: float = Field(0.0, ge=0.0, le=1.0, description='answer "not sure" when the top label probability is below this')
-    temperature: float = Field(0.0, ge=0.0, description="0: the most probable label; > 0: sample softmax(logits / temperature)")
+    temperature: float = Field(0.0, ge=0.0, le=1000.0, description="0: the most probable label; > 0: sample softmax(logits / temperature)")
     weights: str | None = Field(None, description="a weights file of the user's own (default: the study's networks)")
 
 
@@ -130,7 +130,7 @@ class IndependentUserOptions(DomainOptions):
     """Options of the independently trained labeller (no ``weights``: it has networks of its own)."""
 
     not_sure_below: float = Field(0.0, ge=0.0, le=1.0, description='answer "not sure" when the top label probability is below this')
-    temperature: float = Field(0.0, ge=0.0, description="0: the most probable label; > 0: sample softmax(logits / temperature)")
+    temperature: float = Field(0.0, ge=0.0, le=1000.0, description="0: the most probable label; > 0: sample softmax(logits / temperature)")
     preset: Literal["full", "tiny"] = Field("full", description="full: the cached network; tiny: a small one trained in seconds (tests)")
 
 
