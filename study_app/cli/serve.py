@@ -10,7 +10,7 @@ from pydantic import AfterValidator, Field
 
 from sessions.protocol import protocol_argument
 from sessions.run.flags import arg_type
-from study_app.cli.common import DEFAULT_DB, check, count, runnable_protocol, seconds
+from study_app.cli.common import DEFAULT_DB, between, check, participants, runnable_protocol
 
 _port = arg_type(Annotated[int, Field(ge=0, le=65535)], "a port number 0-65535")
 _per_address = arg_type(Annotated[int, Field(ge=1, le=10000)], "a whole number 1-10000")
@@ -53,9 +53,24 @@ def _cmd_serve(args: argparse.Namespace) -> int:
         trust_proxy=args.trust_proxy,
         connections_per_address=args.connections_per_address,
         db_outage_limit_s=args.db_outage_limit,
+        max_participants=args.max_participants,
     )
     serve_forever(app)  # raises when the database vanished, or stayed away past --db-outage-limit
+    _leave_now()
     return 0
+
+
+def _leave_now() -> None:
+    """Everything is stored and the store closed: end the process at once. The interpreter's
+    own teardown took 3 to 8 s more on a loaded machine (freeing torch, Box2D and the
+    rest, joining threads still busy with a user-model fit or a callback stuck in a
+    library), which is not part of a stop that must finish within seconds."""
+    import os
+    import sys
+
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(0)
 
 
 def _cmd_links(args: argparse.Namespace) -> int:
@@ -103,13 +118,13 @@ def add_serve(sub) -> None:
     serve.add_argument("--require-start", action="store_true", help="participants wait until the experimenter starts them")
     serve.add_argument(
         "--reconnect-grace",
-        type=seconds,
+        type=between(float, 0, 86_400, "seconds"),
         default=60.0,
         help="seconds a closed tab may take to come back and continue the same step (default 60)",
     )
     serve.add_argument(
         "--db-outage-limit",
-        type=seconds,
+        type=between(float, 1, 86_400, "seconds"),
         default=120.0,
         help="seconds to wait for a database that went away (a PostgreSQL restart) before stopping (default 120)",
     )
@@ -134,13 +149,24 @@ def add_serve(sub) -> None:
         help="websockets one client address may hold at once (default 8; more for many participants behind one "
         "address, or to load-test from one machine)",
     )
+    serve.add_argument(
+        "--max-participants",
+        type=participants,
+        default=None,
+        metavar="N",
+        help="at most N participants play at once; more are asked to come back in a few minutes (nothing is stored "
+        "about them, so their link works later), as they are while any real-time session steps below 90%% of its "
+        "rate. Default: from the measured server CPU per step of the protocol's domain and this machine's cores, "
+        "floor(cores x 1000 ms / (CPU ms per step x steps per second) x 0.7); turn-based tasks count 4 steps per "
+        "second. The experimenter's page shows the limit",
+    )
     serve.set_defaults(func=_cmd_serve)
 
 
 def add_links(sub) -> None:
     links = sub.add_parser("links", help="print one signed participant link per participant (protocols with links: signed)")
     links.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
-    links.add_argument("--participants", type=count, default=12)
+    links.add_argument("--participants", type=participants, default=12)
     links.add_argument(
         "--db",
         default=DEFAULT_DB,

@@ -27,6 +27,7 @@ from pathlib import Path
 from sessions.protocol import parse_protocol, read_protocol_text
 from sessions.run.runner import Study
 from sessions.store import Store, StoreError
+from study_app.serving.capacity import Capacity, default_max_participants, step_cost, usable_cores
 from study_app.serving.experimenter import ExperimenterDesk
 from study_app.serving.fit_progress import FitProgress
 from study_app.serving.lifetime import Lifetime, log
@@ -58,7 +59,10 @@ class StudyApp:
     ``db_outage_limit_s``: how long the study waits for a database that went away (a
     PostgreSQL server restarting): participants are paused meanwhile and go on when it is
     back; past the limit the study stops as for a vanished file. A full disk is waited out
-    (nobody new is admitted) until space is freed."""
+    (nobody new is admitted) until space is freed.
+
+    ``max_participants``: at most this many sessions at once (None: the default for the
+    domain's measured cost and this machine's cores, `capacity.default_max_participants`)."""
 
     def __init__(
         self,
@@ -76,6 +80,7 @@ class StudyApp:
         trust_proxy: bool = False,
         connections_per_address: int = 8,
         db_outage_limit_s: float = 120.0,
+        max_participants: int | None = None,
     ):
         path = Path(protocol_path)
         text = read_protocol_text(path)
@@ -107,8 +112,16 @@ class StudyApp:
         self.desk = ExperimenterDesk(self.study, registry)
         self.preparation = Preparation(self.study, self.protocol.options, registry, self.lifetime, self.server.participants)
         self.fits = FitProgress(self.store, self.study.study_id, registry, self.lifetime, self.server.participant)
+        self.capacity = self._capacity(max_participants)
         self.sessions = SessionsHost(
-            self.study, registry, self.lifetime, self.preparation, self.desk, self.server.participant, require_start=require_start
+            self.study,
+            registry,
+            self.lifetime,
+            self.preparation,
+            self.desk,
+            self.server.participant,
+            require_start=require_start,
+            capacity=self.capacity,
         )
         self.feed = StatusFeed(self.study, registry, self.lifetime, self.sessions.local_pids)
         registry.on_command(self.sessions.on_command)
@@ -120,7 +133,20 @@ class StudyApp:
         self.preparation.start()
         self.lifetime.watch_store(self.store, watch_s)
         self.feed.start()
+        self.capacity.watch(self.lifetime.closed)
         self.server.on_participant(self.sessions.on_participant)
+
+    def _capacity(self, max_participants: int | None) -> Capacity:
+        domain, controls = self.protocol.domain, self.study.plugin.controls
+        rate = controls.rate_hz if controls.realtime else None
+        if max_participants is None:
+            cores = usable_cores()
+            max_participants = default_max_participants(domain, rate, cores)
+            cost = step_cost(domain)
+            basis = f"the default for {domain} on {cores} cores: {cost.cpu_ms:g} ms of server CPU per step"
+        else:
+            basis = "--max-participants"
+        return Capacity(max_participants, self.server.participants, self.registry, basis=basis)
 
     def _server(self, host: str, port: int, token: str | None, require_start: bool, options: dict) -> StudyServer:
         proto = self.protocol
@@ -160,6 +186,7 @@ class StudyApp:
         file = file or sys.stdout
         print(f"study {self.protocol.name!r} ({self.protocol.domain}), data in {self.store.path}", file=file)
         self.server.print_urls(file=file)
+        log(f"admitting at most {self.capacity.max_participants} participants at once ({self.capacity.basis})")
         if not is_loopback(self.host):
             print(
                 f"ase-study serve: warning: --host {self.host} serves plain HTTP to other machines: links, the "
@@ -170,11 +197,15 @@ class StudyApp:
                 flush=True,
             )
 
-    def close(self) -> None:
+    def close(self, timeout_s: float = 3.0) -> None:
+        """Stop within seconds whatever the backlog: stop accepting and close every
+        connection (what they sent that is still queued is dropped), end every session (up
+        to ``timeout_s`` for their last writes; each episode in progress is kept as aborted),
+        drop the queued fits, close the store."""
         self.lifetime.close()
         self.server.stop()
-        self.sessions.abort_all()
-        self.study.retrainer.shutdown()
+        self.sessions.stop(timeout_s)
+        self.study.retrainer.shutdown(wait=False)
         self.store.close()
 
     def __enter__(self) -> StudyApp:
@@ -244,8 +275,10 @@ def serve_forever(app: StudyApp, *, prepare_first: bool = True) -> None:
         while app.fatal is None:
             time.sleep(0.5)
     except KeyboardInterrupt:
-        print("stopping; every step so far is stored", file=sys.stderr)
+        log("stopping; every step so far is stored")
     finally:
+        t0 = time.monotonic()
         app.close()
+        log(f"stopped in {time.monotonic() - t0:.1f} s")
     if app.fatal is not None:
         raise app.fatal
