@@ -38,10 +38,11 @@ def update(uuid: str, value: str) -> bytes:
     return msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": value}})
 
 
-async def connect(port: int, timeout: float = 20.0):
-    """(websocket, channel input uuid, nonce) of a new tab."""
+async def connect(port: int, query: str = "", timeout: float = 20.0):
+    """(websocket, channel input uuid, nonce) of a new tab; ``query`` identifies it (``?pid=P1``),
+    as the page's own websocket does (`study_app.web.gate` refuses a handshake without one)."""
     ws = await websockets.connect(
-        f"ws://127.0.0.1:{port}/", subprotocols=[f"viser-v{viser.__version__}"], max_size=None, open_timeout=timeout
+        f"ws://127.0.0.1:{port}/{query}", subprotocols=[f"viser-v{viser.__version__}"], max_size=None, open_timeout=timeout
     )
     await ws.send(msgspec.msgpack.encode(CAMERA))
     loop = asyncio.get_running_loop()
@@ -99,7 +100,7 @@ class Player:
         import html
         import re
 
-        self.ws, uuid, nonce = await connect(self.port)
+        self.ws, uuid, nonce = await connect(self.port, self.query)
         await self._send(uuid, nonce, {"e": "hello", "q": self.query, "w": 1000, "h": 760, "vis": True, "foc": True})
         button, loop = None, asyncio.get_running_loop()
         space_at = last_frame = 0.0

@@ -60,7 +60,7 @@ async def _play_flood_and_stop(proc, port: int) -> tuple[float, int, dict[str, i
     while not all(len(p.frames) > 15 for p in players.values()):
         assert time.monotonic() - t0 < 60, {pid: (p.page, len(p.frames)) for pid, p in players.items()}
         await asyncio.sleep(0.05)
-    ws, uuid, nonce = await raw_viser.connect(port)
+    ws, uuid, nonce = await raw_viser.connect(port, "?pid=F1")
     sent = await raw_viser.flood(ws, uuid, nonce, 1500, 16_000, hello="?pid=F1")
     shown = {pid: p.frames[-1] for pid, p in players.items()}
     t0 = time.monotonic()

@@ -6,16 +6,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import Annotated
 
-from pydantic import Field
-
-from sessions.run.flags import arg_type
+from study_app.cli.common import between
 
 MAX_BOTS = 1000
-_steps = arg_type(Annotated[int, Field(ge=1, le=10_000_000)], "a whole number 1-10000000")
-_duration = arg_type(Annotated[float, Field(gt=0, le=7 * 86400, allow_inf_nan=False)], "seconds (a number > 0, at most a week)")
-_seed = arg_type(Annotated[int, Field(ge=0, le=2**32 - 1)], "a whole number 0-4294967295")
+_steps = between(int, 1, 10_000_000, "a number of steps")
+_duration = between(float, 0.1, 7 * 86400, "seconds (at most a week)")
+_seed = between(int, 0, 2**32 - 1, "a seed")
 
 
 def _summary(r: dict) -> str:
