@@ -79,18 +79,19 @@ def test_the_questionnaire_is_shown_again_after_each_crafted_answer_and_returns_
     assert out == [[1, 5]] and v.pages[-1] == "saved"
 
 
-@pytest.mark.parametrize("typed", [123, True, ["P01"], {"v": "P01"}, "P" * 5000])
-def test_a_typed_participant_id_that_is_not_text_the_page_sends_is_refused(typed):
+@pytest.mark.parametrize("typed", [123, True, ["P01"], {"v": "P01"}, "P01", "P" * 5000])
+def test_a_typed_participant_id_sent_through_the_channel_attaches_nobody(typed):
+    """A typed id is taken only from the gate's id form (an HTTP GET, `study_app.web.gate`,
+    tested in tests/test_gate.py); a crafted ``ui`` event naming one, of any type, attaches nobody."""
     from study_app.serving.server import StudyServer
 
     server = StudyServer("127.0.0.1", 0, links="typed")
     try:
         view = _View()
-        view.role, view.pid = "pending", None
+        view.role, view.pid = "unknown", None
         pages_shown = []
         view.set_page = lambda body, **kw: pages_shown.append((kw.get("page_id"), body))
         server._ui(view, BrowserEvent("ui", {"r": "pid", "a": "pid", "v": typed}, time.monotonic()))
-        assert view.role == "pending" and server.participants() == []  # asked again, nobody attached
-        assert pages_shown[-1][0] == "pid" and "not a valid participant ID" in pages_shown[-1][1]
+        assert view.role == "unknown" and view.pid is None and server.participants() == [] and pages_shown == []
     finally:
         server.stop()
