@@ -21,13 +21,11 @@ import sys
 import threading
 import time
 
-import msgspec
-import viser
 import websockets.sync.client
-import zstandard
-from viser import _messages
 
-SUBPROTOCOL = f"viser-v{viser.__version__}"
+from study_app.bot import wire
+
+SUBPROTOCOL = wire.SUBPROTOCOL
 PREFIX = "ase-chan:"
 STOP = threading.Event()  # set by SIGTERM: stop and report
 
@@ -39,34 +37,16 @@ def ws_url(url: str, pid: str = "ATTACK1") -> str:
 
 
 def decode(frame: bytes) -> list[dict]:
-    """The messages of one server frame (16-byte header, zstd msgpack, binary buffers)."""
-    size = int.from_bytes(frame[8:16], "little")
-    inner = zstandard.ZstdDecompressor().decompress(frame[16 : 16 + size])
-    return list(msgspec.msgpack.decode(inner)["messages"])
-
-
-def encode(message) -> bytes:
-    """One message as the browser sends it (msgpack of its fields and ``type``)."""
-    return msgspec.msgpack.encode(message.as_serializable_dict())
+    """The messages of one server frame (`study_app.bot.wire`: the bot reads them the same way)."""
+    return wire.decode_batch(frame)
 
 
 def camera() -> bytes:
-    message = _messages.ViewerCameraMessage(
-        wxyz=(1.0, 0.0, 0.0, 0.0),
-        position=(0.0, 0.0, 3.0),
-        fov=1.0,
-        near=0.01,
-        far=100.0,
-        image_height=760,
-        image_width=1000,
-        look_at=(0.0, 0.0, 0.0),
-        up_direction=(0.0, 0.0, 1.0),
-    )
-    return encode(message)
+    return wire.camera_message(1000, 760)
 
 
 def update(uuid: str, value: str) -> bytes:
-    return encode(_messages.GuiUpdateMessage(uuid=uuid, updates={"value": value}))
+    return wire.gui_value(uuid, value)
 
 
 def connect(url: str, pid: str = "ATTACK1", timeout: float = 20.0):
@@ -112,6 +92,24 @@ def flood(url: str, seconds: float, reconnect: bool = True, announce: bool = Fal
         if not reconnect:
             break
     return {"sent": sent, "connections": connections, "closed_by_server": closed, "seconds": seconds}
+
+
+def backlog(url: str, count: int, size: int, pid: str = "F1") -> int:
+    """A tab that says hello as ``pid`` and then sends ``count`` channel values of about ``size``
+    bytes each as fast as the socket takes them, and stays open (a backlog, not a tab that
+    left); the bytes sent before the server closed it, if it did."""
+    ws, uuid, nonce = connect(url, pid)
+    sent = 0
+    ws.send(update(uuid, f'{PREFIX}{nonce}:[{{"s":1,"e":"hello","q":"?pid={pid}"}}]'))
+    pad = "x" * size
+    try:
+        for i in range(count):
+            message = update(uuid, f'{PREFIX}{nonce}:[{{"s":{i + 2},"e":"hb","f":{i},"pad":"{pad}"}}]')
+            ws.send(message)
+            sent += len(message)
+    except websockets.exceptions.ConnectionClosed:
+        pass
+    return sent
 
 
 def big(url: str, count: int, megabytes: float) -> dict:

@@ -16,6 +16,7 @@ import raw_ws
 import websockets
 from viser import _messages
 
+from study_app.bot import wire
 from study_app.web import keys
 from study_app.web.inbound import Inbound, Limits
 
@@ -74,9 +75,9 @@ def test_malformed_messages_are_dropped_counted_and_logged_once():
         deep,
         msgspec.msgpack.encode({"type": "NoSuchMessage"}),
         msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": 3}),  # a missing field
-        raw_ws.encode(_messages.ShareUrlRequest()),  # viser would call its share server
-        raw_ws.encode(_messages.GuiUpdateMessage(uuid="u", updates={"bogus": 1})),  # an assert in viser's task
-        raw_ws.encode(_messages.GuiUpdateMessage(uuid="u", updates={"value": [[1]]})),
+        wire.encode(_messages.ShareUrlRequest().as_serializable_dict()),  # viser would call its share server
+        wire.encode(_messages.GuiUpdateMessage(uuid="u", updates={"bogus": 1}).as_serializable_dict()),  # an assert in viser's task
+        wire.encode(_messages.GuiUpdateMessage(uuid="u", updates={"value": [[1]]}).as_serializable_dict()),
     ]
     assert not any(inbound._admit(m, raw) for raw in bad)
     assert inbound._admit(m, HB) and inbound._admit(m, raw_ws.camera())

@@ -16,8 +16,10 @@ import sys
 import time
 
 import pytest
-import raw_viser
+import raw_ws
 import yaml
+
+from study_app.bot.scripted import Bot
 
 STOP_S = 3.0  # "within seconds": measured 0.35-0.4 s here with a load average of 7 to 12
 
@@ -53,22 +55,22 @@ def _serve(tmp_path):
 
 
 async def _play_flood_and_stop(proc, port: int) -> tuple[float, int, dict[str, int]]:
-    until = asyncio.Event()
-    players = {pid: raw_viser.Player(port, f"?pid={pid}") for pid in ("P1", "P2")}
-    tasks = [asyncio.create_task(p.run(until)) for p in players.values()]
+    url = f"http://127.0.0.1:{port}/"
+    players = {pid: Bot(f"{url}?pid={pid}", timeout=60) for pid in ("P1", "P2")}
+    tasks = [asyncio.create_task(p.arun()) for p in players.values()]
     t0 = time.monotonic()
-    while not all(len(p.frames) > 15 for p in players.values()):
-        assert time.monotonic() - t0 < 60, {pid: (p.page, len(p.frames)) for pid, p in players.items()}
+    while not all(len(p.frame_ids) > 15 for p in players.values()):
+        assert time.monotonic() - t0 < 60, {pid: (p.pages, len(p.frame_ids)) for pid, p in players.items()}
         await asyncio.sleep(0.05)
-    ws, uuid, nonce = await raw_viser.connect(port, "?pid=F1")
-    sent = await raw_viser.flood(ws, uuid, nonce, 1500, 16_000, hello="?pid=F1")
-    shown = {pid: p.frames[-1] for pid, p in players.items()}
+    sent = await asyncio.to_thread(raw_ws.backlog, url, 1500, 16_000, "F1")
+    shown = {pid: p.frame_ids[-1] for pid, p in players.items()}
     t0 = time.monotonic()
     proc.send_signal(signal.SIGTERM)
     while proc.poll() is None and time.monotonic() - t0 < 60:
         await asyncio.sleep(0.02)
     stop_s = time.monotonic() - t0
-    until.set()
+    for p in players.values():
+        p.stop()
     await asyncio.gather(*tasks, return_exceptions=True)
     return stop_s, sent, shown
 
