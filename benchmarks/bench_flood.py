@@ -23,8 +23,9 @@ second, over any 1 s, and its longest message): what the budget must allow.
 
     .venv/bin/python benchmarks/bench_flood.py [--mode before,after] [--task gridnav,lander] [--steps 40]
 
-The honest participant is a real browser; ``ase-study bot`` (a scripted participant over the
-websocket) can take its place in `play_gridnav`/`play_lander` once it exists.
+The honest participant is a real browser, or with ``--player bot`` the scripted participant of
+``ase-study bot`` (`study_app.bot`: key down to the next new frame, as it measures; real-time
+keys held), which needs no browser and is what an experimenter load-tests a deployment with.
 """
 
 from __future__ import annotations
@@ -231,6 +232,49 @@ def phase(browser, server: Server, task: str, kind: str, pid: str, steps: int, b
     return out
 
 
+def phase_bot(server: Server, task: str, kind: str, pid: str, steps: int, big_count: int, nice: int = 0, seconds: float = 12.0) -> dict:
+    """`phase` with ``ase-study bot`` as the honest participant: the attack starts once its
+    task shows frames; what is measured is what came after."""
+    import threading
+
+    from study_app.bot.scripted import Bot
+
+    bot = Bot(f"{server.url}?pid={pid}", timeout=60)
+    thread = threading.Thread(target=bot.run, daemon=True)
+    cpu0, t0 = server.cpu_s(), time.monotonic()
+    thread.start()
+    attacker: list[Attacker] = []
+    out: dict = {}
+    try:
+        end = time.monotonic() + 120
+        while bot.frames < 3 and bot.end is None and time.monotonic() < end:
+            time.sleep(0.05)
+        if kind != "baseline":
+            attacker.append(Attacker(kind, server.url, big_count, nice))
+            time.sleep(1.0)  # the attack is under way before measuring
+        n0, l0, m0 = bot.frames, len(bot.latencies), time.monotonic()
+        if task == "gridnav":
+            while len(bot.latencies) - l0 < steps and bot.end is None and time.monotonic() < end + 120:
+                time.sleep(0.05)
+            lat = [x * 1000 for x in bot.latencies[l0:]]
+            out = {
+                "steps": len(lat),
+                "median_ms": float(np.median(lat)) if lat else None,
+                "p99_ms": float(np.percentile(lat, 99)) if lat else None,
+            }
+        else:
+            time.sleep(seconds)
+            out = {"fps": (bot.frames - n0) / (time.monotonic() - m0), "seconds": time.monotonic() - m0}
+    finally:
+        out["attacker"] = attacker[0].stop() if attacker else {}
+        bot.stop()
+        thread.join(10)
+    out["server_cpu_s"], out["wall_s"] = server.cpu_s() - cpu0, time.monotonic() - t0
+    out["memory_mib"] = server.memory_mib()
+    out["load"] = os.getloadavg()[0]
+    return out
+
+
 def run(args) -> list[dict]:
     from playwright.sync_api import sync_playwright
 
@@ -246,8 +290,12 @@ def run(args) -> list[dict]:
                     for i, name in enumerate(("baseline", "flood", "big", "baseline2")):
                         kind = name.rstrip("2")
                         count = args.big_before if mode == "before" else args.big_after
-                        r = phase(browser, server, task, kind, f"P{i + 1:02d}", args.steps, count, args.attacker_nice)
-                        r.update(mode=mode, task=task, phase=name)
+                        pid = f"P{i + 1:02d}"
+                        if args.player == "bot":
+                            r = phase_bot(server, task, kind, pid, args.steps, count, args.attacker_nice)
+                        else:
+                            r = phase(browser, server, task, kind, pid, args.steps, count, args.attacker_nice)
+                        r.update(mode=mode, task=task, phase=name, player=args.player)
                         rows.append(r)
                         print(_line(r), flush=True)
                 finally:
@@ -294,6 +342,9 @@ def main() -> None:
         type=int,
         default=0,
         help="run the attacker at this niceness (it shares this machine's cores; a remote one would not)",
+    )
+    ap.add_argument(
+        "--player", choices=("chromium", "bot"), default="chromium", help="the honest participant: headless Chromium or ase-study bot"
     )
     ap.add_argument("--json", action="store_true", help="also print every figure as one JSON line")
     ap.add_argument("--serve", nargs=3, metavar=("MODE", "PROTOCOL", "DB"), help=argparse.SUPPRESS)
