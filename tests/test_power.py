@@ -109,7 +109,10 @@ def test_a_bad_vary_is_refused_in_one_line(tmp_path, vary, wanted):
 BAD_ARGS = [
     ([str(SMALL), "--participants", "4,6,7"], "--participants: 7 is not a multiple of 2, the participants per counterbalancing cycle"),
     ([str(SMALL), "--participants", "4,x"], "argument --participants: expected participant counts separated by commas"),
-    ([str(SMALL), "--participants", "4,4"], "argument --participants: expected different participant counts of at least 2 each"),
+    (
+        [str(SMALL), "--participants", "4,4"],
+        "argument --participants: expected at most 100 different participant counts from 2 to 10,000 each, got [4, 4]",
+    ),
     ([str(SMALL), "--participants", "4", "--measure", "speed"], "--measure: domain 'gridnav' has no measure 'speed'; expected one of"),
     ([str(SMALL), "--participants", "4", "--conditions", "ase,random"], "--conditions: 'gridnav-small' runs no 'random' outside practice"),
     ([str(SMALL), "--participants", "4", "--alpha", "1.5"], "argument --alpha: expected a significance level between 0 and 1"),

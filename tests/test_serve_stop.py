@@ -19,7 +19,7 @@ import pytest
 import raw_ws
 import yaml
 
-from study_app.bot.scripted import Bot
+from study_app.bot.scripted import Bot, run_coroutine
 
 STOP_S = 3.0  # "within seconds": measured 0.35-0.4 s here with a load average of 7 to 12
 
@@ -78,7 +78,7 @@ async def _play_flood_and_stop(proc, port: int) -> tuple[float, int, dict[str, i
 def test_sigterm_under_a_backlog_stops_in_seconds_with_every_step_stored(tmp_path):
     proc, port, db = _serve(tmp_path)
     try:
-        stop_s, sent, shown = asyncio.run(_play_flood_and_stop(proc, port))
+        stop_s, sent, shown = run_coroutine(_play_flood_and_stop(proc, port))  # beside playwright's loop too
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -64,7 +64,8 @@ class View:
 
 
 class Player(threading.Thread):
-    """One participant in a tab: answers every page (the first option), presses a task key
+    """One participant in a tab: answers every page (the first option of its one question: a
+    submission of another length is refused whole, `study_app.participation.forms`), presses a task key
     on every new frame and writes down the action of each press that made a step.
     ``hold``: set, it presses nothing (a participant thinking)."""
 
@@ -101,7 +102,7 @@ class Player(threading.Thread):
                 p.handle_events(self.view, [KeyEvent(key, True, fid, 0.0, now), KeyEvent(key, False, fid, 0.0, now)])
                 last_fid = fid
             elif page != "task" and rid is not None and rid != last_rid and page not in ("paused", "saved", "busy", "message"):
-                data = {"r": rid, "a": "confirm"} if (page or "").endswith("_confirm") else {"r": rid, "a": "submit", "v": [0] * 8}
+                data = {"r": rid, "a": "confirm"} if (page or "").endswith("_confirm") else {"r": rid, "a": "submit", "v": [0]}
                 p.handle_events(self.view, [BrowserEvent("ui", data, time.monotonic() + 10)])
                 last_rid = rid
 

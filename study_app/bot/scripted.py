@@ -31,6 +31,7 @@ through) and ``end`` (why it stopped).
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import contextlib
 import json
 import math
@@ -146,7 +147,7 @@ class Bot:
     # -- running -----------------------------------------------------------------------------
     def run(self) -> dict:
         """Join, play until the end, and return what was measured (`result`)."""
-        return asyncio.run(self.arun())
+        return run_coroutine(self.arun())
 
     def stop(self) -> None:
         """End the run now (from any thread: a test that measures a bot while something else
@@ -576,4 +577,15 @@ async def arun_bots(links: Sequence[str], **options) -> list[dict]:
 
 def run_bots(links: Sequence[str], **options) -> list[dict]:
     """`arun_bots` from synchronous code (tests, the CLI)."""
-    return asyncio.run(arun_bots(links, **options))
+    return run_coroutine(arun_bots(links, **options))
+
+
+def run_coroutine(coro):
+    """``asyncio.run(coro)``, also where this thread already runs an event loop (playwright's
+    synchronous API keeps one running on the main thread): there, in a thread of its own."""
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:
+        return asyncio.run(coro)
+    with concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="ase-bot") as pool:
+        return pool.submit(asyncio.run, coro).result()
