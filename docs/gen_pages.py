@@ -262,6 +262,8 @@ def cli_section(path: list[str], help_text: str, parser: argparse.ArgumentParser
     rows = [r for r in (_argument_row(a) for a in parser._actions) if r]
     if rows:
         lines += ["| argument | values | default | what it does |", "|---|---|---|---|", *rows, ""]
+    if parser.epilog:  # the command's examples, as --help ends
+        lines += ["```text", parser.epilog.strip(), "```", ""]
     for name, sub_help, sub in _subparsers(parser):
         lines += cli_section([*path, name], sub_help, sub, level + 1)
     return lines

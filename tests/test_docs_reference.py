@@ -70,6 +70,8 @@ def test_cli_reference_lists_every_command_and_flag(gen):
     text = gen.cli_reference()
     for path, parser in walk(build_parser(), ("ase-study",)):
         assert f"`{' '.join(path)}`" in text, f"{' '.join(path)} missing"
+        for line in (parser.epilog or "").splitlines()[1:]:  # the examples of --help
+            assert f"\n{line}\n" in text, f"{' '.join(path)}: example {line.strip()!r} missing"
         for action in parser._actions:
             for flag in action.option_strings:
                 if flag not in ("-h", "--help"):

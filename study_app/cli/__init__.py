@@ -17,7 +17,7 @@ import sys
 from study_app import __version__
 from study_app.cli import analysis, bot, domains, protocol, serve, simulate
 from study_app.cli.analysis import format_report
-from study_app.cli.common import Parser
+from study_app.cli.common import Parser, examples
 from study_app.cli.errors import run_command
 
 GROUPS = (simulate, domains, protocol, serve, analysis, bot)
@@ -44,10 +44,18 @@ ORDER = (
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = Parser(prog="ase-study", description="Assisted-perception user studies (ASE).")
+    parser = Parser(
+        prog="ase-study",
+        description="Assisted-perception user studies (ASE). Each command has its own --help.",
+        epilog=examples(
+            "ase-study protocols",
+            "ase-study simulate gridnav --episodes 2",
+            "ase-study serve gridnav --db study.sqlite",
+        ),
+    )
     parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
-    parser.add_argument("--version", action="version", version=f"ase-study {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    parser.add_argument("--version", action="version", version=f"ase-study {__version__}", help="print the version and exit")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", help="what to do (the verbs below)")
     commands = {verb: add for group in GROUPS for verb, add in group.COMMANDS.items()}
     if sorted(commands) != sorted(ORDER):  # a verb added to a group but not to ORDER, or the reverse
         raise RuntimeError(f"study_app.cli.ORDER {sorted(ORDER)} does not match the groups' verbs {sorted(commands)}")
@@ -58,9 +66,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Every refusal is one line per problem, ``ase-study CMD: error: ...``, exit code 2
-    (``--debug`` shows the traceback too; `study_app.cli.errors`)."""
-    if (sys.argv[1:] if argv is None else argv) == ["--version"]:  # without building the parser (it loads every domain)
+    (``--debug`` shows the traceback too; `study_app.cli.errors`). ``ase-study`` alone prints the help."""
+    words = sys.argv[1:] if argv is None else argv
+    if words == ["--version"]:  # without building the parser (it loads every domain)
         print(f"ase-study {__version__}")
+        return 0
+    if not words:
+        build_parser().print_help()
         return 0
     return run_command(build_parser().parse_args(argv))
 

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from sessions.protocol import MAX_EPISODES
-from study_app.cli.common import DEFAULT_DB, between, existing_store
+from study_app.cli.common import DEFAULT_DB, between, examples, existing_store
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
@@ -88,16 +88,24 @@ def format_report(report: dict) -> str:
 
 
 def add_replay(sub) -> None:
-    rep = sub.add_parser("replay", help="re-run stored episodes with their logged actions; non-zero exit on any mismatch")
-    rep.add_argument("--db", default=DEFAULT_DB)
+    rep = sub.add_parser(
+        "replay",
+        help="re-run stored episodes with their logged actions; non-zero exit on any mismatch",
+        epilog=examples("ase-study replay --db study.sqlite", "ase-study replay --db study.sqlite --participant P01 --episode 3"),
+    )
+    rep.add_argument("--db", default=DEFAULT_DB, help=f"the store to replay, read-only (default {DEFAULT_DB})")
     rep.add_argument("--participant", help="participant id")
     rep.add_argument("--episode", type=between(int, 0, MAX_EPISODES - 1, "a schedule index"), help="schedule index of the episode")
     rep.set_defaults(func=_cmd_replay)
 
 
 def add_analyze(sub) -> None:
-    ana = sub.add_parser("analyze", help="the paper's statistics and figures from a store (read-only): a report folder")
-    ana.add_argument("--db", default=DEFAULT_DB)
+    ana = sub.add_parser(
+        "analyze",
+        help="the paper's statistics and figures from a store (read-only): a report folder",
+        epilog=examples("ase-study analyze --db study.sqlite --out report", "ase-study analyze --db dry-run.sqlite --simulated --json"),
+    )
+    ana.add_argument("--db", default=DEFAULT_DB, help=f"the store to analyse, read-only (default {DEFAULT_DB})")
     ana.add_argument("--study", help="the study to analyse (needed when the store holds several)")
     ana.add_argument("--out", help="write report.html, report.json and the figures (PNG, SVG) into this new folder")
     ana.add_argument("--json", action="store_true", help="print the report as one JSON object")
@@ -116,9 +124,13 @@ def add_analyze(sub) -> None:
 
 
 def add_export(sub) -> None:
-    exp = sub.add_parser("export", help="write every table as CSV (and Parquet with pyarrow)")
-    exp.add_argument("--db", default=DEFAULT_DB)
-    exp.add_argument("--out", required=True)
+    exp = sub.add_parser(
+        "export",
+        help="write every table as CSV (and Parquet with pyarrow)",
+        epilog=examples("ase-study export --db study.sqlite --out study-data"),
+    )
+    exp.add_argument("--db", default=DEFAULT_DB, help=f"the store to export, read-only (default {DEFAULT_DB})")
+    exp.add_argument("--out", required=True, metavar="DIR", help="a new folder for the CSV files and their codebook")
     exp.set_defaults(func=_cmd_export)
 
 

@@ -7,7 +7,7 @@ import argparse
 import json
 import sys
 
-from study_app.cli.common import between
+from study_app.cli.common import between, examples
 
 MAX_BOTS = 1000
 _steps = between(int, 1, 10_000_000, "a number of steps")
@@ -54,6 +54,10 @@ def add_bot(sub) -> None:
         "(turn-based: as soon as each frame arrives; real-time: held) until the closing page. It reports the steps, "
         "the latency from a key to the next frame, the frame rate of real-time tasks and the pages it went through. "
         "Exit code 1 when a bot did not reach the closing page (or --steps, --seconds).",
+        epilog=examples(
+            "ase-study bot 'http://localhost:8080/?pid=P01&k=SIGNATURE'",
+            "ase-study bot 'http://localhost:8080/?pid=P01&k=SIG1' 'http://localhost:8080/?pid=P02&k=SIG2' --seconds 60 --json",
+        ),
     )
     bot.add_argument("links", nargs="+", metavar="LINK", help="a participant's link, http(s)://HOST:PORT/?pid=...")
     bot.add_argument("--steps", type=_steps, default=None, help="stop after this many steps (default: play to the closing page)")

@@ -12,6 +12,7 @@ from importlib.util import find_spec
 from pathlib import Path
 
 from domains.registry import get_plugin
+from study_app.cli.common import examples
 
 TEMPLATE = ("pyproject.toml", "README.md", "{name}/__init__.py", "{name}/plugin.py", "{name}/study.yaml", "tests/test_{name}.py")
 SOURCES = {
@@ -110,13 +111,21 @@ def _cmd_new_domain(args: argparse.Namespace) -> int:
 
 
 def add_domains(sub) -> None:
-    doms = sub.add_parser("domains", help="list the installed domains (exit 1 when one of them does not load)")
+    doms = sub.add_parser(
+        "domains",
+        help="list the installed domains (exit 1 when one of them does not load)",
+        epilog=examples("ase-study domains", "ase-study domains --json"),
+    )
     doms.add_argument("--json", action="store_true", help="print one JSON list")
     doms.set_defaults(func=_cmd_domains)
 
 
 def add_check_domain(sub) -> None:
-    check = sub.add_parser("check-domain", help="check a domain against the contract (exit 1 and one line per problem when it fails)")
+    check = sub.add_parser(
+        "check-domain",
+        help="check a domain against the contract (exit 1 and one line per problem when it fails)",
+        epilog=examples("ase-study check-domain gridnav", """ase-study check-domain gridnav --options '{"layout": "sparse"}'"""),
+    )
     check.add_argument("name", metavar="NAME", help="an installed domain (see ase-study domains)")
     check.add_argument(
         "--options",
@@ -129,7 +138,11 @@ def add_check_domain(sub) -> None:
 
 
 def add_new_domain(sub) -> None:
-    new = sub.add_parser("new-domain", help="write a new, installable domain package (tabular kind) to start from")
+    new = sub.add_parser(
+        "new-domain",
+        help="write a new, installable domain package (tabular kind) to start from",
+        epilog=examples("ase-study new-domain my_task --out my-task"),
+    )
     new.add_argument("name", metavar="NAME", help="the domain's name: a lower-case Python identifier, not installed yet")
     new.add_argument("--out", required=True, metavar="DIR", help="a new or empty folder for the package")
     new.set_defaults(func=_cmd_new_domain)

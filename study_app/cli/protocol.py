@@ -8,7 +8,7 @@ import json
 import sys
 
 from sessions.protocol import protocol_argument
-from study_app.cli.common import participants
+from study_app.cli.common import examples, participants
 
 
 def _cmd_protocol_check(args: argparse.Namespace) -> int:
@@ -53,13 +53,21 @@ def _cmd_init(args: argparse.Namespace) -> int:
 
 
 def add_protocols(sub) -> None:
-    protos = sub.add_parser("protocols", help="list the shipped protocols (any command takes one's name for a protocol file)")
+    protos = sub.add_parser(
+        "protocols",
+        help="list the shipped protocols (any command takes one's name for a protocol file)",
+        epilog=examples("ase-study protocols", "ase-study protocols --json"),
+    )
     protos.add_argument("--json", action="store_true", help="print one JSON list")
     protos.set_defaults(func=_cmd_protocols)
 
 
 def add_init(sub) -> None:
-    init = sub.add_parser("init", help="make a study folder: a shipped protocol to edit, a README of the next commands, a .gitignore")
+    init = sub.add_parser(
+        "init",
+        help="make a study folder: a shipped protocol to edit, a README of the next commands, a .gitignore",
+        epilog=examples("ase-study init my-study", "ase-study init my-lander-study --from lander"),
+    )
     init.add_argument("folder", metavar="DIR", help="a new (or empty) folder")
     init.add_argument(
         "--from",
@@ -72,14 +80,26 @@ def add_init(sub) -> None:
 
 
 def add_protocol(sub) -> None:
-    proto = sub.add_parser("protocol", help="check a protocol file or print its schedules")
-    proto_sub = proto.add_subparsers(dest="protocol_command", required=True, metavar="ACTION")
-    check = proto_sub.add_parser("check", help="validate protocol files (exit 0 only when all are valid)")
+    proto = sub.add_parser(
+        "protocol",
+        help="check a protocol file or print its schedules",
+        epilog=examples("ase-study protocol check my-study/protocol.yaml", "ase-study protocol plan gridnav --participants 4"),
+    )
+    proto_sub = proto.add_subparsers(dest="protocol_command", required=True, metavar="ACTION", help="check or plan")
+    check = proto_sub.add_parser(
+        "check",
+        help="validate protocol files (exit 0 only when all are valid)",
+        epilog=examples("ase-study protocol check gridnav lander mnist"),
+    )
     check.add_argument("files", nargs="+", type=protocol_argument, help="protocol files or shipped protocols' names")
     check.set_defaults(func=_cmd_protocol_check)
-    plan = proto_sub.add_parser("plan", help="print every participant's schedule")
+    plan = proto_sub.add_parser(
+        "plan",
+        help="print every participant's schedule",
+        epilog=examples("ase-study protocol plan gridnav", "ase-study protocol plan lander --participants 4"),
+    )
     plan.add_argument("file", type=protocol_argument, help="a protocol file or a shipped protocol's name")
-    plan.add_argument("--participants", type=participants, default=12)
+    plan.add_argument("--participants", type=participants, default=12, help="participants to plan for (default 12)")
     plan.set_defaults(func=_cmd_protocol_plan)
 
 

@@ -10,7 +10,7 @@ from pydantic import AfterValidator, Field
 
 from sessions.protocol import protocol_argument
 from sessions.run.flags import arg_type
-from study_app.cli.common import DEFAULT_DB, between, check, participants, runnable_protocol
+from study_app.cli.common import DEFAULT_DB, between, check, examples, participants, runnable_protocol
 
 _port = arg_type(Annotated[int, Field(ge=0, le=65535)], "a port number 0-65535")
 _per_address = arg_type(Annotated[int, Field(ge=1, le=10000)], "a whole number 1-10000")
@@ -107,7 +107,14 @@ def _cmd_links(args: argparse.Namespace) -> int:
 
 
 def add_serve(sub) -> None:
-    serve = sub.add_parser("serve", help="serve a study to browsers (default: the shipped gridnav study)")
+    serve = sub.add_parser(
+        "serve",
+        help="serve a study to browsers (default: the shipped gridnav study)",
+        epilog=examples(
+            "ase-study serve gridnav --db study.sqlite",
+            "ase-study serve my-study/protocol.yaml --db study.sqlite --host 0.0.0.0 --public-url https://study.example.org/",
+        ),
+    )
     serve.add_argument(
         "protocol", nargs="?", type=protocol_argument, help="protocol file or a shipped protocol's name (default: the shipped gridnav)"
     )
@@ -164,9 +171,13 @@ def add_serve(sub) -> None:
 
 
 def add_links(sub) -> None:
-    links = sub.add_parser("links", help="print one signed participant link per participant (protocols with links: signed)")
+    links = sub.add_parser(
+        "links",
+        help="print one signed participant link per participant (protocols with links: signed)",
+        epilog=examples("ase-study links gridnav --participants 12 --db study.sqlite --base-url https://study.example.org/"),
+    )
     links.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
-    links.add_argument("--participants", type=participants, default=12)
+    links.add_argument("--participants", type=participants, default=12, help="links to print (default 12)")
     links.add_argument(
         "--db",
         default=DEFAULT_DB,

@@ -14,7 +14,7 @@ from pydantic import AfterValidator, Field
 from domains.registry import get_plugin, loadable_domains
 from sessions.protocol import MAX_SEED, protocol_argument
 from sessions.run.flags import arg_type
-from study_app.cli.common import DEFAULT_DB, MAX_PARTICIPANTS, between, check, participants, runnable_protocol, workers
+from study_app.cli.common import DEFAULT_DB, MAX_PARTICIPANTS, between, check, examples, participants, runnable_protocol, workers
 
 TRAIN = "train:"  # where the parsed flags of `train <domain>` are kept
 
@@ -128,17 +128,31 @@ def _cmd_power(args: argparse.Namespace) -> int:
     return 0
 
 
-def _per_domain(sub, verb: str, help_: str, declared, add_arguments, func, json_help: str) -> None:
+def _per_domain(sub, verb: str, help_: str, declared, add_arguments, func, json_help: str, extra: str) -> None:
     """``ase-study VERB DOMAIN ...``: one subcommand per loadable domain whose plugin declares
-    the verb (a broken domain is named by ``ase-study domains``, not here)."""
+    the verb (a broken domain is named by ``ase-study domains``, not here). Each gets the
+    examples ``ase-study VERB DOMAIN`` and the same with ``extra`` (flags every domain's
+    VERB has)."""
+    offered = {name: plugin for name, plugin in loadable_domains().items() if declared(plugin)}
     parser = sub.add_parser(verb, help=help_)
-    domains = parser.add_subparsers(dest="domain", required=True, metavar="DOMAIN")
-    for name, plugin in loadable_domains().items():
-        if declared(plugin):
-            p = domains.add_parser(name, help=plugin.description)
-            add_arguments(p, plugin)
-            p.add_argument("--json", action="store_true", help=json_help)
-            p.set_defaults(func=func)
+    domains = parser.add_subparsers(dest="domain", required=True, metavar="DOMAIN", help="the domain (see ase-study domains)")
+    firsts = []
+    for name, plugin in offered.items():
+        p = domains.add_parser(name, help=plugin.description)
+        add_arguments(p, plugin)
+        p.add_argument("--json", action="store_true", help=json_help)
+        p.set_defaults(func=func)
+        first = f"ase-study {verb} {name}{_quick(p)}"
+        p.epilog = examples(first, f"{first} {extra}")
+        firsts.append(first)
+    parser.epilog = examples(*firsts[:3]) if firsts else None
+
+
+def _quick(parser: argparse.ArgumentParser) -> str:
+    """`` --preset tiny`` for a domain that has such a preset (carracing: minutes, not half an
+    hour of training first), so that its examples are the ones to try first."""
+    preset = parser._option_string_actions.get("--preset")
+    return " --preset tiny" if preset is not None and "tiny" in (preset.choices or ()) else ""
 
 
 def add_simulate(sub) -> None:
@@ -152,6 +166,7 @@ def add_simulate(sub) -> None:
         add_simulation_arguments,
         _cmd_simulate,
         "print one JSON object instead of a table",
+        "--episodes 2 --seed 1 --json",
     )
 
 
@@ -166,6 +181,7 @@ def add_train(sub) -> None:
         lambda p, plugin: add_model_flags(p, plugin.train_command.Options, TRAIN),
         _cmd_train,
         "print one JSON object",
+        "--json",
     )
 
 
@@ -180,13 +196,21 @@ def add_sweep(sub) -> None:
         lambda p, plugin: add_sweep_arguments(p, plugin, workers),
         _cmd_sweep,
         "print one JSON object instead of a table",
+        "--workers 2 --json",
     )
 
 
 def add_simulate_study(sub) -> None:
-    sim_study = sub.add_parser("simulate-study", help="run a whole protocol with simulated participants (a dry run)")
+    sim_study = sub.add_parser(
+        "simulate-study",
+        help="run a whole protocol with simulated participants (a dry run)",
+        epilog=examples(
+            "ase-study simulate-study gridnav --participants 4 --db dry-run.sqlite",
+            "ase-study simulate-study lander_sim --participants 2 --pace 0.05 --pid-prefix watch",
+        ),
+    )
     sim_study.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
-    sim_study.add_argument("--participants", type=participants, default=12)
+    sim_study.add_argument("--participants", type=participants, default=12, help="simulated participants to run (default 12)")
     sim_study.add_argument("--db", default=DEFAULT_DB, help=f"SQLite store (default {DEFAULT_DB})")
     sim_study.add_argument(
         "--pace", type=between(float, 0, 60, "seconds"), default=0.0, help="seconds per simulated step, to watch a dry run live"
@@ -216,6 +240,11 @@ def add_power(sub) -> None:
         "p < alpha per sample size, with a 95% Wilson interval. Sample sizes must be whole counterbalancing "
         "cycles (a multiple of the protocol's number of orders, see protocol plan): an incomplete cycle is not "
         "the design a careful experimenter runs, so such counts are refused rather than warned about.",
+        epilog=examples(
+            "ase-study power gridnav_sim --participants 4,8,12 --studies 100",
+            "ase-study power gridnav_sim --participants 8,16 --workers 4 --plot power.png",
+            "ase-study power gridnav --participants 8,16 --pilot pilot.sqlite",
+        ),
     )
     pw.add_argument("protocol", type=protocol_argument, help="a protocol file or a shipped protocol's name")
     pw.add_argument(
