@@ -31,10 +31,10 @@ from pathlib import Path
 import numpy as np
 import torch
 from torch import nn
-from tqdm import tqdm
 
 from assistant.divergence import gaussian_kl
 from assistant.latent import NumpyLSTM
+from assistant.progress import progress_bar
 from assistant.torch_threads import torch_threads
 from domains.cache import cache_dir as cache_dir_of
 from domains.carracing.actions import N_ACTIONS, continuous_action
@@ -297,7 +297,7 @@ def collect_rollouts(config: TrainConfig, tick: Callable[[], None]) -> Rollouts:
 
 def train_world_model(config: TrainConfig, *, progress: Progress | None = None, show_bar: bool | None = None) -> WorldModel:
     """Rollouts, then the VAE, the MDN-RNN and the driver's controller, with a progress bar
-    (``show_bar``: tqdm on stderr; None: only on a terminal) and ``progress(fraction, stage)``."""
+    (``show_bar``: False hides it; `assistant.progress.progress_bar`) and ``progress(fraction, stage)``."""
     with torch_threads(1):  # on a shared CPU a thread pool mostly waits (as `domains.mnist.networks` found)
         return _train(config, progress, show_bar)
 
@@ -317,10 +317,10 @@ def _train(config: TrainConfig, progress: Progress | None, show_bar: bool | None
         "policy": config.policy_iterations / 10,
     }
     total = sum(units.values())
-    bar = tqdm(
+    bar = progress_bar(
         total=100,
         desc="train carracing",
-        disable=None if show_bar is None else not show_bar,
+        show=show_bar,
         leave=False,
         bar_format="{l_bar}{bar}| {n:.0f}/{total} [{elapsed}<{remaining}{postfix}]",
     )

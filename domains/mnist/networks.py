@@ -28,9 +28,9 @@ from pathlib import Path
 import numpy as np
 import torch
 from torch import nn
-from tqdm import tqdm
 
 from assistant.latent import NumpyLSTM
+from assistant.progress import progress_bar
 from assistant.torch_threads import torch_threads
 from domains.cache import cache_dir as cache_dir_of
 from domains.mnist.data import N_CLASSES, OBS_DIM, SIDE, Digits, all_rows, batch_rollouts, load_digits
@@ -194,7 +194,7 @@ def train_models(
 ) -> MNISTModels:
     """Train f, the latent classifier and the Q4 user; return them with test metrics.
 
-    ``show_bar``: tqdm on stderr (None: only on a terminal). ``progress``: called with the
+    ``show_bar``: False hides the bar (`assistant.progress.progress_bar`). ``progress``: called with the
     fraction done, for a progress bar in the experimenter view.
     """
     with torch_threads(1):  # tiny networks: a thread pool on a shared CPU mostly waits (~10x slower)
@@ -208,7 +208,7 @@ def _train_models(digits: Digits, config: TrainConfig, progress: Progress | None
     ink = float(xtr.mean())
     w_ink, w_bg = 0.5 / ink, 0.5 / (1.0 - ink)
     total = config.encoder_iterations + config.classifier_iterations + config.user_iterations
-    bar = tqdm(total=total, desc="train mnist", disable=None if show_bar is None else not show_bar, leave=False)
+    bar = progress_bar(total=total, desc="train mnist", show=show_bar, leave=False)
     done = 0
     t0 = time.perf_counter()
 
@@ -471,11 +471,11 @@ def train_independent(digits: Digits, config: IndependentConfig, show_bar: bool 
         ce = nn.CrossEntropyLoss()
         t0 = time.perf_counter()
         xtr, ytr = digits.train_images, digits.train_labels
-        for obs, _, y in tqdm(
+        for obs, _, y in progress_bar(
             _batches(xtr, ytr, config.iterations, config.batch_size, rng),
             total=config.iterations,
             desc="train independent mnist user",
-            disable=None if show_bar is None else not show_bar,
+            show=show_bar,
             leave=False,
         ):
             loss = ce(net(obs).reshape(-1, N_CLASSES), y.repeat_interleave(obs.shape[1]))

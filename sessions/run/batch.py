@@ -16,9 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from tqdm import tqdm
 
 from assistant.loop import Step, run_episode
+from assistant.progress import progress_bar
 from domains.base import BatchedEpisode, DomainOptions, DomainPlugin, EpisodeJob
 from sessions.protocol.schedule import EpisodeItem, QuestionnaireItem, episode_seeds
 from sessions.run.runner import Study, episode_assistant
@@ -77,7 +77,7 @@ def run_batched(study: Study, participants: int, *, prefix: str = "sim", progres
 
         with (
             torch_threads(1),
-            tqdm(total=total, desc=f"{study.protocol.name} episodes (batched)", disable=None if progress is None else not progress) as bar,
+            progress_bar(total=total, desc=f"{study.protocol.name} episodes (batched)", show=progress) as bar,
         ):
             while any(p.items for p in people):
                 store.check_file()

@@ -14,7 +14,8 @@ returns ``[fn(t) for t in tasks]``, in task order, with a tqdm progress bar:
 same for any ``workers`` because nothing may depend on where or when a task runs: every
 task carries its own seed (derive it from the sweep's seed and the task's coordinates,
 e.g. ``numpy.random.SeedSequence([seed, size, study])``), and results are put back in
-task order. ``progress``: None shows the bar on a terminal only, True or False forces it.
+task order. ``progress``: False hides the bar; None or True show it (a bar on a terminal,
+a line every few seconds elsewhere: `assistant.progress`).
 
 A task that raises stops the run: the other tasks are cancelled and `TaskFailed` says in
 one line which task (index and the task itself) failed and why; ``cause`` holds the
@@ -29,8 +30,7 @@ import sys
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
-from tqdm import tqdm
-
+from assistant.progress import progress_bar
 from sessions.extras import require_ray
 
 RAY_OBJECT_STORE_BYTES = 128 << 20  # results are small (a few numbers per task)
@@ -64,17 +64,16 @@ def run_parallel(
     tasks = list(tasks)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers: expected a whole number >= 1, got {workers!r}")
-    disable = None if progress is None else not progress
     require_ray(workers, ray_address)
     if workers == 1 and ray_address is None:
         out = []
-        for i, task in enumerate(tqdm(tasks, desc=desc or None, disable=disable)):
+        for i, task in enumerate(progress_bar(tasks, desc=desc or None, show=progress)):
             try:
                 out.append(fn(task))
             except Exception as exc:
                 raise TaskFailed(i, len(tasks), task, exc, desc) from exc
         return out
-    return _run_ray(fn, tasks, workers, ray_address, desc, disable)
+    return _run_ray(fn, tasks, workers, ray_address, desc, progress)
 
 
 def start_local_ray(workers: int) -> None:
@@ -114,7 +113,7 @@ def check_reachable(address: str, timeout_s: float = 5.0) -> None:
         ) from None
 
 
-def _run_ray(fn, tasks: Sequence, workers: int, address: str | None, desc: str, disable: bool | None) -> list:
+def _run_ray(fn, tasks: Sequence, workers: int, address: str | None, desc: str, progress: bool | None) -> list:
     import ray
 
     started = not ray.is_initialized()
@@ -131,7 +130,7 @@ def _run_ray(fn, tasks: Sequence, workers: int, address: str | None, desc: str, 
         index = {ref: i for i, ref in enumerate(refs)}
         results: list = [None] * len(tasks)
         pending = list(refs)
-        with tqdm(total=len(tasks), desc=desc or None, disable=disable) as bar:
+        with progress_bar(total=len(tasks), desc=desc or None, show=progress) as bar:
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
                 for ref in done:

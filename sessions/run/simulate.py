@@ -14,8 +14,8 @@ from pathlib import Path
 
 import yaml
 from pydantic import BaseModel, Field
-from tqdm import tqdm
 
+from assistant.progress import progress_bar
 from domains.base import DomainPlugin, SimulateValues, Simulation
 from domains.registry import get_plugin
 from sessions.analysis.simulation_report import simulation_of, simulation_report
@@ -73,7 +73,7 @@ def _run_one_by_one(study: Study, participants: int, *, pace: float, progress: b
     store = study.store
     ran = resumed = skipped = 0
     name = study.protocol.name
-    for k in tqdm(range(participants), desc=f"{name} participants", disable=None if progress is None else not progress):
+    for k in progress_bar(range(participants), desc=f"{name} participants", show=progress):
         pid = f"{prefix}-{k:03d}"
         existing = store.read.participant(study.study_id, pid)
         if existing and existing["status"] == "finished":
