@@ -14,8 +14,9 @@ changing values at full speed, reconnecting whenever it is closed; or sends chan
 
 Phases: ``baseline`` (nobody else), ``flood``, ``big`` and ``baseline2`` (the baseline again:
 how far the machine's load moved it during the run); ``--mode before`` runs the server
-with a pass-through door (no limits: viser's own 50 MiB and no budget), ``after`` with
-`study_app.web.inbound`. Printed per phase: the figures, the attacker's messages and CPU
+with the gate only (`study_app.web.gate`: the attacker has a valid typed id, so it is let in)
+and no per-connection limits (viser's own 50 MiB, no budget, the old channel), ``after`` with
+`study_app.web.inbound` too. Printed per phase: the figures, the attacker's messages and CPU
 seconds (it runs on the same machine: what it burns, the server and browser lack), the
 server's CPU seconds, its peak RSS (VmHWM) and the load average (the machine may be shared:
 compare within a run). In ``after`` mode the server also reports what the honest page sent (its peak messages per
@@ -61,10 +62,13 @@ def serve(mode: str, protocol: str, db: str) -> None:
     from study_app.web.door import Door
 
     seen: dict[str, list] = collections.defaultdict(list)
-    if mode == "before":  # as the server was before study_app.web.inbound (issue 23)
+    if mode == "before":  # as the server was before study_app.web.inbound (issue 23), the gate kept
         from study_app.web import keys
 
-        StudyServer._door = lambda self: Door()  # viser's own limits only
+        def gate_only(self):  # viser's own message limits; the gate (who may connect) as it is now
+            return Door(check_request=self._gate.check_request, on_response=self._gate.on_response)
+
+        StudyServer._door = gate_only
         keys.MAX_VALUE = keys.MAX_EVENTS = sys.maxsize  # no cap on the channel's value
         keys.MAX_DEPTH = sys.getrecursionlimit()
         keys.Channel._pull = lambda self, target: self.feed(target.value)  # a pool job per update, all parked on the lock
