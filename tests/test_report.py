@@ -16,7 +16,7 @@ from scipy import stats
 from sessions.analysis.report import anova_rm, build_report, paired_posthoc
 from sessions.analysis.study import StudyAnalysis
 from sessions.run.simulate import simulate_study
-from sessions.store.codebook import CODEBOOK
+from sessions.store.codebook import CODEBOOK, TIDY_CODEBOOK
 from sessions.store.export import export_store
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -170,14 +170,15 @@ def test_export_has_readable_columns_and_a_codebook_of_every_column(dry_run, tmp
     store.close()
     out = tmp_path / "out"
     documented = {(row["file"], row["column"]) for row in csv.DictReader((out / "codebook.csv").open())}
-    for table in CODEBOOK:
+    for table in [*CODEBOOK, *TIDY_CODEBOOK]:
         if table == "manifest":
             continue
         with (out / f"{table}.csv").open() as fh:
             reader = csv.DictReader(fh)
             first = next(reader, {})
         for col in reader.fieldnames:
-            assert (f"{table}.csv", col) in documented, f"{table}.{col} is not in the codebook"
+            documented_as = "measure_<name>" if col.startswith("measure_") else col
+            assert (f"{table}.csv", documented_as) in documented, f"{table}.{col} is not in the codebook"
         if first.get("created"):
             assert first["created_iso"].startswith("20") and first["created_iso"].endswith("+00:00")
     with (out / "steps.csv").open() as fh:

@@ -45,6 +45,7 @@ CODEBOOK: dict[str, dict[str, str]] = {
     "episodes": {
         "id": "episode id (referenced as episode_id)",
         "participant_id": "the participant (participants.id)",
+        "pid": "the participant id as typed or linked (participants.pid; added by export)",
         "schedule_index": "position of the episode in the participant's schedule",
         "attempt": "0 for the first try of this schedule item, 1 after an interruption, ...",
         "block": "the protocol block",
@@ -67,6 +68,7 @@ CODEBOOK: dict[str, dict[str, str]] = {
     },
     "steps": {
         "episode_id": "the episode (episodes.id)",
+        "pid": "the participant id as typed or linked (participants.pid; added by export)",
         "t": "step number within the episode, from 0",
         "ambient": "the true observation the environment produced (JSON, the domain's stored form)",
         "ambient_name": "a readable name of the true observation, where the domain has one",
@@ -93,6 +95,7 @@ CODEBOOK: dict[str, dict[str, str]] = {
     "questionnaire_answers": {
         "id": "answer row id",
         "participant_id": "the participant (participants.id)",
+        "pid": "the participant id as typed or linked (participants.pid; added by export)",
         "schedule_index": "position of the questionnaire in the participant's schedule",
         "block": "the block it followed",
         "condition": "the condition it was about (empty: an interleaved block as a whole)",
@@ -107,9 +110,14 @@ CODEBOOK: dict[str, dict[str, str]] = {
         "study_id": "the study (studies.id)",
         "pid": "the participant id the event belongs to (it may have no participants row: a refusal writes none)",
         "kind": "consent (given), consent_declined, screening (passed or warned), screening_refused, "
-        "crowdsourcing (platform ids), resumed (an aborted session un-aborted)",
+        "crowdsourcing (platform ids), resumed (an aborted session un-aborted); "
+        "the session's life: reload (the same tab loaded the page again), takeover (another tab took the session), "
+        "hidden (the page was hidden, then visible again), disconnected (the connection dropped mid-session), "
+        "reconnected (the participant came back after a drop)",
         "data": "the event's figures (JSON): screening rtt_ms, fps, frames, width, height, touch, keyboard; "
-        "crowdsourcing PROLIFIC_PID, STUDY_ID, SESSION_ID or workerId, assignmentId, hitId",
+        "crowdsourcing PROLIFIC_PID, STUDY_ID, SESSION_ID or workerId, assignmentId, hitId; "
+        "hidden hidden_s (how long the page was hidden); reconnected away_s (how long the participant was away); "
+        "all of the session's life: schedule_index (where in the schedule it happened, when known)",
         "at": "when it happened (seconds since 1970, UTC)",
         "at_iso": ISO,
     },
@@ -138,6 +146,46 @@ CODEBOOK: dict[str, dict[str, str]] = {
         "rows": "manifest.json: rows written per table (written last: an export without it is incomplete)",
     },
 }
+
+TIDY_CODEBOOK: dict[str, dict[str, str]] = {
+    "tidy_episodes": {
+        "pid": "the participant id as typed or linked (participants.pid)",
+        "simulated": "1 for a simulated participant of a dry run, 0 for a person",
+        "study": "the study's name (studies.name)",
+        "domain": "the study's domain",
+        "episode_id": "the episode (episodes.id)",
+        "trial_index": "position of the episode among the participant's episodes (tries included), from 0",
+        "schedule_index": "position of the episode in the participant's schedule",
+        "attempt": "0 for the first try of this schedule item, 1 after an interruption, ...",
+        "block": "the protocol block",
+        "condition": "the assistance condition's name",
+        "condition_label": "the condition's readable label from the domain (its description where it has no label)",
+        "condition_index": "position of the episode among the participant's episodes of this condition in this block, from 0",
+        "practice": "1 for a practice episode (not analysed), 0 otherwise",
+        "status": "running, finished, or aborted (cut short)",
+        "steps": "how many steps the episode stored",
+        "paused_s": "seconds of the episode spent paused (sum over its steps)",
+        "answer": "the participant's answer to the end-of-episode question (index of the option)",
+        "started_iso": "when the episode started (ISO 8601, UTC)",
+        "ended_iso": "when it finished or was aborted (ISO 8601, UTC)",
+        "duration_s": "seconds from start to end",
+        "measure_<name>": "each of the domain's episode measures (what analyze reports), one numeric column each",
+    },
+    "tidy_answers": {
+        "pid": "the participant id as typed or linked (participants.pid)",
+        "simulated": "1 for a simulated participant of a dry run, 0 for a person",
+        "study": "the study's name (studies.name)",
+        "schedule_index": "position of the questionnaire in the participant's schedule",
+        "block": "the block it followed (join to tidy_episodes on pid and block)",
+        "condition": "the condition it was about (empty: the block as a whole)",
+        "condition_label": "that condition's readable label from the domain",
+        "item_index": "position of the item in the questionnaire",
+        "item": "the item's text",
+        "answer": "the answer on the scale (1 = strongly disagree ... 7 = strongly agree)",
+        "answered_iso": "when it was answered (ISO 8601, UTC)",
+    },
+}
+"""The tidy files' columns (`sessions.store.tidy`): one row per episode, and one per questionnaire item."""
 
 EPOCH_COLUMNS = {table: tuple(c.removesuffix("_iso") for c in cols if c.endswith("_iso")) for table, cols in CODEBOOK.items()}
 """Per table, the time columns that get an ``_iso`` twin in exports."""

@@ -24,7 +24,8 @@ from typing import Any
 
 from domains.registry import DomainNotAvailable, get_plugin
 from sessions.store import TABLES, Reader, StoreError, provenance
-from sessions.store.codebook import CODEBOOK, EPOCH_COLUMNS
+from sessions.store.codebook import CODEBOOK, EPOCH_COLUMNS, TIDY_CODEBOOK
+from sessions.store.tidy import ANSWER_COLUMNS, tidy_rows
 
 MANIFEST = "manifest.json"
 
@@ -44,6 +45,28 @@ def _iso(value: Any) -> str | None:
     if value is None:
         return None
     return datetime.fromtimestamp(float(value), tz=UTC).isoformat(timespec="milliseconds")
+
+
+PID_AFTER = {"episodes": "participant_id", "questionnaire_answers": "participant_id", "steps": "episode_id"}
+"""Tables whose rows name their participant by a row id: each gets the study's participant id
+(``pid``) right after that column."""
+
+
+def _with_pid(store: Reader, table: str, rows: list[dict], columns: list[str]) -> list[str]:
+    """Add ``pid`` in place to the rows of a table that names its participant by row id (so
+    every exported row carries the participant's id); the columns with it."""
+    after = PID_AFTER.get(table)
+    if after is None or after not in columns or "pid" in columns:
+        return columns
+    if table == "steps":
+        sql = "SELECT e.id AS id, p.pid AS pid FROM episodes e JOIN participants p ON p.id = e.participant_id"
+    else:
+        sql = "SELECT id, pid FROM participants"
+    pid_of = {r["id"]: r["pid"] for r in store.query(sql)}
+    for r in rows:
+        r["pid"] = pid_of.get(r[after])
+    at = columns.index(after) + 1
+    return [*columns[:at], "pid", *columns[at:]]
 
 
 def _readable(store: Reader, table: str, rows: list[dict], columns: list[str]) -> list[str]:
@@ -92,22 +115,18 @@ def write_tables(store: Reader, folder: Path) -> dict[str, int]:
                 ]  # artifacts (state dicts) as base64 text
             else:  # an older schema, read as it is: the table's columns, no rows
                 columns, rows = [c for c in CODEBOOK[table] if not c.endswith("_iso")], []
-            columns = _readable(store, table, rows, columns)
-            with (folder / f"{table}.csv").open("w", newline="", encoding="utf-8") as fh:
-                writer = csv.DictWriter(fh, fieldnames=columns)
-                writer.writeheader()
-                writer.writerows(rows)
-            if parquet:
-                import pyarrow as pa
-                import pyarrow.parquet as pq
-
-                pq.write_table(pa.Table.from_pylist(rows) if rows else pa.table({c: [] for c in columns}), folder / f"{table}.parquet")
+            columns = _readable(store, table, rows, _with_pid(store, table, rows, columns))
+            _write(folder, table, rows, columns, parquet)
             counts[table] = len(rows)
         counts["provenance"] = write_provenance(store, folder / "provenance.csv")
+        episodes, episode_columns, answers = tidy_rows(store, _iso)
+    _write(folder, "tidy_episodes", episodes, episode_columns, parquet)
+    _write(folder, "tidy_answers", answers, list(ANSWER_COLUMNS), parquet)
+    counts["tidy_episodes"], counts["tidy_answers"] = len(episodes), len(answers)
     with (folder / "codebook.csv").open("w", newline="", encoding="utf-8") as fh:
         rows_out = csv.writer(fh)
         rows_out.writerow(["file", "column", "meaning"])
-        for table, cols in CODEBOOK.items():
+        for table, cols in {**CODEBOOK, **TIDY_CODEBOOK}.items():
             for col, meaning in cols.items():
                 rows_out.writerow([f"{table}.csv" if table != "manifest" else "manifest.json", col, meaning])
     manifest = {
@@ -121,6 +140,19 @@ def write_tables(store: Reader, folder: Path) -> dict[str, int]:
     tmp.write_text(json.dumps(manifest, indent=2), encoding="utf-8")
     os.replace(tmp, folder / MANIFEST)
     return counts
+
+
+def _write(folder: Path, table: str, rows: list[dict], columns: list[str], parquet: bool) -> None:
+    """One table as ``<table>.csv`` (+ ``.parquet``)."""
+    with (folder / f"{table}.csv").open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    if parquet:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        pq.write_table(pa.Table.from_pylist(rows) if rows else pa.table({c: [] for c in columns}), folder / f"{table}.parquet")
 
 
 def write_provenance(store: Reader, path: Path) -> int:
