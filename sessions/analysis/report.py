@@ -22,6 +22,7 @@ from scipy import stats
 
 from sessions.analysis.study import StudyAnalysis, finite_or_none
 from sessions.store import provenance
+from sessions.store.codebook import SESSION_EVENTS
 
 Table = dict[str, dict[str, float]]  # participant id -> condition -> value
 
@@ -273,6 +274,26 @@ def paper_comparison(analysis: StudyAnalysis, measures: dict[str, dict]) -> list
     return finite_or_none(out)
 
 
+def session_events(analysis: StudyAnalysis) -> dict[str, dict]:
+    """Per analysed participant: how many of each session event (reloads, takeovers, hidden
+    tab, disconnections, returns) and the seconds hidden and away in all, for exclusion rules."""
+    events = analysis.store.participant_events(analysis.study["id"])
+    out: dict[str, dict] = {p["pid"]: {**dict.fromkeys(SESSION_EVENTS, 0), "hidden_s": 0.0, "away_s": 0.0} for p in analysis.participants}
+    for e in events:
+        row = out.get(e["pid"])
+        if row is None or e["kind"] not in SESSION_EVENTS:
+            continue
+        row[e["kind"]] += 1
+        data = e["data"] if isinstance(e["data"], dict) else {}
+        if e["kind"] == "hidden":
+            row["hidden_s"] += float(data.get("hidden_s") or 0.0)
+        if e["kind"] in ("reload", "back_forward", "takeover", "reconnected"):
+            row["away_s"] += float(data.get("away_s") or 0.0)
+    for row in out.values():
+        row["hidden_s"], row["away_s"] = round(row["hidden_s"], 3), round(row["away_s"], 3)
+    return out
+
+
 def build_report(analysis: StudyAnalysis) -> dict:
     """Everything ``analyze`` reports, JSON-ready."""
     spec = analysis.plugin.analysis
@@ -296,6 +317,7 @@ def build_report(analysis: StudyAnalysis) -> dict:
             "conditions": order,
             "blocks": blocks,
             "counts": episode_counts(analysis),
+            "participant_events": session_events(analysis),
             "measures": measures,
             "likert": likert_tables(analysis, order),
             "curves": step_curves(analysis, blocks),

@@ -5,6 +5,10 @@ from __future__ import annotations
 
 ISO = "the same time as ISO 8601 in UTC"
 
+SESSION_EVENTS = ("reload", "back_forward", "takeover", "hidden", "disconnected", "reconnected")
+"""The kinds of ``participant_events`` a served session's life writes (one row per event):
+what `analyze` counts per participant for exclusion rules."""
+
 CODEBOOK: dict[str, dict[str, str]] = {
     "studies": {
         "id": "study id (referenced as study_id)",
@@ -113,11 +117,14 @@ CODEBOOK: dict[str, dict[str, str]] = {
         "crowdsourcing (platform ids), resumed (an aborted session un-aborted); "
         "the session's life: reload (the same tab loaded the page again), takeover (another tab took the session), "
         "hidden (the page was hidden, then visible again), disconnected (the connection dropped mid-session), "
-        "reconnected (the participant came back after a drop)",
+        "reconnected (the same page came back after its connection dropped), back_forward (the page came back "
+        "by the browser's back or forward button); a reload, back/forward or closed tab is a disconnected row, then "
+        "the row saying how the participant came back",
         "data": "the event's figures (JSON): screening rtt_ms, fps, frames, width, height, touch, keyboard; "
         "crowdsourcing PROLIFIC_PID, STUDY_ID, SESSION_ID or workerId, assignmentId, hitId; "
-        "hidden hidden_s (how long the page was hidden); reconnected away_s (how long the participant was away); "
-        "all of the session's life: schedule_index (where in the schedule it happened, when known)",
+        "hidden hidden_s (how long the page was hidden); reload, back_forward, takeover, reconnected away_s "
+        "(how long no tab was attached); disconnected hidden_s (when the page was hidden as it went); "
+        "all of the session's life: page (the page on screen: task, questionnaire, instructions, ...)",
         "at": "when it happened (seconds since 1970, UTC)",
         "at_iso": ISO,
     },

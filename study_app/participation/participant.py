@@ -95,6 +95,7 @@ class BrowserParticipant:
     - ``confirm_task`` / ``confirm_questionnaire``: a "check your answers" step after the
       task question / a questionnaire (the protocol's ``confirm``).
     - ``clock``: where every duration is read (`study_app.participation.step_timer`; tests pass a FakeClock).
+    - ``on_event(pid, kind, data)``: the session's life events (reload, takeover, hidden, ...; see `TabController`).
 
     `SessionsHost` sets the protocol's pages around the episodes on ``interludes`` and
     where the experimenter's pause and abort go on to on ``tab.on_control``.
@@ -119,10 +120,17 @@ class BrowserParticipant:
         confirm_task: bool = False,
         confirm_questionnaire: bool = True,
         clock: Clock | None = None,
+        on_event: Callable[[str, str, dict], None] | None = None,
     ):
         self.pid = pid
         self.tab = TabController(
-            pid, registry=registry, title=title, reconnect_grace_s=reconnect_grace_s, min_dwell_s=min_dwell_s, clock=clock
+            pid,
+            registry=registry,
+            title=title,
+            reconnect_grace_s=reconnect_grace_s,
+            min_dwell_s=min_dwell_s,
+            clock=clock,
+            on_event=on_event,
         )
         self.timer = StepTimer(self.tab.clock)
         self.feed = ScreenFeed(screen, screen_for_task, max_steps=max_steps, label=label, image_format=image_format)

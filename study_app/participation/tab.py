@@ -48,6 +48,10 @@ class ParticipantAborted(ParticipantDisconnected):
 POLL_S = 0.25
 """Blocked calls wake at least this often (to notice a deadline on the clock)."""
 
+ENDED_PAGES = frozenset({"closing", "declined", "full", "refused", "aborted", "screening_refused", "invalid", "replaced"})
+"""Pages after which the tab's life is not the session's any more (finished, declined, turned
+away, aborted): no session event is recorded while one of them is on screen."""
+
 
 class TabController:
     def __init__(
@@ -59,8 +63,16 @@ class TabController:
         reconnect_grace_s: float = 0.0,
         min_dwell_s: float = 0.4,
         clock: Clock | None = None,
+        on_event: Callable[[str, str, dict], None] | None = None,
     ):
+        """``on_event(pid, kind, data)``: the session's life (reload, back_forward, takeover,
+        hidden, disconnected, reconnected), called once per event, never per step, outside
+        the tab's lock (see `study_app.serving.life_events`)."""
         self.pid = pid
+        self.on_event = on_event
+        self._events: list[tuple[str, dict]] = []  # noted under the lock, handed on after it
+        self._left: tuple[str, float] | None = None  # (why, when) the last tab went
+        self._hidden_at: float | None = None
         self.registry = registry
         self.title = title
         self.clock = clock or SystemClock()
@@ -223,9 +235,46 @@ class TabController:
             self.cv.notify_all()
 
     # -- the tab (called by StudyServer) -----------------------------------------------------
+    def _note(self, kind: str, **data) -> None:
+        """Keep a session event for ``on_event`` (with the lock held; `_hand_on` after it)."""
+        if self.on_event is not None and self.page_id not in ENDED_PAGES:
+            self._events.append((kind, {"page": self.page_id, **data}))
+
+    def _hand_on(self) -> None:
+        with self.cv:
+            events, self._events = self._events, []
+        for kind, data in events:
+            if self.on_event is not None:
+                self.on_event(self.pid, kind, data)
+
+    def _arrived(self, view) -> None:
+        """What brought this tab: a reload, back/forward, another tab taking the session over,
+        or the same page coming back after its connection dropped (how long it was away)."""
+        nav = (getattr(view, "info", None) or {}).get("nav")
+        if self._left is None:
+            if nav == "reload":  # reloaded before this server had seen the tab (e.g. after a restart)
+                self._note("reload")
+            return
+        why, at = self._left
+        away = {"away_s": round(self.clock.monotonic() - at, 3)}
+        if nav in ("reload", "back_forward"):
+            self._note(nav, **away)
+        elif why == "replaced":
+            self._note("takeover", **away)
+        else:
+            self._note("reconnected", **away)
+
     def attach(self, view) -> None:
         """A tab said hello with this pid: draw the current state there."""
+        try:
+            self._attach(view)
+        finally:
+            self._hand_on()
+
+    def _attach(self, view) -> None:
         with self.cv:
+            self._arrived(view)
+            self._left, self._hidden_at = None, None
             self.view = view
             self.lost_at = None
             self.visible = True
@@ -244,11 +293,22 @@ class TabController:
 
     def detach(self, view, reason: str = "disconnected") -> None:
         """The tab closed (or another tab took over): release everything, wake blocked calls."""
+        try:
+            self._detach(view, reason)
+        finally:
+            self._hand_on()
+
+    def _detach(self, view, reason: str) -> None:
         with self.cv:
             if view is not self.view:
                 return
             self.view = None
             self.lost_at = self.clock.monotonic()
+            self._left = (reason, self.lost_at)
+            if reason == "disconnected":  # a reload closes the page's connection too: its own row follows on return
+                hidden = {} if self._hidden_at is None else {"hidden_s": round(self.lost_at - self._hidden_at, 3)}
+                self._note("disconnected", **hidden)
+            self._hidden_at = None
             self.held.release_all()
             self._interrupted()
             self.status(connection=reason)
@@ -260,6 +320,13 @@ class TabController:
 
     def handle_events(self, view, events: list) -> None:
         """Events from the attached tab's channel (viser callback thread)."""
+        try:
+            self._handle_events(view, events)
+        finally:
+            if self._events:
+                self._hand_on()
+
+    def _handle_events(self, view, events: list) -> None:
         with self.cv:
             if view is not self.view:
                 return
@@ -271,10 +338,15 @@ class TabController:
                 elif ev.kind == "hidden":
                     self.held.release_all()
                     self.visible = False
+                    if self._hidden_at is None:
+                        self._hidden_at = self.clock.monotonic()
                     self._interrupted()
                     self.status(connection="hidden")
                 elif ev.kind == "visible":
                     self.visible = True
+                    if self._hidden_at is not None:
+                        self._note("hidden", hidden_s=round(self.clock.monotonic() - self._hidden_at, 3))
+                        self._hidden_at = None
                     self.status(connection="connected")
                 elif ev.kind == "hb":
                     f = ev.data.get("f")

@@ -30,6 +30,7 @@ from sessions.store import Store, StoreError
 from study_app.serving.capacity import Capacity, default_max_participants, step_cost, usable_cores
 from study_app.serving.experimenter import ExperimenterDesk
 from study_app.serving.fit_progress import FitProgress
+from study_app.serving.life_events import LifeEvents
 from study_app.serving.lifetime import Lifetime, log
 from study_app.serving.preparation import Preparation
 from study_app.serving.server import StudyServer
@@ -92,9 +93,9 @@ class StudyApp:
         self.store.wait_out(db_outage_limit_s)
         try:
             self.study = Study(self.protocol, self.store, text)
-            self.server = self._server(
-                host, port, token, require_start, {"reconnect_grace_s": reconnect_grace_s, **(participant_options or {})}
-            )
+            self.life = LifeEvents(self.store, self.study.study_id)  # reloads, takeovers, hidden time, ...
+            options = {"reconnect_grace_s": reconnect_grace_s, "on_event": self.life.record, **(participant_options or {})}
+            self.server = self._server(host, port, token, require_start, options)
             self.server.public_url = public_url
             self.server.trusted_proxy = trust_proxy  # X-Forwarded-For names the client (study_app.web.gate)
         except BaseException:
@@ -205,6 +206,7 @@ class StudyApp:
         self.lifetime.close()
         self.server.stop()
         self.sessions.stop(timeout_s)
+        self.life.stop(timeout_s)
         self.study.retrainer.shutdown(wait=False)
         self.store.close()
 

@@ -302,7 +302,7 @@ class StudyServer:
     def _hello(self, view: ClientView, ev: BrowserEvent) -> None:
         self._leave(view)  # a tab that says hello again (for another id) leaves the first one
         self._gate.greeted(self._connection(view.client_id))
-        view.info = {k: ev.data.get(k) for k in ("w", "h", "touch", "fine", "vis", "foc")}
+        view.info = {k: ev.data.get(k) for k in ("w", "h", "touch", "fine", "vis", "foc", "nav")}
         verdict = self._gate.judge(str(ev.data.get("q", "")))
         if verdict.identity is None or verdict.identity != view.identity:
             # not who the handshake named (a crafted hello, or a tab the gate did not let in)

@@ -154,8 +154,12 @@
     if (A.nonce !== cfg.n) {  /* a new connection: a fresh sequence, then hello */
       A.nonce = cfg.n; A.seq = 0; A.out = []; A.el = null; A.held = {}; A.f = -1;
       var inf = A.info();
+      /* nav: how this page was loaded (reload, back_forward, navigate), on its first hello
+         only; a later hello of the same page (its connection came back) says same_page */
+      var nv = (performance.getEntriesByType && performance.getEntriesByType('navigation')[0]) || {};
+      var nav = A.helloed ? 'same_page' : (nv.type || 'navigate'); A.helloed = 1;
       A.send({e: 'hello', q: location.search, vis: !document.hidden, foc: document.hasFocus(),
-              w: inf.w, h: inf.h, touch: inf.touch, fine: inf.fine});
+              w: inf.w, h: inf.h, touch: inf.touch, fine: inf.fine, nav: nav});
     }
     clearTimeout(A.goT);
     if (cfg.go) { A.goT = setTimeout(function () { window.location.href = cfg.go; }, cfg.goMs || 0); }
