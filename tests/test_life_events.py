@@ -4,12 +4,16 @@ back/forward, takeover, hidden time, disconnection and return, one row each, wit
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from sessions.store import Store
+from sessions.store.codebook import SESSION_EVENTS
 from study_app.participation.participant import BrowserParticipant
 from study_app.participation.step_timer import FakeClock
 from study_app.serving.life_events import LifeEvents
 from study_app.web.keys import BrowserEvent
+
+SMALL = Path(__file__).resolve().parent / "data" / "gridnav_small.yaml"
 
 
 class _View:
@@ -100,3 +104,37 @@ def test_life_events_are_written_one_row_each(tmp_path):
         ]
     finally:
         store.close()
+
+
+def test_analyze_counts_them_per_participant_in_the_json_and_the_report(tmp_path):
+    from sessions.analysis.report import build_report
+    from sessions.analysis.report_html import write_report
+    from sessions.analysis.study import StudyAnalysis
+    from sessions.run.simulate import simulate_study
+
+    db = tmp_path / "dry.sqlite"
+    simulate_study(SMALL, 2, db, progress=False)
+    store = Store(db)
+    try:
+        sid = store.read.query("SELECT id FROM studies")[0]["id"]
+        for kind, data in [
+            ("hidden", {"hidden_s": 3.5}),
+            ("hidden", {"hidden_s": 1.5}),
+            ("disconnected", {}),
+            ("reconnected", {"away_s": 65.0}),
+            ("consent", {}),  # not the session's life: not counted
+        ]:
+            store.add_participant_event(sid, "sim-001", kind, data)
+        store.add_participant_event(sid, "someone-else", "reload", {})  # not an analysed participant
+    finally:
+        store.close()
+    report = build_report(StudyAnalysis.open(db))
+    counts = report["participant_events"]
+    assert set(counts) == {"sim-000", "sim-001"}
+    assert counts["sim-000"] == {**dict.fromkeys(SESSION_EVENTS, 0), "hidden_s": 0.0, "away_s": 0.0}
+    assert counts["sim-001"]["hidden"] == 2 and counts["sim-001"]["hidden_s"] == 5.0
+    assert counts["sim-001"]["disconnected"] == 1 and counts["sim-001"]["reconnected"] == 1 and counts["sim-001"]["away_s"] == 65.0
+    figureless = {**report, "measures": {}, "curves": {}, "likert": {}, "paper": []}  # the table alone (figures take seconds)
+    html = write_report(figureless, tmp_path / "report").read_text()
+    table = html.split('id="participant-events"')[1].split("</table>")[0]
+    assert "<td>sim-001</td><td>0</td><td>0</td><td>0</td><td>2</td><td>5</td><td>1</td><td>1</td><td>65</td>" in table
