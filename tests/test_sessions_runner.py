@@ -179,7 +179,7 @@ def test_export_of_an_empty_store_writes_headers(tmp_path):
     export_store(store.read, tmp_path / "out")
     header = (tmp_path / "out" / "steps.csv").read_text().splitlines()
     assert header == [
-        "episode_id,t,ambient,ambient_name,shown,shown_name,action,reward,measures,frame_sent,frame_sent_iso,"
+        "episode_id,pid,t,ambient,ambient_name,shown,shown_name,action,reward,measures,frame_sent,frame_sent_iso,"
         "action_at,action_at_iso,lag_steps,logged,logged_iso,frame,encode_ms,frame_bytes,key_events,"
         "stale_presses,wait_ms,paused_s"
     ]
