@@ -99,12 +99,15 @@ class StudyApp:
             self.server.public_url = public_url
             self.server.trusted_proxy = trust_proxy  # X-Forwarded-For names the client (study_app.web.gate)
         except BaseException:
+            if hasattr(self, "life"):
+                self.life.stop(0)
             self.store.close()
             self.store.discard()
             raise
         if port and self.server.port != port:  # viser moves to the next free port silently
             taken = self.server.port
             self.server.stop()
+            self.life.stop(0)
             self.store.close()
             self.store.discard()
             raise OSError(f"--port {port} is already in use (the next free one would be {taken}); choose another with --port")
