@@ -108,6 +108,7 @@ class Bot:
         self._ws: ClientConnection | None = None
         self._chan: str | None = None  # the channel input's uuid
         self._nonce: str | None = None
+        self._helloed = False  # said hello once: a later hello is the same page on a new connection
         self._seq = 0
         self._outbox: list[dict] = []
         self._dirty = asyncio.Event()
@@ -351,9 +352,12 @@ class Bot:
 
     def hello(self) -> dict:
         """What ``static/study.js`` says first on a connection: the page's query, visible and
-        focused, its window, a keyboard and mouse."""
+        focused, its window, a keyboard and mouse, and how the page came (``nav``: opened
+        afresh on its first hello, the same page on a later one)."""
         w, h = self.window
-        return {"e": "hello", "q": self.target.search, "vis": True, "foc": True, "w": w, "h": h, "touch": False, "fine": True}
+        nav = "same_page" if self._helloed else "navigate"
+        self._helloed = True
+        return {"e": "hello", "q": self.target.search, "vis": True, "foc": True, "w": w, "h": h, "touch": False, "fine": True, "nav": nav}
 
     def _show(self, layer: Layer) -> None:
         key = (layer.page_id, tuple((b.id, json.dumps(b.ui), b.form) for b in layer.buttons), layer.closing)
