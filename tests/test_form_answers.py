@@ -8,6 +8,7 @@ import threading
 import time
 
 import pytest
+from recording_view import RecordingView
 
 from study_app.participation.forms import submitted
 from study_app.participation.participant import BrowserParticipant
@@ -39,17 +40,6 @@ def test_what_the_page_sends_is_taken():
     assert submitted([None, 3], 2, 5) == [None, 3]  # an unanswered item: asked again, the answer kept
 
 
-class _View:
-    def __init__(self):
-        self.pages = []
-
-    def set_header(self, *a, **k):
-        pass
-
-    def set_page(self, body, *, keys=(), url=None, page_id="", dwell_ms=0):
-        self.pages.append(page_id)
-
-
 def _until(cond, timeout=5.0):
     t0 = time.monotonic()
     while not cond():
@@ -59,7 +49,7 @@ def _until(cond, timeout=5.0):
 
 def test_the_questionnaire_is_shown_again_after_each_crafted_answer_and_returns_only_a_real_one():
     p = BrowserParticipant("u", confirm_questionnaire=False)
-    v = _View()
+    v = RecordingView()
     p.attach(v)
     out = []
     th = threading.Thread(target=lambda: out.append(p.answer_questionnaire("Q", ["one", "two"], scale=5)), daemon=True)
@@ -87,7 +77,7 @@ def test_a_typed_participant_id_sent_through_the_channel_attaches_nobody(typed):
 
     server = StudyServer("127.0.0.1", 0, links="typed")
     try:
-        view = _View()
+        view = RecordingView()
         view.role, view.pid = "unknown", None
         pages_shown = []
         view.set_page = lambda body, **kw: pages_shown.append((kw.get("page_id"), body))

@@ -6,6 +6,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from recording_view import RecordingView
+
 from sessions.store import Store
 from sessions.store.codebook import SESSION_EVENTS
 from study_app.participation.participant import BrowserParticipant
@@ -14,20 +16,6 @@ from study_app.serving.life_events import LifeEvents
 from study_app.web.keys import BrowserEvent
 
 SMALL = Path(__file__).resolve().parent / "data" / "gridnav_small.yaml"
-
-
-class _View:
-    def __init__(self, nav: str | None = None):
-        self.info = {"nav": nav} if nav else {}
-
-    def set_header(self, *a, **k):
-        pass
-
-    def set_page(self, *a, **k):
-        pass
-
-    def push_frame(self, *a, **k):
-        pass
 
 
 def _tab():
@@ -44,7 +32,7 @@ def _ev(kind):
 
 def test_each_misbehaviour_is_one_event_with_its_duration():
     p, clock, got = _tab()
-    first = _View("navigate")
+    first = RecordingView("navigate")
     p.attach(first)
     assert got == []  # arriving is not an event
     p.handle_events(first, [_ev("hidden")])
@@ -54,9 +42,9 @@ def test_each_misbehaviour_is_one_event_with_its_duration():
     p.handle_events(first, [_ev("visible")])
     p.detach(first, "disconnected")
     clock.advance(1.25)
-    reloaded = _View("reload")
+    reloaded = RecordingView("reload")
     p.attach(reloaded)
-    second = _View("navigate")
+    second = RecordingView("navigate")
     p.detach(reloaded, "replaced")  # the server detaches the old tab as the new one attaches
     p.attach(second)
     p.handle_events(reloaded, [_ev("hidden")])  # the replaced tab says nothing any more
@@ -64,7 +52,7 @@ def test_each_misbehaviour_is_one_event_with_its_duration():
     clock.advance(2.0)
     p.detach(second, "disconnected")
     clock.advance(65.0)
-    p.attach(_View("same_page"))
+    p.attach(RecordingView("same_page"))
     kinds = [(k, d) for _, k, d in got]
     assert [k for k, _ in kinds] == ["hidden", "disconnected", "reload", "takeover", "disconnected", "reconnected"]
     assert kinds[0][1] == {"page": "message", "hidden_s": 5.0}
@@ -75,17 +63,17 @@ def test_each_misbehaviour_is_one_event_with_its_duration():
 
 def test_back_forward_and_nothing_after_the_session_ended():
     p, clock, got = _tab()
-    v = _View()
+    v = RecordingView()
     p.attach(v)
     p.detach(v, "disconnected")
-    p.attach(_View("back_forward"))
+    p.attach(RecordingView("back_forward"))
     assert [k for _, k, _ in got] == ["disconnected", "back_forward"]
     got.clear()
     with p.tab.cv:
         p.tab.show("closing", lambda: "")
     v = p.tab.view
     p.detach(v, "disconnected")  # a finished participant's redirect or closed tab: not the session's life
-    p.attach(_View("reload"))
+    p.attach(RecordingView("reload"))
     assert got == []
 
 

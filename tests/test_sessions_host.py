@@ -7,6 +7,8 @@ from __future__ import annotations
 import threading
 from types import SimpleNamespace
 
+from recording_view import RecordingView
+
 from study_app.participation.status import StatusRegistry
 from study_app.serving.lifetime import Lifetime
 from study_app.serving.sessions_host import SessionsHost
@@ -70,22 +72,6 @@ def test_no_second_session_after_one_that_ended_by_itself_or_without_a_tab(monke
     assert runs == ["F1", "G2"]
 
 
-class _View:
-    info: dict = {}
-
-    def __init__(self):
-        self.pages: list[str] = []
-
-    def set_header(self, *a, **k):
-        pass
-
-    def set_page(self, body, *, keys=(), url=None, page_id="", dwell_ms=0, go=None):
-        self.pages.append(page_id)
-
-    def push_frame(self, url, fid, status, speech=None):
-        pass
-
-
 def test_a_session_the_store_holds_up_is_shown_the_pause_and_gets_its_page_back():
     """`SessionsHost.on_store`: a session whose store call waits past `HELD_S` gets a pause
     banner over a real-time task (which then waits for the space bar) or the paused page in
@@ -107,7 +93,7 @@ def test_a_session_the_store_holds_up_is_shown_the_pause_and_gets_its_page_back(
     host = SessionsHost(study, registry, Lifetime(registry), preparation=None, desk=None, participant=people.get)
     controls = Controls(keys={"a": 0}, legend={"A": "left"}, realtime=True, rate_hz=20, idle_action=-1)
     rt = BrowserParticipant("RT", controls=controls, screen=lambda s: np.zeros((4, 4, 3), np.uint8))
-    rt_view = _View()
+    rt_view = RecordingView()
     rt.attach(rt_view)
     rt.reset(task=None)
     started = threading.Thread(target=rt.act, args=(0,), daemon=True)
@@ -117,7 +103,7 @@ def test_a_session_the_store_holds_up_is_shown_the_pause_and_gets_its_page_back(
     started.join(5)
     rt.handle_events(rt_view, [KeyEvent("a", True, rt.tab.fid, 0.0, time.monotonic())])  # a key held when the store goes
     waiter = BrowserParticipant("W", registry=registry)
-    waiter.attach(_View())
+    waiter.attach(RecordingView())
     waiter.show_busy("The next part is being prepared for you.")
     people.update(RT=rt, W=waiter)
     host._live.update(RT=SimpleNamespace(ident=101), W=SimpleNamespace(ident=102))

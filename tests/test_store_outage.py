@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
+from recording_view import RecordingView
 
 from sessions.store import StoreUnavailable
 from study_app.serving.app import StudyApp, serve_forever
@@ -28,39 +29,8 @@ from study_app.web.links import Arrival
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-PROTOCOL = """\
-name: outage
-domain: gridnav
-seed: 3
-options: {dyn_smoothing: 0.1, end_at_goal: false}
-instructions: Reach the green goal pose.
-blocks:
-  - name: main
-    conditions: [unassisted]
-    episodes: 2
-"""
+PROTOCOL = (Path(__file__).resolve().parents[1] / "tests" / "data" / "gridnav_outage.yaml").read_text()
 STEPS = 2 * 25  # two episodes of 25 steps (end_at_goal: false)
-
-
-class View:
-    """What a tab is shown (page ids, frame ids); the participant's channel is `Player`."""
-
-    info: dict = {}
-
-    def __init__(self):
-        self.pages: list[str] = []
-
-    def set_header(self, *a, **k):
-        pass
-
-    def set_page(self, body, *, keys=(), url=None, page_id="", dwell_ms=0, go=None):
-        self.pages.append(page_id)
-
-    def push_frame(self, url, fid, status, speech=None):
-        pass
-
-    def push_probe(self, url, probe_id):
-        pass
 
 
 class Player(threading.Thread):
@@ -71,7 +41,7 @@ class Player(threading.Thread):
 
     def __init__(self, app: StudyApp, pid: str):
         super().__init__(name=f"player-{pid}", daemon=True)
-        self.app, self.pid, self.view = app, pid, View()
+        self.app, self.pid, self.view = app, pid, RecordingView()
         self.actions: list[int] = []  # the action of every press, in order
         self.pressed: list[float] = []  # when (time.monotonic()): a press follows its frame within a few ms
         self.hold = threading.Event()

@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 import pytest
+from recording_view import RecordingView
 
 from domains.base import Controls
 from study_app.participation.participant import BrowserParticipant, ParticipantAborted, ParticipantDisconnected, _question_parts
@@ -107,18 +108,6 @@ def test_task_question_forms():
 
 
 # -- the participant against a fake tab -------------------------------------------------------
-class _View:
-    def __init__(self):
-        self.pages, self.frames = [], []
-
-    def set_header(self, *a, **k):
-        pass
-
-    def set_page(self, body, *, keys=(), url=None, page_id="", dwell_ms=0):
-        self.pages.append(page_id)
-
-    def push_frame(self, url, fid, status):
-        self.frames.append(fid)
 
 
 def _press(p, view, key, frame, down=True):
@@ -130,7 +119,7 @@ def _participant(realtime=False, **kw):
         keys={"a": 0, "d": 1}, legend={"A": "left", "D": "right"}, realtime=realtime, rate_hz=20 if realtime else None, idle_action=-1
     )
     p = BrowserParticipant("u", controls=c, screen=lambda s: np.zeros((4, 4, 3), np.uint8), **kw)
-    v = _View()
+    v = RecordingView()
     p.attach(v)
     p.reset(task=None)
     return p, v
@@ -181,7 +170,7 @@ def test_disconnect_raises_at_once_without_grace_and_resumes_within_grace():
     _until(lambda: v.frames)
     p.detach(v)
     time.sleep(0.1)
-    v2 = _View()
+    v2 = RecordingView()
     p.attach(v2)  # same pid back: the waiting call continues on the new tab
     assert v2.frames == [v.frames[-1]] and v2.pages[-1] == "task"
     _press(p, v2, "d", v2.frames[-1])
@@ -220,7 +209,7 @@ def test_sessions_hooks_screen_objects_task_questions_and_step_timing():
 
     c = Controls(keys={"a": 0, "d": 1}, legend={}, realtime=True, rate_hz=20, idle_action=-1)
     p = BrowserParticipant("u", start_on_key=False, confirm_task=True)
-    v = _View()
+    v = RecordingView()
     p.attach(v)
     scr = Recorder()
     item = SimpleNamespace(practice=True, block="practice", condition="unassisted")

@@ -11,6 +11,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from recording_view import RecordingView
 
 from domains.base import Controls
 from study_app.participation.participant import BrowserParticipant, ParticipantDisconnected
@@ -20,24 +21,6 @@ from study_app.web.assets import paragraphs
 from study_app.web.keys import BrowserEvent, KeyEvent
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-class View:
-    """A tab that records what it is sent."""
-
-    def __init__(self):
-        self.pages, self.bodies, self.frames = [], [], []
-
-    def set_header(self, *a, **k):
-        pass
-
-    def set_page(self, body, *, keys=(), url=None, page_id="", dwell_ms=0, go=None):
-        self.pages.append(page_id)
-        self.bodies.append(body)
-        self.keys = keys
-
-    def push_frame(self, url, fid, status, speech=None):
-        self.frames.append(fid)
 
 
 def until(cond, timeout=5.0):
@@ -169,7 +152,7 @@ def test_lander_episodes_end_at_touchdown_before_ten_seconds_and_the_instruction
 def _gridnav_like(**kw):
     c = Controls(keys={"a": 0, "d": 1}, legend={"A": "left", "D": "right"}, realtime=False, idle_action=-1)
     p = BrowserParticipant("u", controls=c, screen=lambda s: np.zeros((4, 4, 3), np.uint8), min_dwell_s=0.0, **kw)
-    v = View()
+    v = RecordingView()
     p.attach(v)
     return p, v
 
@@ -217,7 +200,7 @@ def test_the_space_bar_starts_a_realtime_episode_and_any_task_key_does_too():
     clock = FakeClock()
     c = Controls(keys={"arrowleft": 1, "arrowright": 2}, legend={}, realtime=True, rate_hz=15, idle_action=0)
     p = BrowserParticipant("r", controls=c, screen=lambda s: np.zeros((4, 4, 3), np.uint8), clock=clock)
-    v = View()
+    v = RecordingView()
     p.attach(v)
     p.reset(task=None)
     assert "space" in p.tab.capture  # the task page captures the space bar
@@ -282,7 +265,7 @@ def test_a_waiting_participant_sees_the_refit_and_the_operator_sees_who_joins(tm
     app = StudyApp(ROOT / "tests" / "data" / "gridnav_small.yaml", tmp_path / "s.sqlite", port=0)
     try:
         p = BrowserParticipant("W1", min_dwell_s=0.0)
-        v = View()
+        v = RecordingView()
         p.attach(v)
         app.server._participants["W1"] = p
         p.tab.show("saved", lambda: "saved")

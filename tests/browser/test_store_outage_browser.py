@@ -13,17 +13,7 @@ from browser_helpers import play_session, play_step, wait_page
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-PROTOCOL = """\
-name: outage
-domain: gridnav
-seed: 3
-options: {dyn_smoothing: 0.1, end_at_goal: false}
-instructions: Reach the green goal pose.
-blocks:
-  - name: main
-    conditions: [unassisted]
-    episodes: 2
-"""
+PROTOCOL = (Path(__file__).resolve().parents[2] / "tests" / "data" / "gridnav_outage.yaml").read_text()
 
 
 @pytest.fixture
