@@ -172,24 +172,11 @@ def play_gridnav(page, steps: int, on_task) -> list[float]:
 
 def play_lander(page, on_task, deadline_s: float = 180.0) -> tuple[float, float]:
     """(frames received per second while the task page was up, seconds measured)."""
-    from browser_helpers import current_page, play_step
+    from browser_helpers import current_page, task_turns
 
     frames = seconds = 0.0
-    started = False
-    end = time.monotonic() + deadline_s
-    k = 0
-    while time.monotonic() < end:
-        now = current_page(page)
-        if now == "closing":
-            break
-        if now != "task":
-            play_step(page, 0)
-            continue
-        if not started:
-            started = True
-            on_task()
+    for k, _ in enumerate(task_turns(page, deadline_s, on_task)):
         key = ("ArrowLeft", "ArrowRight")[k % 2]
-        k += 1
         n0, t0 = page.evaluate("[window.__ase.nf, performance.now()]")
         page.keyboard.down(key)
         time.sleep(0.5)

@@ -138,18 +138,15 @@ def _arrived_after(page, fid: int) -> float | None:
     )
 
 
-def step_latencies(page, steps: int, on_task=None, deadline_s: float = 240.0) -> list[float]:
-    """Key-down to next-frame latencies (ms, measured in the page) of ``steps`` presses in a
-    turn-based task; the pages between are played (`play_step`). ``on_task()``: called once,
-    when the first task page is up."""
-    page.evaluate(_KEYDOWN)
-    lat: list[float] = []
+def task_turns(page, deadline_s: float, on_task=None):
+    """Play the pages between tasks (`play_step`) until the closing page or ``deadline_s``,
+    yielding whenever the task page is up (``on_task()`` once, before the first)."""
     started = False
     end = time.monotonic() + deadline_s
-    while len(lat) < steps and time.monotonic() < end:
+    while time.monotonic() < end:
         now = current_page(page)
         if now == "closing":
-            break
+            return
         if now != "task":
             play_step(page, 0)
             continue
@@ -157,6 +154,18 @@ def step_latencies(page, steps: int, on_task=None, deadline_s: float = 240.0) ->
             started = True
             if on_task is not None:
                 on_task()
+        yield
+
+
+def step_latencies(page, steps: int, on_task=None, deadline_s: float = 240.0) -> list[float]:
+    """Key-down to next-frame latencies (ms, measured in the page) of ``steps`` presses in a
+    turn-based task; the pages between are played (`play_step`). ``on_task()``: called once,
+    when the first task page is up."""
+    page.evaluate(_KEYDOWN)
+    lat: list[float] = []
+    for _ in task_turns(page, deadline_s, on_task):
+        if len(lat) >= steps:
+            break
         f = page.evaluate("window.__ase.f")
         if f < 0 or page.evaluate("window.__asePressedOn") == f:
             page.wait_for_function(
